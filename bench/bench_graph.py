@@ -37,8 +37,8 @@ from darkstore_msgs.msg import Move, PickList, PickListStatus  # noqa: E402
 import numpy as np  # noqa: E402
 from ros_harness import isolated_env, next_domain_id, RosClient  # noqa: E402
 
+from darkstore_bag.bag import bag_info  # noqa: E402
 from darkstore_cli.graph import Graph  # noqa: E402
-from darkstore_sim.bag import bag_info  # noqa: E402
 from darkstore_sim.env import default_layout  # noqa: E402
 from darkstore_sim.qos import COMMANDS, STATUS  # noqa: E402
 
@@ -231,7 +231,7 @@ def recorder_throughput(work: Path, rates: list[int], seconds: float) -> dict:
         domain = next_domain_id()
         bag = work / f'rec_bag_{rate}'
         proc = subprocess.Popen(
-            [sys.executable, str(executable_path('darkstore_sim', 'recorder_node')),
+            [sys.executable, str(executable_path('darkstore_bag', 'recorder_node')),
              '--ros-args', '-p', f'bag_path:={bag}'],
             env=isolated_env(domain, work / 'ros_home'), stdout=subprocess.DEVNULL,
             stderr=subprocess.STDOUT, start_new_session=True)

@@ -7,7 +7,7 @@ from pathlib import Path
 import sys
 
 ROOT = Path(__file__).resolve().parents[1]
-for pkg in ('darkstore_sim', 'darkstore_slotting', 'darkstore_picker'):
+for pkg in ('darkstore_sim', 'darkstore_slotting', 'darkstore_picker', 'darkstore_bag'):
     src = str(ROOT / 'ros2_ws' / 'src' / pkg)
     if src not in sys.path:
         sys.path.insert(0, src)

@@ -12,15 +12,15 @@ dmsg = pytest.importorskip('darkstore_msgs.msg')
 
 from ros_harness import isolated_env  # noqa: E402
 
-from darkstore_cli.graph import Graph  # noqa: E402
-from darkstore_sim.analysis import load_run, pick_list_table, summary, write_report  # noqa: E402
-from darkstore_sim.bag import (  # noqa: E402
+from darkstore_bag.analysis import load_run, pick_list_table, summary, write_report  # noqa: E402
+from darkstore_bag.bag import (  # noqa: E402
     bag_info,
     BagWriter,
     iter_raw,
     read_with_rosbags,
     repair_bag,  # noqa: E402
 )
+from darkstore_cli.graph import Graph  # noqa: E402
 from darkstore_sim.env import default_layout  # noqa: E402
 from darkstore_sim.qos import COMMANDS, STATUS  # noqa: E402
 
@@ -98,7 +98,7 @@ def test_whole_graph_streams_pick_lists_and_the_bag_holds_everything(graph, ros_
 def test_recorder_killed_leaves_a_readable_bag_that_repair_restores(nodes, ros_client,
                                                                     tmp_path):
     bag = tmp_path / 'crash'
-    nodes.start_node('darkstore_sim', 'recorder_node', '-p', f'bag_path:={bag}',
+    nodes.start_node('darkstore_bag', 'recorder_node', '-p', f'bag_path:={bag}',
                      '-p', 'flush_period:=0.2')
     pub = ros_client.node.create_publisher(dmsg.PickList, 'pick_list', COMMANDS)
     assert ros_client.spin_until(lambda: pub.get_subscription_count() >= 1, timeout=30)

@@ -10,7 +10,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 INSTALL = ROOT / 'ros2_ws' / 'install'
-PY_PACKAGES = ['darkstore_sim', 'darkstore_slotting', 'darkstore_picker']
+PY_PACKAGES = ['darkstore_sim', 'darkstore_slotting', 'darkstore_picker', 'darkstore_bag']
+BRINGUP = 'darkstore_bringup'
 
 
 def console_scripts(pkg: str) -> list[str]:
@@ -35,7 +36,7 @@ def test_executables_under_lib_pkg(pkg):
         assert path.is_file() and os.access(path, os.X_OK), path
 
 
-@pytest.mark.parametrize('pkg', PY_PACKAGES + ['darkstore_msgs'])
+@pytest.mark.parametrize('pkg', PY_PACKAGES + ['darkstore_msgs', BRINGUP])
 def test_package_in_ament_index(pkg):
     from ament_index_python.packages import get_package_share_directory
 
@@ -57,13 +58,20 @@ def test_interface_definitions_installed():
             assert (share / kind / name).read_text() == (src / kind / name).read_text()
 
 
-@pytest.mark.parametrize('pkg', PY_PACKAGES)
-def test_launch_and_config_in_share(pkg):
-    share = INSTALL / pkg / 'share' / pkg
+def test_launch_and_config_in_bringup_share():
+    share = INSTALL / BRINGUP / 'share' / BRINGUP
     for sub in ('launch', 'config'):
-        src = sorted(p.name for p in (ROOT / 'ros2_ws' / 'src' / pkg / sub).glob('*')
+        src = sorted(p.name for p in (ROOT / 'ros2_ws' / 'src' / BRINGUP / sub).glob('*')
                      if p.suffix in ('.py', '.yaml'))
+        assert src
         assert sorted(p.name for p in (share / sub).glob('*')) == src
+
+
+@pytest.mark.parametrize('pkg', PY_PACKAGES)
+def test_node_packages_hold_no_bringup(pkg):
+    for sub in ('launch', 'config'):
+        path = ROOT / 'ros2_ws' / 'src' / pkg / sub
+        assert not path.exists(), f'{pkg}/{sub}: belongs in {BRINGUP}'
 
 
 def test_darkstore_command_in_venv():
@@ -74,7 +82,7 @@ def test_darkstore_command_in_venv():
 def test_launch_file_declares_documented_arguments_and_every_node():
     import ast
 
-    path = ROOT / 'ros2_ws/src/darkstore_picker/launch/darkstore.launch.py'
+    path = ROOT / 'ros2_ws/src/darkstore_bringup/launch/darkstore.launch.py'
     tree = ast.parse(path.read_text())
     calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call)
              and getattr(n.func, 'id', '') in ('DeclareLaunchArgument', 'Node')]

@@ -16,7 +16,7 @@ import sys
 ROOT = Path(__file__).resolve().parents[1]
 """The repository checkout."""
 
-PACKAGES = ('darkstore_sim', 'darkstore_slotting', 'darkstore_picker')
+PACKAGES = ('darkstore_sim', 'darkstore_slotting', 'darkstore_picker', 'darkstore_bag')
 
 
 def ensure_workspace_path() -> None:

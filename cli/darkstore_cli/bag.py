@@ -12,7 +12,7 @@ import time
 
 
 def _info(ns: argparse.Namespace) -> int:
-    from darkstore_sim.bag import bag_info
+    from darkstore_bag.bag import bag_info
 
     info = bag_info(ns.bag)
     if ns.json:
@@ -27,7 +27,7 @@ def _info(ns: argparse.Namespace) -> int:
 
 
 def _report(ns: argparse.Namespace) -> int:
-    from darkstore_sim.analysis import write_report
+    from darkstore_bag.analysis import write_report
 
     out = ns.out or Path(ns.bag).with_name(Path(ns.bag).name + '_report')
     figures = write_report(ns.bag, out)
@@ -51,7 +51,7 @@ def print_summary(figures: dict) -> None:
 
 
 def _repair(ns: argparse.Namespace) -> int:
-    from darkstore_sim.bag import repair_bag
+    from darkstore_bag.bag import repair_bag
 
     counts = repair_bag(ns.bag)
     print(f'repaired {ns.bag}: {sum(counts.values())} messages kept '
@@ -64,9 +64,9 @@ def _play(ns: argparse.Namespace) -> int:
     from rclpy.executors import SingleThreadedExecutor
     from rosgraph_msgs.msg import Clock
 
-    from darkstore_sim.bag import iter_raw
+    from darkstore_bag.bag import iter_raw
+    from darkstore_bag.recorder_node import message_class
     from darkstore_sim.qos import COMMANDS, TOPICS
-    from darkstore_sim.recorder_node import message_class
 
     messages = sorted(iter_raw(ns.bag), key=lambda m: m[2])
     if ns.topics:

@@ -105,7 +105,7 @@ def demo_main(argv: list[str]) -> int:
     time.sleep(0.2)
 
     print(f'[5/5] analysing the bag {out / "bag"}', flush=True)
-    from darkstore_sim.analysis import write_report
+    from darkstore_bag.analysis import write_report
 
     figures = write_report(out / 'bag', out / 'report')
     print_summary(figures)

@@ -3,7 +3,7 @@
 """``darkstore launch`` and ``darkstore pick``: bring-up and a pick-list from the terminal.
 
 :class:`Graph` starts the same nodes as ``darkstore.launch.py`` with the same
-parameter file (``share/darkstore_picker/config/darkstore.yaml``), each node a
+parameter file (``share/darkstore_bringup/config/darkstore.yaml``), each node a
 process in its own process group, and stops them in an order that lets the
 recorder see the last statuses (picker, sim, slotting, then recorder).
 """
@@ -20,7 +20,7 @@ import time
 
 from darkstore_cli.ros import executable_path
 
-NODES = (('darkstore_sim', 'recorder_node'), ('darkstore_slotting', 'slotting_node'),
+NODES = (('darkstore_bag', 'recorder_node'), ('darkstore_slotting', 'slotting_node'),
          ('darkstore_sim', 'sim_node'), ('darkstore_picker', 'picker_node'))
 """Start order: the recorder first, so it sees every message."""
 
@@ -29,7 +29,7 @@ def default_params_file() -> Path:
     """Return the bring-up parameter file installed with darkstore_picker."""
     from ament_index_python.packages import get_package_share_directory
 
-    return Path(get_package_share_directory('darkstore_picker')) / 'config' / 'darkstore.yaml'
+    return Path(get_package_share_directory('darkstore_bringup')) / 'config' / 'darkstore.yaml'
 
 
 class Graph:
@@ -157,9 +157,9 @@ def launch_main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(
         prog='darkstore launch',
         description='Start slotting, sim, picker and recorder nodes as `ros2 launch '
-                    'darkstore_picker darkstore.launch.py` does, from the same parameter file.')
+                    'darkstore_bringup darkstore.launch.py` does, from the same parameter file.')
     parser.add_argument('--params-file', type=Path, default=None,
-                        help='parameter file (default: share/darkstore_picker/config/'
+                        help='parameter file (default: share/darkstore_bringup/config/'
                              'darkstore.yaml)')
     parser.add_argument('--namespace', default='', help='namespace of every node')
     parser.add_argument('--policy', default=None, help='picker policy (ppo or a router name)')

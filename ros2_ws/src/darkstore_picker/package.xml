@@ -11,9 +11,6 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>darkstore_msgs</exec_depend>
   <exec_depend>darkstore_sim</exec_depend>
-  <exec_depend>darkstore_slotting</exec_depend>
-  <exec_depend>launch</exec_depend>
-  <exec_depend>launch_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

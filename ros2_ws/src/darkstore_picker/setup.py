@@ -1,6 +1,6 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Install darkstore_picker: modules, node executables under lib/, launch and config files."""
+"""Install darkstore_picker: modules, the picker node under lib/ and the shipped models."""
 
 from glob import glob
 
@@ -15,8 +15,6 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/launch', glob('launch/*.py')),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/models', glob('models/*')),
     ],
     install_requires=['setuptools'],

@@ -1,8 +1,6 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Install darkstore_slotting: modules, node executables under lib/, launch and config files."""
-
-from glob import glob
+"""Install darkstore_slotting: modules and the slotting and order-stream nodes under lib/."""
 
 from setuptools import find_packages, setup
 
@@ -15,8 +13,6 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/launch', glob('launch/*.py')),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

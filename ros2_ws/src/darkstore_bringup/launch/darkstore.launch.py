@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Bring up the darkstore graph: slotting -> sim -> picker, plus the recorder.
 
-``ros2 launch darkstore_picker darkstore.launch.py [namespace:=robot1] [policy:=optimal]
+``ros2 launch darkstore_bringup darkstore.launch.py [namespace:=robot1] [policy:=optimal]
 [layout_file:=/path/layout.json] [record:=true] [bag_path:=bags/run1]``
 (``darkstore launch`` does the same from the same parameter file where
 ``ros2 launch`` is not installed.)
@@ -20,7 +20,7 @@ from launch_ros.actions import Node
 
 def generate_launch_description() -> LaunchDescription:
     """Return the bring-up of the whole graph."""
-    share = get_package_share_directory('darkstore_picker')
+    share = get_package_share_directory('darkstore_bringup')
     ns = LaunchConfiguration('namespace')
     params = LaunchConfiguration('params_file')
     args = [

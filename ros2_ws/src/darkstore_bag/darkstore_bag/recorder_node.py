@@ -6,7 +6,7 @@ Generic: subscriptions are raw (``raw=True``), no per-type code; a topic's type
 comes from the graph (or from :data:`darkstore_sim.qos.TOPICS`). Topics are
 discovered every ``discovery_period`` seconds, so nodes that start late, or
 robots in other namespaces, are recorded too. Chunks are flushed every
-``flush_period`` seconds (:class:`darkstore_sim.bag.BagWriter`); on shutdown
+``flush_period`` seconds (:class:`darkstore_bag.bag.BagWriter`); on shutdown
 the bag is closed and ``metadata.yaml`` written. Received counts per topic
 are published on ``diagnostics`` and logged at the end.
 """
@@ -21,7 +21,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
-from darkstore_sim.bag import BagWriter, typestore
+from darkstore_bag.bag import BagWriter, typestore
 from darkstore_sim.lifetime import run_node
 from darkstore_sim.messages import diagnostics
 from darkstore_sim.qos import COMMANDS, recording_qos, TOPICS

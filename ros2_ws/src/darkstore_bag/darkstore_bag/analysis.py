@@ -3,7 +3,7 @@
 """Replay analysis of a recorded run: per-pick-list table, figures, plots, a report. ROS-free.
 
 Everything is recomputed from the bag alone (decoded with
-:func:`darkstore_sim.bag.typestore`): the layout from the latched ``layout``
+:func:`darkstore_bag.bag.typestore`): the layout from the latched ``layout``
 topic, pick-lists from ``pick_list``, outcomes from ``pick_list_status``,
 moves from ``move`` and the robot's cells from ``robot_state``. Topics are
 matched by base name, so a namespaced run works too.
@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from darkstore_sim.bag import read_messages
+from darkstore_bag.bag import read_messages
 from darkstore_sim.layout import Layout, layout_from_message_fields
 
 STATES = {0: 'ACCEPTED', 1: 'REJECTED', 2: 'IN_PROGRESS', 3: 'COMPLETED', 4: 'FAILED',

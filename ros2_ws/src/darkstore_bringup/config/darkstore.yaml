@@ -1,4 +1,4 @@
-# Parameters of the darkstore graph, read by `ros2 launch darkstore_picker darkstore.launch.py`
+# Parameters of the darkstore graph, read by `ros2 launch darkstore_bringup darkstore.launch.py`
 # and by `darkstore launch` (the same file). Keys use `/**/` so a namespace per robot works.
 # Every parameter is documented in its node (ros2 param describe <node> <name>).
 
