@@ -1,6 +1,6 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Unit tests of darkstore_sim.bag and darkstore_sim.analysis on a bag built in the test."""
+"""Unit tests of darkstore_bag.bag and darkstore_bag.analysis on a bag built in the test."""
 
 import json
 import math
@@ -11,8 +11,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from darkstore_sim import bag as bagmod
-from darkstore_sim.analysis import (
+from darkstore_bag import bag as bagmod
+from darkstore_bag.analysis import (
     load_run,
     pick_list_table,
     summary,
@@ -20,7 +20,7 @@ from darkstore_sim.analysis import (
     visit_counts,
     write_report,
 )
-from darkstore_sim.bag import (
+from darkstore_bag.bag import (
     bag_info,
     BagWriter,
     iter_raw,
@@ -93,7 +93,7 @@ def layout_msg(lay, ns):
 
 def pick_list(pid, skus, ns):
     return mtype(PKG + 'PickList')(
-        header=header(ns), id=pid, skus=np.array(skus, dtype=np.int64),
+        header=header(ns), id=pid, robot_id='', skus=np.array(skus, dtype=np.int64),
         quantities=np.array([], dtype=np.uint32), priority=1,
         deadline=mtype('builtin_interfaces/msg/Time')(sec=0, nanosec=0))
 
@@ -101,7 +101,8 @@ def pick_list(pid, skus, ns):
 def status(pid, state, ns, code=0, reason='', steps=0, optimal=0, collisions=0, done=0,
            total=0, elapsed=0.0):
     return mtype(PKG + 'PickListStatus')(
-        header=header(ns), pick_list_id=pid, state=state, error_code=code, reason=reason,
+        header=header(ns), pick_list_id=pid, robot_id='r1', state=state, error_code=code,
+        reason=reason,
         steps=steps, optimal_steps=optimal, collisions=collisions, picks_done=done,
         picks_total=total, elapsed=mtype('builtin_interfaces/msg/Duration')(
             sec=int(elapsed), nanosec=round((elapsed % 1) * 1e9)))

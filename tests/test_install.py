@@ -51,7 +51,7 @@ def test_package_in_ament_index(pkg):
 def test_interface_definitions_installed():
     share = INSTALL / 'darkstore_msgs' / 'share' / 'darkstore_msgs'
     src = ROOT / 'ros2_ws' / 'src' / 'darkstore_msgs'
-    for kind in ('msg', 'srv'):
+    for kind in ('msg', 'srv', 'action'):
         names = sorted(p.name for p in (src / kind).iterdir())
         assert names
         for name in names:

@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
+from darkstore_bag.analysis import STATES
 from darkstore_picker.dispatcher import State
 from darkstore_picker.validation import ErrorCode, MAX_ID_LENGTH, validate_pick_list, Verdict
-from darkstore_sim.analysis import STATES
 from darkstore_sim.env import default_layout
 from darkstore_sim.layout import Layout, SkuInfo
 from darkstore_sim.store import Store
@@ -44,7 +44,7 @@ def check(pick_id='p1', skus=(1, 2), quantities=None, layout=LAYOUT, max_items=1
 # ------------------------------------------------------- msg constants
 def test_error_codes_equal_msg_constants():
     msg = constants('ERROR')
-    assert len(msg) == 18
+    assert len(msg) == 21
     assert msg == {c.name: int(c) for c in ErrorCode}
 
 

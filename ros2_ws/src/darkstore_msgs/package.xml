@@ -3,7 +3,7 @@
 <package format="3">
   <name>darkstore_msgs</name>
   <version>0.1.0</version>
-  <description>Messages and services of the darkstore picking-robot graph: pick-lists, their status, moves, robot state and the store layout.</description>
+  <description>Messages and services of the darkstore picking-robot graph: pick-lists, their status, moves, robot and fleet state, the store layout, and the pick-list and slotting actions.</description>
   <maintainer email="dev@darkstore.invalid">darkstore developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,7 @@
 
   <depend>builtin_interfaces</depend>
   <depend>std_msgs</depend>
+  <depend>action_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
 

@@ -17,6 +17,7 @@ uint32 cols
 uint8 CELL_FLOOR=0
 uint8 CELL_SHELF=1
 uint8 CELL_DEPOT=2
+uint8 CELL_STATION=3  # a packing-station cell: walkable; pick-lists end with a drop-off there
 uint8[] cells
 
 # Depot cell, (row, col).

@@ -7,6 +7,10 @@ std_msgs/Header header
 # Caller-chosen id, unique among the pick-lists still open on this robot.
 string id
 
+# Robot to run it (its name, as in `robots` of the sim node); empty lets the
+# dispatcher choose. A name the fleet does not have is REJECTED (ERROR_UNKNOWN_ROBOT).
+string robot_id
+
 # Product ids (Instacart product_id) to pick; each must be stored in the layout.
 int64[] skus
 
@@ -18,7 +22,7 @@ uint32[] quantities
 uint8 PRIORITY_LOW=0
 uint8 PRIORITY_NORMAL=1
 uint8 PRIORITY_HIGH=2
-uint8 priority
+uint8 priority 1
 
 # Optional deadline; a zero time means none. A pick-list still running at its
 # deadline ends FAILED with ERROR_DEADLINE.

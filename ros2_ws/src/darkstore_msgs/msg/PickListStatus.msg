@@ -6,6 +6,10 @@ std_msgs/Header header
 # The PickList.id this status is about.
 string pick_list_id
 
+# The robot that runs or ran it (empty until one is assigned, and for the
+# single robot in the root namespace).
+string robot_id
+
 # Lifecycle state.
 uint8 STATE_ACCEPTED=0     # valid and queued
 uint8 STATE_REJECTED=1     # invalid; see error_code and reason (final)
@@ -28,12 +32,15 @@ uint16 ERROR_NO_LAYOUT=8        # no layout received yet
 uint16 ERROR_BAD_QUANTITIES=9   # quantities length differs from skus, or a zero quantity
 uint16 ERROR_BAD_ID=10          # empty or over-long id
 uint16 ERROR_MALFORMED=11       # bytes on pick_list that do not decode as a PickList
+uint16 ERROR_UNKNOWN_ROBOT=12   # robot_id names no robot of the fleet
 uint16 ERROR_TIMEOUT=20         # the robot stopped answering moves
 uint16 ERROR_STEP_CAP=21        # step cap reached before completion
 uint16 ERROR_DEADLINE=22        # deadline passed
 uint16 ERROR_LAYOUT_CHANGED=23  # a different layout arrived while running
 uint16 ERROR_POLICY=24          # the policy could not produce a move
 uint16 ERROR_SHUTDOWN=25        # the picker shut down with this pick-list open
+uint16 ERROR_CANCELLED=26       # cancelled by a client (state CANCELLED)
+uint16 ERROR_HARDWARE=27        # the robot driver reported the move failed
 uint16 error_code
 
 # Human-readable explanation (empty when there is nothing to explain).

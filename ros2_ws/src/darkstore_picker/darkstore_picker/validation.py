@@ -34,12 +34,15 @@ class ErrorCode(IntEnum):
     BAD_QUANTITIES = 9
     BAD_ID = 10
     MALFORMED = 11
+    UNKNOWN_ROBOT = 12
     TIMEOUT = 20
     STEP_CAP = 21
     DEADLINE = 22
     LAYOUT_CHANGED = 23
     POLICY = 24
     SHUTDOWN = 25
+    CANCELLED = 26
+    HARDWARE = 27
 
 
 @dataclass(frozen=True)
