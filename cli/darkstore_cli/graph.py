@@ -6,11 +6,19 @@
 parameter file (``share/darkstore_bringup/config/darkstore.yaml``), each node a
 process in its own process group, and stops them in an order that lets the
 recorder see the last statuses (picker, sim, slotting, then recorder).
+
+Nodes never outlive their launcher: ``darkstore launch`` stops them on SIGINT,
+SIGTERM and SIGHUP whatever dispositions it inherited (a launcher started in
+the background of a non-interactive shell inherits SIGINT ignored), and every
+node is started with the parent-death signal set (Linux ``PR_SET_PDEATHSIG``),
+so even a launcher killed with SIGKILL takes its nodes with it (each then
+stops cleanly on its SIGTERM).
 """
 
 from __future__ import annotations
 
 import argparse
+import ctypes
 import os
 from pathlib import Path
 import signal
@@ -23,6 +31,27 @@ from darkstore_cli.ros import executable_path
 NODES = (('darkstore_bag', 'recorder_node'), ('darkstore_slotting', 'slotting_node'),
          ('darkstore_sim', 'sim_node'), ('darkstore_picker', 'picker_node'))
 """Start order: the recorder first, so it sees every message."""
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: get SIGTERM when the launcher dies (Linux)."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM))
+    except (OSError, AttributeError):  # not Linux: the launcher's handlers still stop nodes
+        pass
+
+
+def _raise_interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def install_launcher_signals() -> None:
+    """Turn SIGINT, SIGTERM and SIGHUP into KeyboardInterrupt, even if inherited as ignored."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _raise_interrupt)
 
 
 def default_params_file() -> Path:
@@ -68,7 +97,8 @@ class Graph:
                 out = open(self.log_dir / f'{name}.log', 'w')  # noqa: SIM115
             self.procs[name] = subprocess.Popen(
                 self.command(package, name), env=self.env, stdout=out,
-                stderr=subprocess.STDOUT if out else None, start_new_session=True)
+                stderr=subprocess.STDOUT if out else None, start_new_session=True,
+                preexec_fn=_die_with_parent)
             if name == 'recorder_node':
                 time.sleep(0.5)
 
@@ -125,31 +155,44 @@ class Graph:
         return [n for n, p in self.procs.items() if p.poll() is not None]
 
     def stop(self, timeout: float = 10.0) -> dict[str, int]:
-        """SIGTERM picker, sim, slotting, then the recorder; SIGKILL what hangs."""
+        """SIGTERM picker, sim, slotting, then the recorder; SIGKILL what hangs.
+
+        The recorder drains while other publishers remain (``shutdown_grace``);
+        once this graph's own nodes are gone, a second SIGTERM tells it that
+        whatever still publishes is not ours to wait for.
+        """
         codes = {}
         for name in reversed(list(self.procs)):
             if name == 'recorder_node':
                 continue
             codes[name] = self._stop_one(name, timeout)
         if 'recorder_node' in self.procs:
-            time.sleep(0.5)  # the last statuses reach the recorder
-            codes['recorder_node'] = self._stop_one('recorder_node', timeout)
+            codes['recorder_node'] = self._stop_one('recorder_node', timeout, hurry_after=1.0)
         self.procs.clear()
         return codes
 
-    def _stop_one(self, name: str, timeout: float) -> int:
+    def _stop_one(self, name: str, timeout: float, hurry_after: float | None = None) -> int:
         proc = self.procs[name]
         if proc.poll() is None:
-            try:
-                os.killpg(proc.pid, signal.SIGTERM)
-            except ProcessLookupError:
-                pass
+            self._signal(proc, signal.SIGTERM)
+            if hurry_after is not None:
+                try:
+                    proc.wait(timeout=hurry_after)
+                except subprocess.TimeoutExpired:
+                    self._signal(proc, signal.SIGTERM)
             try:
                 proc.wait(timeout=timeout)
             except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
+                self._signal(proc, signal.SIGKILL)
                 proc.wait(timeout=5)
         return proc.returncode
+
+    @staticmethod
+    def _signal(proc: subprocess.Popen, sig: int) -> None:
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            pass
 
 
 def launch_main(argv: list[str]) -> int:
@@ -180,17 +223,20 @@ def launch_main(argv: list[str]) -> int:
     except (FileNotFoundError, LookupError) as exc:
         sys.stderr.write(f'darkstore launch: {exc}\n')
         return 2
-    graph.start()
-    if not graph.wait_ready():
-        sys.stderr.write(f'darkstore launch: graph not ready (exited: {graph.failed()})\n')
-    print(f'darkstore launch: started {", ".join(graph.procs)}; Ctrl-C stops', flush=True)
+    install_launcher_signals()
     try:
+        graph.start()
+        if not graph.wait_ready():
+            sys.stderr.write(f'darkstore launch: graph not ready (exited: {graph.failed()})\n')
+        print(f'darkstore launch: started {", ".join(graph.procs)}; Ctrl-C stops', flush=True)
         while not graph.failed():
             time.sleep(0.5)
         sys.stderr.write(f'darkstore launch: {graph.failed()} exited; stopping the rest\n')
         return_code = 1
     except KeyboardInterrupt:
         return_code = 0
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_IGN)  # a second signal must not cut the stop short
     graph.stop()
     return return_code
 

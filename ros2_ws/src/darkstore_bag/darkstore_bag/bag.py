@@ -23,6 +23,14 @@ import struct
 from typing import Any, Iterator
 
 from rosbags.highlevel import AnyReader
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
@@ -55,6 +63,21 @@ def typestore() -> Any:
     return store
 
 
+def offered_qos(reliable: bool, transient_local: bool, depth: int) -> Qos:
+    """Return the rosbag2 QoS record of a publisher (``offered_qos_profiles`` in metadata).
+
+    ``ros2 bag play`` republishes each topic with the profile recorded here, so a
+    latched topic (reliable, transient local, depth 1) stays latched on replay.
+    """
+    zero = QosTime(0, 0)  # rosbag2's "default" for deadline, lifespan and lease
+    return Qos(history=QosHistory.KEEP_LAST, depth=int(depth),
+               reliability=QosReliability.RELIABLE if reliable else QosReliability.BEST_EFFORT,
+               durability=(QosDurability.TRANSIENT_LOCAL if transient_local
+                           else QosDurability.VOLATILE),
+               deadline=zero, lifespan=zero, liveliness=QosLiveliness.AUTOMATIC,
+               liveliness_lease_duration=zero, avoid_ros_namespace_conventions=False)
+
+
 @dataclass
 class BagWriter:
     """Write raw CDR messages to a new bag folder; counts what it wrote per topic."""
@@ -71,11 +94,15 @@ class BagWriter:
         self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
 
-    def add_topic(self, topic: str, msgtype: str) -> None:
-        """Declare a topic (type like ``darkstore_msgs/msg/PickList``) before writing to it."""
+    def add_topic(self, topic: str, msgtype: str, qos: Qos | None = None) -> None:
+        """Declare a topic (type like ``darkstore_msgs/msg/PickList``) before writing to it.
+
+        ``qos`` is the publishers' profile, written to ``metadata.yaml`` for replay.
+        """
         if topic not in self.connections:
-            self.connections[topic] = self._writer.add_connection(topic, msgtype,
-                                                                  typestore=typestore())
+            self.connections[topic] = self._writer.add_connection(
+                topic, msgtype, typestore=typestore(),
+                offered_qos_profiles=[qos] if qos is not None else ())
             self.counts[topic] = 0
 
     def write(self, topic: str, stamp_ns: int, data: bytes) -> None:

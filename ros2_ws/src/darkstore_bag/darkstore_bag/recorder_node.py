@@ -6,9 +6,15 @@ Generic: subscriptions are raw (``raw=True``), no per-type code; a topic's type
 comes from the graph (or from :data:`darkstore_sim.qos.TOPICS`). Topics are
 discovered every ``discovery_period`` seconds, so nodes that start late, or
 robots in other namespaces, are recorded too. Chunks are flushed every
-``flush_period`` seconds (:class:`darkstore_bag.bag.BagWriter`); on shutdown
-the bag is closed and ``metadata.yaml`` written. Received counts per topic
-are published on ``diagnostics`` and logged at the end.
+``flush_period`` seconds (:class:`darkstore_bag.bag.BagWriter`).
+
+Shutdown: the recorder outlives the nodes it records. On SIGINT/SIGTERM/SIGHUP
+(``ros2 launch`` signals every node at once) it keeps recording until no other
+node publishes on any recorded topic, or ``shutdown_grace`` seconds pass (a
+second signal cuts the wait short), so the final statuses a picker sends on
+its way out are in the bag. Then the bag is closed and ``metadata.yaml``
+written. Received counts per topic are published on ``diagnostics`` and
+logged at the end.
 """
 
 from __future__ import annotations
@@ -20,9 +26,10 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from darkstore_bag.bag import BagWriter, typestore
-from darkstore_sim.lifetime import run_node
+from darkstore_bag.bag import BagWriter, offered_qos, typestore
+from darkstore_sim.lifetime import run_node, spin_until
 from darkstore_sim.messages import diagnostics
 from darkstore_sim.qos import COMMANDS, recording_qos, TOPICS
 
@@ -34,6 +41,13 @@ def message_class(msgtype: str) -> Any:
     """Import the Python class of ``pkg/msg/Type``."""
     pkg, kind, name = msgtype.split('/')
     return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+
+
+def bag_qos(profile: QoSProfile):
+    """Return the bag's record of an rclpy QoS profile."""
+    return offered_qos(profile.reliability == ReliabilityPolicy.RELIABLE,
+                       profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+                       max(1, int(profile.depth)))
 
 
 class RecorderNode(Node):
@@ -50,6 +64,9 @@ class RecorderNode(Node):
         p('discovery_period', 0.5, ParameterDescriptor(description='seconds between scans'))
         p('flush_period', 1.0, ParameterDescriptor(
             description='seconds between chunk flushes (the most a crash can lose)'))
+        p('shutdown_grace', 10.0, ParameterDescriptor(
+            description='on a stop signal, seconds to go on recording while other nodes '
+                        'still publish on recorded topics (their last messages reach the bag)'))
         path = self.get_parameter('bag_path').value or time.strftime(
             'bags/darkstore_%Y%m%d_%H%M%S')
         wanted = [t for t in self.get_parameter('topics').value if t]
@@ -88,14 +105,18 @@ class RecorderNode(Node):
         """Record ``topic`` from now on."""
         if topic in self.subs:
             return
+        profile = TOPICS.get(topic.rsplit('/', 1)[-1], (None, None))[1]
+        if profile is None:  # not one of ours: record what its publishers offer
+            offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
+            profile = offered[0] if offered else COMMANDS
         try:
             cls = message_class(msgtype)
-            self.bag.add_topic(topic, msgtype)
+            self.bag.add_topic(topic, msgtype, bag_qos(profile))
         except (ImportError, AttributeError, KeyError, ValueError) as exc:
             self.get_logger().warning(f'cannot record {topic} ({msgtype}): {exc}')
             self.subs[topic] = None
             return
-        qos = recording_qos(TOPICS.get(topic.rsplit('/', 1)[-1], (None, COMMANDS))[1])
+        qos = recording_qos(profile)
         self.subs[topic] = self.create_subscription(
             cls, topic, lambda data, t=topic: self.on_message(t, data), qos, raw=True)
         self.get_logger().debug(f'recording {topic} [{msgtype}]')
@@ -111,8 +132,20 @@ class RecorderNode(Node):
             f'{self.get_fully_qualified_name()}: bag', 'darkstore_recorder', True,
             str(self.bag.path), self.bag.counts, self.get_clock().now().to_msg()))
 
+    def other_publishers(self) -> int:
+        """Return how many publishers of other nodes the recorded topics still have."""
+        me = (self.get_name(), self.get_namespace())
+        return sum(1 for topic in self.subs for info in self.get_publishers_info_by_topic(topic)
+                   if (info.node_name, info.node_namespace) != me)
+
     def close(self) -> None:
-        """Close the bag (summary + metadata.yaml) and log the counts."""
+        """Drain until the recorded nodes are gone (or the grace ends), then close the bag."""
+        grace = float(self.get_parameter('shutdown_grace').value)
+        before = sum(self.bag.counts.values())
+        gone = spin_until(self, lambda: self.other_publishers() == 0, grace, hurry_after=1)
+        self.get_logger().info(
+            f'drained {sum(self.bag.counts.values()) - before} messages after the stop signal '
+            f'({"every recorded node is gone" if gone else f"grace of {grace:.1f} s ended"})')
         self.bag.close()
         self.get_logger().info(f'bag {self.bag.path} closed: {self.bag.counts}')
 

@@ -37,6 +37,7 @@ from darkstore_msgs.msg import Move, PickList, PickListStatus, RobotState
 from darkstore_msgs.srv import StartTask
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.duration import Duration as RclDuration
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
@@ -305,7 +306,8 @@ class PickerNode(Node):
             events = self.core.cancel_all(ErrorCode.SHUTDOWN, 'picker shut down', self.now())
             self.emit(events)  # each final status also closes its journal entry
             if events:
-                time.sleep(0.2)  # let DDS deliver the last statuses
+                # Reliable readers (clients, the recorder) acknowledge what they got.
+                self.status_pub.wait_for_all_acked(RclDuration(seconds=2.0))
         if self.journal:
             self.journal.close()
 

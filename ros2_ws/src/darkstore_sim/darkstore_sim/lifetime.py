@@ -2,48 +2,107 @@
 # SPDX-License-Identifier: Apache-2.0
 """How every darkstore node lives and ends: one ``main`` body for all of them.
 
-``rclpy`` normally shuts the context down on SIGINT/SIGTERM before the node
-code can react. A node that must still publish or write on the way out (the
-picker's final statuses, the recorder's bag summary) passes ``on_stop``: then
-the signals raise :class:`KeyboardInterrupt` instead, and ``on_stop(node)``
-runs while the context is still up.
+A signal must never kill a node in the middle of a callback, nor shut the
+context down under it (rclpy's own handlers do both: a publish after SIGINT
+raised ``RCLError: publisher's context is invalid`` and the sim died with exit
+code 1). So :func:`run_node` installs its own handlers for SIGINT, SIGTERM and
+SIGHUP (whatever the process inherited: a node started from a non-interactive
+shell inherits SIGINT *ignored*). A signal only sets a flag; the spin loop
+checks it between callbacks, so the callback in progress always finishes.
+Then ``on_stop(node)`` runs with the context still up (the picker reports its
+open pick-lists, the recorder drains and closes its bag; both may keep
+spinning through :func:`spin_for` / :func:`spin_until`), the node is
+destroyed and the context shut down. A second signal during ``on_stop`` asks
+it to hurry (:func:`stop_requested` counts them).
 """
 
 from __future__ import annotations
 
 import signal
+import threading
+import time
 from typing import Callable, TypeVar
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 N = TypeVar('N', bound=Node)
 
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+"""Signals that end a node cleanly."""
 
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
+_signals = {'count': 0}
+_stop = threading.Event()
+
+
+def _on_signal(signum: int, frame: object) -> None:
+    _signals['count'] += 1
+    _stop.set()
+
+
+def stop_requested() -> int:
+    """Return how many stop signals this process has received (0 = keep running)."""
+    return _signals['count']
+
+
+def install_stop_handlers() -> None:
+    """Make SIGINT, SIGTERM and SIGHUP set the stop flag (also when inherited as ignored)."""
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, _on_signal)
+
+
+def spin_until(node: Node, predicate: Callable[[], bool], timeout: float,
+               hurry_after: int = 0) -> bool:
+    """Spin ``node``'s executor until ``predicate()`` holds or ``timeout`` seconds pass.
+
+    With ``hurry_after = k > 0`` it also returns once more than ``k`` stop
+    signals arrived (a second Ctrl-C). Returns the predicate's last value.
+    """
+    executor = node.executor
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        if hurry_after and stop_requested() > hurry_after:
+            break
+        if executor is None or not node.context.ok():
+            time.sleep(0.05)
+        else:
+            executor.spin_once(timeout_sec=0.05)
+    return predicate()
+
+
+def spin_for(node: Node, seconds: float) -> None:
+    """Keep serving ``node``'s callbacks for ``seconds`` (e.g. to let DDS deliver)."""
+    spin_until(node, lambda: False, seconds)
 
 
 def run_node(factory: Callable[[], N], args: list[str] | None = None,
-             on_stop: Callable[[N], None] | None = None) -> None:
-    """Build the node, spin it until shutdown, then clean up (``on_stop`` first)."""
-    if on_stop is None:
-        rclpy.init(args=args)
-    else:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-        signal.signal(signal.SIGTERM, _interrupt)
-        signal.signal(signal.SIGINT, _interrupt)
+             on_stop: Callable[[N], None] | None = None,
+             executor: Executor | None = None) -> None:
+    """Build the node, spin it until a stop signal, run ``on_stop``, then clean up.
+
+    ``executor`` defaults to a :class:`SingleThreadedExecutor`; nodes with
+    action servers or long work pass a multi-threaded one.
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    install_stop_handlers()
+    executor = executor or SingleThreadedExecutor()
     node = None
     try:
         node = factory()
-        rclpy.spin(node)
+        executor.add_node(node)
+        while not _stop.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+        if on_stop is not None and rclpy.ok():
+            on_stop(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         if node is not None:
-            if on_stop is not None:
-                on_stop(node)
+            executor.remove_node(node)
             node.destroy_node()
+        executor.shutdown()
         rclpy.try_shutdown()
