@@ -10,7 +10,7 @@ from darkstore_msgs.msg import PickList, PickListStatus
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from darkstore_sim.qos import COMMANDS, STATUS
+from darkstore_sim.qos import COMMANDS, readers_ready, STATUS
 
 STATE_NAMES = {v: k[len('STATE_'):] for k, v in vars(PickListStatus).items()
                if k.startswith('STATE_')}
@@ -56,8 +56,12 @@ class PickClient:
 
     def pick(self, pick_id: str, skus: list[int], priority: int = 1, timeout: float = 60.0,
              echo: bool = False) -> PickListStatus | None:
-        """Publish one pick-list once the picker listens; return its final status."""
-        if not self.spin_for(min(timeout, 15.0), lambda: self.pub.get_subscription_count() > 0):
+        """Publish one pick-list once the picker and every other reader listen.
+
+        Returns its final status, or None when none came within ``timeout``.
+        """
+        if not self.spin_for(min(timeout, 15.0),
+                             lambda: readers_ready(self.node, self.pub, 'pick_list')):
             return None
         self.spin_for(0.3)  # let our status subscription match as well
         self.pub.publish(PickList(id=pick_id, skus=skus, priority=priority))

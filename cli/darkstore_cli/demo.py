@@ -89,7 +89,7 @@ def demo_main(argv: list[str]) -> int:
             [sys.executable, str(executable_path('darkstore_slotting', 'order_stream_node')),
              '--ros-args', '-p', f'data_dir:={data}', '-p', f'format:={fmt}',
              '-p', f'count:={ns.pick_lists}', '-p', f'rate:={ns.rate}',
-             '-p', f'seed:={ns.seed + 1}', '-p', 'min_subscribers:=2'],
+             '-p', f'seed:={ns.seed + 1}'],
             timeout=ns.timeout, capture_output=True, text=True)
         tail = [line for line in stream.stdout.splitlines() + stream.stderr.splitlines()
                 if 'stream done' in line or 'Error' in line]

@@ -15,6 +15,10 @@ States (``State`` values equal ``darkstore_msgs/PickListStatus.STATE_*``)::
     ACCEPTED (queued, by priority then arrival) ──start──▶ IN_PROGRESS
        IN_PROGRESS ──all picked──▶ COMPLETED
        IN_PROGRESS ──timeout / step cap / deadline / layout changed──▶ FAILED
+    ACCEPTED or IN_PROGRESS ──cancel──▶ CANCELLED
+
+A paused dispatcher (an operator's pause) sends no move and starts nothing; the
+running pick-list keeps its progress and its move timeout restarts on resume.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ import itertools
 from typing import Callable, Sequence
 
 from darkstore_picker.policy import Policy
-from darkstore_picker.validation import ErrorCode, validate_pick_list
+from darkstore_picker.validation import ErrorCode, shown_id, validate_pick_list, Verdict
 from darkstore_sim.layout import Layout
 from darkstore_sim.routers import optimal_length
 from darkstore_sim.store import Cell, Direction
@@ -76,6 +80,7 @@ class Status:
     picks_done: int = 0
     picks_total: int = 0
     elapsed: float = 0.0
+    robot: str = ''
 
 
 @dataclass(frozen=True)
@@ -110,6 +115,7 @@ class Dispatcher:
         queue_size: most pick-lists waiting (the running one not counted).
         step_cap: moves after which a pick-list fails with STEP_CAP.
         move_timeout: seconds without an answer from the twin before FAILED/TIMEOUT.
+        robot: name of the robot this dispatcher drives (reported in every status).
     """
 
     make_policy: Callable[[Layout], Policy]
@@ -117,6 +123,8 @@ class Dispatcher:
     queue_size: int = 100
     step_cap: int = 200
     move_timeout: float = 2.0
+    robot: str = ''
+    paused: bool = False
     layout: Layout | None = None
     layout_hash: str = ''
     policy: Policy | None = None
@@ -127,6 +135,8 @@ class Dispatcher:
     _queue: list = field(default_factory=list)
     _order: itertools.count = field(default_factory=itertools.count)
     _queued: dict[str, Job] = field(default_factory=dict)
+    _next_policy: Policy | None = None
+    _last_view: RobotView | None = None
 
     # ----------------------------------------------------------- layout
     def set_layout(self, layout: Layout, layout_hash: str, now: float) -> list[Status]:
@@ -149,6 +159,13 @@ class Dispatcher:
                                        f'SKUs {missing[:5]} are not in the new layout', now))
         return out
 
+    def replace_policy(self, policy: Policy) -> None:
+        """Use ``policy`` from the next pick-list on (the running one keeps its policy)."""
+        if self.active is None and self.pending is None:
+            self.policy = policy
+        else:
+            self._next_policy = policy
+
     # ------------------------------------------------------------ queue
     @property
     def open_ids(self) -> set[str]:
@@ -165,22 +182,31 @@ class Dispatcher:
         return len(self._queued)
 
     def submit(self, pick_id: str, skus: Sequence[int], quantities: Sequence[int],
-               priority: int, deadline: float | None, now: float) -> Status:
-        """Validate and queue a pick-list: ACCEPTED or REJECTED (with the reason)."""
+               priority: int, deadline: float | None, now: float,
+               robot_id: str = '') -> Status:
+        """Validate and queue a pick-list: ACCEPTED or REJECTED (with the reason).
+
+        ``robot_id`` (``PickList.robot_id``) must be empty or this dispatcher's robot.
+        """
         verdict = validate_pick_list(pick_id, skus, quantities, self.layout, self.max_items,
                                      self.open_ids)
+        if verdict.ok and robot_id and robot_id != self.robot:
+            verdict = Verdict(ErrorCode.UNKNOWN_ROBOT,
+                              f'robot {shown_id(robot_id)!r} does not exist here (this picker '
+                              f'drives {self.robot or "the robot of its namespace"!r})')
         n = len(skus) if isinstance(skus, (list, tuple)) else 0
         if not verdict.ok:
-            return Status(str(pick_id), State.REJECTED, verdict.code, verdict.reason,
-                          picks_total=n)
+            return Status(shown_id(pick_id), State.REJECTED, verdict.code, verdict.reason,
+                          picks_total=n, robot=self.robot)
         if len(self._queued) >= self.queue_size:
             return Status(pick_id, State.REJECTED, ErrorCode.QUEUE_FULL,
-                          f'queue is full ({self.queue_size} waiting)', picks_total=n)
+                          f'queue is full ({self.queue_size} waiting)', picks_total=n,
+                          robot=self.robot)
         job = Job(pick_id, list(skus), int(priority), now, deadline)
         self._queued[pick_id] = job
         heapq.heappush(self._queue, (-job.priority, next(self._order), pick_id))
         return Status(pick_id, State.ACCEPTED, picks_total=n,
-                      reason=f'queued at position {len(self._queued)}')
+                      reason=f'queued at position {len(self._queued)}', robot=self.robot)
 
     def _drop(self, pick_id: str) -> None:
         self._queued.pop(pick_id, None)
@@ -192,7 +218,7 @@ class Dispatcher:
 
         It is pending until :meth:`start` or :meth:`fail_start`.
         """
-        if self.active is not None or self.pending is not None:
+        if self.active is not None or self.pending is not None or self.paused:
             return None
         while self._queue:
             _, _, pick_id = heapq.heappop(self._queue)
@@ -222,6 +248,26 @@ class Dispatcher:
         self._queue.clear()
         return out
 
+    def cancel(self, pick_id: str, now: float, reason: str = 'cancelled by a client'
+               ) -> list[Status]:
+        """End a queued or running pick-list CANCELLED; ``[]`` when no open one has that id."""
+        if pick_id in self._queued:
+            job = self._queued[pick_id]
+            self._drop(pick_id)
+            return [self._final(job, State.CANCELLED, ErrorCode.CANCELLED, reason, now)]
+        for job in (self.active, self.pending):
+            if job is not None and job.pick_id == pick_id:
+                return [self._final(job, State.CANCELLED, ErrorCode.CANCELLED, reason, now)]
+        return []
+
+    def set_paused(self, paused: bool, now: float) -> list[Status | MoveCommand]:
+        """Pause (no move, no start) or resume (the next move of the running pick-list)."""
+        was, self.paused = self.paused, bool(paused)
+        if was and not self.paused and self.active is not None and self._last_view is not None:
+            self.waiting_since = now
+            return self.on_state(self._last_view, now, fresh=True)
+        return []
+
     # ------------------------------------------------------------- run
     def start(self, job: Job, view: RobotView, now: float) -> list[Status | MoveCommand]:
         """Begin a task the twin accepted: IN_PROGRESS and the first move (or COMPLETED)."""
@@ -229,6 +275,8 @@ class Dispatcher:
             return []  # it ended meanwhile (layout change, cancel_all): its final is out
         self.pending = None
         self.active = job
+        if self._next_policy is not None:
+            self.policy, self._next_policy = self._next_policy, None
         self.seq = max(self.seq, view.last_seq)  # continue the twin's sequence (restarts)
         job.started_at = now
         store = self.layout.store
@@ -261,6 +309,7 @@ class Dispatcher:
             return []
         job.steps, job.collisions = view.steps, view.collisions
         job.picks_done = len(view.picked)
+        self._last_view = view
         if not view.remaining:
             return [self._final(job, State.COMPLETED, ErrorCode.NONE, '', now)]
         if job.deadline is not None and now >= job.deadline:
@@ -268,6 +317,8 @@ class Dispatcher:
         if job.steps >= self.step_cap:
             return [self._final(job, State.FAILED, ErrorCode.STEP_CAP,
                                 f'{job.steps} moves without completing (step_cap)', now)]
+        if self.paused:
+            return []  # set_paused(False) sends the next move
         try:
             direction = self.policy.act(view.cell, list(view.remaining))
         except Exception as exc:  # noqa: BLE001 - any policy fault fails the job, not the node
@@ -279,7 +330,7 @@ class Dispatcher:
     def on_tick(self, now: float) -> list[Status]:
         """Clock tick: fail the running pick-list if the twin stopped answering."""
         job = self.active
-        if job is None:
+        if job is None or self.paused:
             return []
         if now - self.waiting_since > self.move_timeout:
             return [self._final(job, State.FAILED, ErrorCode.TIMEOUT,
@@ -290,12 +341,16 @@ class Dispatcher:
     def _status(self, job: Job, state: State, now: float, code: ErrorCode = ErrorCode.NONE,
                 reason: str = '') -> Status:
         return Status(job.pick_id, state, code, reason, job.steps, job.optimal_steps,
-                      job.collisions, job.picks_done, len(job.skus), now - job.accepted_at)
+                      job.collisions, job.picks_done, len(job.skus), now - job.accepted_at,
+                      self.robot)
 
     def _final(self, job: Job, state: State, code: ErrorCode, reason: str,
                now: float) -> Status:
         if self.active is job:
             self.active = None
+            self._last_view = None
+            if self._next_policy is not None:
+                self.policy, self._next_policy = self._next_policy, None
         if self.pending is job:
             self.pending = None
         return self._status(job, state, now, code, reason)

@@ -29,25 +29,29 @@ from __future__ import annotations
 from dataclasses import replace
 import os
 from pathlib import Path
-import time
 
 from builtin_interfaces.msg import Duration
+from darkstore_msgs.action import ExecutePickList
 from darkstore_msgs.msg import Layout as LayoutMsg
 from darkstore_msgs.msg import Move, PickList, PickListStatus, RobotState
-from darkstore_msgs.srv import StartTask
+from darkstore_msgs.srv import CancelPickList, SetRobotPaused, StartTask
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.duration import Duration as RclDuration
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
+from rclpy.task import Future
 
 from darkstore_picker.dispatcher import Dispatcher, Job, MoveCommand, RobotView, State, Status
 from darkstore_picker.journal import Journal
 from darkstore_picker.policy import make_policy, PolicyError
-from darkstore_picker.validation import ErrorCode
+from darkstore_picker.validation import ErrorCode, shown_id
 from darkstore_sim.layout import LayoutError, load_layout
 from darkstore_sim.lifetime import run_node
 from darkstore_sim.messages import diagnostics, layout_from_msg
+from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import COMMANDS, LATCHED, STATUS
 
 
@@ -57,26 +61,32 @@ class PickerNode(Node):
     def __init__(self) -> None:
         super().__init__('picker_node')
         p = self.declare_parameter
-        p('policy', 'ppo', ParameterDescriptor(
-            description="'ppo' (the learned policy) or a router: optimal, nearest, sshape, "
-                        'largest_gap, return'))
-        p('model_path', '', ParameterDescriptor(
-            description="PPO checkpoint (.zip with its .json card); '' = the shipped model"))
-        p('max_items', 10, ParameterDescriptor(description='most SKUs per pick-list'))
-        p('queue_size', 100, ParameterDescriptor(
-            description='most pick-lists waiting; a full queue rejects with QUEUE_FULL'))
-        p('step_cap', 200, ParameterDescriptor(
-            description='moves after which a pick-list fails with STEP_CAP'))
-        p('move_timeout', 2.0, ParameterDescriptor(
-            description='seconds without a robot_state answer before FAILED/TIMEOUT'))
-        p('layout_file', '', ParameterDescriptor(
-            description="layout.json to use from the start; '' = the latched `layout` topic "
-                        '(a layout on the topic replaces the file)'))
-        p('journal_file', '', ParameterDescriptor(
-            description="journal of open pick-lists, resumed after a crash; '' = "
-                        '$ROS_HOME/darkstore/<node name>.journal.jsonl; "none" = no journal'))
-        p('start_timeout', 5.0, ParameterDescriptor(
-            description='seconds to wait for the sim start_task service per pick-list'))
+        p('policy', 'ppo', live(
+            "'ppo' (the learned policy) or a router: optimal, nearest, sshape, largest_gap, "
+            'return; a change applies from the next pick-list'))
+        p('model_path', '', live(
+            "PPO checkpoint (.zip with its .json card); '' = the shipped model"))
+        p('max_items', 10, live('most SKUs per pick-list', int_range=(1, 16)))
+        p('queue_size', 100, live(
+            'most pick-lists waiting; a full queue rejects with QUEUE_FULL',
+            int_range=(1, 100000)))
+        p('step_cap', 200, live('moves after which a pick-list fails with STEP_CAP',
+                                int_range=(1, 1000000)))
+        p('move_timeout', 2.0, live(
+            'seconds (node clock) without a robot_state answer before FAILED/TIMEOUT',
+            float_range=(0.01, 3600.0)))
+        p('start_timeout', 5.0, live(
+            'seconds (node clock) to wait for the sim start_task service per pick-list',
+            float_range=(0.01, 3600.0)))
+        p('robot_id', '', read_only(
+            "the robot this picker drives, reported in every status; a PickList.robot_id "
+            "naming another robot is REJECTED/UNKNOWN_ROBOT ('' = the robot of the namespace)"))
+        p('layout_file', '', read_only(
+            "layout.json to use from the start; '' = the latched `layout` topic "
+            '(a layout on the topic replaces the file)'))
+        p('journal_file', '', read_only(
+            "journal of open pick-lists, resumed after a crash; '' = "
+            '$ROS_HOME/darkstore/<node name>.journal.jsonl; "none" = no journal'))
         g = self.get_parameter
         self.policy_name = str(g('policy').value)
         self.model_path = str(g('model_path').value)
@@ -88,7 +98,9 @@ class PickerNode(Node):
         self.core = Dispatcher(
             make_policy=lambda _layout: make_policy(self.policy_name, self.model_path or None),
             max_items=int(g('max_items').value), queue_size=int(g('queue_size').value),
-            step_cap=int(g('step_cap').value), move_timeout=float(g('move_timeout').value))
+            step_cap=int(g('step_cap').value), move_timeout=float(g('move_timeout').value),
+            robot=str(g('robot_id').value))
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         self.status_pub = self.create_publisher(PickListStatus, 'pick_list_status', STATUS)
         self.move_pub = self.create_publisher(Move, 'move', COMMANDS)
         # Raw, so bytes that do not decode are rejected with a reason, not dropped unseen.
@@ -97,9 +109,18 @@ class PickerNode(Node):
         self.create_subscription(LayoutMsg, 'layout', self.on_layout, LATCHED)
         self.create_subscription(RobotState, 'robot_state', self.on_state, COMMANDS)
         self.start_client = self.create_client(StartTask, 'start_task')
+        self.create_service(CancelPickList, 'cancel_pick_list', self.on_cancel)
+        self.create_service(SetRobotPaused, 'set_robot_paused', self.on_set_paused)
+        self.goals: dict[str, Future] = {}  # pick-list id -> final status, for action goals
+        self.feedback: dict[str, object] = {}  # pick-list id -> its goal handle
+        self.action_server = ActionServer(
+            self, ExecutePickList, 'execute_pick_list', execute_callback=self.execute_goal,
+            goal_callback=lambda _goal: GoalResponse.ACCEPT,
+            cancel_callback=self.on_cancel_goal)
         self.starting: tuple[Job, float] | None = None  # job whose start_task is in flight
         self.twin_hash = ''  # layout hash the sim last reported: start only when it is ours
-        self.counts = {'received': 0, 'rejected': 0, 'completed': 0, 'failed': 0}
+        self.counts = {'received': 0, 'rejected': 0, 'completed': 0, 'failed': 0,
+                       'cancelled': 0}
         self.journal = self.open_journal(str(g('journal_file').value))
         self.resume = list(self.journal.recovered) if self.journal else []
         if self.resume:
@@ -118,6 +139,32 @@ class PickerNode(Node):
         self.get_logger().info(f'picker ready: policy={self.policy_name}, '
                                f'max_items={self.core.max_items}, '
                                f'queue_size={self.core.queue_size}')
+
+    # ------------------------------------------------------- parameters
+    def on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        """Apply live parameters, or refuse the whole change with the reason."""
+        values = {p.name: p.value for p in params}
+        policy = str(values.get('policy', self.policy_name))
+        model = str(values.get('model_path', self.model_path))
+        new_policy = None
+        if 'policy' in values or 'model_path' in values:
+            try:
+                new_policy = make_policy(policy, model or None)
+            except PolicyError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        if new_policy is not None:
+            self.policy_name, self.model_path = policy, model
+            self.core.replace_policy(new_policy)
+            self.get_logger().info(f'policy {policy} from the next pick-list on')
+        for name, attr, kind in (('max_items', 'max_items', int),
+                                 ('queue_size', 'queue_size', int),
+                                 ('step_cap', 'step_cap', int),
+                                 ('move_timeout', 'move_timeout', float)):
+            if name in values:
+                setattr(self.core, attr, kind(values[name]))
+        if 'start_timeout' in values:
+            self.start_timeout = float(values['start_timeout'])
+        return SetParametersResult(successful=True)
 
     def open_journal(self, value: str) -> Journal | None:
         """Open the journal named by the ``journal_file`` parameter."""
@@ -154,10 +201,12 @@ class PickerNode(Node):
             'ready' if ready else 'waiting for layout and twin', values,
             self.get_clock().now().to_msg()))
 
-    @staticmethod
-    def now() -> float:
-        """Monotonic seconds (timeouts must not jump with the wall clock)."""
-        return time.monotonic()
+    def now(self) -> float:
+        """Seconds on the node's clock: every timeout and deadline is measured on it.
+
+        With ``use_sim_time`` that is the sim's ``/clock``; otherwise the system clock.
+        """
+        return self.get_clock().now().nanoseconds * 1e-9
 
     # ---------------------------------------------------------- inputs
     def on_layout(self, msg: LayoutMsg) -> None:
@@ -188,11 +237,10 @@ class PickerNode(Node):
         """Validate, then ACCEPTED (queued) or REJECTED."""
         self.counts['received'] += 1
         deadline = None
-        if msg.deadline.sec or msg.deadline.nanosec:
-            wall = msg.deadline.sec + msg.deadline.nanosec * 1e-9
-            deadline = self.now() + (wall - self.get_clock().now().nanoseconds * 1e-9)
+        if msg.deadline.sec or msg.deadline.nanosec:  # a time on this node's clock
+            deadline = msg.deadline.sec + msg.deadline.nanosec * 1e-9
         status = self.core.submit(msg.id, list(msg.skus), list(msg.quantities), msg.priority,
-                                  deadline, self.now())
+                                  deadline, self.now(), robot_id=msg.robot_id)
         if status.state == State.ACCEPTED and self.journal:
             self.journal.opened(msg.id, list(msg.skus), msg.priority)
         self.emit([status])
@@ -204,6 +252,8 @@ class PickerNode(Node):
         view = self.view(msg)
         if view is not None:
             self.emit(self.core.on_state(view, self.now()))
+            if self.feedback:
+                self.send_feedback(view)
         self.try_start()
 
     def on_tick(self) -> None:
@@ -269,6 +319,74 @@ class PickerNode(Node):
             return
         self.emit(self.core.start(job, view, now))
 
+    # ------------------------------------------------- operator commands
+    def on_cancel(self, req: CancelPickList.Request,
+                  res: CancelPickList.Response) -> CancelPickList.Response:
+        """Service: end a queued or running pick-list CANCELLED."""
+        events = self.core.cancel(req.pick_list_id, self.now())
+        self.emit(events)
+        res.success = bool(events)
+        res.message = ('cancelled' if events else
+                       f'no open pick-list {shown_id(req.pick_list_id)!r}')
+        self.try_start()
+        return res
+
+    def on_set_paused(self, req: SetRobotPaused.Request,
+                      res: SetRobotPaused.Response) -> SetRobotPaused.Response:
+        """Service: pause or resume this picker's robot."""
+        if req.robot_id and req.robot_id != self.core.robot:
+            res.success = False
+            res.message = (f'robot {shown_id(req.robot_id)!r} does not exist here '
+                           f'(this picker drives {self.core.robot or "its namespace robot"!r})')
+            return res
+        self.emit(self.core.set_paused(req.paused, self.now()))
+        res.success, res.message = True, 'paused' if req.paused else 'resumed'
+        self.get_logger().info(f'robot {self.core.robot!r} {res.message} by a client')
+        self.try_start()
+        return res
+
+    async def execute_goal(self, goal_handle) -> ExecutePickList.Result:
+        """Run an action goal: submit its pick-list, then wait for the final status."""
+        msg = goal_handle.request.pick_list
+        done = Future()
+        if msg.id in self.goals:
+            status = PickListStatus(pick_list_id=shown_id(msg.id),
+                                    state=PickListStatus.STATE_REJECTED,
+                                    error_code=PickListStatus.ERROR_DUPLICATE_ID,
+                                    reason='a goal with this id is already running')
+            goal_handle.abort()
+            return ExecutePickList.Result(status=status)
+        self.goals[msg.id] = done
+        self.feedback[msg.id] = goal_handle
+        self.on_pick_list(msg)
+        status = await done
+        if status.state == PickListStatus.STATE_COMPLETED:
+            goal_handle.succeed()
+        elif status.state == PickListStatus.STATE_CANCELLED and goal_handle.is_cancel_requested:
+            goal_handle.canceled()
+        else:
+            goal_handle.abort()
+        return ExecutePickList.Result(status=status)
+
+    def on_cancel_goal(self, goal_handle) -> CancelResponse:
+        """Accept an action cancel while the pick-list is open; it ends CANCELLED."""
+        pick_id = goal_handle.request.pick_list.id
+        if pick_id not in self.core.open_ids:
+            return CancelResponse.REJECT
+        self.emit(self.core.cancel(pick_id, self.now(), 'goal cancelled by the action client'))
+        self.try_start()
+        return CancelResponse.ACCEPT
+
+    def send_feedback(self, view: RobotView) -> None:
+        """Feedback to the action client of the running pick-list."""
+        job = self.core.active
+        handle = self.feedback.get(job.pick_id) if job is not None else None
+        if handle is None or not handle.is_active:
+            return
+        handle.publish_feedback(ExecutePickList.Feedback(
+            robot_id=self.core.robot, picks_done=len(view.picked),
+            picks_total=len(job.skus), steps=view.steps, row=view.cell[0], col=view.cell[1]))
+
     # --------------------------------------------------------- outputs
     def emit(self, events: list) -> None:
         """Publish statuses and moves produced by the dispatcher."""
@@ -282,7 +400,7 @@ class PickerNode(Node):
 
     def publish_status(self, st: Status) -> None:
         """One PickListStatus; rejections and failures are logged with their reason."""
-        msg = PickListStatus(pick_list_id=st.pick_id, state=int(st.state),
+        msg = PickListStatus(pick_list_id=st.pick_id, robot_id=st.robot, state=int(st.state),
                              error_code=int(st.code), reason=st.reason, steps=st.steps,
                              optimal_steps=st.optimal_steps, collisions=st.collisions,
                              picks_done=st.picks_done, picks_total=st.picks_total)
@@ -291,19 +409,28 @@ class PickerNode(Node):
         msg.elapsed = Duration(sec=int(secs), nanosec=int((secs % 1) * 1e9))
         self.status_pub.publish(msg)
         kind = {PickListStatus.STATE_REJECTED: 'rejected', PickListStatus.STATE_COMPLETED:
-                'completed', PickListStatus.STATE_FAILED: 'failed'}.get(msg.state)
+                'completed', PickListStatus.STATE_FAILED: 'failed',
+                PickListStatus.STATE_CANCELLED: 'cancelled'}.get(msg.state)
         if kind:
             self.counts[kind] += 1
-        if kind in ('completed', 'failed') and self.journal:
+        if kind in ('completed', 'failed', 'cancelled') and self.journal:
             self.journal.closed(st.pick_id)
         if kind in ('rejected', 'failed'):
-            self.get_logger().warning(f'pick-list {st.pick_id!r} {kind} '
+            self.get_logger().warning(f'pick-list {shown_id(st.pick_id)!r} {kind} '
                                       f'(code {int(st.code)}): {st.reason}')
+        goal = self.goals.get(st.pick_id)
+        if goal is not None and kind:
+            self.goals.pop(st.pick_id)
+            self.feedback.pop(st.pick_id, None)
+            goal.set_result(msg)
 
     def shutdown(self) -> None:
         """Report every open pick-list FAILED/SHUTDOWN before the node goes."""
         if self.context.ok():
             events = self.core.cancel_all(ErrorCode.SHUTDOWN, 'picker shut down', self.now())
+            for goal in list(self.goals.values()):
+                if not goal.done():
+                    goal.cancel()
             self.emit(events)  # each final status also closes its journal entry
             if events:
                 # Reliable readers (clients, the recorder) acknowledge what they got.

@@ -45,6 +45,16 @@ class ErrorCode(IntEnum):
     HARDWARE = 27
 
 
+def shown_id(pick_id: Any) -> str:
+    """Return ``pick_id`` as statuses and logs may echo it: at most MAX_ID_LENGTH + 1 characters.
+
+    A 100,000-character id is rejected (BAD_ID); echoing it whole would put it
+    in every log line and status that mentions it.
+    """
+    text = pick_id if isinstance(pick_id, str) else repr(pick_id)
+    return text if len(text) <= MAX_ID_LENGTH else text[:MAX_ID_LENGTH] + '…'
+
+
 @dataclass(frozen=True)
 class Verdict:
     """The outcome of validation: ``ok``, or an error code with a reason."""

@@ -47,3 +47,18 @@ TOPICS = {
     'diagnostics': ('diagnostic_msgs/msg/DiagnosticArray', COMMANDS),
 }
 """Every darkstore topic (relative name) with its type and QoS: the README table's source."""
+
+
+def readers_ready(node, publisher, topic: str, need: str = 'picker_node') -> bool:
+    """Return whether every discovered reader of ``topic`` is matched, ``need`` among them.
+
+    ``ros2 topic pub --once`` publishes as soon as *one* reader matched; on a
+    volatile topic with two readers (the picker and the recorder) that one can
+    be the recorder, and the other never gets the message. Publishing only
+    once this holds loses nothing: every reader the graph has discovered is
+    matched, and a node named ``need`` is one of them.
+    """
+    infos = node.get_subscriptions_info_by_topic(node.resolve_topic_name(topic))
+    if not any(info.node_name == need for info in infos):
+        return False
+    return publisher.get_subscription_count() >= len(infos)

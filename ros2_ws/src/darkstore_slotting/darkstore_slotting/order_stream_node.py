@@ -24,7 +24,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
-from darkstore_sim.qos import COMMANDS, LATCHED, STATUS
+from darkstore_sim.qos import COMMANDS, LATCHED, readers_ready, STATUS
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig
 from darkstore_slotting.stream import held_out_pick_lists
 from darkstore_slotting.transactions import load_transactions
@@ -50,8 +50,9 @@ class OrderStreamNode(Node):
         p('max_items', 10, ParameterDescriptor(description='SKUs per pick-list at most'))
         p('seed', 1, ParameterDescriptor(description='seed of the order sampling'))
         p('id_prefix', 'order', ParameterDescriptor(description='pick-list id prefix'))
-        p('min_subscribers', 1, ParameterDescriptor(
-            description='send only once this many subscribers (picker, recorder) listen'))
+        p('picker_node_name', 'picker_node', ParameterDescriptor(
+            description='send only once this node and every other discovered reader of '
+                        'pick_list (the recorder) are matched', read_only=True))
         p('exit_when_done', True, ParameterDescriptor(
             description='exit once every sent pick-list has a final status'))
         p('final_timeout', 120.0, ParameterDescriptor(
@@ -101,7 +102,7 @@ class OrderStreamNode(Node):
     def tick(self) -> None:
         """Send the next pick-list when due; finish when all are final."""
         now = time.monotonic()
-        ready = self.pub.get_subscription_count() >= int(self.value('min_subscribers'))
+        ready = readers_ready(self, self.pub, 'pick_list', str(self.value('picker_node_name')))
         if self.queue and ready and (
                 now - self.last_send >= self.period):
             pid = f'{self.value("id_prefix")}-{len(self.sent) + 1:05d}'
