@@ -5,10 +5,9 @@
 import json
 import time
 
+import darkstore_msgs.msg as dmsg  # a broken build fails here, never skips
+import darkstore_msgs.srv as dsrv  # a broken build fails here, never skips
 import pytest
-
-dmsg = pytest.importorskip('darkstore_msgs.msg')
-dsrv = pytest.importorskip('darkstore_msgs.srv')
 
 from darkstore_sim.env import default_layout  # noqa: E402
 from darkstore_sim.qos import COMMANDS, STATUS  # noqa: E402

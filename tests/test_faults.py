@@ -4,9 +4,8 @@
 
 import time
 
+import darkstore_msgs.msg as dmsg  # a broken build fails here, never skips
 import pytest
-
-dmsg = pytest.importorskip('darkstore_msgs.msg')
 
 from darkstore_sim.env import default_layout  # noqa: E402
 from darkstore_sim.qos import COMMANDS, STATUS  # noqa: E402

@@ -6,10 +6,8 @@ import subprocess
 import sys
 import time
 
+import darkstore_msgs.msg as dmsg  # a broken build fails here, never skips
 import pytest
-
-dmsg = pytest.importorskip('darkstore_msgs.msg')
-
 from ros_harness import isolated_env  # noqa: E402
 
 from darkstore_bag.analysis import load_run, pick_list_table, summary, write_report  # noqa: E402

@@ -4,12 +4,10 @@
 
 import sys
 
+import darkstore_msgs.msg as dmsg  # a broken build fails here, never skips
+import darkstore_msgs.srv as dsrv  # a broken build fails here, never skips
 from echo_node import TYPES
 import pytest
-
-rclpy = pytest.importorskip('rclpy')
-dmsg = pytest.importorskip('darkstore_msgs.msg')
-dsrv = pytest.importorskip('darkstore_msgs.srv')
 
 
 def sample(name: str):

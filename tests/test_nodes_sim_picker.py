@@ -2,10 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """The sim node and the picker node over DDS, as separate processes."""
 
+import darkstore_msgs.msg as dmsg  # a broken build fails here, never skips
 import pytest
-
-dmsg = pytest.importorskip('darkstore_msgs.msg')
-
 from ros_harness import latched_qos  # noqa: E402
 
 from darkstore_sim.env import default_layout  # noqa: E402

@@ -4,11 +4,8 @@
 
 import time
 
-import pytest
-
-dmsg = pytest.importorskip('darkstore_msgs.msg')
-dsrv = pytest.importorskip('darkstore_msgs.srv')
-
+import darkstore_msgs.msg as dmsg  # a broken build fails here, never skips
+import darkstore_msgs.srv as dsrv  # a broken build fails here, never skips
 from ros_harness import latched_qos  # noqa: E402
 
 from darkstore_sim.messages import layout_from_msg  # noqa: E402
@@ -60,3 +57,57 @@ def test_failures_are_reported_and_the_node_keeps_its_layout(nodes, ros_client, 
 
     assert got[-1].layout_hash == load_layout(good).hash == res.layout_hash
     assert nodes.procs['slotting_node'].poll() is None
+
+
+def change_state(client, node, transition_id):
+    from lifecycle_msgs.srv import ChangeState
+
+    req = ChangeState.Request()
+    req.transition.id = transition_id
+    return call(client, ChangeState, f'/{node}/change_state', req).success
+
+
+def get_state(client, node):
+    from lifecycle_msgs.srv import GetState
+
+    return call(client, GetState, f'/{node}/get_state', GetState.Request()).current_state.label
+
+
+def test_managed_slotting_node_transitions_and_stays_responsive_while_solving(
+        nodes, ros_client, tmp_path):
+    import darkstore_msgs.action as dact
+    from lifecycle_msgs.msg import Transition
+    from rclpy.action import ActionClient
+
+    from darkstore_sim.env import default_layout
+
+    good = default_layout().save(tmp_path / 'good.json')
+    nodes.start_node('darkstore_slotting', 'slotting_node', '-p', f'layout_file:={good}',
+                     '-p', 'autostart:=false', '-p', 'generate_orders:=3000',
+                     '-p', 'time_limit:=6.0')
+    got = ros_client.collect(dmsg.Layout, 'layout', latched_qos())
+    assert get_state(ros_client, 'slotting_node') == 'unconfigured'
+    assert change_state(ros_client, 'slotting_node', Transition.TRANSITION_CONFIGURE)
+    assert get_state(ros_client, 'slotting_node') == 'inactive'
+    ros_client.spin_until(lambda: False, timeout=1.0)
+    assert not got  # inactive: nothing published yet
+    assert change_state(ros_client, 'slotting_node', Transition.TRANSITION_ACTIVATE)
+    assert ros_client.spin_until(lambda: bool(got), timeout=20)
+    # A compute_layout goal solves for seconds; meanwhile the node answers at once.
+    client = ActionClient(ros_client.node, dact.ComputeLayout, 'compute_layout')
+    assert ros_client.spin_until(client.server_is_ready, timeout=20)
+    feedback = []
+    fut = client.send_goal_async(dact.ComputeLayout.Goal(), feedback_callback=feedback.append)
+    assert ros_client.spin_until(fut.done, timeout=20)
+    result = fut.result().get_result_async()
+    assert ros_client.spin_until(lambda: bool(feedback), timeout=20)
+    assert get_state(ros_client, 'slotting_node') == 'active'
+    res = call(ros_client, dsrv.LoadLayout, 'load_layout',
+               dsrv.LoadLayout.Request(path=str(tmp_path / 'missing.json')))
+    assert not res.success and not result.done()  # answered while the solve still runs
+    assert ros_client.spin_until(result.done, timeout=120), nodes.log('slotting_node')
+    assert result.result().result.success, result.result().result.message
+    assert ros_client.spin_until(lambda: got[-1].method == 'ilp_swap', timeout=20)
+    assert change_state(ros_client, 'slotting_node', Transition.TRANSITION_DEACTIVATE)
+    assert change_state(ros_client, 'slotting_node', Transition.TRANSITION_CLEANUP)
+    assert get_state(ros_client, 'slotting_node') == 'unconfigured'

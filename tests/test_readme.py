@@ -14,12 +14,19 @@ README = (ROOT / 'README.md').read_text()
 
 
 def test_every_topic_is_in_the_table_with_its_type():
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
     from darkstore_sim.qos import TOPICS
 
-    for name, (msgtype, _) in TOPICS.items():
-        row = re.search(rf'^\| `{name}` \| `([^`]+)` \|', README, re.M)
+    for name, (msgtype, qos) in TOPICS.items():
+        row = re.search(rf'^\| `{name}` \| `([^`]+)` \| ([^|]+) \|', README, re.M)
         assert row, f'topic {name} missing from the README table'
         assert row.group(1) == msgtype
+        text = row.group(2)
+        best_effort = qos.reliability == ReliabilityPolicy.BEST_EFFORT
+        assert ('best effort' in text) == best_effort, (name, text)
+        latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        assert ('transient local' in text or 'latched' in text) == latched, (name, text)
 
 
 def test_every_service_is_in_the_table():

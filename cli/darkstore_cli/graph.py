@@ -114,7 +114,7 @@ class Graph:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
-        from darkstore_sim.qos import COMMANDS
+        from darkstore_sim.qos import DIAGNOSTICS, DIAGNOSTICS_TOPIC
 
         rec = int('recorder_node' in self.procs)
         pre = f'/{self.namespace.strip("/")}/' if self.namespace.strip('/') else '/'
@@ -124,14 +124,14 @@ class Graph:
 
         def on_diag(msg: DiagnosticArray) -> None:
             for st in msg.status:
-                if st.name.endswith(': picker') and st.message == 'ready':
+                if st.name == f'{pre}picker_node: picker' and st.message == 'ready':
                     picker_ready.append(True)
 
         context = rclpy.Context()
         domain = (self.env or os.environ).get('ROS_DOMAIN_ID')
         rclpy.init(context=context, **({'domain_id': int(domain)} if domain else {}))
         node = rclpy.create_node('darkstore_graph_probe', context=context)
-        node.create_subscription(DiagnosticArray, pre + 'diagnostics', on_diag, COMMANDS)
+        node.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC, on_diag, DIAGNOSTICS)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         try:

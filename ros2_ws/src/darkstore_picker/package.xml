@@ -12,6 +12,13 @@
   <exec_depend>darkstore_msgs</exec_depend>
   <exec_depend>darkstore_sim</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>python3-torch-pip</exec_depend>
+  <exec_depend>python3-stable-baselines3-pip</exec_depend>
+  <exec_depend>python3-sb3-contrib-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

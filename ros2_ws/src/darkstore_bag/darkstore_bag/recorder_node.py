@@ -31,7 +31,14 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from darkstore_bag.bag import BagWriter, offered_qos, typestore
 from darkstore_sim.lifetime import run_node, spin_until
 from darkstore_sim.messages import diagnostics
-from darkstore_sim.qos import COMMANDS, recording_qos, TOPICS
+from darkstore_sim.qos import (
+    COMMANDS,
+    DIAGNOSTICS,
+    DIAGNOSTICS_TOPIC,
+    profile_of,
+    recording_qos,
+    TOPICS,
+)
 
 RECORDABLE_PACKAGES = ('darkstore_msgs', 'std_msgs', 'geometry_msgs', 'nav_msgs',
                        'visualization_msgs', 'diagnostic_msgs', 'rosgraph_msgs')
@@ -74,7 +81,7 @@ class RecorderNode(Node):
         typestore()  # fail now, clearly, if the message definitions are missing
         self.bag = BagWriter(path)
         self.subs: dict[str, Any] = {}
-        self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', COMMANDS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
         self.create_timer(float(self.get_parameter('discovery_period').value), self.discover)
         self.create_timer(float(self.get_parameter('flush_period').value), self.flush)
         # Known topics at once, so nothing published before the first scan is missed.
@@ -91,7 +98,7 @@ class RecorderNode(Node):
             return False
         if self.wanted:
             return topic in self.wanted
-        return topic.rsplit('/', 1)[-1] in TOPICS and topic != '/rosout'
+        return profile_of(topic) is not None and topic != '/rosout'
 
     def discover(self) -> None:
         """Subscribe to new matching topics."""
@@ -105,7 +112,7 @@ class RecorderNode(Node):
         """Record ``topic`` from now on."""
         if topic in self.subs:
             return
-        profile = TOPICS.get(topic.rsplit('/', 1)[-1], (None, None))[1]
+        profile = profile_of(topic)
         if profile is None:  # not one of ours: record what its publishers offer
             offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
             profile = offered[0] if offered else COMMANDS

@@ -52,7 +52,7 @@ from darkstore_sim.layout import LayoutError, load_layout
 from darkstore_sim.lifetime import run_node
 from darkstore_sim.messages import diagnostics, layout_from_msg
 from darkstore_sim.params import live, read_only
-from darkstore_sim.qos import COMMANDS, LATCHED, STATUS
+from darkstore_sim.qos import COMMANDS, DIAGNOSTICS, DIAGNOSTICS_TOPIC, LATCHED, STATUS
 
 
 class PickerNode(Node):
@@ -133,7 +133,7 @@ class PickerNode(Node):
                 raise SystemExit(f'picker_node: layout_file rejected: {exc}') from None
             self.core.set_layout(layout, layout.hash, self.now())
             self.resume_open()
-        self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', COMMANDS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
         self.create_timer(0.05, self.on_tick)
         self.create_timer(1.0, self.publish_diagnostics)
         self.get_logger().info(f'picker ready: policy={self.policy_name}, '

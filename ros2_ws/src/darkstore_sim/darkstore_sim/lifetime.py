@@ -81,15 +81,15 @@ def spin_for(node: Node, seconds: float) -> None:
 
 def run_node(factory: Callable[[], N], args: list[str] | None = None,
              on_stop: Callable[[N], None] | None = None,
-             executor: Executor | None = None) -> None:
+             executor: Callable[[], Executor] = SingleThreadedExecutor) -> None:
     """Build the node, spin it until a stop signal, run ``on_stop``, then clean up.
 
-    ``executor`` defaults to a :class:`SingleThreadedExecutor`; nodes with
-    action servers or long work pass a multi-threaded one.
+    ``executor`` builds the executor once rclpy is initialised (default
+    single-threaded); nodes with long work pass a multi-threaded one.
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     install_stop_handlers()
-    executor = executor or SingleThreadedExecutor()
+    executor = executor()
     node = None
     try:
         node = factory()

@@ -25,6 +25,23 @@ STATUS = QoSProfile(depth=QUEUE_DEPTH, history=HistoryPolicy.KEEP_LAST,
 """Pick-list statuses: the last QUEUE_DEPTH stay available, so a client (or a recorder)
 that connects late, or while a restarted picker resumes its work, still gets them."""
 
+VISUAL = QoSProfile(depth=5, history=HistoryPolicy.KEEP_LAST,
+                    reliability=ReliabilityPolicy.BEST_EFFORT,
+                    durability=DurabilityPolicy.VOLATILE)
+"""Poses and paths for RViz/Foxglove: sensor-like (REP 2003), best effort and shallow; a
+late or lost sample is replaced by the next one. A reliable reader does not match it."""
+
+DIAGNOSTICS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+"""``/diagnostics``: the diagnostic_aggregator convention (absolute name, reliable)."""
+
+DIAGNOSTICS_TOPIC = '/diagnostics'
+"""Absolute on purpose: one aggregator reads every node's status whatever its namespace."""
+
+PATH_LENGTH = 200
+"""Poses in a ``path`` message at most: the recent trail, not the whole history."""
+
 RECORDER_DEPTH = 20000
 """Reader queue of the recorder's subscriptions: a burst waits here, it is not dropped."""
 
@@ -42,11 +59,21 @@ TOPICS = {
     'pick_list_status': ('darkstore_msgs/msg/PickListStatus', STATUS),
     'move': ('darkstore_msgs/msg/Move', COMMANDS),
     'robot_state': ('darkstore_msgs/msg/RobotState', COMMANDS),
-    'pose': ('geometry_msgs/msg/PoseStamped', COMMANDS),
-    'path': ('nav_msgs/msg/Path', COMMANDS),
-    'diagnostics': ('diagnostic_msgs/msg/DiagnosticArray', COMMANDS),
+    'pose': ('geometry_msgs/msg/PoseStamped', VISUAL),
+    'path': ('nav_msgs/msg/Path', VISUAL),
+    DIAGNOSTICS_TOPIC: ('diagnostic_msgs/msg/DiagnosticArray', DIAGNOSTICS),
 }
-"""Every darkstore topic (relative name) with its type and QoS: the README table's source."""
+"""Every darkstore topic (relative name, or absolute where the convention says so) with
+its type and QoS: the README table's source."""
+
+
+def profile_of(topic: str) -> QoSProfile | None:
+    """Return the QoS of a darkstore topic given its full name in any namespace, or None."""
+    if topic in TOPICS:
+        return TOPICS[topic][1]
+    base = topic.rsplit('/', 1)[-1]
+    entry = TOPICS.get(base)
+    return entry[1] if entry is not None else None
 
 
 def readers_ready(node, publisher, topic: str, need: str = 'picker_node') -> bool:

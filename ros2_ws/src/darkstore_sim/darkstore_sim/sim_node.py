@@ -45,7 +45,14 @@ from darkstore_sim.messages import (
     robot_state_msg,
     trail_poses,
 )
-from darkstore_sim.qos import COMMANDS, LATCHED
+from darkstore_sim.qos import (
+    COMMANDS,
+    DIAGNOSTICS,
+    DIAGNOSTICS_TOPIC,
+    LATCHED,
+    PATH_LENGTH,
+    VISUAL,
+)
 from darkstore_sim.store import Direction
 from darkstore_sim.twin import Twin
 
@@ -101,14 +108,14 @@ class SimNode(Node):
                        'layouts_rejected': 0}
         self.map_pub = self.create_publisher(OccupancyGrid, 'map', LATCHED)
         self.marker_pub = self.create_publisher(MarkerArray, 'markers', LATCHED)
-        self.diag_pub = self.create_publisher(DiagnosticArray, 'diagnostics', COMMANDS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
         self.io: dict[str, _RobotIO] = {}
         for name in names:
             pre = f'{name}/' if name else ''
             self.io[name] = _RobotIO(
                 self.create_publisher(RobotState, pre + 'robot_state', COMMANDS),
-                self.create_publisher(PoseStamped, pre + 'pose', COMMANDS),
-                self.create_publisher(Path, pre + 'path', COMMANDS))
+                self.create_publisher(PoseStamped, pre + 'pose', VISUAL),
+                self.create_publisher(Path, pre + 'path', VISUAL))
             self.create_subscription(Move, pre + 'move',
                                      lambda m, n=name: self.on_move(n, m), COMMANDS)
             self.create_service(StartTask, pre + 'start_task',
@@ -297,7 +304,8 @@ class SimNode(Node):
         io.pose_pub.publish(pose_msg(robot.cell, stamp, self.frame_id, self.resolution))
         path = Path()
         path.header = state.header
-        path.poses = trail_poses(robot.trail, stamp, self.frame_id, self.resolution)
+        path.poses = trail_poses(robot.trail[-PATH_LENGTH:], stamp, self.frame_id,
+                                 self.resolution)
         io.path_pub.publish(path)
         return state
 

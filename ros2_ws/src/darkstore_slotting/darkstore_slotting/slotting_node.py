@@ -1,34 +1,52 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""The slotting node: computes or loads the store layout and publishes it latched.
+"""The slotting node: a managed node that computes or loads the layout and publishes it latched.
 
 * publishes ``layout`` (``darkstore_msgs/Layout``; TRANSIENT_LOCAL, RELIABLE,
   depth 1), so a subscriber that joins late still gets it;
-* services ``recompute_layout`` (``darkstore_msgs/RecomputeLayout``: slot again
-  from another transaction log) and ``load_layout``
-  (``darkstore_msgs/LoadLayout``: publish a ready ``layout.json``).
+* action ``compute_layout`` (``darkstore_msgs/ComputeLayout``: slot again from
+  another transaction log, with the stage and progress as feedback); services
+  ``recompute_layout`` (``darkstore_msgs/RecomputeLayout``, the same without
+  feedback) and ``load_layout`` (``darkstore_msgs/LoadLayout``: publish a ready
+  ``layout.json``).
 
-At start it loads ``layout_file`` if set, else runs the slotting pipeline
-(:func:`darkstore_slotting.pipeline.run_pipeline`) on ``data_dir`` (generated
-data when empty). A failure (missing file or column, infeasible slotting) is
-logged with its reason; the node keeps running and keeps the last good layout.
+Lifecycle (``rclpy.lifecycle``): *configure* loads ``layout_file`` or runs the
+slotting pipeline (:func:`darkstore_slotting.pipeline.run_pipeline`) on
+``data_dir`` (generated data when empty); *activate* publishes the layout;
+*deactivate* stops publishing new layouts (a recompute meanwhile is kept for
+the next activation); *cleanup* forgets the layout. With ``autostart`` (the
+default, for ``ros2 run``) the node configures and activates itself; the
+bring-up's lifecycle manager starts it with ``autostart:=false`` and drives it.
+
+Long work never blocks the node: solving runs on a worker thread of a
+multi-threaded executor, and every service and the action are served from
+their own reentrant callback group, so ``load_layout``, ``get_state`` and
+parameter requests are answered while a solve runs. A failure (missing file or
+column, infeasible slotting) is reported with its reason; the node keeps
+running and keeps the last good layout.
 """
 
 from __future__ import annotations
 
 from dataclasses import fields
+import inspect
 import json
 from pathlib import Path
+import threading
 from typing import Any
 
+from darkstore_msgs.action import ComputeLayout
 from darkstore_msgs.msg import Layout as LayoutMsg
 from darkstore_msgs.srv import LoadLayout, RecomputeLayout
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
+from rclpy.action import ActionServer
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
 from darkstore_sim.layout import Layout, LayoutError, load_layout
 from darkstore_sim.lifetime import run_node
 from darkstore_sim.messages import layout_to_msg
+from darkstore_sim.params import read_only
 from darkstore_sim.qos import LATCHED
 from darkstore_slotting.pipeline import run_pipeline, SlottingParams
 
@@ -50,36 +68,83 @@ PARAMS: dict[str, tuple[Any, str]] = {
     'output_file': ('', "write the published layout.json here; '' = do not write"),
     'report_file': ('', "write the slotting report JSON here; '' = do not write"),
     'frame_id': ('map', 'frame of the Layout header'),
+    'autostart': (True, 'configure and activate at start; false leaves it to a lifecycle '
+                        'manager (the bring-up does that)'),
 }
 """Parameter name → (default, description). Names equal SlottingParams fields where shared."""
 
 
-class SlottingNode(Node):
+class SlottingNode(LifecycleNode):
     """Publishes the latched layout; recomputes or reloads it on request."""
 
     def __init__(self) -> None:
         super().__init__('slotting_node')
         for name, (default, text) in PARAMS.items():
-            self.declare_parameter(name, default, ParameterDescriptor(description=text))
-        self.pub = self.create_publisher(LayoutMsg, 'layout', LATCHED)
-        self.create_service(RecomputeLayout, 'recompute_layout', self.on_recompute)
-        self.create_service(LoadLayout, 'load_layout', self.on_load)
+            self.declare_parameter(name, default, read_only(text))
+        self.group = ReentrantCallbackGroup()
+        self.pub = self.create_lifecycle_publisher(LayoutMsg, 'layout', LATCHED)
+        self.create_service(RecomputeLayout, 'recompute_layout', self.on_recompute,
+                            callback_group=self.group)
+        self.create_service(LoadLayout, 'load_layout', self.on_load, callback_group=self.group)
+        self.action = ActionServer(self, ComputeLayout, 'compute_layout',
+                                   execute_callback=self.execute_compute,
+                                   callback_group=self.group)
+        self.solving = threading.Lock()  # one solve at a time
+        self.active = False
         self.layout: Layout | None = None
         self.layout_hash = ''
-        path = self.param('layout_file')
-        try:
-            if path:
-                self.publish(load_layout(path), source=path)
-            else:
-                self.compute(self.param('data_dir'), self.param('format'),
-                             self.param('n_skus'))
-        except (LayoutError, ValueError) as exc:
-            self.get_logger().error(f'no layout published: {exc}')
+        if self.param('autostart'):
+            self._autostart = self.create_timer(0.0, self.start_myself, callback_group=self.group)
+
+    def start_myself(self) -> None:
+        """Configure, then activate (``autostart``)."""
+        self.destroy_timer(self._autostart)
+        if self.trigger_configure() == TransitionCallbackReturn.SUCCESS:
+            self.trigger_activate()
 
     def param(self, name: str) -> Any:
         """Return a parameter value."""
         return self.get_parameter(name).value
 
+    # --------------------------------------------------------- lifecycle
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Load ``layout_file`` or slot ``data_dir``; FAILURE (reason logged) if neither works."""
+        path = self.param('layout_file')
+        try:
+            if path:
+                self.use(load_layout(path), source=path)
+            else:
+                self.compute(self.param('data_dir'), self.param('format'),
+                             self.param('n_skus'))
+        except (LayoutError, ValueError) as exc:
+            self.get_logger().error(f'configure failed, no layout: {exc}')
+            return TransitionCallbackReturn.FAILURE
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start publishing: the layout goes out latched."""
+        result = super().on_activate(state)
+        self.active = True
+        if self.layout is not None:
+            self.publish(self.layout, 'activation')
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop publishing new layouts."""
+        self.active = False
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Forget the layout (configure computes or loads it again)."""
+        self.layout, self.layout_hash = None, ''
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Nothing to release beyond what destroy_node does."""
+        self.active = False
+        return TransitionCallbackReturn.SUCCESS
+
+    # ------------------------------------------------------------- work
     def slotting_params(self, data_dir: str, fmt: str, n_skus: int) -> SlottingParams:
         """Build the pipeline parameters from the node's parameters and a request."""
         shared = {f.name for f in fields(SlottingParams)} & set(PARAMS)
@@ -88,52 +153,85 @@ class SlottingNode(Node):
                       generate_orders=int(self.param('generate_orders')))
         return SlottingParams(**values)
 
-    def compute(self, data_dir: str, fmt: str, n_skus: int) -> dict[str, Any]:
-        """Run the slotting pipeline and publish its layout; return its report."""
+    def compute(self, data_dir: str, fmt: str, n_skus: int, progress=None) -> dict[str, Any]:
+        """Run the slotting pipeline (one at a time) and use its layout; return its report."""
         params = self.slotting_params(data_dir, fmt, n_skus)
         self.get_logger().info(f'slotting {data_dir or "generated data"} ({fmt}) with '
                                f'{params.method}, lambda={params.lam}, top_k={params.top_k}')
-        layout, report = run_pipeline(params)
+        kwargs = {}
+        if progress is not None and 'progress' in inspect.signature(run_pipeline).parameters:
+            kwargs['progress'] = progress
+        with self.solving:
+            layout, report = run_pipeline(params, **kwargs)
         counts = report.get('validation', {})
         self.get_logger().info(f'validation: {json.dumps(counts, default=str)[:400]}')
         report_file = self.param('report_file')
         if report_file:
             Path(report_file).write_text(json.dumps(report, indent=1, default=str) + '\n')
-        self.publish(layout, source=data_dir or 'generated data')
+        self.use(layout, source=data_dir or 'generated data')
         return report
 
-    def publish(self, layout: Layout, source: str) -> None:
-        """Publish (and optionally write) a layout."""
+    def use(self, layout: Layout, source: str) -> None:
+        """Make ``layout`` the current one; publish it when active (optionally write it)."""
         out = self.param('output_file')
         if out:
             layout.save(out)
+        self.layout = layout
+        if self.active:
+            self.publish(layout, source)
+
+    def publish(self, layout: Layout, source: str) -> None:
+        """Publish a layout on the latched topic."""
         msg = layout_to_msg(layout, self.get_clock().now().to_msg(), self.param('frame_id'))
-        self.layout, self.layout_hash = layout, msg.layout_hash
+        self.layout_hash = msg.layout_hash
         self.pub.publish(msg)
         self.get_logger().info(f'published layout {msg.layout_hash[:12]} from {source}: '
                                f'{len(layout.assignment)} SKUs, method {layout.method}')
 
+    def _recompute(self, data_dir: str, fmt: str, n_skus: int, progress=None
+                   ) -> tuple[bool, str, float, float]:
+        try:
+            report = self.compute(data_dir, fmt or self.param('format'),
+                                  int(n_skus) or int(self.param('n_skus')), progress)
+        except (LayoutError, ValueError) as exc:
+            self.get_logger().error(f'recompute failed, the layout stays: {exc}')
+            return False, str(exc), 0.0, 0.0
+        solver = report.get('solver', {})
+        objective = float(report.get('objective', {}).get('total') or 0.0)
+        message = f'{len(self.layout.assignment)} SKUs slotted; solver {solver}'[:500]
+        return True, message, objective, float(solver.get('gap') or 0.0)
+
     def on_recompute(self, req: RecomputeLayout.Request,
                      res: RecomputeLayout.Response) -> RecomputeLayout.Response:
         """Service: slot again from another log; the old layout stays on failure."""
-        try:
-            report = self.compute(req.data_dir, req.format or self.param('format'),
-                                  int(req.n_skus) or int(self.param('n_skus')))
-        except (LayoutError, ValueError) as exc:
-            res.success, res.message, res.layout_hash = False, str(exc), self.layout_hash
-            self.get_logger().error(f'recompute_layout failed: {exc}')
-            return res
-        solver = report.get('solver', {})
-        res.success, res.layout_hash = True, self.layout_hash
-        res.objective = float(report.get('objective', {}).get('total') or 0.0)
-        res.gap = float(solver.get('gap') or 0.0)
-        res.message = f'{len(self.layout.assignment)} SKUs slotted; solver {solver}'[:500]
+        res.success, res.message, res.objective, res.gap = self._recompute(
+            req.data_dir, req.format, req.n_skus)
+        res.layout_hash = self.layout_hash
         return res
+
+    def execute_compute(self, goal_handle) -> ComputeLayout.Result:
+        """Run a compute_layout goal, sending the pipeline's stage and progress as feedback."""
+        req = goal_handle.request
+
+        def progress(stage: str, share: float, best: float = 0.0) -> None:
+            goal_handle.publish_feedback(ComputeLayout.Feedback(
+                stage=str(stage), progress=float(share), best_objective=float(best)))
+
+        progress('ingest', 0.0)
+        ok, message, objective, gap = self._recompute(req.data_dir, req.format, req.n_skus,
+                                                      progress)
+        if ok:
+            progress('publish', 1.0, objective)
+            goal_handle.succeed()
+        else:
+            goal_handle.abort()
+        return ComputeLayout.Result(success=ok, message=message, layout_hash=self.layout_hash,
+                                    objective=objective, gap=gap)
 
     def on_load(self, req: LoadLayout.Request, res: LoadLayout.Response) -> LoadLayout.Response:
         """Service: publish a ready layout.json."""
         try:
-            self.publish(load_layout(req.path), source=req.path)
+            self.use(load_layout(req.path), source=req.path)
         except LayoutError as exc:
             res.success, res.message, res.layout_hash = False, str(exc), self.layout_hash
             return res
@@ -143,8 +241,8 @@ class SlottingNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    """Run the slotting node until shutdown."""
-    run_node(SlottingNode, args)
+    """Run the slotting node until shutdown (a multi-threaded executor: solves never block it)."""
+    run_node(SlottingNode, args, executor=lambda: MultiThreadedExecutor(num_threads=4))
 
 
 if __name__ == '__main__':
