@@ -85,14 +85,15 @@ def test_launch_file_declares_documented_arguments_and_every_node():
     path = ROOT / 'ros2_ws/src/darkstore_bringup/launch/darkstore.launch.py'
     tree = ast.parse(path.read_text())
     calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call)
-             and getattr(n.func, 'id', '') in ('DeclareLaunchArgument', 'Node')]
+             and getattr(n.func, 'id', '') in ('DeclareLaunchArgument', 'Node', 'LifecycleNode')]
     args = [c for c in calls if c.func.id == 'DeclareLaunchArgument']
     assert {a.args[0].value for a in args} >= {'namespace', 'params_file', 'policy'}
     for a in args:
         assert any(k.arg == 'description' and k.value.value for k in a.keywords), a.args[0].value
     nodes = {next(k.value.value for k in c.keywords if k.arg == 'executable')
-             for c in calls if c.func.id == 'Node'}
-    assert nodes == {'slotting_node', 'sim_node', 'picker_node', 'recorder_node'}
+             for c in calls if c.func.id in ('Node', 'LifecycleNode')}
+    assert nodes == {'slotting_node', 'sim_node', 'picker_node', 'recorder_node',
+                     'lifecycle_manager'}
     for pkg in PY_PACKAGES:
         for name in console_scripts(pkg):
             if name in nodes:

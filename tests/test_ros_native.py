@@ -209,3 +209,32 @@ class _FakePub:
 def test_readers_ready_waits_for_the_picker_and_every_discovered_reader(readers, matched,
                                                                         ready):
     assert readers_ready(_FakeNode(readers), _FakePub(matched), 'pick_list') is ready
+
+
+def test_managed_sim_and_picker_refuse_a_wrong_transition_and_go_on(graph, ros_client):
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState, GetState
+
+    statuses = ros_client.collect(S, 'pick_list_status', STATUS)
+    for node in ('sim_node', 'picker_node'):
+        cli = ros_client.node.create_client(ChangeState, f'/{node}/change_state')
+        assert ros_client.spin_until(cli.service_is_ready, timeout=30)
+        req = ChangeState.Request()
+        req.transition.id = Transition.TRANSITION_CLEANUP  # not allowed from active
+        cli.call_async(req)
+        ros_client.spin_until(lambda: False, timeout=1.0)
+        state = call(ros_client, GetState, f'/{node}/get_state', GetState.Request())
+        assert state.current_state.label == 'active'
+        assert graph.procs[node].poll() is None, graph.log(node)
+    # Deactivated, the picker refuses new work with a reason; activated again, it serves.
+    req = ChangeState.Request()
+    req.transition.id = Transition.TRANSITION_DEACTIVATE
+    assert call(ros_client, ChangeState, '/picker_node/change_state', req).success
+    publish_ready(ros_client, [dmsg.PickList(id='while-inactive', skus=[5])])
+    assert ros_client.spin_until(lambda: 'while-inactive' in finals(statuses), timeout=30)
+    assert finals(statuses)['while-inactive'].error_code == S.ERROR_NOT_ACTIVE
+    req.transition.id = Transition.TRANSITION_ACTIVATE
+    assert call(ros_client, ChangeState, '/picker_node/change_state', req).success
+    publish_ready(ros_client, [dmsg.PickList(id='active-again', skus=[5, 40])])
+    assert ros_client.spin_until(lambda: 'active-again' in finals(statuses), timeout=60)
+    assert finals(statuses)['active-again'].state == S.STATE_COMPLETED

@@ -44,7 +44,7 @@ def check(pick_id='p1', skus=(1, 2), quantities=None, layout=LAYOUT, max_items=1
 # ------------------------------------------------------- msg constants
 def test_error_codes_equal_msg_constants():
     msg = constants('ERROR')
-    assert len(msg) == 21
+    assert len(msg) == 22
     assert msg == {c.name: int(c) for c in ErrorCode}
 
 

@@ -28,9 +28,11 @@ import time
 
 from darkstore_cli.ros import executable_path
 
-NODES = (('darkstore_bag', 'recorder_node'), ('darkstore_slotting', 'slotting_node'),
-         ('darkstore_sim', 'sim_node'), ('darkstore_picker', 'picker_node'))
-"""Start order: the recorder first, so it sees every message."""
+NODES = (('darkstore_bag', 'recorder_node'), ('darkstore_sim', 'lifecycle_manager'),
+         ('darkstore_slotting', 'slotting_node'), ('darkstore_sim', 'sim_node'),
+         ('darkstore_picker', 'picker_node'))
+"""Start order: the recorder first, so it sees every message; the lifecycle manager
+configures and activates slotting, sim and picker (``autostart: false`` in the file)."""
 
 
 _PR_SET_PDEATHSIG = 1

@@ -25,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'sim_node = darkstore_sim.sim_node:main',
+            'lifecycle_manager = darkstore_sim.lifecycle_manager:main',
             'recorder_node = darkstore_bag.recorder_node:main',
         ],
     },

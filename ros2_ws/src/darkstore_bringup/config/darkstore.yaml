@@ -2,8 +2,14 @@
 # and by `darkstore launch` (the same file). Keys use `/**/` so a namespace per robot works.
 # Every parameter is documented in its node (ros2 param describe <node> <name>).
 
+/**/lifecycle_manager:
+  ros__parameters:
+    node_names: [slotting_node, sim_node, picker_node]   # bring-up order
+    transition_timeout: 120.0  # s per transition (configuring slotting may solve)
+
 /**/slotting_node:
   ros__parameters:
+    autostart: false         # the lifecycle manager configures and activates it
     layout_file: ""          # ready layout.json; "" = slot from data_dir
     data_dir: ""             # Instacart folder or order_id,sku CSV; "" = generated data
     format: instacart        # instacart | csv
@@ -20,6 +26,7 @@
 
 /**/sim_node:
   ros__parameters:
+    autostart: false
     layout_file: ""          # "" = the latched `layout` topic
     frame_id: map
     resolution: 1.0          # metres per cell
@@ -28,6 +35,7 @@
 
 /**/picker_node:
   ros__parameters:
+    autostart: false
     policy: ppo              # ppo | optimal | nearest | sshape | largest_gap | return
     model_path: ""           # "" = the shipped checkpoint
     max_items: 10

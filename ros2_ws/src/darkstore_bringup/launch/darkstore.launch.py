@@ -1,6 +1,6 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Bring up the darkstore graph: slotting -> sim -> picker, plus the recorder.
+"""Bring up the darkstore graph: slotting -> sim -> picker (managed), the recorder, the manager.
 
 ``ros2 launch darkstore_bringup darkstore.launch.py [namespace:=robot1] [policy:=optimal]
 [layout_file:=/path/layout.json] [record:=true] [bag_path:=bags/run1]``
@@ -15,7 +15,7 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
 from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
+from launch_ros.actions import LifecycleNode, Node
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -39,15 +39,22 @@ def generate_launch_description() -> LaunchDescription:
                               description="bag folder ('' = bags/darkstore_<time>)"),
     ]
     nodes = [
-        Node(package='darkstore_slotting', executable='slotting_node', namespace=ns,
-             parameters=[params, {'layout_file': LaunchConfiguration('layout_file')}],
-             output='screen'),
-        Node(package='darkstore_sim', executable='sim_node', namespace=ns,
-             parameters=[params], output='screen'),
-        Node(package='darkstore_picker', executable='picker_node', namespace=ns,
-             parameters=[params, {'policy': LaunchConfiguration('policy')}], output='screen'),
-        Node(package='darkstore_sim', executable='recorder_node', namespace=ns,
+        # The recorder first, so it hears everything; it outlives the others on Ctrl-C.
+        Node(package='darkstore_bag', executable='recorder_node', namespace=ns,
              parameters=[params, {'bag_path': LaunchConfiguration('bag_path')}],
              condition=IfCondition(LaunchConfiguration('record')), output='screen'),
+        # Managed nodes: the lifecycle manager configures, then activates them in order.
+        LifecycleNode(package='darkstore_slotting', executable='slotting_node',
+                      name='slotting_node', namespace=ns,
+                      parameters=[params, {'layout_file': LaunchConfiguration('layout_file')}],
+                      output='screen'),
+        LifecycleNode(package='darkstore_sim', executable='sim_node', name='sim_node',
+                      namespace=ns, parameters=[params], output='screen'),
+        LifecycleNode(package='darkstore_picker', executable='picker_node', name='picker_node',
+                      namespace=ns,
+                      parameters=[params, {'policy': LaunchConfiguration('policy')}],
+                      output='screen'),
+        Node(package='darkstore_sim', executable='lifecycle_manager', namespace=ns,
+             parameters=[params], output='screen'),
     ]
     return LaunchDescription(args + nodes)

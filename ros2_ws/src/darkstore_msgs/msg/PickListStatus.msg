@@ -33,6 +33,7 @@ uint16 ERROR_BAD_QUANTITIES=9   # quantities length differs from skus, or a zero
 uint16 ERROR_BAD_ID=10          # empty or over-long id
 uint16 ERROR_MALFORMED=11       # bytes on pick_list that do not decode as a PickList
 uint16 ERROR_UNKNOWN_ROBOT=12   # robot_id names no robot of the fleet
+uint16 ERROR_NOT_ACTIVE=13      # the picker (a managed node) is not active
 uint16 ERROR_TIMEOUT=20         # the robot stopped answering moves
 uint16 ERROR_STEP_CAP=21        # step cap reached before completion
 uint16 ERROR_DEADLINE=22        # deadline passed

@@ -39,7 +39,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.duration import Duration as RclDuration
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from rclpy.task import Future
@@ -55,7 +55,7 @@ from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import COMMANDS, DIAGNOSTICS, DIAGNOSTICS_TOPIC, LATCHED, STATUS
 
 
-class PickerNode(Node):
+class PickerNode(LifecycleNode):
     """Adapter between the dispatcher and the ROS graph."""
 
     def __init__(self) -> None:
@@ -87,6 +87,8 @@ class PickerNode(Node):
         p('journal_file', '', read_only(
             "journal of open pick-lists, resumed after a crash; '' = "
             '$ROS_HOME/darkstore/<node name>.journal.jsonl; "none" = no journal'))
+        p('autostart', True, read_only(
+            'configure and activate at start; false leaves it to a lifecycle manager'))
         g = self.get_parameter
         self.policy_name = str(g('policy').value)
         self.model_path = str(g('model_path').value)
@@ -136,9 +138,42 @@ class PickerNode(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
         self.create_timer(0.05, self.on_tick)
         self.create_timer(1.0, self.publish_diagnostics)
-        self.get_logger().info(f'picker ready: policy={self.policy_name}, '
+        self.active = False
+        if g('autostart').value:
+            self._autostart = self.create_timer(0.0, self.start_myself)
+
+    # --------------------------------------------------------- lifecycle
+    def start_myself(self) -> None:
+        """Configure, then activate (``autostart``)."""
+        self.destroy_timer(self._autostart)
+        if self.trigger_configure() == TransitionCallbackReturn.SUCCESS:
+            self.trigger_activate()
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Report the configuration (policy, journal and layout_file load at construction)."""
+        self.get_logger().info(f'picker configured: policy={self.policy_name}, '
                                f'max_items={self.core.max_items}, '
                                f'queue_size={self.core.queue_size}')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Take pick-lists and drive the robot (a deactivated run resumes)."""
+        result = super().on_activate(state)
+        self.active = True
+        self.emit(self.core.set_paused(False, self.now()))
+        self.try_start()
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop driving: the running pick-list pauses, new ones are REJECTED/NOT_ACTIVE."""
+        self.active = False
+        self.core.set_paused(True, self.now())
+        return super().on_deactivate(state)
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Nothing beyond the stop handler's final statuses."""
+        self.active = False
+        return TransitionCallbackReturn.SUCCESS
 
     # ------------------------------------------------------- parameters
     def on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
@@ -236,6 +271,11 @@ class PickerNode(Node):
     def on_pick_list(self, msg: PickList) -> None:
         """Validate, then ACCEPTED (queued) or REJECTED."""
         self.counts['received'] += 1
+        if not self.active:
+            self.publish_status(Status(shown_id(msg.id), State.REJECTED, ErrorCode.NOT_ACTIVE,
+                                       'picker_node is not active (lifecycle)',
+                                       picks_total=len(msg.skus), robot=self.core.robot))
+            return
         deadline = None
         if msg.deadline.sec or msg.deadline.nanosec:  # a time on this node's clock
             deadline = msg.deadline.sec + msg.deadline.nanosec * 1e-9
@@ -288,7 +328,7 @@ class PickerNode(Node):
     # ------------------------------------------------------------ runs
     def try_start(self) -> None:
         """Start the next queued pick-list on the sim when idle."""
-        if self.starting is not None or self.core.active is not None:
+        if not self.active or self.starting is not None or self.core.active is not None:
             return
         if self.twin_hash != self.core.layout_hash or not self.start_client.service_is_ready():
             return  # the twin is not up, or holds another layout: keep the queue

@@ -35,6 +35,7 @@ class ErrorCode(IntEnum):
     BAD_ID = 10
     MALFORMED = 11
     UNKNOWN_ROBOT = 12
+    NOT_ACTIVE = 13
     TIMEOUT = 20
     STEP_CAP = 21
     DEADLINE = 22

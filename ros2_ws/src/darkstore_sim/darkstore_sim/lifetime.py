@@ -25,10 +25,12 @@ from typing import Callable, TypeVar
 
 import rclpy
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 N = TypeVar('N', bound=Node)
+RCLError = rclpy_implementation.RCLError
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 """Signals that end a node cleanly."""
@@ -95,7 +97,10 @@ def run_node(factory: Callable[[], N], args: list[str] | None = None,
         node = factory()
         executor.add_node(node)
         while not _stop.is_set() and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            try:
+                executor.spin_once(timeout_sec=0.1)
+            except RCLError as exc:  # e.g. `ros2 lifecycle set` of a transition not allowed
+                node.get_logger().error(f'request refused: {exc}')
         if on_stop is not None and rclpy.ok():
             on_stop(node)
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -18,6 +18,18 @@ robot prefix, empty for the single default robot):
 
 A malformed or out-of-range move is rejected (logged, counted, echoed as
 ``RESULT_REJECTED``); the node keeps running.
+
+Lifecycle (``rclpy.lifecycle``): *configure* loads ``layout_file`` (or waits for
+the latched topic), *activate* starts applying moves and tasks and publishes
+map, markers and states, *deactivate* refuses moves and tasks again (the twin
+keeps its state), *cleanup* forgets the twin. With ``autostart`` (the default,
+for ``ros2 run``) the node configures and activates itself; the bring-up's
+lifecycle manager drives it with ``autostart:=false``.
+
+Time: with ``publish_clock`` the node owns ``/clock``: sim time runs at
+``real_time_factor`` times the wall clock, and every node started with
+``use_sim_time:=true`` (this one included) follows it, so ``step_period`` is in
+sim seconds and a factor of 10 runs a store ten times faster than real time.
 """
 
 from __future__ import annotations
@@ -30,8 +42,12 @@ from darkstore_msgs.srv import LoadLayout, ResetRobot, StartTask
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock as ClockMsg
 from visualization_msgs.msg import MarkerArray
 
 from darkstore_sim.layout import Layout, LayoutError, load_layout
@@ -45,6 +61,7 @@ from darkstore_sim.messages import (
     robot_state_msg,
     trail_poses,
 )
+from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import (
     COMMANDS,
     DIAGNOSTICS,
@@ -68,54 +85,62 @@ class _RobotIO:
     last_result: int = RobotState.RESULT_NONE
 
 
-class SimNode(Node):
+class SimNode(LifecycleNode):
     """Digital twin of one store with one or more robots."""
 
     def __init__(self) -> None:
         super().__init__('sim_node')
         p = self.declare_parameter
-        p('layout_file', '', ParameterDescriptor(
-            description="layout.json to load at start; '' waits for the latched `layout` topic"))
-        p('robots', [''], ParameterDescriptor(
-            description="robot names; each gets topics under its name ('' = the node's "
-                        'namespace itself, the single-robot default)'))
-        p('frame_id', 'map', ParameterDescriptor(description='frame of map, poses and markers'))
-        p('resolution', 1.0, ParameterDescriptor(description='metres per grid cell'))
-        p('state_rate', 2.0, ParameterDescriptor(
-            description='Hz of periodic robot_state publication (0 disables; states are '
-                        'always published after each move)'))
-        p('allow_idle_moves', False, ParameterDescriptor(
-            description='accept moves for a robot with no active pick-list (teleoperation)'))
+        p('layout_file', '', read_only(
+            "layout.json to load on configure; '' waits for the latched `layout` topic"))
+        p('robots', [''], read_only(
+            "robot names; each gets topics under its name ('' = the node's "
+            'namespace itself, the single-robot default)'))
+        p('frame_id', 'map', read_only('frame of map, poses and markers'))
+        p('resolution', 1.0, read_only('metres per grid cell', float_range=(1e-3, 100.0)))
+        p('state_rate', 2.0, read_only(
+            'Hz of periodic robot_state publication (0 disables; states are '
+            'always published after each move)', float_range=(0.0, 1000.0)))
+        p('allow_idle_moves', False, live(
+            'accept moves for a robot with no active pick-list (teleoperation)'))
+        p('step_period', 0.0, live(
+            'seconds (node clock: sim seconds with use_sim_time) the robot takes per move '
+            '(0 = instantly): a move is applied this long after it arrives',
+            float_range=(0.0, 60.0)))
+        p('publish_clock', False, read_only(
+            'own /clock: sim time at real_time_factor x the wall clock (start every node '
+            'with use_sim_time:=true)'))
+        p('real_time_factor', 1.0, live('sim seconds per wall second when publish_clock',
+                                        float_range=(0.01, 1000.0)))
+        p('autostart', True, read_only(
+            'configure and activate at start; false leaves it to a lifecycle manager'))
         self.frame_id = self.get_parameter('frame_id').value
         self.resolution = float(self.get_parameter('resolution').value)
-        p('step_period', 0.0, ParameterDescriptor(
-            description='seconds the robot takes per move (0 = instantly): a move is applied '
-                        'this long after it arrives, as a real robot would finish it'))
         self.allow_idle = bool(self.get_parameter('allow_idle_moves').value)
         self.step_period = float(self.get_parameter('step_period').value)
-        if self.step_period < 0:
-            raise ValueError(f'step_period must be >= 0, got {self.step_period}')
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         self.pending: dict[str, list[Move]] = {}
         names = [str(n).strip('/') for n in self.get_parameter('robots').value] or ['']
         if len(set(names)) != len(names):
             raise ValueError(f'robot names must be unique, got {names}')
         self.robot_names = names
 
+        self.active = False
         self.layout: Layout | None = None
         self.layout_hash = ''
         self.twin: Twin | None = None
         self.counts = {'moves': 0, 'collisions': 0, 'rejected': 0, 'layouts': 0,
                        'layouts_rejected': 0}
-        self.map_pub = self.create_publisher(OccupancyGrid, 'map', LATCHED)
-        self.marker_pub = self.create_publisher(MarkerArray, 'markers', LATCHED)
+        self.map_pub = self.create_lifecycle_publisher(OccupancyGrid, 'map', LATCHED)
+        self.marker_pub = self.create_lifecycle_publisher(MarkerArray, 'markers', LATCHED)
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
         self.io: dict[str, _RobotIO] = {}
         for name in names:
             pre = f'{name}/' if name else ''
             self.io[name] = _RobotIO(
-                self.create_publisher(RobotState, pre + 'robot_state', COMMANDS),
-                self.create_publisher(PoseStamped, pre + 'pose', VISUAL),
-                self.create_publisher(Path, pre + 'path', VISUAL))
+                self.create_lifecycle_publisher(RobotState, pre + 'robot_state', COMMANDS),
+                self.create_lifecycle_publisher(PoseStamped, pre + 'pose', VISUAL),
+                self.create_lifecycle_publisher(Path, pre + 'path', VISUAL))
             self.create_subscription(Move, pre + 'move',
                                      lambda m, n=name: self.on_move(n, m), COMMANDS)
             self.create_service(StartTask, pre + 'start_task',
@@ -128,18 +153,85 @@ class SimNode(Node):
         if rate > 0:
             self.create_timer(1.0 / rate, self.publish_all_states)
         self.create_timer(1.0, self.publish_diagnostics)
+        if self.get_parameter('publish_clock').value:
+            self.start_clock()
+        if self.get_parameter('autostart').value:
+            self._autostart = self.create_timer(0.0, self.start_myself)
 
+    def start_myself(self) -> None:
+        """Configure, then activate (``autostart``)."""
+        self.destroy_timer(self._autostart)
+        if self.trigger_configure() == TransitionCallbackReturn.SUCCESS:
+            self.trigger_activate()
+
+    def on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        """Apply the live parameters (ranges are checked by rcl from the descriptors)."""
+        for prm in params:
+            if prm.name == 'step_period':
+                self.step_period = float(prm.value)
+            elif prm.name == 'allow_idle_moves':
+                self.allow_idle = bool(prm.value)
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------ clock
+    def start_clock(self) -> None:
+        """Own ``/clock``: sim time advances ``real_time_factor`` x the wall time (steady)."""
+        self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=10))
+        self.sim_ns = 0
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.wall_last = self.wall.now().nanoseconds
+        self.create_timer(0.005, self.tick_clock, clock=self.wall)
+
+    def tick_clock(self) -> None:
+        """Advance and publish sim time."""
+        now = self.wall.now().nanoseconds
+        factor = float(self.get_parameter('real_time_factor').value)
+        self.sim_ns += int((now - self.wall_last) * factor)
+        self.wall_last = now
+        msg = ClockMsg()
+        msg.clock.sec, msg.clock.nanosec = divmod(self.sim_ns, 10**9)
+        self.clock_pub.publish(msg)
+
+    # --------------------------------------------------------- lifecycle
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Load ``layout_file`` (FAILURE if it is bad), or wait for the latched topic."""
         path = self.get_parameter('layout_file').value
         if path:
             try:
                 layout = load_layout(path)
             except LayoutError as exc:
-                self.get_logger().error(f'layout_file rejected: {exc}; waiting for `layout`')
+                self.get_logger().error(f'layout_file rejected: {exc}')
                 self.counts['layouts_rejected'] += 1
-            else:
-                self.use_layout(layout, layout.hash, source=path)
-        else:
+                return TransitionCallbackReturn.FAILURE
+            self.use_layout(layout, layout.hash, source=path)
+        elif self.twin is None:
             self.get_logger().info('waiting for a layout on the latched `layout` topic')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Serve moves and tasks; publish map, markers and every robot's state."""
+        result = super().on_activate(state)
+        self.active = True
+        if self.twin is not None:
+            self.publish_layout_views()
+            self.publish_all_states()
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Refuse moves and tasks; moves in flight are dropped."""
+        self.active = False
+        self.pending.clear()
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Forget the twin and its layout."""
+        self.layout, self.layout_hash, self.twin = None, '', None
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop serving."""
+        self.active = False
+        return TransitionCallbackReturn.SUCCESS
 
     # ----------------------------------------------------------- layout
     def use_layout(self, layout: Layout, layout_hash: str, source: str) -> None:
@@ -157,13 +249,19 @@ class SimNode(Node):
             self.io[name].last_seq = 0
             self.io[name].last_result = RobotState.RESULT_NONE
         self.counts['layouts'] += 1
-        stamp = self.get_clock().now().to_msg()
-        self.map_pub.publish(occupancy_grid(layout.store, stamp, self.frame_id, self.resolution))
-        self.publish_markers()
+        if self.active:
+            self.publish_layout_views()
         self.get_logger().info(
             f'layout {layout_hash[:12]} from {source}: {layout.store.rows}x{layout.store.cols}, '
             f'{len(layout.store.slots)} slots, {len(layout.assignment)} SKUs ({layout.method})')
         self.publish_all_states()
+
+    def publish_layout_views(self) -> None:
+        """Publish the latched map and markers of the current layout."""
+        stamp = self.get_clock().now().to_msg()
+        self.map_pub.publish(occupancy_grid(self.layout.store, stamp, self.frame_id,
+                                            self.resolution))
+        self.publish_markers()
 
     def on_layout_msg(self, msg: LayoutMsg) -> None:
         """Latched layout from the slotting node."""
@@ -194,6 +292,9 @@ class SimNode(Node):
     def on_start_task(self, name: str, req: StartTask.Request,
                       res: StartTask.Response) -> StartTask.Response:
         """Service: begin a pick-list on one robot."""
+        if not self.active:
+            res.success, res.message = False, 'sim_node is not active'
+            return res
         if self.twin is None or self.layout is None:
             res.success, res.message = False, 'no layout loaded'
             return res
@@ -241,6 +342,11 @@ class SimNode(Node):
     def on_move(self, name: str, msg: Move) -> None:
         """Apply one move with the twin's collision rule."""
         io = self.io[name]
+        if not self.active:
+            self.counts['rejected'] += 1
+            self.get_logger().warning(f'move {msg.seq} for robot {name!r} rejected: '
+                                      'sim_node is not active')
+            return
         if self.twin is None:
             self._reject(name, msg, 'no layout loaded')
             return
@@ -281,7 +387,7 @@ class SimNode(Node):
     def apply(self, name: str, msg: Move) -> None:
         """Apply a validated move to the twin and publish the new state."""
         io = self.io[name]
-        if self.twin is None or name not in self.twin.robots:
+        if not self.active or self.twin is None or name not in self.twin.robots:
             return  # the layout changed while the move was in flight
         result = self.twin.move(name, Direction(msg.direction))
         io.last_seq = msg.seq
@@ -311,13 +417,13 @@ class SimNode(Node):
 
     def publish_all_states(self) -> None:
         """Periodic state of every robot (once a layout is loaded)."""
-        if self.twin is not None:
+        if self.twin is not None and self.active:
             for name in self.robot_names:
                 self.publish_state(name)
 
     def publish_markers(self) -> None:
         """Shelves, SKUs and every robot's remaining targets."""
-        if self.twin is None:
+        if self.twin is None or not self.active:
             return
         targets = [t for r in self.twin.robots.values() for t in r.remaining]
         self.marker_pub.publish(markers(self.layout, targets, self.get_clock().now().to_msg(),

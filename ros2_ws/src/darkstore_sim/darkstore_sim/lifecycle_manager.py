@@ -1,0 +1,137 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""The lifecycle manager: brings the managed darkstore nodes up in order (nav2's pattern).
+
+Parameters: ``node_names`` (in bring-up order; default slotting, sim, picker),
+``transition_timeout`` (seconds per transition: configuring the slotting node
+may solve for a while). For each node it waits for ``<node>/change_state``,
+configures it, then activates every node in the same order. It publishes its
+progress on ``/diagnostics`` (``<name>: lifecycle``: OK once all are active).
+On a stop signal it deactivates the nodes in reverse order (best effort: a
+node that is already gone is skipped). A node that fails a transition is
+reported (ERROR, with the node and transition) and the bring-up stops there.
+
+Names are relative, so the manager of a namespaced graph manages that graph.
+"""
+
+from __future__ import annotations
+
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState, GetState
+from rclpy.node import Node
+from rclpy.task import Future
+
+from darkstore_sim.lifetime import run_node, spin_until
+from darkstore_sim.messages import diagnostics
+from darkstore_sim.params import read_only
+from darkstore_sim.qos import DIAGNOSTICS, DIAGNOSTICS_TOPIC
+
+UP = (('configure', Transition.TRANSITION_CONFIGURE, 'inactive'),
+      ('activate', Transition.TRANSITION_ACTIVATE, 'active'))
+
+
+class LifecycleManager(Node):
+    """Drives configure/activate of the managed nodes; deactivates them on the way out."""
+
+    def __init__(self) -> None:
+        super().__init__('lifecycle_manager')
+        self.declare_parameter('node_names', ['slotting_node', 'sim_node', 'picker_node'],
+                               read_only('managed nodes in bring-up order'))
+        self.declare_parameter('transition_timeout', 120.0, read_only(
+            'seconds to wait for one transition', float_range=(0.1, 3600.0)))
+        self.names = [str(n) for n in self.get_parameter('node_names').value if n]
+        self.timeout = float(self.get_parameter('transition_timeout').value)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
+        self.change = {n: self.create_client(ChangeState, f'{n}/change_state')
+                       for n in self.names}
+        self.get = {n: self.create_client(GetState, f'{n}/get_state') for n in self.names}
+        self.status, self.ok = 'starting', True
+        self.create_timer(1.0, self.publish_diagnostics)
+        self._once = self.create_timer(0.0, self.start_bring_up)
+
+    def start_bring_up(self) -> None:
+        """Run :meth:`bring_up` as an executor task (it awaits service answers)."""
+        self.destroy_timer(self._once)
+        self.executor.create_task(self.bring_up)
+
+    def publish_diagnostics(self) -> None:
+        """Publish the bring-up's progress."""
+        self.diag_pub.publish(diagnostics(
+            f'{self.get_fully_qualified_name()}: lifecycle', 'darkstore_lifecycle', self.ok,
+            self.status, {'nodes': ','.join(self.names)}, self.get_clock().now().to_msg()))
+
+    async def _call(self, client, request, timeout: float):
+        """Await a service answer; None when the service is missing or silent."""
+        deadline = time.monotonic() + timeout
+        while not client.service_is_ready():
+            if time.monotonic() > deadline:
+                return None
+            await self._sleep(0.1)
+        fut = client.call_async(request)
+        while not fut.done():
+            if time.monotonic() > deadline:
+                return None
+            await self._sleep(0.05)
+        return fut.result()
+
+    async def _sleep(self, seconds: float) -> None:
+        done = Future()
+
+        def fire() -> None:
+            timer.cancel()
+            self.destroy_timer(timer)
+            done.set_result(True)
+
+        timer = self.create_timer(seconds, fire)
+        await done
+
+    async def state_of(self, name: str) -> str:
+        """Return a node's lifecycle state label ('' if it does not answer)."""
+        res = await self._call(self.get[name], GetState.Request(), self.timeout)
+        return res.current_state.label if res is not None else ''
+
+    async def bring_up(self) -> None:
+        """Configure every node, then activate every node, in order."""
+        for verb, transition, target in UP:
+            for name in self.names:
+                state = await self.state_of(name)
+                if state == target or (verb == 'configure' and state == 'active'):
+                    continue
+                self.status = f'{verb} {name}'
+                req = ChangeState.Request()
+                req.transition.id = transition
+                res = await self._call(self.change[name], req, self.timeout)
+                if res is None or not res.success:
+                    self.ok = False
+                    self.status = (f'{verb} {name} failed '
+                                   f'({"no answer" if res is None else "refused"})')
+                    self.get_logger().error(self.status)
+                    self.publish_diagnostics()
+                    return
+                self.get_logger().info(f'{name}: {target}')
+        self.status = 'all active'
+        self.get_logger().info(f'managed nodes active: {", ".join(self.names)}')
+        self.publish_diagnostics()
+
+    def shutdown(self) -> None:
+        """Deactivate the nodes in reverse order (skip those already gone)."""
+        for name in reversed(self.names):
+            client = self.change[name]
+            if not client.service_is_ready():
+                continue
+            req = ChangeState.Request()
+            req.transition.id = Transition.TRANSITION_DEACTIVATE
+            fut = client.call_async(req)
+            spin_until(self, fut.done, 2.0)
+
+
+def main(args: list[str] | None = None) -> None:
+    """Run the manager until shutdown."""
+    run_node(LifecycleManager, args, on_stop=LifecycleManager.shutdown)
+
+
+if __name__ == '__main__':
+    main()
