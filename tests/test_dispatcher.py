@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Unit tests of the picker's Dispatcher and RouterPolicy, driven with a Twin (no DDS)."""
 
+from dataclasses import replace
 import itertools
 import random
 
@@ -11,6 +12,7 @@ from darkstore_picker.dispatcher import (
     Dispatcher,
     FINAL,
     MoveCommand,
+    RESULT_FAILED,
     RobotView,
     State,
     Status,
@@ -707,3 +709,77 @@ def test_router_policy_errors():
     policy.start(STORE, (0, 1), [slot])
     with pytest.raises(PolicyError, match='no move left'):
         policy.act((0, 1), [slot])
+
+
+# ------------------------------------------------- hardware faults, cancel, pause
+def _started(d, sim, skus=(5, 40, 77), now=1.0):
+    assert d.submit('hw', list(skus), [], 1, None, 0.0).state == State.ACCEPTED
+    job = d.next_job()
+    events = d.start(job, sim.start_task(job), now)
+    (first,) = moves(events)
+    return first
+
+
+def test_a_lost_answer_resends_the_same_move_then_times_out():
+    d = make(move_retries=2, resend_after=0.5, move_timeout=2.0)
+    sim = Sim()
+    first = _started(d, sim)
+    assert d.on_tick(1.3) == []
+    again = d.on_tick(1.6)  # 0.6 s late: the same command, same seq
+    assert again == [first]
+    assert d.on_tick(2.7) == [first]  # the second resend
+    assert d.on_tick(2.9) == []  # retries spent: wait for the timeout
+    (final,) = statuses(d.on_tick(3.1))
+    assert final.state == State.FAILED and final.code == ErrorCode.TIMEOUT
+
+
+def test_a_resent_move_applied_once_goes_on_normally():
+    d = make(move_retries=2, resend_after=0.5)
+    sim = Sim()
+    first = _started(d, sim)
+    d.on_tick(1.6)  # resend
+    sim.apply(first)  # the twin applies seq 1 once (a duplicate would be stale)
+    (nxt,) = moves(d.on_state(sim.view(), 1.7))
+    assert nxt.seq == first.seq + 1
+
+
+def test_failed_moves_are_retried_then_fail_with_hardware():
+    d = make(move_retries=2)
+    sim = Sim()
+    cmd = _started(d, sim)
+    for k in range(2):
+        view = replace(sim.view(seq=cmd.seq), result=RESULT_FAILED)
+        (cmd,) = moves(d.on_state(view, 1.0 + k))  # a fresh move, next seq
+    view = replace(sim.view(seq=cmd.seq), result=RESULT_FAILED)
+    (final,) = statuses(d.on_state(view, 5.0))
+    assert final.state == State.FAILED and final.code == ErrorCode.HARDWARE
+    assert 'failed 3 moves' in final.reason
+
+
+def test_e_stop_waits_without_timeout_and_resends_on_release():
+    d = make(move_timeout=1.0)
+    sim = Sim()
+    first = _started(d, sim)
+    assert d.on_state(replace(sim.view(), e_stop=True), 1.1) == []
+    assert d.on_tick(30.0) == []  # no TIMEOUT while the robot is e-stopped
+    released = d.on_state(replace(sim.view(), e_stop=False), 31.0)
+    assert released == [first]  # the move it refused during the e-stop
+    sim.apply(first)
+    assert moves(d.on_state(sim.view(), 31.1))
+
+
+def test_cancel_queued_and_running_and_pause_resume():
+    d = make()
+    sim = Sim()
+    first = _started(d, sim)
+    assert d.submit('later', [3, 4], [], 1, None, 0.0).state == State.ACCEPTED
+    (c,) = d.cancel('later', 1.2)
+    assert c.state == State.CANCELLED and c.code == ErrorCode.CANCELLED
+    assert d.cancel('nope', 1.2) == []
+    assert d.set_paused(True, 1.3) == []
+    sim.apply(first)
+    assert d.on_state(sim.view(), 1.4) == []  # paused: no move
+    assert d.on_tick(100.0) == []  # and no timeout
+    assert moves(d.set_paused(False, 101.0))
+    (c,) = d.cancel('hw', 101.5)
+    assert c.state == State.CANCELLED and d.active is None

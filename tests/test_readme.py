@@ -48,3 +48,18 @@ def test_readme_figures_are_the_benchmark_json_rendered():
     assert summarize.readme_block(README) == summarize.render(), (
         'README figures differ from bench/results/*.json: run '
         '`python bench/summarize.py --write-readme`')
+
+
+def test_the_readme_pick_list_examples_name_skus_of_the_default_layout():
+    """`ros2 launch` slots generated data by default: the examples must be stored there."""
+    from darkstore_slotting.pipeline import run_pipeline, SlottingParams
+
+    examples = {tuple(int(s) for s in m.split(','))
+                for m in re.findall(r'skus: \[([0-9, ]+)\]', README)}
+    examples |= {tuple(int(s) for s in m.split())
+                 for m in re.findall(r'darkstore pick ((?:\d+ ?)+)', README)}
+    assert examples
+    layout, _ = run_pipeline(SlottingParams(method='frequency', generate_orders=5000))
+    stored = set(layout.skus)
+    for skus in examples:
+        assert set(skus) <= stored, f'README example {skus} names SKUs the default layout lacks'

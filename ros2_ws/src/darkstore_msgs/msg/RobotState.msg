@@ -24,8 +24,13 @@ uint64 last_move_seq
 uint8 RESULT_NONE=0       # no move applied yet
 uint8 RESULT_MOVED=1      # moved (or waited)
 uint8 RESULT_COLLISION=2  # refused: shelf, wall or robot in the way
-uint8 RESULT_REJECTED=3   # invalid command (bad direction, stale seq, wrong pick-list)
+uint8 RESULT_REJECTED=3   # invalid command (bad direction, stale seq, wrong pick-list, e-stop)
+uint8 RESULT_FAILED=4     # the drive could not execute it: the robot did not move (retry)
 uint8 last_move_result
+
+# The robot is emergency-stopped: it applies no move until released (then the
+# picker re-sends the move it is waiting on).
+bool e_stop
 
 # Sha-256 of the layout the twin holds (Layout.layout_hash).
 string layout_hash

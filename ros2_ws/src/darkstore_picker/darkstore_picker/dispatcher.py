@@ -92,6 +92,10 @@ class MoveCommand:
     direction: Direction
 
 
+RESULT_FAILED = 4
+"""``RobotState.RESULT_FAILED``: the drive could not execute the move (it did not move)."""
+
+
 @dataclass(frozen=True)
 class RobotView:
     """What the dispatcher reads from a ``RobotState``."""
@@ -103,6 +107,8 @@ class RobotView:
     remaining: tuple[int, ...]
     picked: tuple[int, ...]
     last_seq: int
+    result: int = 0
+    e_stop: bool = False
 
 
 @dataclass
@@ -116,6 +122,13 @@ class Dispatcher:
         step_cap: moves after which a pick-list fails with STEP_CAP.
         move_timeout: seconds without an answer from the twin before FAILED/TIMEOUT.
         robot: name of the robot this dispatcher drives (reported in every status).
+        move_retries: how often a move is sent again: the same move when its answer is
+            ``resend_after`` seconds late (a lost command or state), a fresh one when the
+            drive reports it failed; past that the pick-list fails (TIMEOUT, HARDWARE).
+        resend_after: seconds without an answer before the move is sent again.
+
+    A robot that reports ``e_stop`` is waited for (no move, no timeout) and the move
+    in flight is sent again when it is released.
     """
 
     make_policy: Callable[[Layout], Policy]
@@ -124,7 +137,13 @@ class Dispatcher:
     step_cap: int = 200
     move_timeout: float = 2.0
     robot: str = ''
+    move_retries: int = 0
+    resend_after: float = 0.5
     paused: bool = False
+    e_stopped: bool = False
+    resends: int = 0
+    failures: int = 0
+    last_move: MoveCommand | None = None
     layout: Layout | None = None
     layout_hash: str = ''
     policy: Policy | None = None
@@ -305,8 +324,19 @@ class Dispatcher:
                  fresh: bool = False) -> list[Status | MoveCommand]:
         """Handle a robot state: when it answers our last move, send the next one."""
         job = self.active
-        if job is None or view.task_id != job.pick_id or (not fresh and view.last_seq != self.seq):
+        if job is None or view.task_id != job.pick_id:
             return []
+        if view.e_stop or self.e_stopped:
+            return self._on_e_stop(view, now)
+        if not fresh and view.last_seq != self.seq:
+            return []
+        if not fresh and view.result == RESULT_FAILED:
+            self.failures += 1
+            if self.failures > self.move_retries:
+                return [self._final(job, State.FAILED, ErrorCode.HARDWARE,
+                                    f'the robot failed {self.failures} moves in a row', now)]
+        else:
+            self.failures = 0
         job.steps, job.collisions = view.steps, view.collisions
         job.picks_done = len(view.picked)
         self._last_view = view
@@ -325,14 +355,32 @@ class Dispatcher:
             return [self._final(job, State.FAILED, ErrorCode.POLICY, f'policy error: {exc}', now)]
         self.seq += 1
         self.waiting_since = now
-        return [MoveCommand(self.seq, job.pick_id, direction)]
+        self.resends = 0
+        self.last_move = MoveCommand(self.seq, job.pick_id, direction)
+        return [self.last_move]
 
-    def on_tick(self, now: float) -> list[Status]:
-        """Clock tick: fail the running pick-list if the twin stopped answering."""
-        job = self.active
-        if job is None or self.paused:
+    def _on_e_stop(self, view: RobotView, now: float) -> list[Status | MoveCommand]:
+        """Wait while the robot is e-stopped; on release send again the move it missed."""
+        if view.e_stop:
+            self.e_stopped = True
             return []
-        if now - self.waiting_since > self.move_timeout:
+        self.e_stopped = False
+        self.waiting_since = now
+        if self.last_move is not None and view.last_seq < self.seq:
+            return [self.last_move]  # refused during the e-stop: same seq, not applied yet
+        return self.on_state(view, now, fresh=True)
+
+    def on_tick(self, now: float) -> list[Status | MoveCommand]:
+        """Clock tick: re-send a move whose answer is late; fail when the twin went silent."""
+        job = self.active
+        if job is None or self.paused or self.e_stopped:
+            return []
+        late = now - self.waiting_since
+        if (self.last_move is not None and self.resends < self.move_retries
+                and late > self.resend_after * (self.resends + 1) and late <= self.move_timeout):
+            self.resends += 1  # a command or its answer was lost: the same seq again
+            return [self.last_move]
+        if late > self.move_timeout:
             return [self._final(job, State.FAILED, ErrorCode.TIMEOUT,
                                 f'no answer from the twin for {self.move_timeout:.1f} s', now)]
         return []
@@ -349,6 +397,7 @@ class Dispatcher:
         if self.active is job:
             self.active = None
             self._last_view = None
+            self.last_move, self.resends, self.failures, self.e_stopped = None, 0, 0, False
             if self._next_policy is not None:
                 self.policy, self._next_policy = self._next_policy, None
         if self.pending is job:

@@ -75,6 +75,12 @@ class PickerNode(LifecycleNode):
         p('move_timeout', 2.0, live(
             'seconds (node clock) without a robot_state answer before FAILED/TIMEOUT',
             float_range=(0.01, 3600.0)))
+        p('move_retries', 3, live(
+            'times a move is sent again (lost answer, or the drive reported it failed) before '
+            'the pick-list fails', int_range=(0, 100)))
+        p('resend_after', 0.5, live(
+            'seconds (node clock) without an answer before the move is sent again',
+            float_range=(0.01, 3600.0)))
         p('start_timeout', 5.0, live(
             'seconds (node clock) to wait for the sim start_task service per pick-list',
             float_range=(0.01, 3600.0)))
@@ -101,7 +107,8 @@ class PickerNode(LifecycleNode):
             make_policy=lambda _layout: make_policy(self.policy_name, self.model_path or None),
             max_items=int(g('max_items').value), queue_size=int(g('queue_size').value),
             step_cap=int(g('step_cap').value), move_timeout=float(g('move_timeout').value),
-            robot=str(g('robot_id').value))
+            robot=str(g('robot_id').value), move_retries=int(g('move_retries').value),
+            resend_after=float(g('resend_after').value))
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.status_pub = self.create_publisher(PickListStatus, 'pick_list_status', STATUS)
         self.move_pub = self.create_publisher(Move, 'move', COMMANDS)
@@ -194,7 +201,9 @@ class PickerNode(LifecycleNode):
         for name, attr, kind in (('max_items', 'max_items', int),
                                  ('queue_size', 'queue_size', int),
                                  ('step_cap', 'step_cap', int),
-                                 ('move_timeout', 'move_timeout', float)):
+                                 ('move_timeout', 'move_timeout', float),
+                                 ('move_retries', 'move_retries', int),
+                                 ('resend_after', 'resend_after', float)):
             if name in values:
                 setattr(self.core, attr, kind(values[name]))
         if 'start_timeout' in values:
@@ -307,7 +316,7 @@ class PickerNode(LifecycleNode):
             self.get_logger().warning(f'start_task for {job.pick_id!r} not answered in '
                                       f'{self.start_timeout:.1f} s; it waits for the sim')
         events = self.core.on_tick(now)
-        if events:
+        if any(isinstance(e, Status) and e.code == ErrorCode.TIMEOUT for e in events):
             self.twin_hash = ''  # the twin stopped answering: do not start the next blindly
         self.emit(events)
         self.try_start()
@@ -323,7 +332,8 @@ class PickerNode(LifecycleNode):
         except KeyError:
             return None
         return RobotView((msg.row, msg.col), msg.steps, msg.collisions, msg.active_pick_list,
-                         remaining, picked, msg.last_move_seq)
+                         remaining, picked, msg.last_move_seq, msg.last_move_result,
+                         msg.e_stop)
 
     # ------------------------------------------------------------ runs
     def try_start(self) -> None:

@@ -88,8 +88,9 @@ class _RobotIO:
 class SimNode(LifecycleNode):
     """Digital twin of one store with one or more robots."""
 
-    def __init__(self) -> None:
-        super().__init__('sim_node')
+    def __init__(self, node_name: str = 'sim_node') -> None:
+        super().__init__(node_name)
+        self.e_stop = False  # a robot driver's emergency stop (fake_hardware_node sets it)
         p = self.declare_parameter
         p('layout_file', '', read_only(
             "layout.json to load on configure; '' waits for the latched `layout` topic"))
@@ -366,6 +367,8 @@ class SimNode(LifecycleNode):
             return
         if self.step_period > 0:
             # The robot is busy for step_period; the move lands when the timer fires.
+            if any(m.seq == msg.seq for m in self.pending.get(name, [])):
+                return  # the picker re-sent a move that is already on its way
             self.pending.setdefault(name, []).append(msg)
             if len(self.pending[name]) == 1:
                 self._arm(name)
@@ -389,6 +392,8 @@ class SimNode(LifecycleNode):
         io = self.io[name]
         if not self.active or self.twin is None or name not in self.twin.robots:
             return  # the layout changed while the move was in flight
+        if msg.seq <= io.last_seq:
+            return  # a duplicate of a move already applied (a re-send): never twice
         result = self.twin.move(name, Direction(msg.direction))
         io.last_seq = msg.seq
         io.last_result = (RobotState.RESULT_COLLISION if result.collided
@@ -406,6 +411,7 @@ class SimNode(LifecycleNode):
         stamp = self.get_clock().now().to_msg()
         state = robot_state_msg(robot, self.layout, io.last_seq, io.last_result,
                                 self.layout_hash, stamp, self.frame_id)
+        state.e_stop = self.e_stop
         io.state_pub.publish(state)
         io.pose_pub.publish(pose_msg(robot.cell, stamp, self.frame_id, self.resolution))
         path = Path()
