@@ -238,3 +238,27 @@ def test_managed_sim_and_picker_refuse_a_wrong_transition_and_go_on(graph, ros_c
     publish_ready(ros_client, [dmsg.PickList(id='active-again', skus=[5, 40])])
     assert ros_client.spin_until(lambda: 'active-again' in finals(statuses), timeout=60)
     assert finals(statuses)['active-again'].state == S.STATE_COMPLETED
+
+
+def test_sim_time_from_the_sim_runs_faster_than_real_time(nodes, ros_client, tmp_path):
+    """The sim owns /clock at 10x; step_period and the picker's clock are in sim seconds."""
+    import time
+
+    layout = default_layout().save(tmp_path / 'layout.json')
+    nodes.start_node('darkstore_sim', 'sim_node', '-p', f'layout_file:={layout}',
+                     '-p', 'publish_clock:=true', '-p', 'real_time_factor:=10.0',
+                     '-p', 'step_period:=0.5', '-p', 'use_sim_time:=true')
+    nodes.start_node('darkstore_picker', 'picker_node', '-p', 'policy:=optimal',
+                     '-p', f'layout_file:={layout}', '-p', 'use_sim_time:=true')
+    statuses = ros_client.collect(S, 'pick_list_status', STATUS)
+    publish_ready(ros_client, [dmsg.PickList(id='fast', skus=[5, 40, 77])])
+    t0 = time.monotonic()
+    assert ros_client.spin_until(lambda: 'fast' in finals(statuses), timeout=60)
+    wall = time.monotonic() - t0
+    done = finals(statuses)['fast']
+    assert done.state == S.STATE_COMPLETED
+    sim_elapsed = done.elapsed.sec + done.elapsed.nanosec * 1e-9
+    # Each move takes 0.5 sim seconds, so the run lasts at least steps * 0.5 sim s,
+    # and the sim clock ran ahead of the wall clock that measured it.
+    assert sim_elapsed >= 0.5 * done.steps * 0.9
+    assert sim_elapsed > 2 * wall
