@@ -23,7 +23,7 @@ from darkstore_sim.layout import (
     SKU_EMPTY,
     SkuInfo,
 )
-from darkstore_sim.store import Store
+from darkstore_sim.store import CellType, Store
 
 
 def small_layout():
@@ -49,7 +49,8 @@ def reference_hash(doc):
 def test_to_dict_shape():
     doc = small_layout().to_dict()
     assert doc['schema'] == SCHEMA_TAG == 'darkstore.layout'
-    assert doc['version'] == SCHEMA_VERSION == 1
+    assert doc['version'] == SCHEMA_VERSION == 2
+    assert doc['stations'] == [[0, 2]]
     assert doc['grid'] == {'rows': 3, 'cols': 5, 'cells': ['..D..', '.#.#.', '.....']}
     assert doc['depot'] == [0, 2]
     assert doc['slots'] == [
@@ -163,7 +164,7 @@ def drop_key(key):
 REJECTIONS = [
     ('schema', set_key('schema', 'other.layout'), 'not a darkstore layout'),
     ('no schema', drop_key('schema'), 'not a darkstore layout'),
-    ('version 2', set_key('version', 2), 'unsupported layout schema version 2'),
+    ('version 3', set_key('version', 3), 'unsupported layout schema version 3'),
     ('version 0', set_key('version', 0), 'unsupported layout schema version 0'),
     ('version str', set_key('version', '1'), "unsupported layout schema version '1'"),
     ('no version', drop_key('version'), 'unsupported layout schema version None'),
@@ -337,8 +338,8 @@ def test_layout_from_message_fields_empty_slot_and_default_abc():
 
 def test_layout_from_message_fields_rejections():
     layout = small_layout()
-    with pytest.raises(LayoutError, match='schema version 2'):
-        layout_from_message_fields(message_of(layout, schema_version=2))
+    with pytest.raises(LayoutError, match='schema version 3'):
+        layout_from_message_fields(message_of(layout, schema_version=3))
     with pytest.raises(LayoutError, match='14 cells for a 3x5 grid'):
         layout_from_message_fields(message_of(layout, cells=[0] * 14))
     with pytest.raises(LayoutError, match='on a shelf'):
@@ -363,3 +364,48 @@ def test_layout_from_message_fields_rejections():
     cells[0] = 7
     with pytest.raises(LayoutError, match='unknown cell value 7'):
         layout_from_message_fields(message_of(layout, cells=cells))
+
+
+# ------------------------------------------------------------ packing station
+def test_version_1_file_loads_with_the_depot_as_the_one_station(tmp_path):
+    doc = small_layout().to_dict()
+    doc['version'] = 1
+    del doc['stations']
+    doc['hash'] = content_hash(doc)
+    layout = layout_from_dict(doc)
+    assert layout.store.stations == ((0, 2),)
+    assert layout.to_dict()['version'] == 2  # saving writes the current version
+
+
+def test_version_1_file_with_station_cells_is_refused():
+    doc = small_layout().to_dict()
+    doc['version'] = 1
+    del doc['stations']
+    doc['grid']['cells'][0] = '.SD..'
+    with pytest.raises(LayoutError, match='need layout schema version 2'):
+        layout_from_dict(doc, check_hash=False)
+
+
+def test_station_cells_round_trip_through_json_and_message(tmp_path):
+    store = Store.standard(stations=5)
+    assert store.stations == ((0, 4), (0, 5), (0, 6), (0, 7), (0, 8))
+    layout = Layout(store, {0: SkuInfo(1, 'a', 'A', 0.1)})
+    back = load_layout(layout.save(tmp_path / 'layout.json'))
+    assert back.store == store and back.store.stations == store.stations
+    assert back.to_dict()['stations'] == [[0, c] for c in range(4, 9)]
+    msg = message_of(layout)
+    assert msg.cells[4] == CellType.STATION
+    assert layout_from_message_fields(msg).store.stations == store.stations
+
+
+@pytest.mark.parametrize('stations, match', [
+    ([[1, 1], [0, 2]], r'stations: cell \(1, 1\) is on a shelf'),
+    ([[0, 2], [9, 9]], r'stations: cell \(9, 9\) is off the 3x5 grid'),
+    ([[0, 2], [0, 0]], "are not the grid's station cells"),
+    ([], "are not the grid's station cells"),
+])
+def test_bad_station_lists_are_refused(stations, match):
+    doc = small_layout().to_dict()
+    doc['stations'] = stations
+    with pytest.raises(LayoutError, match=match):
+        layout_from_dict(doc, check_hash=False)

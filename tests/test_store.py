@@ -93,7 +93,8 @@ def test_standard_store_is_the_documented_13x13():
     assert store.depot == (0, 6)
     assert len(store.slots) == 88
     rows = store.grid_rows()
-    assert rows[0] == '......D......'
+    assert rows[0] == '.....SDS.....'
+    assert store.stations == ((0, 5), (0, 6), (0, 7))
     assert rows[12] == '.............'
     for r in range(1, 12):
         assert rows[r] == '.##.##.##.##.'
@@ -101,7 +102,7 @@ def test_standard_store_is_the_documented_13x13():
 
 
 def test_standard_right_edge_column_stays_floor_and_cross_aisles():
-    store = Store.standard(rows=7, cols=6, cross_aisle_every=2)
+    store = Store.standard(rows=7, cols=6, cross_aisle_every=2, stations=1)
     assert store.grid_rows() == [
         '...D..',
         '.##.#.',
@@ -407,7 +408,7 @@ def test_inside_and_walkable():
 
 # ------------------------------------------------------------------ errors
 @pytest.mark.parametrize('grid, depot, match', [
-    ([[0, 3]], (0, 0), r'unknown cell value 3 at \(0, 1\)'),
+    ([[0, 4]], (0, 0), r'unknown cell value 4 at \(0, 1\)'),
     ([[0, -1]], (0, 0), 'unknown cell value -1'),
     ([[0, 0]], (0, 2), 'off the 1x2 grid'),
     ([[0, 0]], (-1, 0), 'off the'),
@@ -441,3 +442,25 @@ def test_store_accepts_exactly_the_valid_random_grids():
             with pytest.raises(StoreGeometryError):
                 Store(grid, depot)
     assert seen_invalid >= 50
+
+
+# ------------------------------------------------------------ packing station
+def test_station_cells_are_walkable_and_include_the_depot():
+    store = Store.standard(stations=4)
+    assert store.stations == ((0, 4), (0, 5), (0, 6), (0, 7))
+    assert all(store.is_walkable(c) for c in store.stations)
+    assert store.grid_rows()[0] == '....SSDS.....'
+    assert Store.from_rows(store.grid_rows()) == store
+    assert Store.standard(stations=1).stations == ((0, 6),)
+
+
+def test_a_station_on_a_shelf_or_off_the_grid_is_refused():
+    grid = Store.standard().grid
+    with pytest.raises(StoreGeometryError, match=r'station cell \(1, 1\) is on a shelf'):
+        Store(grid, (0, 6), stations=[(1, 1)])
+    with pytest.raises(StoreGeometryError, match='off the 13x13 grid'):
+        Store(grid, (0, 6), stations=[(0, 13)])
+    with pytest.raises(StoreGeometryError, match='at least 1 station'):
+        Store.standard(stations=0)
+    with pytest.raises(StoreGeometryError, match='do not fit on row 0'):
+        Store.standard(rows=3, cols=3, stations=5)

@@ -367,7 +367,7 @@ class DarkStoreEnv(gymnasium.Env):
         return self._ansi(robot.cell)
 
     def _ansi(self, cell: Cell) -> str:
-        chars = {CellType.FLOOR: '.', CellType.SHELF: '#', CellType.DEPOT: 'D'}
+        chars = {CellType(k): ch for k, ch in enumerate('.#DS')}  # as store.CELL_CHARS
         grid = [[chars[CellType(v)] for v in row] for row in self.store.grid]
         for t, done in zip(self._targets, self._picked_flags()):
             r, c = self.store.slots[t].cell

@@ -2,16 +2,18 @@
 # SPDX-License-Identifier: Apache-2.0
 """``layout.json``: the versioned contract between slotting and the digital twin.
 
-Schema (version 1)::
+Schema (version 2)::
 
     {
       "schema": "darkstore.layout",   # fixed tag, rejects unrelated JSON
-      "version": 1,                   # SCHEMA_VERSION; other versions are refused
+      "version": 2,                   # SCHEMA_VERSION; 1 is still read, others are refused
       "grid": {                       # the store geometry (darkstore_sim.store)
         "rows": 13, "cols": 13,
-        "cells": ["......D......", ...]   # one string per row: '.' floor, '#' shelf, 'D' depot
-      },
+        "cells": [".....SDS.....", ...]   # one string per row: '.' floor, '#' shelf,
+      },                                  # 'D' depot, 'S' packing-station cell
       "depot": [0, 6],                # (row, col); must be the 'D' cell
+      "stations": [[0, 5], [0, 6], [0, 7]],  # packing-station cells, sorted: the depot
+                                      # and every 'S' cell (pick-lists end with a drop-off)
       "slots": [                      # one entry per shelf cell, in any order
         {"cell": [1, 1],              # (row, col) of the shelf cell
          "sku": 24852,                # product id, or null for an empty slot
@@ -23,6 +25,10 @@ Schema (version 1)::
       "objective": {...},             # free-form figures of the method (travel, gap, ...)
       "hash": "sha256 hex"            # content hash of everything above (see content_hash)
     }
+
+Version 1 is version 2 without ``stations`` and without ``'S'`` cells: its
+depot is the one station cell. It is read as it is (its hash still checks);
+:meth:`Layout.save` always writes version 2.
 
 Load with :func:`load_layout` (validates and raises :class:`LayoutError` with the
 reason); write with :meth:`Layout.save`.
@@ -41,7 +47,9 @@ from typing import Any, Mapping
 from darkstore_sim.store import Cell, Store, StoreGeometryError
 
 SCHEMA_TAG = 'darkstore.layout'
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+READ_VERSIONS = (1, 2)
+"""Schema versions :func:`layout_from_dict` accepts (version 1: the depot is the one station)."""
 ABC_CLASSES = ('A', 'B', 'C')
 
 
@@ -144,6 +152,7 @@ class Layout:
             'grid': {'rows': self.store.rows, 'cols': self.store.cols,
                      'cells': self.store.grid_rows()},
             'depot': list(self.store.depot),
+            'stations': [list(c) for c in self.store.stations],
             'slots': slots,
             'method': self.method,
             'objective': self.objective,
@@ -232,15 +241,17 @@ def layout_from_dict(doc: Any, check_hash: bool = True) -> Layout:
         raise LayoutError(f'not a darkstore layout: schema is {doc.get("schema")!r}, '
                           f'expected {SCHEMA_TAG!r}')
     version = doc.get('version')
-    if version != SCHEMA_VERSION:
+    if version not in READ_VERSIONS or isinstance(version, bool):
         raise LayoutError(f'unsupported layout schema version {version!r} '
-                          f'(this build reads version {SCHEMA_VERSION})')
+                          f'(this build reads versions {READ_VERSIONS})')
     grid = _need(doc, 'grid', dict, 'layout')
     rows = _need(grid, 'rows', int, 'grid')
     cols = _need(grid, 'cols', int, 'grid')
     cells = _need(grid, 'cells', list, 'grid')
     if len(cells) != rows or any(not isinstance(r, str) or len(r) != cols for r in cells):
         raise LayoutError(f'grid: cells must be {rows} strings of {cols} characters')
+    if version == 1 and any('S' in r for r in cells):
+        raise LayoutError("grid: station cells ('S') need layout schema version 2")
     try:
         store = Store.from_rows(cells)
     except StoreGeometryError as exc:
@@ -248,6 +259,18 @@ def layout_from_dict(doc: Any, check_hash: bool = True) -> Layout:
     depot = _cell(_need(doc, 'depot', list, 'layout'), 'depot')
     if depot != store.depot:
         raise LayoutError(f"depot {depot} is not the grid's depot cell {store.depot}")
+    if version >= 2:
+        listed = [_cell(c, 'stations') for c in _need(doc, 'stations', list, 'layout')]
+        for cell in listed:
+            if not store.inside(cell):
+                raise LayoutError(f'stations: cell {cell} is off the {store.rows}x{store.cols} '
+                                  f'grid')
+            if not store.is_walkable(cell):
+                raise LayoutError(f'stations: cell {cell} is on a shelf: a station must be '
+                                  f'walkable')
+        if sorted(set(listed)) != list(store.stations) or len(listed) != len(set(listed)):
+            raise LayoutError(f"stations {listed} are not the grid's station cells "
+                              f"{[list(c) for c in store.stations]} (the depot and every 'S')")
     slot_docs = _need(doc, 'slots', list, 'layout')
     entries = []
     for k, d in enumerate(slot_docs):
@@ -283,9 +306,9 @@ def layout_from_message_fields(msg: Any) -> Layout:
     Duck-typed: works for rclpy messages and for messages decoded from a bag by
     ``rosbags`` alike (same field names). :class:`LayoutError` says what is wrong.
     """
-    if msg.schema_version != SCHEMA_VERSION:
+    if msg.schema_version not in READ_VERSIONS:
         raise LayoutError(f'layout message has schema version {msg.schema_version}, '
-                          f'this build reads {SCHEMA_VERSION}')
+                          f'this build reads {READ_VERSIONS}')
     rows, cols = int(msg.rows), int(msg.cols)
     cells = [int(v) for v in msg.cells]
     if len(cells) != rows * cols:

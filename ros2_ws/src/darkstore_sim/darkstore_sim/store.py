@@ -14,6 +14,15 @@ Where a ROS message needs metric ``x, y`` (``geometry_msgs/Pose``,
 ``nav_msgs/OccupancyGrid``), the conversion is ``x = col``, ``y = row`` in cells
 (see :func:`cell_to_xy`), done only in the node modules.
 
+Packing station
+---------------
+Pick-lists of a fleet end with a drop-off at a *station cell*
+(:attr:`Store.stations`): the depot is always one, and the grid may mark more
+(:attr:`CellType.STATION`, ``'S'``), walkable cells along the front aisle by
+default (``Store.standard(stations=3)`` puts the depot and its two front-aisle
+neighbours). A single-robot store file of schema version 1 has the depot as its
+only station.
+
 Moves
 -----
 The robot moves one cell per step in one of four :class:`Direction` s (or
@@ -46,9 +55,11 @@ class CellType(IntEnum):
     FLOOR = 0
     SHELF = 1
     DEPOT = 2
+    STATION = 3
 
 
-CELL_CHARS = {CellType.FLOOR: '.', CellType.SHELF: '#', CellType.DEPOT: 'D'}
+CELL_CHARS = {CellType.FLOOR: '.', CellType.SHELF: '#', CellType.DEPOT: 'D',
+              CellType.STATION: 'S'}
 """One character per cell type, as written in ``layout.json`` grid rows."""
 
 CHAR_CELLS = {ch: ct for ct, ch in CELL_CHARS.items()}
@@ -77,7 +88,10 @@ MOVE_DIRECTIONS = (Direction.UP, Direction.RIGHT, Direction.DOWN, Direction.LEFT
 
 
 class StoreGeometryError(ValueError):
-    """A grid that cannot be a store: bad cells, no depot, unreachable slots or floor."""
+    """A grid that cannot be a store: bad cells, no depot, unreachable slots or floor.
+
+    Also a station cell off the grid or on a shelf.
+    """
 
 
 @dataclass(frozen=True)
@@ -107,13 +121,18 @@ class Store:
     Args:
         grid: 2-D integer array of :class:`CellType` values, shape ``(rows, cols)``.
         depot: the depot cell; it is marked :attr:`CellType.DEPOT` in the grid.
+        stations: extra packing-station cells, marked :attr:`CellType.STATION`
+            in the grid (cells the grid already marks as stations are kept).
+            The depot is always a station cell.
 
     Every shelf cell is a slot. Raises :class:`StoreGeometryError` when the grid
-    has unknown cell values, the depot is off the grid or on a shelf, a slot has
-    no pick face, or some walkable cell cannot be reached from the depot.
+    has unknown cell values, the depot or a station cell is off the grid or on a
+    shelf, a slot has no pick face, or some walkable cell cannot be reached from
+    the depot.
     """
 
-    def __init__(self, grid: np.ndarray | Sequence[Sequence[int]], depot: Cell) -> None:
+    def __init__(self, grid: np.ndarray | Sequence[Sequence[int]], depot: Cell,
+                 stations: Iterable[Cell] = ()) -> None:
         arr = np.array(grid, dtype=np.int8)
         if arr.ndim != 2 or arr.shape[0] < 1 or arr.shape[1] < 1:
             raise StoreGeometryError(f'grid must be a non-empty 2-D array, got shape {arr.shape}')
@@ -132,6 +151,16 @@ class Store:
             if (int(r), int(c)) != depot:
                 raise StoreGeometryError(
                     f'grid marks a second depot at ({int(r)}, {int(c)}); depot is {depot}')
+        for cell in stations:
+            cell = (int(cell[0]), int(cell[1]))
+            if not self._inside(arr.shape, cell):
+                raise StoreGeometryError(
+                    f'station cell {cell} is off the {arr.shape[0]}x{arr.shape[1]} grid')
+            if arr[cell] == CellType.SHELF:
+                raise StoreGeometryError(
+                    f'station cell {cell} is on a shelf: a station must be walkable')
+            if cell != depot:
+                arr[cell] = CellType.STATION
         arr[depot] = CellType.DEPOT
         arr.setflags(write=False)
         self.grid: np.ndarray = arr
@@ -142,6 +171,9 @@ class Store:
         self._cells: list[Cell] = [(int(r), int(c)) for r, c in np.argwhere(self.walkable)]
         self._index: dict[Cell, int] = {cell: i for i, cell in enumerate(self._cells)}
         self.slots: tuple[Slot, ...] = self._build_slots()
+        self.stations: tuple[Cell, ...] = tuple(sorted(
+            [depot] + [(int(r), int(c)) for r, c in np.argwhere(arr == CellType.STATION)]))
+        """Packing-station cells (the depot included), sorted."""
         self._check_reachable()
 
     # ------------------------------------------------------------------ build
@@ -154,7 +186,7 @@ class Store:
         return self._inside(self.grid.shape, cell)
 
     def is_walkable(self, cell: Cell) -> bool:
-        """Return whether the robot may stand on ``cell`` (floor or depot, on the grid)."""
+        """Return whether a robot may stand on ``cell`` (floor, depot or station, on the grid)."""
         return self.inside(cell) and bool(self.walkable[cell])
 
     def neighbours(self, cell: Cell) -> list[Cell]:
@@ -328,7 +360,7 @@ class Store:
 
     # --------------------------------------------------------------- serialise
     def grid_rows(self) -> list[str]:
-        """Return the grid as text rows (``.`` floor, ``#`` shelf, ``D`` depot)."""
+        """Return the grid as text rows (``.`` floor, ``#`` shelf, ``D`` depot, ``S`` station)."""
         return [''.join(CELL_CHARS[CellType(v)] for v in row) for row in self.grid]
 
     @classmethod
@@ -358,7 +390,7 @@ class Store:
         return f'Store({self.rows}x{self.cols}, depot={self.depot}, slots={len(self.slots)})'
 
     def __getstate__(self) -> dict:
-        return {'grid': np.array(self.grid), 'depot': self.depot}
+        return {'grid': np.array(self.grid), 'depot': self.depot}  # stations are in the grid
 
     def __setstate__(self, state: dict) -> None:
         self.__init__(state['grid'], state['depot'])
@@ -366,7 +398,7 @@ class Store:
     # ----------------------------------------------------------- generators
     @classmethod
     def standard(cls, rows: int = 13, cols: int = 13, depot: Cell | None = None,
-                 cross_aisle_every: int = 0) -> 'Store':
+                 cross_aisle_every: int = 0, stations: int = 3) -> 'Store':
         """Build the standard aisle layout (the paper's store by default).
 
         Shelves stand in back-to-back pairs of columns separated by one-cell
@@ -374,8 +406,11 @@ class Store:
         column that would have no aisle beside it). Row 0 (the front
         aisle, with the depot) and the last row (the rear aisle) are floor.
         With ``cross_aisle_every = k > 0``, every ``(k + 1)``-th row is a cross
-        aisle, so shelf runs are at most ``k`` long. The default 13 x 13 store
-        has 88 slots and its depot at ``(0, 6)``.
+        aisle, so shelf runs are at most ``k`` long. ``stations`` station
+        cells lie on the depot's row (the front aisle): the depot and its
+        nearest walkable neighbours along the row, alternately left and right.
+        The default 13 x 13 store has 88 slots, its depot at ``(0, 6)`` and
+        stations at ``(0, 5)``, ``(0, 6)``, ``(0, 7)``.
         """
         if rows < 3 or cols < 3:
             raise StoreGeometryError(
@@ -392,4 +427,15 @@ class Store:
                     grid[r, c] = CellType.SHELF
         if depot is None:
             depot = (0, cols // 2)
-        return cls(grid, depot)
+        depot = (int(depot[0]), int(depot[1]))
+        if stations < 1:
+            raise StoreGeometryError(f'a store needs at least 1 station cell, got {stations}')
+        row = depot[0]
+        along = sorted((c for c in range(cols)
+                        if 0 <= row < rows and grid[row, c] != CellType.SHELF and c != depot[1]),
+                       key=lambda c: (abs(c - depot[1]), c))
+        if stations - 1 > len(along):
+            raise StoreGeometryError(
+                f'{stations} station cells do not fit on row {row} '
+                f'({len(along) + 1} walkable cells)')
+        return cls(grid, depot, stations=[(row, c) for c in along[:stations - 1]])

@@ -1,0 +1,518 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Fleet planners: what the fleet twin shows → one intent (a Direction) per robot.
+
+They sit beside the single-robot routers and never move a robot themselves: the
+:class:`~darkstore_sim.fleet.FleetTwin` applies the intents with its conflict rule,
+so a planner's mistake is a blocked wait, never a collision. Each planner has
+``reset(twin)`` and ``plan(twin) -> np.ndarray`` (``Direction`` per robot). Every
+robot's route follows the exact tour its task was given (stops in Held–Karp
+order, then a station); planners decide only *how* to walk between stops.
+
+``independent``
+    Each robot walks its shortest path to its next stop as if alone and waits
+    while the next cell is taken (the cost of ignoring each other). Head-on
+    meetings in a one-cell aisle never resolve: the deadlock detector counts them.
+``prioritized``
+    Prioritized planning with a space-time :class:`ReservationTable` over the
+    whole remaining task (cooperative A*, Silver 2005): stops and pick/drop
+    dwells are reserved, each robot's plan avoids the cells and edges of every
+    plan made before it. A robot that gets a new task is planned against the
+    others' reservations; a failed search, or any robot off its plan (a human in
+    the way), replans every robot, with random-restart priority orders on failure.
+``pibt``
+    Priority inheritance with backtracking (Okumura et al., 2022), one step per
+    tick; a robot standing at a pick face or station keeps top priority.
+
+Humans are seen only as they move: their cells and the cell straight ahead of a
+walking human are avoided, and a robot standing in that cell moves away if it can.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+import heapq
+import itertools
+from typing import Protocol
+
+import numpy as np
+
+from darkstore_sim.fleet import FleetTwin, WAIT
+from darkstore_sim.store import Direction, MOVE_DIRECTIONS, Store
+
+
+class FleetPlanner(Protocol):
+    """A fleet planner: ``reset`` once per twin, ``plan`` once per tick."""
+
+    name: str
+
+    def reset(self, twin: FleetTwin) -> None:
+        """Forget everything about a previous twin."""
+
+    def plan(self, twin: FleetTwin) -> np.ndarray:
+        """Return one :class:`Direction` value per robot for the next tick."""
+
+
+class Graph:
+    """The store's walkable cells as flat indices, with neighbours and distances.
+
+    Args:
+        store: the geometry; distances come from :attr:`Store.distance_matrix`.
+    """
+
+    def __init__(self, store: Store) -> None:
+        self.store = store
+        self.cols = store.cols
+        size = store.rows * store.cols
+        self.widx = np.full(size, -1, dtype=np.int64)
+        cells = store.walkable_cells
+        for i, (r, c) in enumerate(cells):
+            self.widx[r * self.cols + c] = i
+        self.dist = store.distance_matrix
+        self.nbrs: dict[int, list[tuple[int, int]]] = {}
+        for r, c in cells:
+            f = r * self.cols + c
+            self.nbrs[f] = [(nr * self.cols + nc, int(self._dir(f, nr * self.cols + nc)))
+                            for nr, nc in store.neighbours((r, c))]
+        # next_hop[cell, goal]: the first direction (MOVE order) of a shortest path.
+        n = len(cells)
+        hop = np.full((n, n), WAIT, dtype=np.int8)
+        done = np.eye(n, dtype=bool)
+        for d in MOVE_DIRECTIONS:
+            nb = np.full(n, -1, dtype=np.int64)
+            for f, lst in self.nbrs.items():
+                for g, dd in lst:
+                    if dd == int(d):
+                        nb[self.widx[f]] = self.widx[g]
+            ok = nb >= 0
+            closer = np.zeros((n, n), dtype=bool)
+            closer[ok] = self.dist[nb[ok]] == self.dist[ok] - 1
+            take = closer & ~done
+            hop[take] = int(d)
+            done |= take
+        self.next_hop = hop
+
+    def _dir(self, a: int, b: int) -> Direction:
+        delta = b - a
+        if delta == -self.cols:
+            return Direction.UP
+        if delta == self.cols:
+            return Direction.DOWN
+        if delta == 1:
+            return Direction.RIGHT
+        if delta == -1:
+            return Direction.LEFT
+        return Direction.WAIT
+
+    def d(self, a: int, b: int) -> int:
+        """Return the walking distance between two flat cells."""
+        return int(self.dist[self.widx[a], self.widx[b]])
+
+
+@lru_cache(maxsize=8)
+def graph_of(store: Store) -> Graph:
+    """Return the :class:`Graph` of a store, built once per store."""
+    return Graph(store)
+
+
+def _human_view(twin: FleetTwin) -> tuple[set[int], set[int]]:
+    """Return the cells humans hold and the cells straight ahead of walking humans."""
+    if not twin.humans:
+        return set(), set()
+    held = set(twin.human_cells.tolist())
+    ahead = set(twin.human_next().tolist()) - held
+    return held, ahead
+
+
+# ------------------------------------------------------------------ independent
+class IndependentPlanner:
+    """Shortest path to the next stop as if alone; wait while blocked (baseline)."""
+
+    name = 'independent'
+
+    def reset(self, twin: FleetTwin) -> None:
+        """Build the store's next-hop table (the planner keeps no other state)."""
+        self.graph = graph_of(twin.store)
+
+    def plan(self, twin: FleetTwin) -> np.ndarray:
+        """Next hop of each robot's shortest path (vectorised); idle robots wait."""
+        g = self.graph
+        goal = twin.goal
+        has = goal >= 0
+        out = np.full(twin.n, WAIT, dtype=np.int64)
+        if has.any():
+            out[has] = g.next_hop[g.widx[twin.pos[has]], g.widx[goal[has]]]
+        return out
+
+
+# ------------------------------------------------------------------------ PIBT
+class PIBTPlanner:
+    """PIBT: priority inheritance with backtracking, one step per tick.
+
+    Each tick, robots in decreasing priority choose their next cell among their
+    neighbours and their own cell, nearest to their goal first. A robot that wants
+    a cell held by a robot not yet decided lends it its priority: that robot must
+    move away first (never into the asker's cell, so no swap), and backtracks by
+    reporting failure when it cannot, so the asker tries its next choice. A robot
+    that is picking or dropping keeps top priority (it stays; everyone routes
+    around it). Priorities grow by one each tick a robot is not at its goal and
+    reset when it reaches one, so every robot eventually becomes the highest.
+
+    Why every goal is reached here: Okumura et al. (PIBT, AIJ 2022, Thm. 1) show
+    that in a graph where every pair of adjacent vertices lies on a simple cycle,
+    the robot of highest priority reaches its goal in finite time (it can always
+    push the others around the cycle through its next vertex), and with priorities
+    that grow until the goal is reached every robot becomes highest in turn, so
+    every robot reaches its goal. Our aisle graph is a *ladder*: every aisle runs
+    from the front aisle to the rear aisle (or between cross aisles), so every edge
+    lies on the cycle aisle → rear aisle → next aisle → front aisle; no dead ends.
+    The theorem needs fewer robots than cells and no fixed obstacles on the cycle:
+    a robot dwelling at a face is a fixed obstacle for its dwell only (finite), a
+    human is not bound by priorities, so with humans the guarantee does not hold
+    (the benchmark counts what happens).
+    """
+
+    name = 'pibt'
+
+    def __init__(self, seed: int = 0) -> None:
+        self.seed = seed
+
+    def reset(self, twin: FleetTwin) -> None:
+        """Start priorities over for a new twin."""
+        self.graph = graph_of(twin.store)
+        self.rng = np.random.default_rng(self.seed)
+        self.base = self.rng.random(twin.n) / 2
+        self.prio = self.base.copy()
+        self.last_goal = np.full(twin.n, -2, dtype=np.int64)
+
+    def plan(self, twin: FleetTwin) -> np.ndarray:
+        """Decide every robot's next cell with PIBT; return the moves that reach them."""
+        g = self.graph
+        n = twin.n
+        pos = twin.pos.tolist()
+        goal = twin.goal
+        frozen = twin.frozen()
+        changed = goal != self.last_goal
+        self.prio = np.where(changed | (goal < 0) | (twin.pos == goal), self.base, self.prio + 1)
+        self.last_goal = goal.copy()
+        held, ahead = _human_view(twin)
+        blocked = held | ahead
+        self._goal = [int(x) if x >= 0 else pos[i] for i, x in enumerate(goal.tolist())]
+        self._pos = pos
+        self._next: list[int] = [-1] * n
+        self._owner_now = {c: i for i, c in enumerate(pos)}
+        self._owner_next: dict[int, int] = {}
+        self._blocked = blocked
+        self._leave = {i for i, c in enumerate(pos) if c in ahead}
+        for i in np.flatnonzero(frozen).tolist():
+            self._next[i] = pos[i]
+            self._owner_next[pos[i]] = i
+        prio = np.where(frozen | ((goal >= 0) & (twin.pos == goal)), np.inf, self.prio)
+        for i in np.argsort(-prio, kind='stable').tolist():
+            if self._next[i] == -1:
+                self._pibt(i, -1)
+        out = np.empty(n, dtype=np.int64)
+        for i in range(n):
+            out[i] = int(g._dir(pos[i], self._next[i]))
+        return out
+
+    def _pibt(self, i: int, parent_cell: int) -> bool:
+        g = self.graph
+        here = self._pos[i]
+        gi = g.widx[self._goal[i]]
+        dist = g.dist
+        cands = [(int(dist[g.widx[c], gi]), k, c) for k, (c, _) in enumerate(g.nbrs[here])]
+        stay_cost = int(dist[g.widx[here], gi]) + (1000 if i in self._leave else 0)
+        cands.append((stay_cost, 9, here))
+        cands.sort()
+        for _, _, v in cands:
+            if v in self._owner_next or v == parent_cell or v in self._blocked:
+                continue
+            k = self._owner_now.get(v, -1)
+            if k >= 0 and k != i and self._next[k] == here:
+                continue  # k already moves into our cell: taking its cell would be a swap
+            self._next[i] = v
+            self._owner_next[v] = i
+            if k >= 0 and k != i and self._next[k] == -1:
+                if not self._pibt(k, here):
+                    if self._owner_next.get(v) == i:
+                        del self._owner_next[v]
+                    self._next[i] = -1
+                    continue
+            return True
+        self._next[i] = here
+        self._owner_next[here] = i
+        return False
+
+
+# ---------------------------------------------------------------- prioritized
+class ReservationTable:
+    """Space-time reservations: which robot holds which cell at which tick.
+
+    A robot holds a cell at tick ``t`` (:meth:`reserve`) or from tick ``t`` on
+    (:meth:`reserve_from`). Booking a cell that another robot holds raises
+    ``ValueError``: the table never double-books. Edge conflicts (two robots
+    swapping cells between ``t`` and ``t + 1``) are found by :meth:`move_free`.
+    """
+
+    def __init__(self) -> None:
+        self.at: dict[int, dict[int, int]] = {}
+        self.forever: dict[int, tuple[int, int]] = {}
+        self.keys: dict[int, list[tuple[int, int]]] = {}
+
+    def holder(self, t: int, cell: int) -> int:
+        """Return the robot holding ``cell`` at ``t``, or -1."""
+        k = self.at.get(cell, {}).get(t, -1)
+        if k >= 0:
+            return k
+        f = self.forever.get(cell)
+        return f[1] if f is not None and t >= f[0] else -1
+
+    def free(self, t: int, cell: int, robot: int) -> bool:
+        """Return whether ``robot`` may stand on ``cell`` at ``t``."""
+        k = self.holder(t, cell)
+        return k < 0 or k == robot
+
+    def move_free(self, t: int, a: int, b: int, robot: int) -> bool:
+        """Return whether ``robot`` may go ``a`` (at ``t``) → ``b`` (at ``t + 1``): no swap."""
+        if not self.free(t + 1, b, robot):
+            return False
+        k = self.holder(t, b)
+        return not (k >= 0 and k != robot and self.holder(t + 1, a) == k)
+
+    def free_from(self, t: int, cell: int, robot: int) -> bool:
+        """Return whether nobody else holds ``cell`` at any tick ``>= t``."""
+        f = self.forever.get(cell)
+        if f is not None and f[1] != robot:
+            return False
+        return all(tt < t or k == robot for tt, k in self.at.get(cell, {}).items())
+
+    def reserve(self, robot: int, t: int, cell: int) -> None:
+        """Hold ``cell`` at ``t`` for ``robot``; ``ValueError`` if another robot holds it."""
+        k = self.holder(t, cell)
+        if k >= 0 and k != robot:
+            raise ValueError(f'cell {cell} at tick {t} is already reserved by robot {k}')
+        self.at.setdefault(cell, {})[t] = robot
+        self.keys.setdefault(robot, []).append((cell, t))
+
+    def reserve_from(self, robot: int, t: int, cell: int) -> None:
+        """Hold ``cell`` for ``robot`` from ``t`` on; ``ValueError`` if anyone else would clash."""
+        if not self.free_from(t, cell, robot):
+            raise ValueError(f'cell {cell} from tick {t} on is already reserved by another robot')
+        self.forever[cell] = (t, robot)
+        self.keys.setdefault(robot, []).append((cell, -1))
+
+    def release(self, robot: int) -> None:
+        """Drop every reservation of ``robot``."""
+        for cell, t in self.keys.pop(robot, []):
+            if t < 0:
+                if self.forever.get(cell, (0, -1))[1] == robot:
+                    del self.forever[cell]
+            else:
+                slot = self.at.get(cell)
+                if slot is not None and slot.get(t) == robot:
+                    del slot[t]
+
+    def clear(self) -> None:
+        """Drop every reservation."""
+        self.at.clear()
+        self.forever.clear()
+        self.keys.clear()
+
+
+class PrioritizedPlanner:
+    """Prioritized planning: cooperative A* over a space-time reservation table.
+
+    Args:
+        restarts: random priority orders tried after a failed full replan.
+        rest_ticks: ticks a robot's last cell stays reserved after its plan ends
+            (it then gets its next task and replans; an idle robot is held forever).
+        slack: a search gives up after ``distance + slack`` ticks per leg.
+        expansions: a search also gives up after this many expanded states.
+        backoff: ticks to wait after every priority order failed before trying again
+            (meanwhile robots without a plan wait; the twin keeps everyone safe).
+        seed: seeds the random restarts.
+    """
+
+    name = 'prioritized'
+
+    def __init__(self, restarts: int = 3, rest_ticks: int = 8, slack: int = 80,
+                 expansions: int = 4000, backoff: int = 4, seed: int = 0) -> None:
+        self.restarts, self.rest_ticks, self.slack = restarts, rest_ticks, slack
+        self.expansions, self.backoff = expansions, backoff
+        self.seed = seed
+
+    def reset(self, twin: FleetTwin) -> None:
+        """Drop all plans and reservations."""
+        self.graph = graph_of(twin.store)
+        self.table = ReservationTable()
+        self.rng = np.random.default_rng(self.seed)
+        self.plans: list[list[int]] = [[] for _ in range(twin.n)]
+        self.start = np.zeros(twin.n, dtype=np.int64)
+        self.version = np.full(twin.n, -1, dtype=np.int64)
+        self.replans = 0
+        self.failures = 0
+        self.full_replans = 0
+        self.wait_until = -1
+        self.pending = False
+
+    # ---------------------------------------------------------------- search
+    def _astar(self, robot: int, start: int, t0: int, goal: int, dwell: int, final: bool,
+               avoid: set[int], horizon: int, pinned: bool = False
+               ) -> tuple[list[int], int] | None:
+        """Space-time A* from ``(start, t0)`` to ``goal``, then ``dwell`` ticks there.
+
+        Returns the cells from ``t0`` to the end of the dwell (inclusive) and the tick
+        of that end, or ``None``. With ``final`` the goal must also be free for
+        ``rest_ticks`` after the dwell. ``avoid``: cells to keep off for ``horizon``
+        ticks (humans). ``pinned``: the robot is dwelling at ``start == goal`` now.
+        """
+        g = self.graph
+        table = self.table
+        gi = g.widx[goal]
+        dist = g.dist
+        h0 = int(dist[g.widx[start], gi])
+        limit = t0 + h0 + self.slack
+        tail = dwell + (self.rest_ticks if final else 0)
+        counter = itertools.count()
+        heap = [(h0, -t0, next(counter), start, t0)]
+        parent: dict[tuple[int, int], tuple[int, int] | None] = {(start, t0): None}
+
+        def can_stay(t: int) -> bool:
+            return all(table.free(t + k, goal, robot) for k in range(1, tail + 1))
+
+        if pinned and not can_stay(t0):
+            return None  # a robot in the middle of a dwell cannot walk away
+        budget = self.expansions
+        while heap and budget > 0:
+            budget -= 1
+            _, _, _, cell, t = heapq.heappop(heap)
+            if cell == goal and can_stay(t):
+                path = [cell]
+                key = parent[(cell, t)]
+                while key is not None:
+                    path.append(key[0])
+                    key = parent[key]
+                path.reverse()
+                path.extend([cell] * dwell)
+                return path, t + dwell
+            if t >= limit:
+                continue
+            for v in [c for c, _ in g.nbrs[cell]] + [cell]:
+                key = (v, t + 1)
+                if key in parent:
+                    continue
+                if t + 1 - t0 <= horizon and v in avoid:
+                    continue
+                if v == cell:
+                    if not table.free(t + 1, v, robot):
+                        continue
+                elif not table.move_free(t, cell, v, robot):
+                    continue
+                parent[key] = (cell, t)
+                f = t + 1 - t0 + int(dist[g.widx[v], gi])
+                heapq.heappush(heap, (f + t0, -(t + 1), next(counter), v, t + 1))
+        return None
+
+    def _plan_robot(self, twin: FleetTwin, i: int, now: int, avoid: set[int]) -> bool:
+        """Plan and reserve robot ``i``'s whole remaining task; False if a leg fails."""
+        table = self.table
+        table.release(i)
+        cell = int(twin.pos[i])
+        stops = twin.waypoints(i)
+        if not stops:
+            self.plans[i], self.start[i] = [cell], now
+            if table.free_from(now, cell, i):
+                table.reserve_from(i, now, cell)
+                return True
+            return False
+        path, t = [cell], now
+        pinned = bool(twin.dwell[i] > 0)
+        for k, (goal, dwell) in enumerate(stops):
+            found = self._astar(i, path[-1], t, goal, dwell, k == len(stops) - 1, avoid, 3,
+                                pinned and k == 0)
+            if found is None:
+                table.release(i)
+                self.plans[i], self.start[i] = [cell], now
+                return False
+            leg, t = found
+            path.extend(leg[1:])
+        for k, c in enumerate(path):
+            table.reserve(i, now + k, c)
+        for k in range(1, self.rest_ticks + 1):
+            table.reserve(i, now + len(path) - 1 + k, path[-1])
+        self.plans[i], self.start[i] = path, now
+        return True
+
+    def _replan_all(self, twin: FleetTwin, now: int, avoid: set[int]) -> None:
+        """Replan every robot; try random priority orders when one fails."""
+        self.full_replans += 1
+        frozen = twin.frozen()
+        base = sorted(range(twin.n), key=lambda i: (not frozen[i], twin.goal[i] < 0, i))
+        orders = [base] + [list(self.rng.permutation(twin.n)) for _ in range(self.restarts)]
+        for order in orders:
+            self.table.clear()
+            # idle and frozen robots first: they cannot get out of the way
+            order = sorted(order, key=lambda i: not (frozen[i] or twin.goal[i] < 0))
+            ok = all([self._plan_robot(twin, i, now, avoid) for i in order])
+            if ok:
+                self.pending = False
+                return
+            self.failures += 1
+        # no order worked: robots without a plan wait; try again after the backoff
+        self.pending = True
+        self.wait_until = now + self.backoff
+
+    def plan(self, twin: FleetTwin) -> np.ndarray:
+        """Follow the reserved plans; plan robots with new tasks; replan when off plan."""
+        now = twin.tick_count
+        n = twin.n
+        held, ahead = _human_view(twin)
+        avoid = held | ahead
+        off = False
+        for i in range(n):
+            k = now - self.start[i]
+            p = self.plans[i]
+            expect = p[min(k, len(p) - 1)] if p else -1
+            if expect != int(twin.pos[i]):
+                off = True
+                break
+        new = [i for i in range(n) if twin.task_version[i] != self.version[i]]
+        if now < self.wait_until:
+            pass
+        elif (off or self.pending
+              or (avoid and any(c in avoid for i in range(n) for c in self._ahead(i, now, 3)))):
+            self.version = twin.task_version.copy()
+            self._replan_all(twin, now, avoid)
+        elif new:
+            self.version = twin.task_version.copy()
+            self.replans += len(new)
+            for i in new:
+                if not self._plan_robot(twin, i, now, avoid):
+                    self._replan_all(twin, now, avoid)
+                    break
+        out = np.full(n, WAIT, dtype=np.int64)
+        g = self.graph
+        for i in range(n):
+            p = self.plans[i]
+            k = now - self.start[i]
+            if p and k + 1 < len(p) and p[k] == twin.pos[i]:
+                out[i] = int(g._dir(p[k], p[k + 1]))
+        return out
+
+    def _ahead(self, i: int, now: int, k: int) -> list[int]:
+        p = self.plans[i]
+        j = now - self.start[i]
+        return p[j + 1:j + 1 + k] if p else []
+
+
+PLANNERS = {'independent': IndependentPlanner, 'prioritized': PrioritizedPlanner,
+            'pibt': PIBTPlanner}
+"""Every fleet planner by name."""
+
+
+def make_planner(name: str) -> FleetPlanner:
+    """Return a new planner by name; ``ValueError`` names the known ones."""
+    if name not in PLANNERS:
+        raise ValueError(f'unknown fleet planner {name!r}; known: {sorted(PLANNERS)}')
+    return PLANNERS[name]()
