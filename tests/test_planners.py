@@ -1,0 +1,172 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Unit tests of darkstore_sim.fleet_planners: reservations, PIBT reachability, plans."""
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+
+from darkstore_sim.fleet import FleetTwin
+from darkstore_sim.fleet_planners import (
+    graph_of,
+    make_planner,
+    PLANNERS,
+    PrioritizedPlanner,
+    ReservationTable,
+)
+from darkstore_sim.routers import optimal_length
+from darkstore_sim.store import Direction, Store
+
+
+def run(twin, planner, ticks, items=4, seed=0):
+    """Keep every robot busy for ``ticks`` ticks; return the rule violations seen."""
+    rng = np.random.default_rng(seed)
+    planner.reset(twin)
+    n_slots = len(twin.store.slots)
+    conflicts = 0
+    for _ in range(ticks):
+        for i in twin.idle():
+            twin.assign(i, ['t'], rng.choice(n_slots, size=items, replace=False))
+        before = twin.pos.copy()
+        twin.tick(planner.plan(twin))
+        conflicts += twin.conflicts(before)
+    return conflicts
+
+
+# --------------------------------------------------------- reservation table
+def test_reservation_table_refuses_a_double_booking():
+    table = ReservationTable()
+    table.reserve(0, 5, 17)
+    with pytest.raises(ValueError, match='already reserved by robot 0'):
+        table.reserve(1, 5, 17)
+    table.reserve(0, 5, 17)  # the same robot again is fine
+    table.reserve_from(2, 10, 40)
+    with pytest.raises(ValueError, match='already reserved by robot 2'):
+        table.reserve(1, 99, 40)
+    with pytest.raises(ValueError, match='from tick 3 on'):
+        table.reserve_from(1, 3, 17)
+    table.release(0)
+    table.reserve(1, 5, 17)
+    assert table.holder(5, 17) == 1 and table.holder(11, 40) == 2 and table.holder(9, 40) == -1
+
+
+def test_reservation_table_sees_swaps_as_edge_conflicts():
+    table = ReservationTable()
+    table.reserve(0, 0, 1)
+    table.reserve(0, 1, 2)          # robot 0 goes 1 -> 2
+    assert not table.move_free(0, 2, 1, robot=1)  # robot 1 going 2 -> 1 would swap
+    assert table.move_free(0, 3, 1, robot=1)      # following into 1 as robot 0 leaves it
+    assert not table.move_free(0, 3, 2, robot=1)  # 2 is robot 0's at t = 1
+
+
+@settings(max_examples=30, deadline=None)
+@given(ops=st.lists(st.tuples(st.integers(0, 4), st.integers(0, 30), st.integers(0, 8),
+                              st.booleans()), max_size=120))
+def test_reservation_table_never_double_books(ops):
+    table = ReservationTable()
+    for robot, t, cell, forever in ops:
+        try:
+            (table.reserve_from if forever else table.reserve)(robot, t, cell)
+        except ValueError:
+            pass
+        for tt in range(0, 40):
+            for c in range(9):
+                holders = {k for (cc, ts) in table.at.items() if cc == c
+                           for when, k in ts.items() if when == tt}
+                f = table.forever.get(c)
+                if f is not None and tt >= f[0]:
+                    holders.add(f[1])
+                assert len(holders) <= 1
+
+
+# ---------------------------------------------------------------------- PIBT
+@pytest.mark.parametrize('n, seed', [(4, 0), (12, 1), (20, 2), (28, 3)])
+def test_pibt_reaches_every_goal_on_the_ladder(n, seed):
+    store = Store.standard()
+    twin = FleetTwin(store, n, drop_off=False, pick_ticks=1, seed=seed)
+    planner = make_planner('pibt')
+    planner.reset(twin)
+    rng = np.random.default_rng(seed)
+    for _round in range(3):
+        goals = rng.choice(len(store.slots), size=n, replace=False)
+        for i in range(n):
+            twin.assign(i, [f'g{i}'], [int(goals[i])])
+        for _ in range(400):
+            twin.tick(planner.plan(twin))
+            if not any(t is not None for t in twin.tasks):
+                break
+        assert all(t is None for t in twin.tasks), f'round {_round}: goals not reached'
+    assert twin.collisions.sum() == 0
+
+
+def test_pibt_works_on_a_larger_store_with_cross_aisles():
+    store = Store.standard(rows=22, cols=31, cross_aisle_every=9)
+    twin = FleetTwin(store, 16)
+    assert run(twin, make_planner('pibt'), 600) == 0
+    assert len(twin.completed) > 10 and twin.detector.count == 0
+
+
+# --------------------------------------------------------------- prioritized
+def test_prioritized_plans_are_followed_without_a_blocked_wait():
+    twin = FleetTwin(Store.standard(), 4)
+    planner = PrioritizedPlanner()
+    assert run(twin, planner, 800) == 0
+    assert len(twin.completed) > 20
+    assert twin.blocked_waits.sum() == 0 and twin.collisions.sum() == 0
+    assert planner.replans >= len(twin.completed)
+
+
+def test_prioritized_reserves_the_pick_dwell():
+    store = Store.standard()
+    slot = next(s for s in store.slots if s.faces == ((5, 6),))
+    twin = FleetTwin(store, 1, starts=[(1, 6)], pick_ticks=3)
+    planner = PrioritizedPlanner()
+    planner.reset(twin)
+    twin.assign(0, ['a'], [slot.index])
+    planner.plan(twin)
+    f = twin.flat((5, 6))
+    held = sorted(t for t, k in planner.table.at[f].items() if k == 0)
+    assert held[:4] == [4, 5, 6, 7]  # arrives at tick 4, stays for the 3 pick ticks
+
+
+# ---------------------------------------------------------------- all planners
+@pytest.mark.parametrize('name', sorted(PLANNERS))
+def test_every_planner_is_collision_free_with_humans(name):
+    twin = FleetTwin(Store.standard(), 4, humans=2, seed=5)
+    assert run(twin, make_planner(name), 300) == 0
+    assert twin.collisions.sum() == 0
+
+
+def test_single_robot_runs_its_exact_tour_with_every_planner():
+    store = Store.standard()
+    for name in PLANNERS:
+        twin = FleetTwin(store, 1, pick_ticks=0, drop_off=False)
+        planner = make_planner(name)
+        planner.reset(twin)
+        twin.assign(0, ['x'], [3, 40, 77])
+        ticks = 0
+        while twin.tasks[0] is not None:
+            twin.tick(planner.plan(twin))
+            ticks += 1
+        want = optimal_length(store, [store.slots[s].faces for s in (3, 40, 77)], store.depot)
+        assert ticks == want, name
+
+
+def test_next_hop_table_walks_shortest_paths():
+    store = Store.standard()
+    g = graph_of(store)
+    start, goal = (12, 0), (0, 12)
+    cell, steps = start, 0
+    while cell != goal:
+        d = Direction(int(g.next_hop[g.widx[cell[0] * 13 + cell[1]],
+                                     g.widx[goal[0] * 13 + goal[1]]]))
+        cell, collided = store.step(cell, d)
+        assert not collided
+        steps += 1
+    assert steps == store.distance(start, goal)
+
+
+def test_unknown_planner_names_the_known_ones():
+    with pytest.raises(ValueError, match="known: \\['independent', 'pibt', 'prioritized'\\]"):
+        make_planner('astar')
