@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
-from darkstore_sim.fleet import DeadlockDetector, FleetTwin, Mode, resolve_moves
+from darkstore_sim.fleet import DeadlockDetector, FleetTwin, Mode, resolve_moves, step_table
 from darkstore_sim.fleet_planners import make_planner
 from darkstore_sim.store import Direction, Store
 
@@ -26,9 +26,11 @@ def resolve(store, cells, want, frozen=None, humans=()):
     forbidden = np.zeros(store.rows * cols, dtype=bool)
     for r, c in humans:
         forbidden[r * cols + c] = True
+    occ = np.full(store.rows * cols, -1, dtype=np.int64)
+    occ[cur] = np.arange(len(cells))
     fz = np.zeros(len(cells), dtype=bool) if frozen is None else np.array(frozen)
-    new, blocked, collided = resolve_moves(store.walkable.ravel(), cols, cur,
-                                           np.array(want), fz, forbidden)
+    new, blocked, collided = resolve_moves(step_table(store), cur, np.array(want), fz,
+                                           forbidden if humans else None, occ)
     return [(int(f) // cols, int(f) % cols) for f in new], blocked.tolist(), collided.tolist()
 
 

@@ -84,18 +84,39 @@ class Phase(IntEnum):
     TO_STATION = 2
 
 
-def resolve_moves(walkable: np.ndarray, cols: int, cur: np.ndarray, want: np.ndarray,
-                  frozen: np.ndarray, forbidden: np.ndarray
+def step_table(store: Store) -> np.ndarray:
+    """Return the flat target of every (flat cell, :class:`Direction`); -1 into a shelf or wall.
+
+    Shape ``(rows * cols, 5)``; the WAIT column is the cell itself. This is
+    :meth:`Store.step` tabulated once so a tick is one lookup for all robots.
+    """
+    rows, cols = store.rows, store.cols
+    out = np.full((rows * cols, 5), -1, dtype=np.int64)
+    for r in range(rows):
+        for c in range(cols):
+            f = r * cols + c
+            out[f, WAIT] = f
+            for d in range(4):
+                (nr, nc), collided = store.step((r, c), d)
+                if not collided:
+                    out[f, d] = nr * cols + nc
+    out.setflags(write=False)
+    return out
+
+
+def resolve_moves(steps: np.ndarray, cur: np.ndarray, want: np.ndarray, frozen: np.ndarray,
+                  forbidden: np.ndarray | None, occ: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Resolve one tick of intents: the conflict rule (see the module docstring).
 
     Args:
-        walkable: flat ``(rows * cols,)`` bool array, True where a robot may stand.
-        cols: grid width (flat index = ``row * cols + col``).
+        steps: the store's :func:`step_table`.
         cur: ``(N,)`` flat cells of the robots (distinct).
         want: ``(N,)`` :class:`Direction` values.
         frozen: ``(N,)`` bool, robots that must stay (picking, dropping, paused).
-        forbidden: flat bool array, cells no robot may enter (humans).
+        forbidden: flat bool array of cells no robot may enter (humans), or ``None``.
+        occ: flat int array, robot index on each cell of ``cur`` and -1 elsewhere
+            (read only).
 
     Returns:
         ``(new, blocked, collided)``: the flat cells after the tick, the robots whose
@@ -103,21 +124,17 @@ def resolve_moves(walkable: np.ndarray, cols: int, cur: np.ndarray, want: np.nda
         tried to move into a shelf or off the grid (collisions).
     """
     n = cur.shape[0]
-    size = walkable.shape[0]
     want = np.where(frozen, WAIT, want)
-    r = cur // cols + DR[want]
-    c = cur % cols + DC[want]
-    inside = (r >= 0) & (c >= 0) & (c < cols) & (r * cols + c < size) & (r * cols + c >= 0)
-    tgt = np.where(inside, r * cols + c, cur)
-    wants_move = want != WAIT
-    collided = wants_move & (~inside | ~walkable[tgt])
+    tgt = steps[cur, want]
+    collided = tgt < 0
     tgt = np.where(collided, cur, tgt)
-    blocked = wants_move & ~collided & forbidden[tgt]
-    tgt = np.where(blocked, cur, tgt)
+    if forbidden is not None:
+        blocked = (want != WAIT) & ~collided & forbidden[tgt]
+        tgt = np.where(blocked, cur, tgt)
+    else:
+        blocked = np.zeros(n, dtype=bool)
     idx = np.arange(n)
-    occ = np.full(size, -1, dtype=np.int64)
-    occ[cur] = idx
-    owner = np.empty(size, dtype=np.int64)
+    owner = np.empty(occ.shape[0], dtype=np.int64)
     for _ in range(n + 1):
         move = tgt != cur
         if not move.any():
@@ -127,7 +144,7 @@ def resolve_moves(walkable: np.ndarray, cols: int, cur: np.ndarray, want: np.nda
         owner[cur[~move]] = -1
         lose = move & (owner[tgt] != idx)
         j = occ[tgt]
-        swap = move & (j >= 0) & (tgt[np.maximum(j, 0)] == cur)
+        swap = move & (j >= 0) & (tgt[j] == cur)
         rev = lose | swap
         if not rev.any():
             break
@@ -283,12 +300,15 @@ class FleetTwin:
         self.pick_ticks, self.drop_ticks = int(pick_ticks), int(drop_ticks)
         self.drop_off = bool(drop_off)
         self.walkable = np.ascontiguousarray(store.walkable.ravel())
+        self.steps_table = step_table(store)
         self.station_flat = np.array([self.flat(s) for s in store.stations], dtype=np.int64)
         self.is_station = np.zeros(self.size, dtype=bool)
         self.is_station[self.station_flat] = True
         self.rng = np.random.default_rng(seed)
         self.robot_ids = [f'robot_{k}' for k in range(self.n)]
         self.pos = self._starts(starts)
+        self.occ = np.full(self.size, -1, dtype=np.int64)
+        self.occ[self.pos] = np.arange(self.n)
         self.dwell = np.zeros(self.n, dtype=np.int64)
         self.phase = np.zeros(self.n, dtype=np.int64)
         self.paused = np.zeros(self.n, dtype=bool)
@@ -463,38 +483,45 @@ class FleetTwin:
             raise ValueError(f'need {self.n} intents, got shape {want.shape}')
         if want.size and (want.min() < 0 or want.max() > WAIT):
             raise ValueError(f'intents must be Direction values 0..{WAIT}')
-        forbidden = self._forbidden
-        old_humans = self._move_humans() if self.humans else None
-        if old_humans is not None:
+        forbidden = None
+        if self.humans:
+            old_humans = self._move_humans()
+            forbidden = self._forbidden
+            forbidden[:] = False
             forbidden[old_humans] = True
             forbidden[self.human_cells] = True
-        frozen = self.frozen()
+        frozen = (self.dwell > 0) | self.paused
         cur = self.pos
-        new, blocked, collided = resolve_moves(self.walkable, self.cols, cur, want, frozen,
-                                               forbidden)
-        if old_humans is not None:
-            forbidden[:] = False
+        new, blocked, collided = resolve_moves(self.steps_table, cur, want, frozen, forbidden,
+                                               self.occ)
         moved = new != cur
+        any_moved = bool(moved.any())
+        if any_moved:
+            self.occ[cur[moved]] = -1
+            self.occ[new[moved]] = np.flatnonzero(moved)
         self.pos = new
         self.steps += moved
         self.blocked_waits += blocked
         self.collisions += collided
         self.last_blocked = blocked
-        has_task = self.phase != Phase.IDLE
+        has_task = self.phase != 0
         self.busy_ticks += has_task
         start = ~frozen & (want == WAIT) & has_task & (new == self.goal)
-        for i in np.flatnonzero(start).tolist():
-            self.dwell[i] = self._dwell_ticks(i)
+        if start.any():
+            for i in np.flatnonzero(start).tolist():
+                self.dwell[i] = self._dwell_ticks(i)
         dwelling = self.dwell > 0
-        self.dwell = self.dwell - dwelling
+        any_dwell = bool(dwelling.any())
         before = len(self.completed)
-        done = np.flatnonzero(dwelling & (self.dwell == 0))
-        if done.size:
-            self._finish_dwell(done)
-        if moved.any() and (self.pick_ticks == 0 or self.drop_ticks == 0):
+        if any_dwell:
+            self.dwell = self.dwell - dwelling
+            done = np.flatnonzero(dwelling & (self.dwell == 0))
+            if done.size:
+                self._finish_dwell(done)
+        if any_moved and (self.pick_ticks == 0 or self.drop_ticks == 0):
             self._arrive(np.flatnonzero(moved))
         self.tick_count += 1
-        progress = bool(moved.any() or dwelling.any())
+        progress = any_moved or any_dwell
         work = bool(has_task.any())
         deadlock = self.detector.update(progress, work)
         return {'moved': moved, 'blocked': blocked, 'collided': collided,

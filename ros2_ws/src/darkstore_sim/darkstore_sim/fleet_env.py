@@ -1,0 +1,234 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""A PettingZoo ``ParallelEnv`` over the fleet twin: one agent per robot.
+
+Multi-agent RL code expects PettingZoo; this is the fleet twin
+(:class:`~darkstore_sim.fleet.FleetTwin`) behind that API, with the same conflict
+rule, dwell and drop-off as the sim node and the planners. N = 1 is the same twin.
+
+Agents
+    ``robot_0`` … ``robot_{N-1}``; all act every tick; nobody leaves before the
+    episode ends (truncation after ``max_ticks``; no terminal state: pick-lists
+    keep coming).
+Actions
+    ``Discrete(5)``: :class:`~darkstore_sim.store.Direction` (UP, RIGHT, DOWN, LEFT,
+    WAIT). WAIT on the goal cell picks (or drops off). ``infos[agent]['action_mask']``
+    marks legal actions: moves off the grid or into a shelf are illegal (they would
+    be collisions), and a robot that is picking or dropping may only WAIT. A move
+    into another robot's cell is legal: the twin refuses it as a blocked wait.
+Observations
+    ``Box`` float32 per agent, built for all robots at once in numpy:
+    own cell (row/rows, col/cols); goal offset (drow/rows, dcol/cols) and a
+    has-goal flag; phase flags (picking items, bound for the station) and a
+    dwelling flag; per move direction the change of walking distance to the goal
+    (-1, 0, +1; 0 when illegal or without a goal); then a ``(2r+1)²`` window
+    around the robot in three channels (wall or shelf, another robot, a human).
+Rewards
+    +1 per item picked and +1 per pick-list dropped off, -0.01 per tick; each robot
+    gets its own.
+Pick-lists
+    An idle robot gets a new pick-list at once: ``n_items`` slots drawn from
+    ``self.np_random`` (or from ``pick_lists`` when given, in order, cycling).
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import gymnasium
+import numpy as np
+from pettingzoo import ParallelEnv
+
+from darkstore_sim.fleet import FleetTwin, WAIT
+from darkstore_sim.fleet_planners import graph_of
+from darkstore_sim.store import Store
+
+
+class FleetParallelEnv(ParallelEnv):
+    """The fleet twin as a PettingZoo parallel environment (see the module docstring).
+
+    Args:
+        store: the geometry (``Store.standard()`` by default).
+        n_robots: agents.
+        n_items: items per generated pick-list.
+        max_ticks: ticks per episode (truncation).
+        window: radius ``r`` of the local view.
+        humans: human pickers sharing the floor.
+        pick_lists: optional pick-lists (slot indices) served in order, cycling.
+        pick_ticks, drop_ticks: as :class:`FleetTwin`.
+    """
+
+    metadata = {'name': 'darkstore_fleet_v0', 'render_modes': ['ansi'], 'is_parallelizable': True}
+
+    def __init__(self, store: Store | None = None, n_robots: int = 4, n_items: int = 3,
+                 max_ticks: int = 500, window: int = 2, humans: int = 0,
+                 pick_lists: Sequence[Sequence[int]] | None = None, pick_ticks: int = 1,
+                 drop_ticks: int = 1, render_mode: str | None = None) -> None:
+        self.store = store or Store.standard()
+        if render_mode not in (None, 'ansi'):
+            raise ValueError(f'render_mode must be None or "ansi", got {render_mode!r}')
+        if int(n_items) < 1 or int(n_items) > len(self.store.slots):
+            raise ValueError(f'n_items must be in 1..{len(self.store.slots)}, got {n_items}')
+        if int(max_ticks) < 1 or int(window) < 0:
+            raise ValueError('max_ticks must be >= 1 and window >= 0')
+        self.render_mode = render_mode
+        self.n = int(n_robots)
+        self.n_items, self.max_ticks, self.r = int(n_items), int(max_ticks), int(window)
+        self.humans, self.pick_ticks, self.drop_ticks = int(humans), pick_ticks, drop_ticks
+        self.pick_lists = [list(p) for p in pick_lists] if pick_lists else None
+        # validates the robot count (and everything else) once, up front
+        self._make_twin(0)
+        self.possible_agents = [f'robot_{k}' for k in range(self.n)]
+        self.agents: list[str] = []
+        self._tables()
+        self._obs_space = gymnasium.spaces.Box(-1.0, 1.0, (self._obs_dim,), np.float32)
+        self._act_space = gymnasium.spaces.Discrete(5)
+
+    def _tables(self) -> None:
+        """Per-cell features computed once, so an observation is a few lookups."""
+        store = self.store
+        rows, cols, r = store.rows, store.cols, self.r
+        size = rows * cols
+        g = graph_of(store)
+        self._widx = g.widx
+        nb = np.full((size, 4), -1, dtype=np.int64)
+        for f, lst in g.nbrs.items():
+            for c, d in lst:
+                nb[f, d] = c
+        legal = nb >= 0
+        self._legal = legal
+        # delta[cell, goal, d]: change of walking distance to goal after move d (0 if illegal)
+        w = len(store.walkable_cells)
+        cells = np.array([rr * cols + cc for rr, cc in store.walkable_cells], dtype=np.int64)
+        nbw = np.where(legal[cells], g.widx[np.where(legal[cells], nb[cells], cells[:, None])],
+                       np.arange(w)[:, None])                             # (w, 4)
+        dist = g.dist.astype(np.int16)
+        delta = np.sign(dist[nbw].transpose(0, 2, 1) - dist[:, :, None]).astype(np.float32)
+        delta *= legal[cells][:, None, :]
+        self._delta = delta                                              # (w, w, 4)
+        rc = np.stack(np.divmod(np.arange(size), cols), axis=1).astype(np.float32)
+        self._rc = rc / np.array([rows, cols], dtype=np.float32)
+        pad_cols = cols + 2 * r
+        self._pad_size = (rows + 2 * r) * pad_cols
+        self._pad_of = ((np.arange(size) // cols + r) * pad_cols + np.arange(size) % cols + r)
+        dr, dc = np.meshgrid(np.arange(-r, r + 1), np.arange(-r, r + 1), indexing='ij')
+        offsets = (dr * pad_cols + dc).ravel()
+        self._win = self._pad_of[:, None] + offsets[None, :]                # (size, k)
+        wall = np.ones(self._pad_size, dtype=np.float32)
+        wall[self._pad_of] = (~store.walkable.ravel()).astype(np.float32)
+        self._wall_win = wall[self._win]                                   # (size, k)
+        self._k = offsets.size
+        self._obs_dim = 12 + 3 * self._k
+
+    def _make_twin(self, seed: int) -> FleetTwin:
+        return FleetTwin(self.store, self.n, pick_ticks=self.pick_ticks,
+                         drop_ticks=self.drop_ticks, humans=self.humans, seed=seed)
+
+    def observation_space(self, agent: str) -> gymnasium.spaces.Box:
+        """Return the same ``Box`` object for every agent."""
+        return self._obs_space
+
+    def action_space(self, agent: str) -> gymnasium.spaces.Discrete:
+        """Return the same ``Discrete(5)`` object for every agent."""
+        return self._act_space
+
+    # ------------------------------------------------------------------- API
+    def reset(self, seed: int | None = None, options: dict | None = None
+              ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
+        """Start an episode: robots at their start cells, each with a pick-list."""
+        if seed is not None or not hasattr(self, 'np_random'):
+            self.np_random = np.random.default_rng(seed)
+        self.twin = self._make_twin(int(self.np_random.integers(2**31)))
+        self._next_list = 0
+        self.agents = list(self.possible_agents)
+        self._feed()
+        obs, masks = self._observe()
+        return obs, {a: {'action_mask': masks[k]} for k, a in enumerate(self.agents)}
+
+    def step(self, actions: dict[str, int]) -> tuple[dict, dict, dict, dict, dict]:
+        """Apply every agent's action in one synchronous tick of the twin."""
+        if not self.agents:
+            raise ValueError('step() after the episode ended: call reset()')
+        twin = self.twin
+        want = np.fromiter((actions.get(a, WAIT) for a in self.agents), dtype=np.int64,
+                           count=self.n)
+        picks0 = twin.picks.copy()
+        out = twin.tick(want)
+        reward = (twin.picks - picks0).astype(np.float64) - 0.01
+        for c in out['completed']:
+            reward[c.robot] += 1.0
+        self._feed()
+        obs, masks = self._observe()
+        trunc = twin.tick_count >= self.max_ticks
+        agents = self.agents
+        rewards = dict(zip(agents, reward.tolist()))
+        terms = dict.fromkeys(agents, False)
+        truncs = dict.fromkeys(agents, trunc)
+        infos = {a: {'action_mask': masks[k]} for k, a in enumerate(agents)}
+        if trunc:
+            self.agents = []
+        return obs, rewards, terms, truncs, infos
+
+    def action_masks(self) -> np.ndarray:
+        """Legal actions of every robot, shape ``(N, 5)`` (see the module docstring)."""
+        return self._observe()[1]
+
+    def render(self) -> str | None:
+        """Return the store as text: robots as digits (mod 10), humans as ``H``."""
+        if self.render_mode is None:
+            return None
+        rows = [list(r) for r in self.store.grid_rows()]
+        for h in self.twin.human_cells.tolist():
+            rows[h // self.store.cols][h % self.store.cols] = 'H'
+        for k, (r, c) in enumerate(self.twin.cells()):
+            rows[r][c] = str(k % 10)
+        return '\n'.join(''.join(r) for r in rows)
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+    # ------------------------------------------------------------- internals
+    def _feed(self) -> None:
+        twin = self.twin
+        for i in twin.idle():
+            if self.pick_lists:
+                slots = self.pick_lists[self._next_list % len(self.pick_lists)]
+                self._next_list += 1
+            else:
+                slots = self.np_random.choice(len(self.store.slots), size=self.n_items,
+                                              replace=False)
+            twin.assign(i, [f'list_{self._next_list}'], slots)
+
+    def _observe(self) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        twin = self.twin
+        pos, goal = twin.pos, twin.goal
+        n, k = self.n, self._k
+        has = goal >= 0
+        gsafe = np.where(has, goal, pos)
+        frozen = (twin.dwell > 0) | twin.paused
+        obs = np.empty((n, self._obs_dim), dtype=np.float32)
+        here = self._rc[pos]
+        obs[:, 0:2] = here
+        obs[:, 2:4] = self._rc[gsafe] - here
+        obs[:, 4] = has
+        obs[:, 5] = twin.phase == 1
+        obs[:, 6] = twin.phase == 2
+        obs[:, 7] = frozen
+        obs[:, 8:12] = self._delta[self._widx[pos], self._widx[gsafe]] * has[:, None]
+        obs[:, 12:12 + k] = self._wall_win[pos]
+        occ = np.zeros(self._pad_size, dtype=np.float32)
+        occ[self._pad_of[pos]] = 1.0
+        win = self._win[pos]
+        obs[:, 12 + k:12 + 2 * k] = occ[win]
+        obs[:, 12 + k + k // 2] = 0.0                       # not oneself
+        if twin.humans:
+            hum = np.zeros(self._pad_size, dtype=np.float32)
+            hum[self._pad_of[twin.human_cells]] = 1.0
+            obs[:, 12 + 2 * k:] = hum[win]
+        else:
+            obs[:, 12 + 2 * k:] = 0.0
+        masks = np.ones((n, 5), dtype=np.int8)
+        masks[:, :4] = self._legal[pos] & ~frozen[:, None]
+        out = dict(zip(self.agents or self.possible_agents, obs))
+        return out, masks
+

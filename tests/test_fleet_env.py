@@ -1,0 +1,105 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Tests of darkstore_sim.fleet_env: the PettingZoo ParallelEnv over the fleet twin."""
+
+import numpy as np
+from pettingzoo.test import parallel_api_test
+import pytest
+
+from darkstore_sim.fleet_env import FleetParallelEnv
+from darkstore_sim.store import Direction, Store
+
+
+@pytest.mark.parametrize('n, humans', [(1, 0), (4, 0), (6, 2)])
+def test_parallel_api_test_passes(n, humans):
+    parallel_api_test(FleetParallelEnv(n_robots=n, humans=humans, max_ticks=200),
+                      num_cycles=300)
+
+
+def rollout(env, seed, ticks):
+    obs, infos = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    trace = []
+    for _ in range(ticks):
+        acts = {}
+        for a in env.agents:
+            legal = np.flatnonzero(infos[a]['action_mask'])
+            acts[a] = int(rng.choice(legal))
+        obs, rew, term, trunc, infos = env.step(acts)
+        trace.append((env.twin.cells(), sum(rew.values())))
+        if not env.agents:
+            break
+    return trace
+
+
+def test_same_seed_same_trajectory_and_truncation():
+    env = FleetParallelEnv(n_robots=4, max_ticks=50)
+    a, b = rollout(env, 7, 80), rollout(env, 7, 80)
+    assert a == b and len(a) == 50
+    assert rollout(env, 8, 80) != a
+    with pytest.raises(ValueError, match='call reset'):
+        env.step({})
+
+
+def test_masks_forbid_shelves_and_moves_while_dwelling_and_obs_point_to_the_goal():
+    env = FleetParallelEnv(n_robots=2, n_items=1, pick_ticks=3)
+    obs, infos = env.reset(seed=0)
+    twin = env.twin
+    store = env.store
+    for k, a in enumerate(env.agents):
+        cell = twin.cells()[k]
+        mask = infos[a]['action_mask']
+        for d in range(4):
+            assert mask[d] == (not store.step(cell, d)[1])
+        assert mask[Direction.WAIT] == 1
+        goal = twin.cell(twin.goal[k])
+        here = store.distance(cell, goal)
+        for d in range(4):
+            nxt, bump = store.step(cell, d)
+            want = 0 if bump else np.sign(store.distance(nxt, goal) - here)
+            assert obs[a][8 + d] == want
+        assert env.observation_space(a).contains(obs[a])
+    # one robot walks to its goal on the observation alone, then waits: it picks
+    env = FleetParallelEnv(n_robots=1, n_items=1, pick_ticks=3)
+    obs, infos = env.reset(seed=0)
+    twin = env.twin
+    for _ in range(200):
+        o, m = obs['robot_0'], infos['robot_0']['action_mask']
+        d = int(np.argmin(np.where(m[:4] > 0, o[8:12], 9)))
+        act = Direction.WAIT if twin.pos[0] == twin.goal[0] else d
+        obs, rew, _, _, infos = env.step({'robot_0': int(act)})
+        if twin.dwell[0] > 0:
+            break
+    assert twin.dwell[0] > 0
+    assert infos['robot_0']['action_mask'].tolist() == [0, 0, 0, 0, 1]
+
+
+def test_rewards_count_picks_and_drops():
+    env = FleetParallelEnv(n_robots=1, n_items=1, pick_ticks=1, drop_ticks=1)
+    obs, infos = env.reset(seed=3)
+    twin = env.twin
+    total = 0.0
+    for _ in range(100):
+        goal = twin.cell(twin.goal[0])
+        path = env.store.path(twin.cells()[0], goal)
+        act = Direction.WAIT if len(path) == 1 else env.store.directions(path)[0]
+        obs, rew, _, _, infos = env.step({'robot_0': int(act)})
+        total += rew['robot_0']
+        if twin.completed:
+            break
+    ticks = twin.tick_count
+    assert len(twin.completed) == 1
+    assert total == pytest.approx(2.0 - 0.01 * ticks)
+
+
+def test_render_and_bad_arguments():
+    env = FleetParallelEnv(n_robots=3, humans=1, render_mode='ansi')
+    env.reset(seed=1)
+    text = env.render()
+    assert text.count('\n') == 12 and all(str(k) in text for k in range(3)) and 'H' in text
+    with pytest.raises(ValueError, match='cannot fit'):
+        FleetParallelEnv(store=Store.standard(rows=3, cols=3), n_robots=9, n_items=1)
+    with pytest.raises(ValueError, match='n_items'):
+        FleetParallelEnv(n_items=0)
+    with pytest.raises(ValueError, match='render_mode'):
+        FleetParallelEnv(render_mode='human')
