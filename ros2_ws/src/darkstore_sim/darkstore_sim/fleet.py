@@ -41,6 +41,22 @@ its goal does not stop there. With ``drop_off`` (the fleet default) the task end
 tour: the nearest to the last stop, penalised by robots already bound there);
 without it the task ends at the last pick (the paper's single-robot mode).
 
+Human pickers
+-------------
+People walk nearest-neighbour routes of random pick-lists, ``human_period`` ticks
+per cell, standing ``human_pick_ticks`` at each face. They move before the robots
+in a tick, never yield and follow no plan; they wait while a robot or another
+person stands in their next cell, and after 10 ticks stuck they step into a free
+neighbour cell and start a new list (people walk around). Robots never enter a
+cell a person holds before or after the tick.
+
+Counters
+--------
+Per robot: ``steps`` (moves made), ``blocked_waits`` (moves refused by rules 3–7),
+``collisions`` (rule 2), ``waits`` (ticks with a task, not dwelling, not moving:
+blocked or waiting by its planner's choice), ``busy_ticks``, ``picks``,
+``completed_count``.
+
 Deadlocks
 ---------
 :class:`DeadlockDetector`: when no robot moved, picked or dropped for ``K``
@@ -320,6 +336,7 @@ class FleetTwin:
         self.blocked_waits = np.zeros(self.n, dtype=np.int64)
         self.collisions = np.zeros(self.n, dtype=np.int64)
         self.busy_ticks = np.zeros(self.n, dtype=np.int64)
+        self.waits = np.zeros(self.n, dtype=np.int64)
         self.picks = np.zeros(self.n, dtype=np.int64)
         self.completed_count = np.zeros(self.n, dtype=np.int64)
         self.completed: list[Completion] = []
@@ -507,6 +524,7 @@ class FleetTwin:
         has_task = self.phase != 0
         self.busy_ticks += has_task
         start = ~frozen & (want == WAIT) & has_task & (new == self.goal)
+        self.waits += has_task & ~frozen & ~moved & ~start
         if start.any():
             for i in np.flatnonzero(start).tolist():
                 self.dwell[i] = self._dwell_ticks(i)
@@ -599,7 +617,7 @@ class FleetTwin:
             if nxt != h.cell and (nxt in robots or nxt in held):
                 h.waited += 1
                 self.human_blocked += 1
-                if h.waited >= 10 and nxt in held:
+                if h.waited >= 10:
                     self._human_detour(h, held | robots)
                 continue
             h.plan.popleft()
@@ -611,7 +629,7 @@ class FleetTwin:
         return old
 
     def _human_detour(self, h: HumanPicker, taken: set[int]) -> None:
-        """Step a person stuck behind another person aside; they walk on from there."""
+        """Step a person stuck for 10 ticks aside (people walk around); a new list follows."""
         free = [self.flat(c) for c in self.store.neighbours(self.cell(h.cell))
                 if self.flat(c) not in taken]
         if not free:
