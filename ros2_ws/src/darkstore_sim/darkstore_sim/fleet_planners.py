@@ -150,7 +150,8 @@ class PIBTPlanner:
     """PIBT: priority inheritance with backtracking, one step per tick.
 
     Each tick, robots in decreasing priority choose their next cell among their
-    neighbours and their own cell, nearest to their goal first. A robot that wants
+    neighbours and their own cell, nearest to their goal first (ties: a free cell
+    before one another robot stands on). A robot that wants
     a cell held by a robot not yet decided lends it its priority: that robot must
     move away first (never into the asker's cell, so no swap), and backtracks by
     reporting failure when it cannot, so the asker tries its next choice. A robot
@@ -221,11 +222,13 @@ class PIBTPlanner:
         here = self._pos[i]
         gi = g.widx[self._goal[i]]
         dist = g.dist
-        cands = [(int(dist[g.widx[c], gi]), k, c) for k, (c, _) in enumerate(g.nbrs[here])]
+        occupied = self._owner_now
+        cands = [(int(dist[g.widx[c], gi]), c in occupied, k, c)
+                 for k, (c, _) in enumerate(g.nbrs[here])]
         stay_cost = int(dist[g.widx[here], gi]) + (1000 if i in self._leave else 0)
-        cands.append((stay_cost, 9, here))
+        cands.append((stay_cost, False, 9, here))
         cands.sort()
-        for _, _, v in cands:
+        for _, _, _, v in cands:
             if v in self._owner_next or v == parent_cell or v in self._blocked:
                 continue
             k = self._owner_now.get(v, -1)
@@ -336,7 +339,7 @@ class PrioritizedPlanner:
 
     name = 'prioritized'
 
-    def __init__(self, restarts: int = 3, rest_ticks: int = 8, slack: int = 80,
+    def __init__(self, restarts: int = 3, rest_ticks: int = 0, slack: int = 80,
                  expansions: int = 4000, backoff: int = 4, seed: int = 0) -> None:
         self.restarts, self.rest_ticks, self.slack = restarts, rest_ticks, slack
         self.expansions, self.backoff = expansions, backoff
