@@ -152,6 +152,70 @@ def graph(d: dict) -> list[str]:
     return out
 
 
+def _best(runs: list[dict], robots: int) -> dict | None:
+    """Return the run without humans at ``robots`` with the largest share of the bound."""
+    rows = [r for r in runs if r['robots'] == robots and not r['humans']]
+    return max(rows, key=lambda r: r['share_of_bound'] or 0) if rows else None
+
+
+def fleet(d: dict) -> list[str]:
+    st = d['settings']
+    env = d['env_speed']
+    out = ['### Fleet (`python bench/bench_fleet.py` → `fleet.json`)', '',
+           f'Each run: up to {st["ticks"]:,} synchronous ticks (a run that passes '
+           f'{st["run_budget_s"]:.0f} s of wall time stops early; the ticks column says), '
+           f'{st["pick_ticks"]} tick per item picked, {st["drop_ticks"]} tick per drop-off, '
+           f'dispatcher {st["dispatcher"]}, every robot kept busy; deadlock = no robot '
+           f'moved, picked or dropped for {st["deadlock_ticks"]} ticks. Throughput per hour '
+           "at 1 s per tick (1 m cells at 1 m/s) and at 5 s per tick (TA-RWARE's pick rate); "
+           'cycle = assignment to drop-off; blocked = share of robot-ticks with a task spent '
+           'neither moving nor picking; collisions = shelf bumps plus any rule violation an '
+           'independent check of every tick finds; share = throughput / no-blocking bound '
+           '(N × single-robot throughput, capped by the station capacity).', '',
+           'Environment speed (one process, random legal actions): PettingZoo fleet env '
+           f'{env["darkstore_fleet_4"]["agent_steps_per_s"]:,.0f} agent-steps/s at N = 4 '
+           f'({env["ratio_4"]:.1f}× `rware-tiny-4ag-v2` at '
+           f'{env["rware-tiny-4ag-v2"]["agent_steps_per_s"]:,.0f}), '
+           f'{env["darkstore_fleet_8"]["agent_steps_per_s"]:,.0f} at N = 8 '
+           f'({env["ratio_8"]:.1f}× `rware-small-8ag-v2` at '
+           f'{env["rware-small-8ag-v2"]["agent_steps_per_s"]:,.0f}); aim 5×.']
+    for sec in d['stores'].values():
+        su = sec['setup']
+        out += ['', f'**{su["store"]}** ({su["slots"]} slots, {su["aisles"]} aisles, '
+                    f'{len(su["stations"])} station cells; {su["pick_lists"]:,} pick-lists '
+                    f'from a generated order history, mean {su["mean_lines"]:.1f} lines, '
+                    f'slotted by {su["slotting"]}): single robot '
+                    f'{sec["single_robot_pick_lists_per_tick"] * 3600:,.0f} pick-lists/h at '
+                    f'1 s per tick, station capacity '
+                    f'{sec["station_capacity_per_tick"] * 3600:,.0f}/h.', '',
+                '| planner | robots | humans | ticks | pick-lists/h (1 s) | lines/h (1 s) | '
+                'pick-lists/h (5 s) | cycle (ticks) | blocked | deadlocks | collisions | '
+                'plan ms p50 / p99 | share of bound |',
+                '|---|---|---|---|---|---|---|---|---|---|---|---|---|']
+        for r in sec['runs']:
+            one, five = r['throughput']['1s_per_tick'], r['throughput']['5s_per_tick']
+            cyc = '–' if r['cycle_ticks_mean'] is None else f'{r["cycle_ticks_mean"]:.1f}'
+            dl = f'{r["deadlocks"]}' + (' (unresolved)' if r['unresolved_deadlock_at_end']
+                                         else '')
+            out.append(f'| {r["planner"]} | {r["robots"]} | {r["humans"]} | {r["ticks"]:,} | '
+                       f'{one["pick_lists_per_hour"]:,.0f} | {one["lines_per_hour"]:,.0f} | '
+                       f'{five["pick_lists_per_hour"]:,.0f} | {cyc} | '
+                       f'{_pct(r["blocked_share"])} | {dl} | {r["collisions"]} | '
+                       f'{r["plan_ms_p50"]:.2f} / {r["plan_ms_p99"]:.2f} | '
+                       f'{_pct(r["share_of_bound"])} |')
+        b4, b8 = _best(sec['runs'], 4), _best(sec['runs'], 8)
+        if b4 and b8:
+            out += ['', f'Best share of the bound: {b4["planner"]} {_pct(b4["share_of_bound"])} '
+                        f'at N = 4, {b8["planner"]} {_pct(b8["share_of_bound"])} at N = 8 '
+                        '(aims on 13×13: 85 % and 65 %).']
+        out.append('Order batching (exact closed tours depot → items → depot of the first '
+                   f'{sec["batching"][0]["pick_lists"]} pick-lists, seed/savings rule): '
+                   + ', '.join(f'B = {b["batch_size"]}: {b["saving_per_line"]:.2f} steps saved '
+                               f'per line ({b["unbatched_steps"]:,} → {b["batched_steps"]:,} '
+                               f'steps, {b["tours"]} tours)' for b in sec['batching']) + '.')
+    return out
+
+
 def _spread(samples: list[dict[str, float]]) -> str:
     """Return the largest max-min RSS spread over the nodes, as text."""
     names = samples[0].keys()
@@ -167,7 +231,7 @@ def render() -> str:
     """Return the Markdown of every benchmark's figures."""
     parts = []
     for name, fn in (('slotting', slotting), ('sim', sim), ('picker', picker),
-                     ('graph', graph)):
+                     ('graph', graph), ('fleet', fleet)):
         data = _load(name)
         if data is None:
             parts.append(f'(`bench/results/{name}.json` missing: run `make bench`)')

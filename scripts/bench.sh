@@ -23,5 +23,6 @@ else
   python bench/bench_graph.py
 fi
 python bench/bench_picker.py
+python bench/bench_fleet.py
 python bench/summarize.py --write-readme   # the README's figures follow the new JSON
 echo "results in bench/results/"
