@@ -264,3 +264,7 @@ def test_robot_state_carries_fleet_state_fields():
     assert s['mode'] == Mode.MOVING and (s['row'], s['col']) == twin.cells()[1]
     twin.pause(2)
     assert twin.robot_state(2)['mode'] == Mode.PAUSED
+    assert twin.cancel(1).task_ids == ('a', 'b')
+    assert twin.tasks[1] is None and twin.goal[1] == -1 and twin.cancel(1) is None
+    with pytest.raises(ValueError, match='does not exist'):
+        twin.cancel(7)

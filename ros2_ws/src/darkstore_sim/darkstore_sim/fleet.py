@@ -47,8 +47,10 @@ People walk nearest-neighbour routes of random pick-lists, ``human_period`` tick
 per cell, standing ``human_pick_ticks`` at each face. They move before the robots
 in a tick, never yield and follow no plan; they wait while a robot or another
 person stands in their next cell, and after 10 ticks stuck they step into a free
-neighbour cell and start a new list (people walk around). Robots never enter a
-cell a person holds before or after the tick.
+neighbour cell (or turn towards a robot's cell and wait for it to clear) and start a
+new list (people walk around). Robots never enter a cell a person holds before or
+after the tick. Planners see where people stand and the cell each is stepping into
+(:meth:`FleetTwin.human_next`), not their routes.
 
 Counters
 --------
@@ -459,6 +461,20 @@ class FleetTwin:
                 best, best_cost = s, cost
         return best
 
+    def cancel(self, robot: int) -> Task | None:
+        """End a robot's task where it stands (no drop-off); return the task it had."""
+        if not 0 <= int(robot) < self.n:
+            raise ValueError(f'robot {robot} does not exist (the fleet has {self.n} robots)')
+        robot = int(robot)
+        task = self.tasks[robot]
+        self.tasks[robot] = None
+        self.phase[robot] = Phase.IDLE
+        self.goal[robot] = -1
+        self.dwell[robot] = 0
+        if task is not None:
+            self.task_version[robot] += 1
+        return task
+
     def pause(self, robot: int, paused: bool = True) -> None:
         """Pause or resume a robot (a paused robot holds its cell)."""
         if not 0 <= int(robot) < self.n:
@@ -472,16 +488,11 @@ class FleetTwin:
         return np.array([h.cell for h in self.humans], dtype=np.int64)
 
     def human_next(self) -> np.ndarray:
-        """Return where each human most likely stands next (seen only as they move)."""
-        out = []
-        for h in self.humans:
-            if h.last >= 0 and h.last != h.cell:
-                nxt = 2 * h.cell - h.last
-                out.append(nxt if 0 <= nxt < self.size and self.walkable[nxt]
-                           and abs(nxt % self.cols - h.cell % self.cols) <= 1 else h.cell)
-            else:
-                out.append(h.cell)
-        return np.array(out, dtype=np.int64)
+        """Return the cell each person is stepping into next (people face where they walk).
+
+        A person standing still (picking, or with nothing planned) gives their own cell.
+        """
+        return np.array([h.plan[0] if h.plan else h.cell for h in self.humans], dtype=np.int64)
 
     def frozen(self) -> np.ndarray:
         """Return which robots cannot move this tick (dwelling or paused)."""
@@ -629,9 +640,18 @@ class FleetTwin:
         return old
 
     def _human_detour(self, h: HumanPicker, taken: set[int]) -> None:
-        """Step a person stuck for 10 ticks aside (people walk around); a new list follows."""
-        free = [self.flat(c) for c in self.store.neighbours(self.cell(h.cell))
-                if self.flat(c) not in taken]
+        """Step a person stuck for 10 ticks aside (people walk around); a new list follows.
+
+        The person steps into a free neighbour cell; with none free, they turn to a
+        neighbour a robot holds (not the one they were stuck on) and wait for it to
+        clear, as a person backing out of an aisle would.
+        """
+        wanted = h.plan[0] if h.plan else -1
+        nbrs = [self.flat(c) for c in self.store.neighbours(self.cell(h.cell))]
+        free = [c for c in nbrs if c not in taken]
+        if not free:
+            people = {p.cell for p in self.humans}
+            free = [c for c in nbrs if c not in people and c != wanted]
         if not free:
             return
         step = free[int(self.rng.integers(len(free)))]

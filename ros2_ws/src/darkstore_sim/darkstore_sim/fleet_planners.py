@@ -24,8 +24,8 @@ order, then a station); planners decide only *how* to walk between stops.
     Priority inheritance with backtracking (Okumura et al., 2022), one step per
     tick; a robot standing at a pick face or station keeps top priority.
 
-Humans are seen only as they move: their cells and the cell straight ahead of a
-walking human are avoided, and a robot standing in that cell moves away if it can.
+Humans are seen only as they move: their cells and the cell each is stepping into
+are avoided, and a robot standing in that cell moves away if it can.
 """
 
 from __future__ import annotations
@@ -116,7 +116,7 @@ def graph_of(store: Store) -> Graph:
 
 
 def _human_view(twin: FleetTwin) -> tuple[set[int], set[int]]:
-    """Return the cells humans hold and the cells straight ahead of walking humans."""
+    """Return the cells humans hold and the cells they are stepping into."""
     if not twin.humans:
         return set(), set()
     held = set(twin.human_cells.tolist())
