@@ -9,7 +9,9 @@ import pytest
 
 from darkstore_sim.fleet import DeadlockDetector, FleetTwin, Mode, resolve_moves, step_table
 from darkstore_sim.fleet_planners import make_planner
+from darkstore_sim.routers import optimal_route
 from darkstore_sim.store import Direction, Store
+from darkstore_sim.twin import Twin
 
 U, R, DN, L, W = (int(Direction.UP), int(Direction.RIGHT), int(Direction.DOWN),
                   int(Direction.LEFT), int(Direction.WAIT))
@@ -268,3 +270,22 @@ def test_robot_state_carries_fleet_state_fields():
     assert twin.tasks[1] is None and twin.goal[1] == -1 and twin.cancel(1) is None
     with pytest.raises(ValueError, match='does not exist'):
         twin.cancel(7)
+
+
+def test_one_robot_on_the_fleet_twin_walks_like_the_single_robot_twin():
+    store = Store.standard()
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        slots = [int(s) for s in rng.choice(len(store.slots), size=5, replace=False)]
+        single = Twin(store)
+        single.add_robot('r')
+        single.start_task('r', 'x', slots)
+        fleet = FleetTwin(store, 1, pick_ticks=0, drop_off=False)
+        fleet.assign(0, ['x'], slots)
+        route = optimal_route(store, [store.slots[s].faces for s in slots], store.depot)
+        for k, move in enumerate(route.moves):
+            res = single.move('r', move)
+            out = fleet.tick([int(move)])
+            assert fleet.cells()[0] == res.cell
+            assert not out['collided'][0] and not res.collided
+            assert bool(out['completed']) == (k == len(route.moves) - 1) == single.robots['r'].done
