@@ -23,6 +23,7 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>python3-gymnasium-pip</exec_depend>
+  <exec_depend>python3-pettingzoo-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 
