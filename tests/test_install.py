@@ -93,7 +93,7 @@ def test_launch_file_declares_documented_arguments_and_every_node():
     nodes = {next(k.value.value for k in c.keywords if k.arg == 'executable')
              for c in calls if c.func.id in ('Node', 'LifecycleNode')}
     assert nodes == {'slotting_node', 'sim_node', 'picker_node', 'recorder_node',
-                     'lifecycle_manager'}
+                     'lifecycle_manager', 'fleet_sim_node', 'fleet_dispatcher_node'}
     for pkg in PY_PACKAGES:
         for name in console_scripts(pkg):
             if name in nodes:

@@ -34,6 +34,12 @@ NODES = (('darkstore_bag', 'recorder_node'), ('darkstore_sim', 'lifecycle_manage
 """Start order: the recorder first, so it sees every message; the lifecycle manager
 configures and activates slotting, sim and picker (``autostart: false`` in the file)."""
 
+FLEET_NODES = (('darkstore_bag', 'recorder_node'), ('darkstore_sim', 'lifecycle_manager'),
+               ('darkstore_slotting', 'slotting_node'), ('darkstore_sim', 'fleet_sim_node'),
+               ('darkstore_picker', 'fleet_dispatcher_node'))
+"""With ``robots > 1``: the fleet sim (fleet twin and traffic planner, a namespace per
+robot) and the fleet dispatcher (allocation, statuses) instead of sim and picker."""
+
 
 _PR_SET_PDEATHSIG = 1
 
@@ -68,13 +74,25 @@ class Graph:
 
     def __init__(self, params_file: Path | None = None, namespace: str = '',
                  overrides: dict[str, dict[str, object]] | None = None, record: bool = True,
-                 log_dir: Path | None = None, env: dict[str, str] | None = None) -> None:
+                 log_dir: Path | None = None, env: dict[str, str] | None = None,
+                 robots: int = 1) -> None:
         self.params_file = Path(params_file or default_params_file())
         if not self.params_file.is_file():
             raise FileNotFoundError(f'parameter file not found: {self.params_file}')
+        if int(robots) < 1:
+            raise ValueError(f'robots must be >= 1, got {robots}')
         self.namespace = namespace
-        self.overrides = overrides or {}
-        self.nodes = [n for n in NODES if record or n[1] != 'recorder_node']
+        self.robots = int(robots)
+        self.overrides = {k: dict(v) for k, v in (overrides or {}).items()}
+        nodes = NODES
+        if self.robots > 1:
+            nodes = FLEET_NODES
+            for name in ('fleet_sim_node', 'fleet_dispatcher_node'):
+                self.overrides.setdefault(name, {})['robot_count'] = self.robots
+            self.overrides.setdefault('lifecycle_manager', {})['node_names'] = \
+                '[slotting_node, fleet_sim_node]'
+        self.ready_node = 'fleet_dispatcher_node' if self.robots > 1 else 'picker_node'
+        self.nodes = [n for n in nodes if record or n[1] != 'recorder_node']
         self.log_dir = log_dir
         self.env = env
         self.procs: dict[str, subprocess.Popen] = {}
@@ -122,11 +140,13 @@ class Graph:
         pre = f'/{self.namespace.strip("/")}/' if self.namespace.strip('/') else '/'
         need = {'pick_list': 1 + rec, 'move': 1 + rec, 'robot_state': 1 + rec,
                 'pick_list_status': rec}
+        if self.robots > 1:
+            need = {'pick_list': 1 + rec, 'pick_list_status': rec, 'fleet_state': 1 + rec}
         picker_ready: list[bool] = []
 
         def on_diag(msg: DiagnosticArray) -> None:
             for st in msg.status:
-                if st.name == f'{pre}picker_node: picker' and st.message == 'ready':
+                if st.name == f'{pre}{self.ready_node}: picker' and st.message == 'ready':
                     picker_ready.append(True)
 
         context = rclpy.Context()
@@ -212,6 +232,11 @@ def launch_main(argv: list[str]) -> int:
                         help='ready layout.json for the slotting node')
     parser.add_argument('--bag-path', default=None, help='bag folder for the recorder')
     parser.add_argument('--no-record', action='store_true', help='do not start the recorder')
+    parser.add_argument('--robots', type=int, default=1,
+                        help='robots in the store; > 1 runs the fleet sim (robot_0 ... in '
+                             'their own namespaces) and the fleet dispatcher')
+    parser.add_argument('--planner', default=None,
+                        help='fleet planner with --robots > 1: pibt, prioritized, independent')
     ns = parser.parse_args(argv)
     overrides: dict[str, dict[str, object]] = {}
     if ns.policy:
@@ -220,9 +245,12 @@ def launch_main(argv: list[str]) -> int:
         overrides['slotting_node'] = {'layout_file': str(Path(ns.layout_file).resolve())}
     if ns.bag_path:
         overrides['recorder_node'] = {'bag_path': ns.bag_path}
+    if ns.planner:
+        overrides['fleet_sim_node'] = {'planner': ns.planner}
     try:
-        graph = Graph(ns.params_file, ns.namespace, overrides, record=not ns.no_record)
-    except (FileNotFoundError, LookupError) as exc:
+        graph = Graph(ns.params_file, ns.namespace, overrides, record=not ns.no_record,
+                      robots=ns.robots)
+    except (FileNotFoundError, LookupError, ValueError) as exc:
         sys.stderr.write(f'darkstore launch: {exc}\n')
         return 2
     install_launcher_signals()

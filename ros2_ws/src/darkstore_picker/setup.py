@@ -28,6 +28,7 @@ setup(
     entry_points={
         'console_scripts': [
             'picker_node = darkstore_picker.picker_node:main',
+            'fleet_dispatcher_node = darkstore_picker.fleet_dispatcher_node:main',
         ],
     },
 )

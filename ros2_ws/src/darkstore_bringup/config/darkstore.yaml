@@ -44,6 +44,24 @@
     move_timeout: 2.0        # s without an answer from the sim -> FAILED/TIMEOUT
     start_timeout: 5.0
 
+/**/fleet_sim_node:
+  ros__parameters:
+    autostart: false
+    layout_file: ""          # "" = the latched `layout` topic
+    robot_count: 3           # robots robot_0 ... (darkstore launch --robots N sets it)
+    planner: pibt            # pibt | prioritized | independent
+    tick_period: 0.1         # s per synchronous tick of all robots
+    pick_ticks: 1
+    drop_ticks: 1
+    humans: 0
+
+/**/fleet_dispatcher_node:
+  ros__parameters:
+    robot_count: 3
+    allocation: nearest
+    max_items: 10
+    queue_size: 1000
+
 /**/recorder_node:
   ros__parameters:
     bag_path: ""             # "" = bags/darkstore_<date>_<time>

@@ -2,8 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """Bring up the darkstore graph: slotting -> sim -> picker (managed), the recorder, the manager.
 
-``ros2 launch darkstore_bringup darkstore.launch.py [namespace:=robot1] [policy:=optimal]
-[layout_file:=/path/layout.json] [record:=true] [bag_path:=bags/run1]``
+``ros2 launch darkstore_bringup darkstore.launch.py [namespace:=store1] [policy:=optimal]
+[layout_file:=/path/layout.json] [record:=true] [bag_path:=bags/run1] [robots:=4]
+[planner:=pibt]``. With ``robots`` above 1 the fleet sim (robots ``robot_0`` … in
+their own namespaces, the fleet planner) and the fleet dispatcher replace the sim
+and the picker.
 (``darkstore launch`` does the same from the same parameter file where
 ``ros2 launch`` is not installed.)
 """
@@ -12,7 +15,7 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import LifecycleNode, Node
@@ -21,8 +24,6 @@ from launch_ros.actions import LifecycleNode, Node
 def generate_launch_description() -> LaunchDescription:
     """Return the bring-up of the whole graph."""
     share = get_package_share_directory('darkstore_bringup')
-    ns = LaunchConfiguration('namespace')
-    params = LaunchConfiguration('params_file')
     args = [
         DeclareLaunchArgument('namespace', default_value='',
                               description='namespace of the graph (one per robot or store)'),
@@ -37,24 +38,56 @@ def generate_launch_description() -> LaunchDescription:
                               description='start the recorder node'),
         DeclareLaunchArgument('bag_path', default_value='',
                               description="bag folder ('' = bags/darkstore_<time>)"),
+        DeclareLaunchArgument('robots', default_value='1',
+                              description='robots in the store; above 1 runs the fleet sim '
+                                          'and the fleet dispatcher'),
+        DeclareLaunchArgument('planner', default_value='pibt',
+                              description='fleet planner (robots > 1): pibt, prioritized, '
+                                          'independent'),
     ]
+    return LaunchDescription(args + [OpaqueFunction(function=_nodes)])
+
+
+def _nodes(context, *_args, **_kwargs) -> list:
+    """Return the nodes of one robot (sim, picker) or of a fleet (fleet sim, dispatcher)."""
+    ns = LaunchConfiguration('namespace')
+    params = LaunchConfiguration('params_file')
+    robots = int(LaunchConfiguration('robots').perform(context))
+    if robots < 1:
+        raise ValueError(f'robots must be >= 1, got {robots}')
     nodes = [
         # The recorder first, so it hears everything; it outlives the others on Ctrl-C.
         Node(package='darkstore_bag', executable='recorder_node', namespace=ns,
              parameters=[params, {'bag_path': LaunchConfiguration('bag_path')}],
              condition=IfCondition(LaunchConfiguration('record')), output='screen'),
-        # Managed nodes: the lifecycle manager configures, then activates them in order.
         LifecycleNode(package='darkstore_slotting', executable='slotting_node',
                       name='slotting_node', namespace=ns,
                       parameters=[params, {'layout_file': LaunchConfiguration('layout_file')}],
                       output='screen'),
-        LifecycleNode(package='darkstore_sim', executable='sim_node', name='sim_node',
-                      namespace=ns, parameters=[params], output='screen'),
-        LifecycleNode(package='darkstore_picker', executable='picker_node', name='picker_node',
-                      namespace=ns,
-                      parameters=[params, {'policy': LaunchConfiguration('policy')}],
-                      output='screen'),
-        Node(package='darkstore_sim', executable='lifecycle_manager', namespace=ns,
-             parameters=[params], output='screen'),
     ]
-    return LaunchDescription(args + nodes)
+    if robots == 1:
+        managed = ['slotting_node', 'sim_node', 'picker_node']
+        nodes += [
+            LifecycleNode(package='darkstore_sim', executable='sim_node', name='sim_node',
+                          namespace=ns, parameters=[params], output='screen'),
+            LifecycleNode(package='darkstore_picker', executable='picker_node',
+                          name='picker_node', namespace=ns,
+                          parameters=[params, {'policy': LaunchConfiguration('policy')}],
+                          output='screen'),
+        ]
+    else:
+        managed = ['slotting_node', 'fleet_sim_node']
+        fleet = {'robot_count': robots}
+        nodes += [
+            LifecycleNode(package='darkstore_sim', executable='fleet_sim_node',
+                          name='fleet_sim_node', namespace=ns,
+                          parameters=[params, fleet,
+                                      {'planner': LaunchConfiguration('planner')}],
+                          output='screen'),
+            Node(package='darkstore_picker', executable='fleet_dispatcher_node', namespace=ns,
+                 parameters=[params, fleet], output='screen'),
+        ]
+    # The lifecycle manager configures, then activates the managed nodes in order.
+    nodes.append(Node(package='darkstore_sim', executable='lifecycle_manager', namespace=ns,
+                      parameters=[params, {'node_names': managed}], output='screen'))
+    return nodes

@@ -31,6 +31,11 @@ VISUAL = QoSProfile(depth=5, history=HistoryPolicy.KEEP_LAST,
 """Poses and paths for RViz/Foxglove: sensor-like (REP 2003), best effort and shallow; a
 late or lost sample is replaced by the next one. A reliable reader does not match it."""
 
+FLEET = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
+                   reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+"""``fleet_state``: every tick; the dispatcher reads idle robots from it, so reliable, but
+shallow: only the latest tick matters."""
+
 DIAGNOSTICS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.VOLATILE)
@@ -61,6 +66,7 @@ TOPICS = {
     'robot_state': ('darkstore_msgs/msg/RobotState', COMMANDS),
     'pose': ('geometry_msgs/msg/PoseStamped', VISUAL),
     'path': ('nav_msgs/msg/Path', VISUAL),
+    'fleet_state': ('darkstore_msgs/msg/FleetState', FLEET),
     DIAGNOSTICS_TOPIC: ('diagnostic_msgs/msg/DiagnosticArray', DIAGNOSTICS),
 }
 """Every darkstore topic (relative name, or absolute where the convention says so) with

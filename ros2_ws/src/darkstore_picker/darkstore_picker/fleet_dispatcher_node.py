@@ -1,0 +1,312 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""The fleet dispatcher: the picker side of a fleet. Pick-lists in, robots assigned, statuses out.
+
+It takes pick-lists on the one ``pick_list`` topic (validated by
+:mod:`darkstore_picker.validation`), queues them and hands them to idle robots
+with :class:`~darkstore_picker.allocation.Allocator` (``allocation``:
+``nearest``, the first-come nearest-idle-robot baseline; ``batch`` is not
+served over the graph yet: one pick-list per tour). A robot gets its tour
+through ``robot_k/start_task`` of the fleet sim node, which walks it with the
+fleet planner; the dispatcher follows ``fleet_state`` and reports every
+pick-list ACCEPTED or REJECTED, then IN_PROGRESS (with the robot in
+``robot_id``) and exactly one final status: COMPLETED (steps walked by the
+robot), CANCELLED (``cancel_pick_list``) or FAILED (``ERROR_TIMEOUT`` when
+the fleet sim stops answering, ``ERROR_SHUTDOWN`` on the way out). A pick-list
+naming a robot the fleet does not have is REJECTED with ``ERROR_UNKNOWN_ROBOT``.
+
+Diagnostics: ``<node>: picker`` on ``/diagnostics`` reads ``ready`` once the
+layout and a ``fleet_state`` of the right size are known (what
+``darkstore launch`` waits for).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from builtin_interfaces.msg import Duration
+from darkstore_msgs.msg import FleetRobotState, FleetState, PickList, PickListStatus
+from darkstore_msgs.msg import Layout as LayoutMsg
+from darkstore_msgs.srv import CancelPickList, StartTask
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+
+from darkstore_picker.allocation import Allocator
+from darkstore_picker.validation import ErrorCode, shown_id
+from darkstore_sim.layout import LayoutError, load_layout
+from darkstore_sim.lifetime import run_node, spin_for
+from darkstore_sim.messages import diagnostics, layout_from_msg
+from darkstore_sim.params import read_only
+from darkstore_sim.qos import COMMANDS, DIAGNOSTICS, DIAGNOSTICS_TOPIC, FLEET, LATCHED, STATUS
+
+S = PickListStatus
+
+
+@dataclass
+class Running:
+    """A pick-list a robot is walking."""
+
+    pick_id: str
+    robot: int
+    skus: list[int]
+    accepted: float
+    steps_at_start: int = -1
+    seen: bool = False
+    completed_before: int = -1
+
+
+class FleetDispatcherNode(Node):
+    """Allocation and the life of every pick-list of a fleet."""
+
+    def __init__(self) -> None:
+        super().__init__('fleet_dispatcher_node')
+        p = self.declare_parameter
+        p('robot_count', 3, read_only('robots robot_0 ... robot_{N-1} (as the fleet sim)',
+                                      int_range=(1, 256)))
+        p('allocation', 'nearest', read_only("'nearest' (first come, nearest idle robot)"))
+        p('max_items', 10, read_only('most SKUs per pick-list', int_range=(1, 16)))
+        p('queue_size', 1000, read_only('most pick-lists waiting', int_range=(1, 100000)))
+        p('layout_file', '', read_only("layout.json; '' = the latched `layout` topic"))
+        p('answer_timeout', 5.0, read_only(
+            'seconds (node clock) without a fleet_state before running pick-lists fail',
+            float_range=(0.1, 3600.0)))
+        g = self.get_parameter
+        self.n = int(g('robot_count').value)
+        self.names = [f'robot_{k}' for k in range(self.n)]
+        if g('allocation').value != 'nearest':
+            raise SystemExit('fleet_dispatcher_node: only allocation=nearest is served over '
+                             'the graph (batching is measured in bench/bench_fleet.py)')
+        self.max_items = int(g('max_items').value)
+        self.queue_size = int(g('queue_size').value)
+        self.timeout = float(g('answer_timeout').value)
+        self.layout = None
+        self.layout_hash = ''
+        self.alloc: Allocator | None = None
+        self.skus: dict[str, tuple[list[int], float]] = {}  # queued id -> (skus, accepted)
+        self.running: dict[str, Running] = {}
+        self.starting: set[int] = set()
+        self.fleet: FleetState | None = None
+        self.fleet_seen = 0.0
+        self.counts = {'received': 0, 'rejected': 0, 'completed': 0, 'failed': 0,
+                       'cancelled': 0}
+        self.status_pub = self.create_publisher(PickListStatus, 'pick_list_status', STATUS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
+        self.create_subscription(PickList, 'pick_list', self.on_pick_list_raw, COMMANDS,
+                                 raw=True)
+        self.create_subscription(LayoutMsg, 'layout', self.on_layout, LATCHED)
+        self.create_subscription(FleetState, 'fleet_state', self.on_fleet, FLEET)
+        self.start = [self.create_client(StartTask, f'{name}/start_task')
+                      for name in self.names]
+        self.cancel_clients = [self.create_client(CancelPickList, f'{name}/cancel_task')
+                               for name in self.names]
+        self.create_service(CancelPickList, 'cancel_pick_list', self.on_cancel)
+        self.create_timer(0.05, self.on_tick)
+        self.create_timer(1.0, self.publish_diagnostics)
+        path = str(g('layout_file').value)
+        if path:
+            try:
+                self.set_layout(load_layout(path), None)
+            except LayoutError as exc:
+                raise SystemExit(f'fleet_dispatcher_node: layout_file rejected: {exc}') from None
+
+    def now(self) -> float:
+        """Seconds on the node clock."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    # ------------------------------------------------------------- inputs
+    def set_layout(self, layout, layout_hash: str | None) -> None:
+        """Use a layout; queued pick-lists whose SKUs it lacks fail."""
+        self.layout, self.layout_hash = layout, layout_hash or layout.hash
+        self.alloc = Allocator(layout.store, self.names)
+        for pid, (skus, acc) in list(self.skus.items()):
+            if all(s in layout.sku_slot for s in skus):
+                self.alloc.submit(pid, [layout.sku_slot[s] for s in skus])
+            else:
+                self.skus.pop(pid)
+                self.final(pid, S.STATE_FAILED, ErrorCode.LAYOUT_CHANGED,
+                           'SKUs not in the new layout', len(skus), acc)
+
+    def on_layout(self, msg: LayoutMsg) -> None:
+        """Latched layout from the slotting node."""
+        if msg.layout_hash == self.layout_hash:
+            return
+        try:
+            self.set_layout(layout_from_msg(msg), msg.layout_hash)
+        except LayoutError as exc:
+            self.get_logger().error(f'layout rejected: {exc}')
+
+    def on_pick_list_raw(self, data: bytes) -> None:
+        """Decode a pick-list (undecodable bytes get REJECTED/MALFORMED)."""
+        try:
+            msg = deserialize_message(data, PickList)
+        except Exception as exc:  # noqa: BLE001 - any decoding failure is the sender's
+            self.counts['received'] += 1
+            self.publish(S(state=S.STATE_REJECTED, error_code=ErrorCode.MALFORMED,
+                           reason=f'{len(data)} bytes do not decode ({type(exc).__name__})'))
+            return
+        self.on_pick_list(msg)
+
+    def on_pick_list(self, msg: PickList) -> None:
+        """Validate and queue: ACCEPTED or REJECTED with the reason."""
+        self.counts['received'] += 1
+        skus = list(msg.skus)
+        if self.alloc is None:
+            self.reject(msg.id, ErrorCode.NO_LAYOUT, 'no layout received yet', len(skus))
+            return
+        if len(self.skus) >= self.queue_size:
+            self.reject(msg.id, ErrorCode.QUEUE_FULL, f'queue is full ({self.queue_size})',
+                        len(skus))
+            return
+        verdict = self.alloc.submit_skus(self.layout, msg.id, skus, msg.robot_id,
+                                         list(msg.quantities), self.max_items,
+                                         open_ids=list(self.running))
+        if not verdict.ok:
+            self.reject(msg.id, verdict.code, verdict.reason, len(skus))
+            return
+        self.skus[msg.id] = (skus, self.now())
+        self.publish(S(pick_list_id=msg.id, state=S.STATE_ACCEPTED, picks_total=len(skus),
+                       reason=f'queued at position {len(self.skus)}'))
+
+    def on_fleet(self, msg: FleetState) -> None:
+        """Follow every robot: detect completed tours, then assign idle robots."""
+        if len(msg.robots) != self.n:
+            self.get_logger().warning(f'fleet_state with {len(msg.robots)} robots, expected '
+                                      f'{self.n}', throttle_duration_sec=5.0)
+            return
+        self.fleet, self.fleet_seen = msg, self.now()
+        for run in list(self.running.values()):
+            r = msg.robots[run.robot]
+            if run.pick_id in r.task_ids:
+                if not run.seen:
+                    run.seen, run.steps_at_start = True, int(r.steps)
+                    run.completed_before = int(r.completed)
+                continue
+            if run.seen and int(r.completed) > run.completed_before:
+                del self.running[run.pick_id]
+                self.final(run.pick_id, S.STATE_COMPLETED, ErrorCode.NONE, '',
+                           len(run.skus), run.accepted, robot=run.robot,
+                           steps=int(r.steps) - run.steps_at_start)
+        self.assign()
+
+    # -------------------------------------------------------- allocation
+    def assign(self) -> None:
+        """Hand queued pick-lists to idle robots (``start_task`` of each)."""
+        if self.fleet is None or self.alloc is None or not self.alloc.queue:
+            return
+        busy = {run.robot for run in self.running.values()} | self.starting
+        idle = [k for k, r in enumerate(self.fleet.robots)
+                if not r.task_ids and r.mode != FleetRobotState.MODE_PAUSED and k not in busy
+                and self.start[k].service_is_ready()]
+        if not idle:
+            return
+        cells = [(self.fleet.robots[k].row, self.fleet.robots[k].col) for k in idle]
+        for a in self.alloc.assign(idle, cells):
+            pid = a.pick_ids[0]
+            skus, acc = self.skus.pop(pid)
+            self.starting.add(a.robot)
+            req = StartTask.Request(pick_list_id=pid, skus=skus, layout_hash=self.layout_hash)
+            self.start[a.robot].call_async(req).add_done_callback(
+                lambda fut, pid=pid, skus=skus, acc=acc, k=a.robot:
+                self.on_started(fut, pid, skus, acc, k))
+
+    def on_started(self, fut, pid: str, skus: list[int], acc: float, k: int) -> None:
+        """Handle the fleet sim's answer to start_task (the tour started, or was refused)."""
+        self.starting.discard(k)
+        res = fut.result()
+        if res is None or not res.success:
+            self.final(pid, S.STATE_FAILED, ErrorCode.POLICY,
+                       f'fleet refused: {res.message if res else "no answer"}', len(skus), acc,
+                       robot=k)
+            return
+        self.running[pid] = Running(pid, k, skus, acc)
+        self.publish(S(pick_list_id=pid, robot_id=self.names[k], state=S.STATE_IN_PROGRESS,
+                       picks_total=len(skus)))
+
+    def on_cancel(self, req: CancelPickList.Request,
+                  res: CancelPickList.Response) -> CancelPickList.Response:
+        """Service: a queued pick-list leaves the queue; a running one ends where it is."""
+        pid = req.pick_list_id
+        if pid in self.skus and self.alloc is not None and self.alloc.cancel(pid):
+            skus, acc = self.skus.pop(pid)
+            self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, 'cancelled by a client',
+                       len(skus), acc)
+            res.success, res.message = True, 'cancelled (was queued)'
+        elif pid in self.running:
+            run = self.running.pop(pid)
+            self.cancel_clients[run.robot].call_async(CancelPickList.Request(pick_list_id=pid))
+            self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, 'cancelled by a client',
+                       len(run.skus), run.accepted, robot=run.robot)
+            res.success, res.message = True, f'cancelled on {self.names[run.robot]}'
+        else:
+            res.success, res.message = False, f'no open pick-list {shown_id(pid)!r}'
+        return res
+
+    def on_tick(self) -> None:
+        """Fail running pick-lists when the fleet sim went silent."""
+        if self.running and self.fleet is not None and \
+                self.now() - self.fleet_seen > self.timeout:
+            for run in list(self.running.values()):
+                del self.running[run.pick_id]
+                self.final(run.pick_id, S.STATE_FAILED, ErrorCode.TIMEOUT,
+                           f'no fleet_state for {self.timeout:.1f} s', len(run.skus),
+                           run.accepted, robot=run.robot)
+            self.fleet = None
+
+    # ------------------------------------------------------------ outputs
+    def reject(self, pid: str, code: int, reason: str, total: int) -> None:
+        """Publish a REJECTED status."""
+        self.publish(S(pick_list_id=shown_id(pid), state=S.STATE_REJECTED, error_code=int(code),
+                       reason=reason, picks_total=total))
+
+    def final(self, pid: str, state: int, code: int, reason: str, total: int,
+              accepted: float, robot: int = -1, steps: int = 0) -> None:
+        """Publish a final status."""
+        secs = max(0.0, self.now() - accepted)
+        picks = total if state == S.STATE_COMPLETED else 0
+        self.publish(S(pick_list_id=pid, robot_id=self.names[robot] if robot >= 0 else '',
+                       state=state, error_code=int(code), reason=reason, steps=steps,
+                       picks_done=picks, picks_total=total,
+                       elapsed=Duration(sec=int(secs), nanosec=int((secs % 1) * 1e9))))
+
+    def publish(self, msg: PickListStatus) -> None:
+        """Stamp, count and publish one status."""
+        msg.header.stamp = self.get_clock().now().to_msg()
+        kind = {S.STATE_REJECTED: 'rejected', S.STATE_COMPLETED: 'completed',
+                S.STATE_FAILED: 'failed', S.STATE_CANCELLED: 'cancelled'}.get(msg.state)
+        if kind:
+            self.counts[kind] += 1
+        if kind in ('rejected', 'failed'):
+            self.get_logger().warning(f'pick-list {shown_id(msg.pick_list_id)!r} {kind}: '
+                                      f'{msg.reason}')
+        self.status_pub.publish(msg)
+
+    def publish_diagnostics(self) -> None:
+        """Readiness (layout and fleet known), queue and outcomes."""
+        ready = self.alloc is not None and self.fleet is not None
+        values = {'queued': len(self.skus), 'running': len(self.running), **self.counts}
+        self.diag_pub.publish(diagnostics(
+            f'{self.get_fully_qualified_name()}: picker', 'darkstore_fleet_dispatcher', ready,
+            'ready' if ready else 'waiting for layout and fleet_state', values,
+            self.get_clock().now().to_msg()))
+
+    def shutdown(self) -> None:
+        """Report every open pick-list FAILED/SHUTDOWN before the node goes."""
+        for pid, (skus, acc) in list(self.skus.items()):
+            self.final(pid, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
+                       len(skus), acc)
+        for run in list(self.running.values()):
+            self.final(run.pick_id, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
+                       len(run.skus), run.accepted, robot=run.robot)
+        self.skus.clear()
+        self.running.clear()
+        spin_for(self, 0.2)
+
+
+def main(args: list[str] | None = None) -> None:
+    """Run the fleet dispatcher; on a stop signal report the open pick-lists."""
+    run_node(FleetDispatcherNode, args, on_stop=FleetDispatcherNode.shutdown)
+
+
+if __name__ == '__main__':
+    main()

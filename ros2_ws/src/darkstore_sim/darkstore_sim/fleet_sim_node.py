@@ -1,0 +1,335 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""The fleet sim node: N robots on one store, ticked together, with the fleet's traffic planner.
+
+It holds a :class:`~darkstore_sim.fleet.FleetTwin` and resolves every
+``tick_period`` one synchronous tick of all robots with the one conflict rule
+(:func:`~darkstore_sim.fleet.resolve_moves`). Each robot's intent comes from
+the fleet planner (``planner``: ``pibt``, ``prioritized`` or ``independent``,
+:mod:`darkstore_sim.fleet_planners`), unless a ``Move`` for that robot arrived
+since the last tick (teleoperation, or a learned fleet policy driving it): then
+that move is the robot's intent. Like Open-RMF's fleet manager, it is told
+*what* to pick (tasks from the fleet dispatcher) and decides *how* robots walk.
+
+Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names):
+
+* subscribes ``layout`` (latched) unless ``layout_file`` is set, and
+  ``robot_k/move``;
+* publishes ``fleet_state`` (``darkstore_msgs/FleetState``: every robot's cell,
+  mode, tasks, counters) and ``robot_k/robot_state`` every tick, ``robot_k/pose``,
+  ``map`` and ``markers`` (latched), ``/diagnostics`` (1 Hz: ticks, blocked
+  waits, collisions, deadlocks);
+* services ``robot_k/start_task`` (``StartTask``: the robot's next tour; refused
+  while it has one), ``robot_k/cancel_task`` (``CancelPickList``: end the
+  robot's tour where it stands) and ``set_robot_paused`` (``SetRobotPaused``).
+
+A managed node like the sim node (configure loads the layout, activate starts
+the ticks); ``autostart`` for ``ros2 run``.
+"""
+
+from __future__ import annotations
+
+import time
+
+from darkstore_msgs.msg import FleetRobotState, FleetState, Move, RobotState
+from darkstore_msgs.msg import Layout as LayoutMsg
+from darkstore_msgs.srv import CancelPickList, SetRobotPaused, StartTask
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.parameter import Parameter
+from std_msgs.msg import Header
+from visualization_msgs.msg import MarkerArray
+
+from darkstore_sim.fleet import FleetTwin
+from darkstore_sim.fleet_planners import make_planner, PLANNERS
+from darkstore_sim.layout import Layout, LayoutError, load_layout
+from darkstore_sim.lifetime import run_node
+from darkstore_sim.messages import diagnostics, layout_from_msg, markers, occupancy_grid, pose_msg
+from darkstore_sim.params import live, read_only
+from darkstore_sim.qos import (
+    COMMANDS,
+    DIAGNOSTICS,
+    DIAGNOSTICS_TOPIC,
+    FLEET,
+    LATCHED,
+    VISUAL,
+)
+
+
+class FleetSimNode(LifecycleNode):
+    """The fleet twin of one store, its traffic planner and one namespace per robot."""
+
+    def __init__(self) -> None:
+        super().__init__('fleet_sim_node')
+        p = self.declare_parameter
+        p('layout_file', '', read_only("layout.json; '' waits for the latched `layout` topic"))
+        p('robot_count', 3, read_only('robots robot_0 ... robot_{N-1}', int_range=(1, 256)))
+        p('planner', 'pibt', live(f'fleet planner: {", ".join(sorted(PLANNERS))}'))
+        p('tick_period', 0.1, live('seconds (node clock) per synchronous tick of all robots',
+                                   float_range=(0.001, 60.0)))
+        p('pick_ticks', 1, read_only('ticks per item picked at the face', int_range=(0, 100)))
+        p('drop_ticks', 1, read_only('ticks of the drop-off at a station cell',
+                                     int_range=(0, 100)))
+        p('humans', 0, read_only('human pickers sharing the floor', int_range=(0, 64)))
+        p('deadlock_ticks', 50, read_only('ticks without progress that make a deadlock',
+                                          int_range=(1, 100000)))
+        p('frame_id', 'map', read_only('frame of map, poses and markers'))
+        p('autostart', True, read_only(
+            'configure and activate at start; false leaves it to a lifecycle manager'))
+        self.n = int(self.get_parameter('robot_count').value)
+        self.names = [f'robot_{k}' for k in range(self.n)]
+        self.planner = make_planner(str(self.get_parameter('planner').value))
+        self.add_on_set_parameters_callback(self.on_set_parameters)
+        self.layout: Layout | None = None
+        self.layout_hash = ''
+        self.twin: FleetTwin | None = None
+        self.active = False
+        self.override: dict[int, Move] = {}
+        self.last_seq = [0] * self.n
+        self.counts = {'ticks': 0, 'deadlocks': 0, 'overrides': 0, 'rejected': 0,
+                       'plan_ms_max': 0.0}
+        self.fleet_pub = self.create_lifecycle_publisher(FleetState, 'fleet_state', FLEET)
+        self.map_pub = self.create_lifecycle_publisher(OccupancyGrid, 'map', LATCHED)
+        self.marker_pub = self.create_lifecycle_publisher(MarkerArray, 'markers', LATCHED)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
+        self.state_pubs, self.pose_pubs = [], []
+        for k, name in enumerate(self.names):
+            self.state_pubs.append(self.create_lifecycle_publisher(
+                RobotState, f'{name}/robot_state', COMMANDS))
+            self.pose_pubs.append(self.create_lifecycle_publisher(
+                PoseStamped, f'{name}/pose', VISUAL))
+            self.create_subscription(Move, f'{name}/move',
+                                     lambda m, k=k: self.on_move(k, m), COMMANDS)
+            self.create_service(StartTask, f'{name}/start_task',
+                                lambda req, res, k=k: self.on_start_task(k, req, res))
+            self.create_service(CancelPickList, f'{name}/cancel_task',
+                                lambda req, res, k=k: self.on_cancel(k, req, res))
+        self.create_service(SetRobotPaused, 'set_robot_paused', self.on_pause)
+        self.create_subscription(LayoutMsg, 'layout', self.on_layout_msg, LATCHED)
+        self.tick_timer = self.create_timer(float(self.get_parameter('tick_period').value),
+                                            self.tick)
+        self.create_timer(1.0, self.publish_diagnostics)
+        if self.get_parameter('autostart').value:
+            self._autostart = self.create_timer(0.0, self.start_myself)
+
+    def start_myself(self) -> None:
+        """Configure, then activate (``autostart``)."""
+        self.destroy_timer(self._autostart)
+        if self.trigger_configure() == TransitionCallbackReturn.SUCCESS:
+            self.trigger_activate()
+
+    def on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        """Apply ``planner`` (refused if unknown) and ``tick_period`` at once."""
+        for prm in params:
+            if prm.name == 'planner':
+                try:
+                    planner = make_planner(str(prm.value))
+                except ValueError as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+                self.planner = planner
+                if self.twin is not None:
+                    self.planner.reset(self.twin)
+            elif prm.name == 'tick_period':
+                self.destroy_timer(self.tick_timer)
+                self.tick_timer = self.create_timer(float(prm.value), self.tick)
+        return SetParametersResult(successful=True)
+
+    # --------------------------------------------------------- lifecycle
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Load ``layout_file`` (FAILURE if it is bad or cannot hold the fleet)."""
+        path = self.get_parameter('layout_file').value
+        if path:
+            try:
+                layout = load_layout(path)
+                self.use_layout(layout, layout.hash, source=path)
+            except (LayoutError, ValueError) as exc:
+                self.get_logger().error(f'configure failed: {exc}')
+                return TransitionCallbackReturn.FAILURE
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start ticking; publish map and markers."""
+        result = super().on_activate(state)
+        self.active = True
+        self.publish_layout_views()
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop ticking (robots hold where they are)."""
+        self.active = False
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Forget the twin."""
+        self.layout, self.layout_hash, self.twin = None, '', None
+        return TransitionCallbackReturn.SUCCESS
+
+    # ------------------------------------------------------------ layout
+    def use_layout(self, layout: Layout, layout_hash: str, source: str) -> None:
+        """Build the fleet twin on ``layout`` (an unchanged layout keeps it)."""
+        if layout_hash == self.layout_hash:
+            return
+        g = self.get_parameter
+        twin = FleetTwin(layout.store, self.n, pick_ticks=int(g('pick_ticks').value),
+                         drop_ticks=int(g('drop_ticks').value), humans=int(g('humans').value),
+                         deadlock_ticks=int(g('deadlock_ticks').value))
+        self.layout, self.layout_hash, self.twin = layout, layout_hash, twin
+        self.planner.reset(twin)
+        self.override.clear()
+        self.get_logger().info(f'fleet of {self.n} on layout {layout_hash[:12]} from {source}: '
+                               f'{len(layout.store.stations)} station cells, planner '
+                               f'{self.planner.name}')
+        if self.active:
+            self.publish_layout_views()
+
+    def on_layout_msg(self, msg: LayoutMsg) -> None:
+        """Latched layout from the slotting node."""
+        try:
+            self.use_layout(layout_from_msg(msg), msg.layout_hash, 'topic')
+        except (LayoutError, ValueError) as exc:
+            self.get_logger().error(f'layout refused: {exc}')
+
+    def publish_layout_views(self) -> None:
+        """Publish the latched map and markers."""
+        if self.layout is None:
+            return
+        stamp = self.get_clock().now().to_msg()
+        frame = self.get_parameter('frame_id').value
+        self.map_pub.publish(occupancy_grid(self.layout.store, stamp, frame))
+        self.marker_pub.publish(markers(self.layout, (), stamp, frame))
+
+    # ------------------------------------------------------------- tasks
+    def on_start_task(self, k: int, req: StartTask.Request,
+                      res: StartTask.Response) -> StartTask.Response:
+        """Give robot ``k`` its next tour (one pick-list)."""
+        if not self.active or self.twin is None:
+            res.success, res.message = False, 'fleet_sim_node is not active or has no layout'
+            return res
+        if req.layout_hash and req.layout_hash != self.layout_hash:
+            res.success, res.message = False, 'layout mismatch'
+            return res
+        sku_slot = self.layout.sku_slot
+        unknown = [s for s in req.skus if s not in sku_slot]
+        if unknown or not req.skus or not req.pick_list_id:
+            res.success = False
+            res.message = f'unknown skus {unknown[:5]}' if unknown else 'empty pick-list or id'
+            return res
+        try:
+            self.twin.assign(k, [req.pick_list_id], [sku_slot[s] for s in req.skus],
+                             [len(req.skus)])
+        except ValueError as exc:
+            res.success, res.message = False, str(exc)
+            return res
+        res.success, res.message = True, 'started'
+        res.state = self.robot_state(k)
+        return res
+
+    def on_cancel(self, k: int, req: CancelPickList.Request,
+                  res: CancelPickList.Response) -> CancelPickList.Response:
+        """End robot ``k``'s tour where it stands."""
+        task = self.twin.tasks[k] if self.twin is not None else None
+        if task is None or (req.pick_list_id and req.pick_list_id not in task.task_ids):
+            res.success, res.message = False, f'{self.names[k]} does not run that pick-list'
+            return res
+        self.twin.cancel(k)
+        res.success, res.message = True, 'cancelled'
+        return res
+
+    def on_pause(self, req: SetRobotPaused.Request,
+                 res: SetRobotPaused.Response) -> SetRobotPaused.Response:
+        """Pause or resume one robot of the fleet."""
+        if req.robot_id not in self.names or self.twin is None:
+            res.success = False
+            res.message = f'robot {req.robot_id!r} does not exist (fleet: {", ".join(self.names)})'
+            return res
+        self.twin.pause(self.names.index(req.robot_id), req.paused)
+        res.success, res.message = True, 'paused' if req.paused else 'resumed'
+        return res
+
+    def on_move(self, k: int, msg: Move) -> None:
+        """Take a move for robot ``k`` as its intent for the next tick (instead of the plan)."""
+        if msg.direction > Move.WAIT or msg.seq <= self.last_seq[k]:
+            self.counts['rejected'] += 1
+            return
+        self.override[k] = msg
+
+    # -------------------------------------------------------------- tick
+    def tick(self) -> None:
+        """Plan, resolve one synchronous tick, publish every robot and the fleet."""
+        if not self.active or self.twin is None:
+            return
+        t0 = time.perf_counter()
+        intents = self.planner.plan(self.twin)
+        plan_ms = (time.perf_counter() - t0) * 1e3
+        for k, msg in self.override.items():
+            intents[k] = int(msg.direction)
+            self.last_seq[k] = msg.seq
+        self.counts['overrides'] += len(self.override)
+        self.override.clear()
+        result = self.twin.tick(intents)
+        self.counts['ticks'] += 1
+        self.counts['deadlocks'] += int(result['deadlock'])
+        self.counts['plan_ms_max'] = max(self.counts['plan_ms_max'], round(plan_ms, 3))
+        stamp = self.get_clock().now().to_msg()
+        frame = self.get_parameter('frame_id').value
+        for k in range(self.n):
+            self.state_pubs[k].publish(self.robot_state(k))
+            self.pose_pubs[k].publish(pose_msg(self.twin.cell(self.twin.pos[k]), stamp, frame))
+        self.fleet_pub.publish(self.fleet_state())
+
+    def robot_state(self, k: int) -> RobotState:
+        """Return robot ``k`` as a ``RobotState`` (the per-robot view single-robot tools read)."""
+        twin, slots = self.twin, self.layout.assignment
+        task = twin.tasks[k]
+        msg = RobotState()
+        msg.header = Header(stamp=self.get_clock().now().to_msg(),
+                            frame_id=self.get_parameter('frame_id').value)
+        msg.robot_id = self.names[k]
+        msg.row, msg.col = twin.cell(twin.pos[k])
+        msg.steps, msg.collisions = int(twin.steps[k]), int(twin.collisions[k])
+        if task is not None:
+            msg.active_pick_list = task.task_ids[0]
+            left = [s for _, group in task.stops[task.next_stop:] for s in group]
+            done = [s for s in task.slots if s not in set(left)]
+            msg.picked_skus = [slots[s].sku for s in done]
+            msg.remaining_skus = [slots[s].sku for s in left]
+        msg.last_move_seq = self.last_seq[k]
+        msg.last_move_result = (RobotState.RESULT_COLLISION if twin.last_blocked[k]
+                                else RobotState.RESULT_MOVED)
+        msg.layout_hash = self.layout_hash
+        return msg
+
+    def fleet_state(self) -> FleetState:
+        """Return every robot of the fleet as a ``FleetState``."""
+        msg = FleetState(name=self.get_namespace().strip('/'), tick=self.twin.tick_count)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = self.get_parameter('frame_id').value
+        msg.robots = [FleetRobotState(**self.twin.robot_state(k)) for k in range(self.n)]
+        for k, r in enumerate(msg.robots):
+            r.robot_id = self.names[k]
+        return msg
+
+    def publish_diagnostics(self) -> None:
+        """Publish ticks, blocking, collisions, deadlocks and planner time."""
+        values = dict(self.counts)
+        if self.twin is not None:
+            values.update(blocked_waits=int(self.twin.blocked_waits.sum()),
+                          collisions=int(self.twin.collisions.sum()),
+                          completed=len(self.twin.completed))
+        self.diag_pub.publish(diagnostics(
+            f'{self.get_fully_qualified_name()}: fleet', 'darkstore_fleet',
+            self.twin is not None and self.active,
+            f'{self.n} robots, planner {self.planner.name}', values,
+            self.get_clock().now().to_msg()))
+
+
+def main(args: list[str] | None = None) -> None:
+    """Run the fleet sim until shutdown."""
+    run_node(FleetSimNode, args)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,65 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""A fleet of three robots through the whole graph over DDS, recorded to a bag."""
+
+import darkstore_msgs.msg as dmsg
+from ros_harness import isolated_env
+
+from darkstore_bag.analysis import load_run, pick_list_table
+from darkstore_bag.bag import read_with_rosbags
+from darkstore_cli.graph import Graph
+from darkstore_sim.env import default_layout
+from darkstore_sim.qos import COMMANDS, FLEET, readers_ready, STATUS
+
+S = dmsg.PickListStatus
+FINAL = (S.STATE_REJECTED, S.STATE_COMPLETED, S.STATE_FAILED, S.STATE_CANCELLED)
+
+
+def test_three_robots_every_pick_list_one_final_status_no_collision(ros_domain, ros_client,
+                                                                   tmp_path):
+    layout = default_layout().save(tmp_path / 'layout.json')
+    graph = Graph(overrides={'slotting_node': {'layout_file': str(layout)},
+                             'recorder_node': {'bag_path': str(tmp_path / 'bag'),
+                                               'flush_period': 0.2},
+                             'fleet_sim_node': {'tick_period': 0.02}},
+                  log_dir=tmp_path / 'logs', env=isolated_env(ros_domain, tmp_path / 'home'),
+                  robots=3)
+    graph.start()
+    try:
+        assert graph.wait_ready(timeout=60), [
+            (p.name, p.read_text()[-1500:]) for p in (tmp_path / 'logs').glob('*.log')]
+        statuses = ros_client.collect(S, 'pick_list_status', STATUS)
+        fleet = ros_client.collect(dmsg.FleetState, 'fleet_state', FLEET)
+        pub = ros_client.node.create_publisher(dmsg.PickList, 'pick_list', COMMANDS)
+        assert ros_client.spin_until(lambda: readers_ready(ros_client.node, pub, 'pick_list',
+                                                           'fleet_dispatcher_node'), 30)
+        ros_client.spin_until(lambda: False, timeout=0.3)
+        lists = {f'f-{k}': [1 + (13 * k + 29 * j) % 88 for j in range(3)] for k in range(9)}
+        for pid, skus in lists.items():
+            pub.publish(dmsg.PickList(id=pid, skus=skus))
+        pub.publish(dmsg.PickList(id='nobody', robot_id='robot_9', skus=[5]))
+
+        def done():
+            return {s.pick_list_id for s in statuses if s.state in FINAL} >= set(lists) | {
+                'nobody'}
+
+        assert ros_client.spin_until(done, timeout=120), [
+            (s.pick_list_id, s.state, s.reason) for s in statuses]
+        ros_client.spin_until(lambda: False, timeout=0.5)
+    finally:
+        graph.stop()
+    finals = {s.pick_list_id: s for s in statuses if s.state in FINAL}
+    assert finals['nobody'].error_code == S.ERROR_UNKNOWN_ROBOT
+    done = [finals[p] for p in lists]
+    assert all(s.state == S.STATE_COMPLETED and s.steps > 0 for s in done), [
+        (s.pick_list_id, s.state, s.error_code, s.reason, s.steps) for s in done]
+    assert len({s.robot_id for s in done}) >= 2  # the work was shared
+    assert fleet and len(fleet[-1].robots) == 3
+    # The bag: every pick-list exactly one final status, and no robot ever collided.
+    table = pick_list_table(load_run(tmp_path / 'bag'))
+    assert set(lists) <= set(table['pick_list_id'])
+    assert (table['final_statuses'] == 1).all()
+    states = [m for topic, _, m in read_with_rosbags(tmp_path / 'bag')
+              if topic.endswith('/robot_state')]
+    assert {m.robot_id for m in states} == {'robot_0', 'robot_1', 'robot_2'}
+    assert max(m.collisions for m in states) == 0
