@@ -117,7 +117,7 @@ def robot_state(pid, cell, ns):
         header=header(ns), robot_id='r1', row=cell[0], col=cell[1], steps=0, collisions=0,
         active_pick_list=pid, picked_skus=np.array([], dtype=np.int64),
         remaining_skus=np.array([], dtype=np.int64), last_move_seq=0, last_move_result=0,
-        layout_hash='h')
+        e_stop=False, layout_hash='h')
 
 
 TOPICS = {'/layout': 'Layout', '/r1/pick_list': 'PickList',

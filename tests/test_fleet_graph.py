@@ -5,7 +5,7 @@
 import darkstore_msgs.msg as dmsg
 from ros_harness import isolated_env
 
-from darkstore_bag.analysis import load_run, pick_list_table
+from darkstore_bag.analysis import load_run, pick_list_table, write_report
 from darkstore_bag.bag import read_with_rosbags
 from darkstore_cli.graph import Graph
 from darkstore_sim.env import default_layout
@@ -63,3 +63,10 @@ def test_three_robots_every_pick_list_one_final_status_no_collision(ros_domain, 
               if topic.endswith('/robot_state')]
     assert {m.robot_id for m in states} == {'robot_0', 'robot_1', 'robot_2'}
     assert max(m.collisions for m in states) == 0
+    # The report gives per-robot and fleet figures from the bag alone.
+    figures = write_report(tmp_path / 'bag', tmp_path / 'report')
+    fleet = figures['fleet']
+    assert set(fleet['robots']) == {'robot_0', 'robot_1', 'robot_2'}
+    assert sum(r['pick_lists_completed'] for r in fleet['robots'].values()) == len(lists)
+    assert fleet['pick_lists_per_hour'] > 0 and 0 <= fleet['blocked_share'] < 1
+    assert (tmp_path / 'report' / 'blocking.png').stat().st_size > 0

@@ -45,8 +45,17 @@ def print_summary(figures: dict) -> None:
             ('p95 steps / optimal', figures['steps_over_optimal_p95']),
             ('collisions', figures['collisions']),
             ('first-move latency median (ms)', figures['first_move_latency_ms_median'])]
+    fleet = figures.get('fleet')
+    if fleet:
+        rows += [('fleet: pick-lists per hour', fleet['pick_lists_per_hour']),
+                 ('fleet: pick-lists per 1000 ticks', fleet['pick_lists_per_1000_ticks']),
+                 ('fleet: blocked share', fleet['blocked_share'])]
+        rows += [(f'  {rid}: completed / blocked share',
+                  f'{r["pick_lists_completed"]} / {r["blocked_share"]:.3f}')
+                 for rid, r in fleet['robots'].items()]
     for name, value in rows:
-        text = f'{value:.4f}' if isinstance(value, float) else str(value)
+        text = f'{value:.4f}' if isinstance(value, float) else 'n/a' if value is None \
+            else str(value)
         print(f'  {name:<32} {text}')
 
 

@@ -38,6 +38,11 @@ def demo_main(argv: list[str]) -> int:
     parser.add_argument('--pick-lists', type=int, default=30, help='pick-lists to stream')
     parser.add_argument('--rate', type=float, default=3.0, help='pick-lists per second')
     parser.add_argument('--policy', default='ppo', help='picker policy: ppo or a router name')
+    parser.add_argument('--robots', type=int, default=1,
+                        help='robots in the store (> 1: the fleet sim and dispatcher; the '
+                             'summary adds per-robot and fleet figures)')
+    parser.add_argument('--planner', default='pibt',
+                        help='fleet planner with --robots > 1: pibt, prioritized, independent')
     parser.add_argument('--time-limit', type=float, default=10.0, help='ILP seconds')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--timeout', type=float, default=300.0,
@@ -77,8 +82,9 @@ def demo_main(argv: list[str]) -> int:
           flush=True)
     graph = Graph(overrides={'slotting_node': {'layout_file': str(out / 'layout.json')},
                              'recorder_node': {'bag_path': str(out / 'bag')},
-                             'picker_node': {'policy': ns.policy}},
-                  log_dir=out / 'logs')
+                             'picker_node': {'policy': ns.policy},
+                             'fleet_sim_node': {'planner': ns.planner}},
+                  log_dir=out / 'logs', robots=ns.robots)
     graph.start()
     try:
         if not graph.wait_ready():
@@ -89,7 +95,8 @@ def demo_main(argv: list[str]) -> int:
             [sys.executable, str(executable_path('darkstore_slotting', 'order_stream_node')),
              '--ros-args', '-p', f'data_dir:={data}', '-p', f'format:={fmt}',
              '-p', f'count:={ns.pick_lists}', '-p', f'rate:={ns.rate}',
-             '-p', f'seed:={ns.seed + 1}'],
+             '-p', f'seed:={ns.seed + 1}', '-p', f'picker_node_name:={graph.ready_node}',
+             '-p', 'min_subscribers:=2'],
             timeout=ns.timeout, capture_output=True, text=True)
         tail = [line for line in stream.stdout.splitlines() + stream.stderr.splitlines()
                 if 'stream done' in line or 'Error' in line]

@@ -40,6 +40,11 @@ class Run:
     moves: int = 0
     cells: list[tuple[int, str, int, int]] = field(default_factory=list)
     counts: dict[str, int] = field(default_factory=lambda: defaultdict(int))
+    robot_of: dict[str, str] = field(default_factory=dict)
+    fleet_robots: dict[str, dict[str, int]] = field(default_factory=dict)
+    fleet_span_ns: list[int] = field(default_factory=list)
+    fleet_ticks: list[int] = field(default_factory=list)
+    blocked_at: list[tuple[int, int]] = field(default_factory=list)
 
 
 def _base(topic: str) -> str:
@@ -58,6 +63,8 @@ def load_run(bag: str | Path) -> Run:
             run.pick_lists.setdefault(msg.id, {'skus': [int(s) for s in msg.skus],
                                                'sent_ns': stamp})
         elif name == 'pick_list_status':
+            if msg.robot_id:
+                run.robot_of[msg.pick_list_id] = msg.robot_id
             run.statuses[msg.pick_list_id].append({
                 'state': STATES.get(int(msg.state), str(msg.state)), 'code': int(msg.error_code),
                 'reason': msg.reason, 'steps': int(msg.steps),
@@ -69,7 +76,73 @@ def load_run(bag: str | Path) -> Run:
             run.first_move_ns.setdefault(msg.pick_list_id, stamp)
         elif name == 'robot_state':
             run.cells.append((stamp, msg.active_pick_list, int(msg.row), int(msg.col)))
+        elif name == 'fleet_state':
+            _fleet_sample(run, stamp, msg)
     return run
+
+
+MODE_BLOCKED = 3
+"""``FleetRobotState.MODE_BLOCKED``."""
+
+
+def _fleet_sample(run: Run, stamp: int, msg: Any) -> None:
+    run.fleet_span_ns = [run.fleet_span_ns[0] if run.fleet_span_ns else stamp, stamp]
+    run.fleet_ticks = [run.fleet_ticks[0] if run.fleet_ticks else int(msg.tick), int(msg.tick)]
+    for r in msg.robots:
+        run.fleet_robots[r.robot_id] = {'steps': int(r.steps),
+                                        'blocked_waits': int(r.blocked_waits),
+                                        'picks': int(r.picks), 'completed': int(r.completed)}
+        if int(r.mode) == MODE_BLOCKED:
+            run.blocked_at.append((int(r.row), int(r.col)))
+
+
+def fleet_summary(run: Run, table: pd.DataFrame) -> dict[str, Any] | None:
+    """Per-robot and fleet figures of a fleet run (``fleet_state`` in the bag), else None.
+
+    Throughput is completed pick-lists per hour of recorded time (receive stamps
+    of the first and last ``fleet_state``) and per 1,000 ticks; the blocked share
+    is blocked waits over blocked waits plus moves, per robot and for the fleet.
+    """
+    if not run.fleet_robots:
+        return None
+    done = table[table['outcome'] == 'COMPLETED']
+    hours = max(1e-9, (run.fleet_span_ns[1] - run.fleet_span_ns[0]) / 3.6e12)
+    ticks = max(1, run.fleet_ticks[1] - run.fleet_ticks[0])
+    robots = {}
+    for rid, c in sorted(run.fleet_robots.items()):
+        mine = done[done['pick_list_id'].map(run.robot_of.get) == rid]
+        moves = c['steps'] + c['blocked_waits']
+        robots[rid] = {'pick_lists_completed': int(len(mine)), 'steps': c['steps'],
+                       'blocked_waits': c['blocked_waits'], 'picks': c['picks'],
+                       'blocked_share': (c['blocked_waits'] / moves) if moves else 0.0}
+    steps = sum(r['steps'] for r in robots.values())
+    blocked = sum(r['blocked_waits'] for r in robots.values())
+    return {'robots': robots, 'pick_lists_per_hour': len(done) / hours,
+            'pick_lists_per_1000_ticks': 1000.0 * len(done) / ticks, 'ticks': ticks,
+            'blocked_share': blocked / (steps + blocked) if steps + blocked else 0.0}
+
+
+def blocking_heatmap_png(run: Run, path: Path) -> Path:
+    """Heatmap of where robots stood blocked (a count per ``fleet_state`` sample)."""
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    store = run.layout.store
+    counts = np.zeros(store.shape)
+    for r, c in run.blocked_at:
+        counts[r, c] += 1
+    shown = np.ma.masked_where(~store.walkable, counts)
+    fig, ax = plt.subplots(figsize=(0.45 * store.cols + 2, 0.45 * store.rows + 1))
+    ax.imshow(~store.walkable, cmap='Greys', vmin=0, vmax=2.5)
+    im = ax.imshow(shown, cmap='magma')
+    ax.set_title('where robots waited blocked (samples)')
+    fig.colorbar(im, ax=ax, label='blocked samples')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def pick_list_table(run: Run) -> pd.DataFrame:
@@ -107,6 +180,11 @@ def pick_list_table(run: Run) -> pd.DataFrame:
     return df
 
 
+def _or_none(value: Any) -> float | None:
+    """Return a figure, or None when there is none (no list with a known optimum)."""
+    return None if value is None or pd.isna(value) else float(value)
+
+
 def summary(run: Run, table: pd.DataFrame) -> dict[str, Any]:
     """Aggregate figures of a run (every value computed from the bag)."""
     out = table['outcome'].value_counts().to_dict()
@@ -121,10 +199,8 @@ def summary(run: Run, table: pd.DataFrame) -> dict[str, Any]:
         'cancelled': int(out.get('CANCELLED', 0)),
         'lost': int(out.get('LOST', 0)),
         'more_than_one_final': int((table['final_statuses'] > 1).sum()),
-        'steps_over_optimal_mean': (float(done['steps_over_optimal'].mean())
-                                    if len(done) else None),
-        'steps_over_optimal_p95': (float(done['steps_over_optimal'].quantile(0.95))
-                                   if len(done) else None),
+        'steps_over_optimal_mean': _or_none(done['steps_over_optimal'].mean()),
+        'steps_over_optimal_p95': _or_none(done['steps_over_optimal'].quantile(0.95)),
         'collisions': int(table['collisions'].fillna(0).sum()),
         'moves': int(run.moves),
         'first_move_latency_ms_median': float(lat.median()) if len(lat) else None,
@@ -198,6 +274,11 @@ def write_report(bag: str | Path, out_dir: str | Path) -> dict[str, Any]:
                            if s in sku_slot]
                 trajectory_gif(run.layout.store, cells, out / 'trajectory.gif', targets=targets)
                 images.append('trajectory.gif')
+    fleet = fleet_summary(run, table)
+    if fleet is not None:
+        figures['fleet'] = fleet
+        if run.layout is not None:
+            images.append(blocking_heatmap_png(run, out / 'blocking.png').name)
     figures['bag'] = str(bag)
     (out / 'summary.json').write_text(json.dumps(figures, indent=2) + '\n')
     _markdown(figures, table, images, out / 'report.md')

@@ -20,8 +20,10 @@ uint8 mode
 # Pick-lists the robot carries (more than one when orders are batched).
 string[] task_ids
 
-# Counters since the robot came up: moves made, blocked waits, items picked,
-# pick-lists completed.
+# Counters since the robot came up: moves made; blocked waits (ticks with work
+# spent standing still, neither picking nor dropping: a move the conflict rule
+# refused, or one the traffic planner held back for another robot); items
+# picked; pick-lists completed.
 uint64 steps
 uint64 blocked_waits
 uint64 picks

@@ -310,6 +310,7 @@ class FleetSimNode(LifecycleNode):
         msg.robots = [FleetRobotState(**self.twin.robot_state(k)) for k in range(self.n)]
         for k, r in enumerate(msg.robots):
             r.robot_id = self.names[k]
+            r.blocked_waits = int(self.twin.waits[k])  # refused or held back (waits ⊇ refusals)
         return msg
 
     def publish_diagnostics(self) -> None:

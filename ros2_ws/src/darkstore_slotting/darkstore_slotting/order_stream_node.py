@@ -53,6 +53,9 @@ class OrderStreamNode(Node):
         p('picker_node_name', 'picker_node', ParameterDescriptor(
             description='send only once this node and every other discovered reader of '
                         'pick_list (the recorder) are matched', read_only=True))
+        p('min_subscribers', 1, ParameterDescriptor(
+            description='and at least this many readers matched (2 with a recorder that '
+                        'must see every pick-list)', read_only=True))
         p('exit_when_done', True, ParameterDescriptor(
             description='exit once every sent pick-list has a final status'))
         p('final_timeout', 120.0, ParameterDescriptor(
@@ -102,7 +105,8 @@ class OrderStreamNode(Node):
     def tick(self) -> None:
         """Send the next pick-list when due; finish when all are final."""
         now = time.monotonic()
-        ready = readers_ready(self, self.pub, 'pick_list', str(self.value('picker_node_name')))
+        ready = (readers_ready(self, self.pub, 'pick_list', str(self.value('picker_node_name')))
+                 and self.pub.get_subscription_count() >= int(self.value('min_subscribers')))
         if self.queue and ready and (
                 now - self.last_send >= self.period):
             pid = f'{self.value("id_prefix")}-{len(self.sent) + 1:05d}'
