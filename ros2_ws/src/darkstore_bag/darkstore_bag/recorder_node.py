@@ -24,13 +24,13 @@ import time
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from darkstore_bag.bag import BagWriter, offered_qos, typestore
-from darkstore_sim.lifetime import run_node, spin_until
+from darkstore_sim.lifetime import run_node
 from darkstore_sim.messages import diagnostics
+from darkstore_sim.params import read_only, spin_until
 from darkstore_sim.qos import (
     COMMANDS,
     DIAGNOSTICS,
@@ -63,17 +63,16 @@ class RecorderNode(Node):
     def __init__(self) -> None:
         super().__init__('recorder_node')
         p = self.declare_parameter
-        p('bag_path', '', ParameterDescriptor(
-            description="bag folder to create; '' = bags/darkstore_<date>_<time>"))
-        p('topics', [''], ParameterDescriptor(
-            description="topic names (relative or absolute) to record; [''] = every topic "
-                        'whose base name is a darkstore topic, in any namespace'))
-        p('discovery_period', 0.5, ParameterDescriptor(description='seconds between scans'))
-        p('flush_period', 1.0, ParameterDescriptor(
-            description='seconds between chunk flushes (the most a crash can lose)'))
-        p('shutdown_grace', 10.0, ParameterDescriptor(
-            description='on a stop signal, seconds to go on recording while other nodes '
-                        'still publish on recorded topics (their last messages reach the bag)'))
+        p('bag_path', '', read_only("bag folder to create; '' = bags/darkstore_<date>_<time>"))
+        p('topics', [''], read_only(
+            "topic names (relative or absolute) to record; [''] = every topic "
+            'whose base name is a darkstore topic, in any namespace'))
+        p('discovery_period', 0.5, read_only('seconds between scans'))
+        p('flush_period', 1.0, read_only(
+            'seconds between chunk flushes (the most a crash can lose)'))
+        p('shutdown_grace', 10.0, read_only(
+            'on a stop signal, seconds to go on recording while other nodes '
+            'still publish on recorded topics (their last messages reach the bag)'))
         path = self.get_parameter('bag_path').value or time.strftime(
             'bags/darkstore_%Y%m%d_%H%M%S')
         wanted = [t for t in self.get_parameter('topics').value if t]

@@ -19,11 +19,11 @@ import time
 
 from darkstore_msgs.msg import Layout as LayoutMsg
 from darkstore_msgs.msg import PickList, PickListStatus
-from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
+from darkstore_sim.params import read_only
 from darkstore_sim.qos import COMMANDS, LATCHED, readers_ready, STATUS
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig
 from darkstore_slotting.stream import held_out_pick_lists
@@ -39,27 +39,25 @@ class OrderStreamNode(Node):
     def __init__(self) -> None:
         super().__init__('order_stream_node')
         p = self.declare_parameter
-        p('data_dir', '', ParameterDescriptor(description="transaction log; '' = generated"))
-        p('format', 'instacart', ParameterDescriptor(description="'instacart' or 'csv'"))
-        p('generate_orders', 5000, ParameterDescriptor(
-            description='orders of the generated data (match the slotting node)'))
-        p('generate_seed', 0, ParameterDescriptor(
-            description='seed of the generated data (match the slotting node)'))
-        p('count', 20, ParameterDescriptor(description='pick-lists to send; 0 = all orders'))
-        p('rate', 2.0, ParameterDescriptor(description='pick-lists per second'))
-        p('max_items', 10, ParameterDescriptor(description='SKUs per pick-list at most'))
-        p('seed', 1, ParameterDescriptor(description='seed of the order sampling'))
-        p('id_prefix', 'order', ParameterDescriptor(description='pick-list id prefix'))
-        p('picker_node_name', 'picker_node', ParameterDescriptor(
-            description='send only once this node and every other discovered reader of '
-                        'pick_list (the recorder) are matched', read_only=True))
-        p('min_subscribers', 1, ParameterDescriptor(
-            description='and at least this many readers matched (2 with a recorder that '
-                        'must see every pick-list)', read_only=True))
-        p('exit_when_done', True, ParameterDescriptor(
-            description='exit once every sent pick-list has a final status'))
-        p('final_timeout', 120.0, ParameterDescriptor(
-            description='seconds after the last send to wait for final statuses'))
+        p('data_dir', '', read_only("transaction log; '' = generated"))
+        p('format', 'instacart', read_only("'instacart' or 'csv'"))
+        p('generate_orders', 5000, read_only(
+            'orders of the generated data (match the slotting node)'))
+        p('generate_seed', 0, read_only('seed of the generated data (match the slotting node)'))
+        p('count', 20, read_only('pick-lists to send; 0 = all orders'))
+        p('rate', 2.0, read_only('pick-lists per second'))
+        p('max_items', 10, read_only('SKUs per pick-list at most'))
+        p('seed', 1, read_only('seed of the order sampling'))
+        p('id_prefix', 'order', read_only('pick-list id prefix'))
+        p('picker_node_name', 'picker_node', read_only(
+            'send only once this node and every other discovered reader of '
+            'pick_list (the recorder) are matched'))
+        p('min_subscribers', 1, read_only(
+            'and at least this many readers matched (2 with a recorder that '
+            'must see every pick-list)'))
+        p('exit_when_done', True, read_only('exit once every sent pick-list has a final status'))
+        p('final_timeout', 120.0, read_only(
+            'seconds after the last send to wait for final statuses'))
         self.pub = self.create_publisher(PickList, 'pick_list', COMMANDS)
         self.create_subscription(PickListStatus, 'pick_list_status', self.on_status, STATUS)
         self.create_subscription(LayoutMsg, 'layout', self.on_layout, LATCHED)
