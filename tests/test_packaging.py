@@ -71,3 +71,13 @@ def test_every_import_has_its_rosdep_key_in_package_xml(pkg):
     deps = [d for d in declared if d.startswith('darkstore_') and d != 'darkstore_msgs']
     for dep in deps:
         assert (SRC / dep / 'package.xml').is_file(), f'{pkg} depends on unknown {dep}'
+
+
+@pytest.mark.parametrize('module', sorted(
+    f'{p.parent.name}.{p.stem}' for p in SRC.glob('*/*/*.py') if p.stem != '__init__'
+    and p.parent.name in PACKAGES))
+def test_every_module_imports(module):
+    """A node whose module fails to import dies at `ros2 run`; catch it here."""
+    import importlib
+
+    importlib.import_module(module)

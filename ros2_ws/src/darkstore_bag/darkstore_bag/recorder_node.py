@@ -28,9 +28,9 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from darkstore_bag.bag import BagWriter, offered_qos, typestore
-from darkstore_sim.lifetime import run_node
+from darkstore_sim.lifetime import run_node, spin_until
 from darkstore_sim.messages import diagnostics
-from darkstore_sim.params import read_only, spin_until
+from darkstore_sim.params import read_only
 from darkstore_sim.qos import (
     COMMANDS,
     DIAGNOSTICS,
