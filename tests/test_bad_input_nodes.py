@@ -72,7 +72,7 @@ def test_bad_layouts_are_rejected_with_a_reason(nodes, ros_client, tmp_path):
     doc = default_layout().to_dict()
     overlap = json.loads(json.dumps(doc))
     overlap['slots'][1]['cell'] = overlap['slots'][0]['cell']
-    version = dict(doc, version=2)
+    version = dict(doc, version=99)
     cases = {'overlap.json': (overlap, 'listed twice'),
              'version.json': (version, 'version'),
              'garbage.json': (None, 'not valid JSON')}
