@@ -11,7 +11,8 @@ through ``robot_k/start_task`` of the fleet sim node, which walks it with the
 fleet planner; the dispatcher follows ``fleet_state`` and reports every
 pick-list ACCEPTED or REJECTED, then IN_PROGRESS (with the robot in
 ``robot_id``) and exactly one final status: COMPLETED (steps walked by the
-robot), CANCELLED (``cancel_pick_list``) or FAILED (``ERROR_TIMEOUT`` when
+robot, and the exact tour over its items to the nearest station as
+``optimal_steps``), CANCELLED (``cancel_pick_list``) or FAILED (``ERROR_TIMEOUT`` when
 the fleet sim stops answering, ``ERROR_SHUTDOWN`` on the way out). A pick-list
 naming a robot the fleet does not have is REJECTED with ``ERROR_UNKNOWN_ROBOT``.
 
@@ -39,6 +40,7 @@ from darkstore_sim.lifetime import run_node, spin_for
 from darkstore_sim.messages import diagnostics, layout_from_msg
 from darkstore_sim.params import read_only
 from darkstore_sim.qos import COMMANDS, DIAGNOSTICS, DIAGNOSTICS_TOPIC, FLEET, LATCHED, STATUS
+from darkstore_sim.routers import optimal_length
 
 S = PickListStatus
 
@@ -54,6 +56,7 @@ class Running:
     steps_at_start: int = -1
     seen: bool = False
     completed_before: int = -1
+    optimal: int = 0
 
 
 class FleetDispatcherNode(Node):
@@ -186,7 +189,7 @@ class FleetDispatcherNode(Node):
                 del self.running[run.pick_id]
                 self.final(run.pick_id, S.STATE_COMPLETED, ErrorCode.NONE, '',
                            len(run.skus), run.accepted, robot=run.robot,
-                           steps=int(r.steps) - run.steps_at_start)
+                           steps=int(r.steps) - run.steps_at_start, optimal=run.optimal)
         self.assign()
 
     # -------------------------------------------------------- allocation
@@ -219,9 +222,20 @@ class FleetDispatcherNode(Node):
                        f'fleet refused: {res.message if res else "no answer"}', len(skus), acc,
                        robot=k)
             return
-        self.running[pid] = Running(pid, k, skus, acc)
+        self.running[pid] = Running(pid, k, skus, acc,
+                                    optimal=self.optimal(skus, (res.state.row, res.state.col)))
         self.publish(S(pick_list_id=pid, robot_id=self.names[k], state=S.STATE_IN_PROGRESS,
                        picks_total=len(skus)))
+
+    def optimal(self, skus: list[int], start: tuple[int, int]) -> int:
+        """Exact shortest tour from ``start`` over the items to the nearest station cell."""
+        store = self.layout.store
+        items = [store.slots[self.layout.sku_slot[s]].faces for s in skus]
+        try:
+            return min(optimal_length(store, items, start, station)
+                       for station in store.stations)
+        except ValueError:  # more items than the exact router takes
+            return 0
 
     def on_cancel(self, req: CancelPickList.Request,
                   res: CancelPickList.Response) -> CancelPickList.Response:
@@ -260,13 +274,13 @@ class FleetDispatcherNode(Node):
                        reason=reason, picks_total=total))
 
     def final(self, pid: str, state: int, code: int, reason: str, total: int,
-              accepted: float, robot: int = -1, steps: int = 0) -> None:
+              accepted: float, robot: int = -1, steps: int = 0, optimal: int = 0) -> None:
         """Publish a final status."""
         secs = max(0.0, self.now() - accepted)
         picks = total if state == S.STATE_COMPLETED else 0
         self.publish(S(pick_list_id=pid, robot_id=self.names[robot] if robot >= 0 else '',
                        state=state, error_code=int(code), reason=reason, steps=steps,
-                       picks_done=picks, picks_total=total,
+                       optimal_steps=optimal, picks_done=picks, picks_total=total,
                        elapsed=Duration(sec=int(secs), nanosec=int((secs % 1) * 1e9))))
 
     def publish(self, msg: PickListStatus) -> None:

@@ -82,16 +82,22 @@ def profile_of(topic: str) -> QoSProfile | None:
     return entry[1] if entry is not None else None
 
 
-def readers_ready(node, publisher, topic: str, need: str = 'picker_node') -> bool:
+PICK_LIST_READERS = ('picker_node', 'fleet_dispatcher_node')
+"""The nodes that take pick-lists: a single robot's picker, or a fleet's dispatcher."""
+
+
+def readers_ready(node, publisher, topic: str, need: str | tuple[str, ...] = PICK_LIST_READERS
+                  ) -> bool:
     """Return whether every discovered reader of ``topic`` is matched, ``need`` among them.
 
     ``ros2 topic pub --once`` publishes as soon as *one* reader matched; on a
     volatile topic with two readers (the picker and the recorder) that one can
     be the recorder, and the other never gets the message. Publishing only
     once this holds loses nothing: every reader the graph has discovered is
-    matched, and a node named ``need`` is one of them.
+    matched, and a node named ``need`` (or one of the names) is one of them.
     """
+    names = (need,) if isinstance(need, str) else tuple(need)
     infos = node.get_subscriptions_info_by_topic(node.resolve_topic_name(topic))
-    if not any(info.node_name == need for info in infos):
+    if not any(info.node_name in names for info in infos):
         return False
     return publisher.get_subscription_count() >= len(infos)
