@@ -55,7 +55,8 @@ def test_three_robots_every_pick_list_one_final_status_no_collision(ros_domain, 
         (s.pick_list_id, s.state, s.error_code, s.reason, s.steps) for s in done]
     assert len({s.robot_id for s in done}) >= 2  # the work was shared
     # No robot walks less than the exact tour to the nearest station (it may walk more).
-    assert all(0 < s.optimal_steps <= s.steps for s in done)
+    assert all(0 < s.optimal_steps <= s.steps for s in done), [
+        (s.pick_list_id, s.robot_id, s.optimal_steps, s.steps) for s in done]
     assert fleet and len(fleet[-1].robots) == 3
     # The bag: every pick-list exactly one final status, and no robot ever collided.
     table = pick_list_table(load_run(tmp_path / 'bag'))

@@ -53,8 +53,7 @@ class Running:
     robot: int
     skus: list[int]
     accepted: float
-    steps_at_start: int = -1
-    seen: bool = False
+    steps_at_start: int = 0
     completed_before: int = -1
     optimal: int = 0
 
@@ -180,12 +179,9 @@ class FleetDispatcherNode(Node):
         self.fleet, self.fleet_seen = msg, self.now()
         for run in list(self.running.values()):
             r = msg.robots[run.robot]
-            if run.pick_id in r.task_ids:
-                if not run.seen:
-                    run.seen, run.steps_at_start = True, int(r.steps)
-                    run.completed_before = int(r.completed)
-                continue
-            if run.seen and int(r.completed) > run.completed_before:
+            # Completed: the robot no longer carries it and its completed count went up
+            # since the tour was handed over (a fleet_state may come before the task shows).
+            if run.pick_id not in r.task_ids and int(r.completed) > run.completed_before:
                 del self.running[run.pick_id]
                 self.final(run.pick_id, S.STATE_COMPLETED, ErrorCode.NONE, '',
                            len(run.skus), run.accepted, robot=run.robot,
@@ -209,11 +205,13 @@ class FleetDispatcherNode(Node):
             skus, acc = self.skus.pop(pid)
             self.starting.add(a.robot)
             req = StartTask.Request(pick_list_id=pid, skus=skus, layout_hash=self.layout_hash)
+            before = int(self.fleet.robots[a.robot].completed)
             self.start[a.robot].call_async(req).add_done_callback(
-                lambda fut, pid=pid, skus=skus, acc=acc, k=a.robot:
-                self.on_started(fut, pid, skus, acc, k))
+                lambda fut, pid=pid, skus=skus, acc=acc, k=a.robot, before=before:
+                self.on_started(fut, pid, skus, acc, k, before))
 
-    def on_started(self, fut, pid: str, skus: list[int], acc: float, k: int) -> None:
+    def on_started(self, fut, pid: str, skus: list[int], acc: float, k: int,
+                   completed_before: int) -> None:
         """Handle the fleet sim's answer to start_task (the tour started, or was refused)."""
         self.starting.discard(k)
         res = fut.result()
@@ -222,7 +220,8 @@ class FleetDispatcherNode(Node):
                        f'fleet refused: {res.message if res else "no answer"}', len(skus), acc,
                        robot=k)
             return
-        self.running[pid] = Running(pid, k, skus, acc,
+        self.running[pid] = Running(pid, k, skus, acc, steps_at_start=int(res.state.steps),
+                                    completed_before=completed_before,
                                     optimal=self.optimal(skus, (res.state.row, res.state.col)))
         self.publish(S(pick_list_id=pid, robot_id=self.names[k], state=S.STATE_IN_PROGRESS,
                        picks_total=len(skus)))
