@@ -49,7 +49,7 @@ from darkstore_picker.journal import Journal
 from darkstore_picker.policy import make_policy, PolicyError
 from darkstore_picker.validation import ErrorCode, shown_id
 from darkstore_sim.layout import LayoutError, load_layout
-from darkstore_sim.lifetime import run_node
+from darkstore_sim.lifetime import declare_autostart, run_node
 from darkstore_sim.messages import diagnostics, layout_from_msg
 from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import COMMANDS, DIAGNOSTICS, DIAGNOSTICS_TOPIC, LATCHED, STATUS
@@ -93,8 +93,6 @@ class PickerNode(LifecycleNode):
         p('journal_file', '', read_only(
             "journal of open pick-lists, resumed after a crash; '' = "
             '$ROS_HOME/darkstore/<node name>.journal.jsonl; "none" = no journal'))
-        p('autostart', True, read_only(
-            'configure and activate at start; false leaves it to a lifecycle manager'))
         g = self.get_parameter
         self.policy_name = str(g('policy').value)
         self.model_path = str(g('model_path').value)
@@ -146,16 +144,9 @@ class PickerNode(LifecycleNode):
         self.create_timer(0.05, self.on_tick)
         self.create_timer(1.0, self.publish_diagnostics)
         self.active = False
-        if g('autostart').value:
-            self._autostart = self.create_timer(0.0, self.start_myself)
+        declare_autostart(self)
 
     # --------------------------------------------------------- lifecycle
-    def start_myself(self) -> None:
-        """Configure, then activate (``autostart``)."""
-        self.destroy_timer(self._autostart)
-        if self.trigger_configure() == TransitionCallbackReturn.SUCCESS:
-            self.trigger_activate()
-
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Report the configuration (policy, journal and layout_file load at construction)."""
         self.get_logger().info(f'picker configured: policy={self.policy_name}, '

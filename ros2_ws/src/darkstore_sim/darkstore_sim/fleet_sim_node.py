@@ -46,7 +46,7 @@ from visualization_msgs.msg import MarkerArray
 from darkstore_sim.fleet import FleetTwin
 from darkstore_sim.fleet_planners import make_planner, PLANNERS
 from darkstore_sim.layout import Layout, LayoutError, load_layout
-from darkstore_sim.lifetime import run_node
+from darkstore_sim.lifetime import declare_autostart, run_node
 from darkstore_sim.messages import diagnostics, layout_from_msg, markers, occupancy_grid, pose_msg
 from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import (
@@ -77,8 +77,6 @@ class FleetSimNode(LifecycleNode):
         p('deadlock_ticks', 50, read_only('ticks without progress that make a deadlock',
                                           int_range=(1, 100000)))
         p('frame_id', 'map', read_only('frame of map, poses and markers'))
-        p('autostart', True, read_only(
-            'configure and activate at start; false leaves it to a lifecycle manager'))
         self.n = int(self.get_parameter('robot_count').value)
         self.names = [f'robot_{k}' for k in range(self.n)]
         self.planner = make_planner(str(self.get_parameter('planner').value))
@@ -112,14 +110,7 @@ class FleetSimNode(LifecycleNode):
         self.tick_timer = self.create_timer(float(self.get_parameter('tick_period').value),
                                             self.tick)
         self.create_timer(1.0, self.publish_diagnostics)
-        if self.get_parameter('autostart').value:
-            self._autostart = self.create_timer(0.0, self.start_myself)
-
-    def start_myself(self) -> None:
-        """Configure, then activate (``autostart``)."""
-        self.destroy_timer(self._autostart)
-        if self.trigger_configure() == TransitionCallbackReturn.SUCCESS:
-            self.trigger_activate()
+        declare_autostart(self)
 
     def on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
         """Apply ``planner`` (refused if unknown) and ``tick_period`` at once."""

@@ -81,6 +81,29 @@ def spin_for(node: Node, seconds: float) -> None:
     spin_until(node, lambda: False, seconds)
 
 
+def declare_autostart(node, callback_group=None) -> None:
+    """Give a managed node the ``autostart`` parameter: configure and activate itself.
+
+    True (the default, for ``ros2 run``): the node goes unconfigured -> inactive ->
+    active at start. False: it waits for a lifecycle manager (the bring-up's).
+    """
+    from rclpy.lifecycle import TransitionCallbackReturn
+
+    from darkstore_sim.params import read_only
+
+    node.declare_parameter('autostart', True, read_only(
+        'configure and activate at start; false leaves it to a lifecycle manager'))
+    if not node.get_parameter('autostart').value:
+        return
+
+    def start() -> None:
+        node.destroy_timer(timer)
+        if node.trigger_configure() == TransitionCallbackReturn.SUCCESS:
+            node.trigger_activate()
+
+    timer = node.create_timer(0.0, start, callback_group=callback_group)
+
+
 def run_node(factory: Callable[[], N], args: list[str] | None = None,
              on_stop: Callable[[N], None] | None = None,
              executor: Callable[[], Executor] = SingleThreadedExecutor) -> None:

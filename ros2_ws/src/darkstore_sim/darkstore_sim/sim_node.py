@@ -51,7 +51,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from visualization_msgs.msg import MarkerArray
 
 from darkstore_sim.layout import Layout, LayoutError, load_layout
-from darkstore_sim.lifetime import run_node
+from darkstore_sim.lifetime import declare_autostart, run_node
 from darkstore_sim.messages import (
     diagnostics,
     layout_from_msg,
@@ -113,8 +113,6 @@ class SimNode(LifecycleNode):
             'with use_sim_time:=true)'))
         p('real_time_factor', 1.0, live('sim seconds per wall second when publish_clock',
                                         float_range=(0.01, 1000.0)))
-        p('autostart', True, read_only(
-            'configure and activate at start; false leaves it to a lifecycle manager'))
         self.frame_id = self.get_parameter('frame_id').value
         self.resolution = float(self.get_parameter('resolution').value)
         self.allow_idle = bool(self.get_parameter('allow_idle_moves').value)
@@ -156,14 +154,7 @@ class SimNode(LifecycleNode):
         self.create_timer(1.0, self.publish_diagnostics)
         if self.get_parameter('publish_clock').value:
             self.start_clock()
-        if self.get_parameter('autostart').value:
-            self._autostart = self.create_timer(0.0, self.start_myself)
-
-    def start_myself(self) -> None:
-        """Configure, then activate (``autostart``)."""
-        self.destroy_timer(self._autostart)
-        if self.trigger_configure() == TransitionCallbackReturn.SUCCESS:
-            self.trigger_activate()
+        declare_autostart(self)
 
     def on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
         """Apply the live parameters (ranges are checked by rcl from the descriptors)."""

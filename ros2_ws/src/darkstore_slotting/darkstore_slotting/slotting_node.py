@@ -44,7 +44,7 @@ from rclpy.executors import MultiThreadedExecutor
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
 from darkstore_sim.layout import Layout, LayoutError, load_layout
-from darkstore_sim.lifetime import run_node
+from darkstore_sim.lifetime import declare_autostart, run_node
 from darkstore_sim.messages import layout_to_msg
 from darkstore_sim.params import read_only
 from darkstore_sim.qos import LATCHED
@@ -68,8 +68,6 @@ PARAMS: dict[str, tuple[Any, str]] = {
     'output_file': ('', "write the published layout.json here; '' = do not write"),
     'report_file': ('', "write the slotting report JSON here; '' = do not write"),
     'frame_id': ('map', 'frame of the Layout header'),
-    'autostart': (True, 'configure and activate at start; false leaves it to a lifecycle '
-                        'manager (the bring-up does that)'),
 }
 """Parameter name → (default, description). Names equal SlottingParams fields where shared."""
 
@@ -93,14 +91,7 @@ class SlottingNode(LifecycleNode):
         self.active = False
         self.layout: Layout | None = None
         self.layout_hash = ''
-        if self.param('autostart'):
-            self._autostart = self.create_timer(0.0, self.start_myself, callback_group=self.group)
-
-    def start_myself(self) -> None:
-        """Configure, then activate (``autostart``)."""
-        self.destroy_timer(self._autostart)
-        if self.trigger_configure() == TransitionCallbackReturn.SUCCESS:
-            self.trigger_activate()
+        declare_autostart(self, self.group)
 
     def param(self, name: str) -> Any:
         """Return a parameter value."""
