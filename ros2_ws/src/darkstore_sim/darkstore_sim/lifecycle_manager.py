@@ -93,6 +93,35 @@ class LifecycleManager(Node):
         res = await self._call(self.get[name], GetState.Request(), self.timeout)
         return res.current_state.label if res is not None else ''
 
+    async def _transition(self, name: str, transition: int, target: str):
+        """Request a transition; if its answer is lost, the node's state tells the outcome.
+
+        DDS can drop a service response when the reply reader was not matched yet
+        ("failed to send response"); a transition is not idempotent, so instead of
+        asking twice the manager asks the node where it is now, and asks for the
+        transition again only if the node is still where it was.
+        """
+        deadline = time.monotonic() + self.timeout
+        before = await self.state_of(name)
+        while time.monotonic() < deadline:
+            req = ChangeState.Request()
+            req.transition.id = transition
+            res = await self._call(self.change[name], req,
+                                   min(10.0, max(0.1, deadline - time.monotonic())))
+            if res is not None:
+                return res
+            while time.monotonic() < deadline:
+                state = await self.state_of(name)
+                if state == target:
+                    return ChangeState.Response(success=True)
+                if state in ('configuring', 'activating', ''):
+                    await self._sleep(0.5)  # still at it, or not answering yet
+                    continue
+                if state == before:
+                    break  # the request never arrived: ask again
+                return ChangeState.Response(success=False)
+        return None
+
     async def bring_up(self) -> None:
         """Configure every node, then activate every node, in order."""
         for verb, transition, target in UP:
@@ -101,9 +130,7 @@ class LifecycleManager(Node):
                 if state == target or (verb == 'configure' and state == 'active'):
                     continue
                 self.status = f'{verb} {name}'
-                req = ChangeState.Request()
-                req.transition.id = transition
-                res = await self._call(self.change[name], req, self.timeout)
+                res = await self._transition(name, transition, target)
                 if res is None or not res.success:
                     self.ok = False
                     self.status = (f'{verb} {name} failed '
