@@ -24,7 +24,8 @@ def data_dir(tmp_path_factory):
 
 
 def test_pipeline_round_trip(data_dir, tmp_path):
-    layout, report = run_pipeline(SlottingParams(data=str(data_dir), time_limit=3))
+    layout, report = run_pipeline(SlottingParams(data=str(data_dir), time_limit=3,
+                                                 method='ilp_swap'))
     assert len(layout.assignment) == 88 == report['skus']['slotted']
     assert report['validation']['counts']['unknown_product'] == 2
     assert report['validation']['counts']['duplicate_line'] == 3
@@ -73,12 +74,13 @@ def test_split_by_last_order(data_dir):
 
 def test_cli_success(data_dir, tmp_path, capsys):
     out, rep, png = tmp_path / 'l.json', tmp_path / 'r.json', tmp_path / 'h.png'
-    code = slot_main(['--data', str(data_dir), '--time-limit', '2', '--out', str(out),
-                      '--report', str(rep), '--heatmap', str(png)])
+    code = slot_main(['--data', str(data_dir), '--moves', '300', '--out', str(out),
+                      '--report', str(rep), '--heatmap', str(png), '--holdout', 'last-order'])
     text = capsys.readouterr().out
     assert code == 0
     assert 'validation:' in text and 'classes: A' in text
-    assert load_layout(out).method == 'ilp_swap'
+    assert load_layout(out).method == 'route'
+    assert 'held-out (' in text and 'mean pick route' in text
     assert json.loads(rep.read_text())['layout_hash'] == load_layout(out).hash
     assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
 

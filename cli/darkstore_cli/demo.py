@@ -70,7 +70,7 @@ def demo_main(argv: list[str]) -> int:
     code = slot_main(['--data', str(data), '--format', fmt, '--out', str(out / 'layout.json'),
                       '--report', str(out / 'slotting.json'), '--heatmap',
                       str(out / 'layout_heatmap.png'), '--time-limit', str(ns.time_limit),
-                      '--seed', str(ns.seed)])
+                      '--seed', str(ns.seed), '--holdout', 'last-order'])
     if code != 0:
         return code
     from darkstore_sim.layout import load_layout

@@ -15,7 +15,8 @@ from typing import NoReturn
 
 import pandas as pd
 
-from darkstore_slotting.pipeline import METHODS, run_pipeline, SlottingParams
+from darkstore_slotting.pipeline import HOLDOUTS, METHODS, run_pipeline, SlottingParams
+from darkstore_slotting.route_search import WARM_STARTS
 from darkstore_slotting.transactions import FORMATS
 from darkstore_slotting.velocity import abc_table, RANKING_COLUMNS
 
@@ -47,7 +48,21 @@ def build_parser() -> argparse.ArgumentParser:
                    help='weight of the pair-affinity term')
     p.add_argument('--top-k', type=int, default=30, help='affine pairs in the ILP')
     p.add_argument('--time-limit', type=float, default=30.0, help='HiGHS seconds')
-    p.add_argument('--method', choices=METHODS, default='ilp_swap')
+    p.add_argument('--method', choices=METHODS, default='route',
+                   help='route (default): pair-model warm start, then annealing on the '
+                        'mean optimal pick route of training orders')
+    p.add_argument('--holdout', choices=HOLDOUTS, default='none',
+                   help="last-order: slot on all but each user's last order and report "
+                        'every layout\'s route on those held out')
+    p.add_argument('--moves', type=int, default=5000,
+                   help='annealing moves: the deterministic work limit (0 = none)')
+    p.add_argument('--route-time-limit', type=float, default=0.0,
+                   help='annealing seconds (0 = none; a limit makes the layout depend on '
+                        'machine speed)')
+    p.add_argument('--route-sample', type=int, default=2000,
+                   help='training orders in the route objective')
+    p.add_argument('--warm-start', choices=WARM_STARTS, default='swap',
+                   help='starting layout of the route search')
     p.add_argument('--no-swap', action='store_true', help='skip the swap local search')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--orders', dest='generate_orders', type=int, default=5000,
@@ -71,7 +86,9 @@ def slot_main(argv: list[str] | None = None) -> int:
                             cols=args.cols, cross_aisle_every=args.cross_aisle_every,
                             lam=args.lam, top_k=args.top_k, time_limit=args.time_limit,
                             method=args.method, swap=not args.no_swap, seed=args.seed,
-                            generate_orders=args.generate_orders)
+                            generate_orders=args.generate_orders, holdout=args.holdout,
+                            route_moves=args.moves, route_time_limit=args.route_time_limit,
+                            route_sample=args.route_sample, warm_start=args.warm_start)
     try:
         if not args.data:
             print(f'no --data given: generating {args.generate_orders} synthetic '
@@ -87,6 +104,14 @@ def slot_main(argv: list[str] | None = None) -> int:
         print(f'objective {obj["total"]:.4f} (linear {obj["linear"]:.4f}, pair '
               f'{obj["pair"]:.4f}, lambda {obj["lam"]}); solver {solver["status"]}, '
               f'bound {solver["bound"]}, gap {solver["gap"]}')
+        routes = report['routes']
+        print('mean pick route (steps), training sample of '
+              f'{routes["sample_orders"]} orders: '
+              + ', '.join(f'{k} {v:.2f}' for k, v in routes['train_route_mean'].items()))
+        held = routes.get('held_out')
+        if held:
+            print(f'held-out ({held["held_out_orders_routed"]} last orders): '
+                  + ', '.join(f'{k} {v:.2f}' for k, v in held['route_mean'].items()))
         if args.report:
             path = Path(args.report)
             path.parent.mkdir(parents=True, exist_ok=True)

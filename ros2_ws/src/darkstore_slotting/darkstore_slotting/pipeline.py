@@ -7,7 +7,13 @@
 synthetic Instacart-format set when no data is given), slots the top-N SKUs by
 frequency (N defaults to the number of slots), and returns the
 :class:`~darkstore_sim.layout.Layout` with a JSON-serialisable report.
-:func:`split_last_order` is the train / held-out split of the benchmark.
+:func:`split_last_order` is the train / held-out split: with
+``holdout='last-order'`` the pipeline slots on the training orders only and
+reports every layout's mean route on the held-out ones.
+
+``progress(stage, share, best_objective)`` (optional) is called as the stages
+advance: ``'load'``, ``'mine'``, ``'warm_start'``, ``'anneal'`` (``best_objective``
+the best mean training route so far, ``nan`` before there is one), ``'layout'``.
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 import tempfile
 import time
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 import pandas as pd
@@ -28,6 +34,13 @@ from darkstore_slotting.baselines import abc_slotting, frequency_slotting, rando
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig
 from darkstore_slotting.optimizer import solve_ilp
 from darkstore_slotting.problem import prepare_data, SlottingData, SlottingError, SlottingResult
+from darkstore_slotting.route_search import (
+    orders_for,
+    Progress,
+    RouteObjective,
+    solve_route,
+    WARM_STARTS,
+)
 from darkstore_slotting.transactions import FORMATS, load_transactions, Transactions
 from darkstore_slotting.velocity import (
     abc_classes,
@@ -38,7 +51,8 @@ from darkstore_slotting.velocity import (
     VelocityError,
 )
 
-METHODS = ('ilp_swap', 'ilp', 'frequency', 'abc', 'random')
+METHODS = ('route', 'ilp_swap', 'ilp', 'frequency', 'abc', 'random')
+HOLDOUTS = ('none', 'last-order')
 
 
 @dataclass
@@ -59,7 +73,16 @@ class SlottingParams:
         swap: run the swap local search after the ILP.
         swap_time_limit: seconds for the swap search.
         max_variables: SKU × slot variables above which candidate slots are restricted.
-        method: one of :data:`METHODS`.
+        method: one of :data:`METHODS` (``'route'``: warm start on the pair model, then
+            simulated annealing on the mean optimal pick route of training orders).
+        holdout: ``'none'`` (slot on every order) or ``'last-order'`` (slot on all but
+            each user's last order, report routes on those held out).
+        route_sample: training orders in the route objective (seeded sample).
+        route_moves: annealing moves (the deterministic work limit; 0 = none).
+        route_time_limit: annealing seconds (0 = none; then the layout depends on speed).
+        route_exact_max: orders up to this many slots are routed exactly (Held-Karp),
+            larger ones by nearest neighbour.
+        warm_start: starting layout of ``'route'``: one of ``swap``, ``ilp``, ``frequency``.
         seed: seed of the generator and the random / ABC baselines.
         abc_a: cumulative share threshold of class A.
         abc_b: cumulative share threshold of class B.
@@ -81,7 +104,13 @@ class SlottingParams:
     swap: bool = True
     swap_time_limit: float = 60.0
     max_variables: int = 60_000
-    method: str = 'ilp_swap'
+    method: str = 'route'
+    holdout: str = 'none'
+    route_sample: int = 2000
+    route_moves: int = 5000
+    route_time_limit: float = 0.0
+    route_exact_max: int = 10
+    warm_start: str = 'swap'
     seed: int = 0
     abc_a: float = 0.80
     abc_b: float = 0.95
@@ -98,6 +127,21 @@ class SlottingParams:
         if self.method not in METHODS:
             raise SlottingError(f'unknown method {self.method!r}, expected one of '
                                 f'{", ".join(METHODS)}')
+        if self.holdout not in HOLDOUTS:
+            raise SlottingError(f'unknown holdout {self.holdout!r}, expected one of '
+                                f'{", ".join(HOLDOUTS)}')
+        if self.warm_start not in WARM_STARTS:
+            raise SlottingError(f'unknown warm start {self.warm_start!r}, expected one of '
+                                f'{", ".join(WARM_STARTS)}')
+        if self.route_sample < 1:
+            raise SlottingError(f'route_sample must be >= 1, got {self.route_sample}')
+        if self.route_moves < 0 or self.route_time_limit < 0:
+            raise SlottingError('route_moves and route_time_limit must be >= 0')
+        if self.method == 'route' and not (self.route_moves or self.route_time_limit):
+            raise SlottingError('the route search needs route_moves or route_time_limit')
+        if not 1 <= self.route_exact_max <= 16:
+            raise SlottingError(f'route_exact_max must be in [1, 16], got '
+                                f'{self.route_exact_max}')
         if self.n_skus is not None and self.n_skus < 0:
             raise SlottingError(f'n_skus must be >= 0, got {self.n_skus}')
         if self.lam < 0 or not np.isfinite(self.lam):
@@ -154,10 +198,22 @@ def slotting_inputs(store: Store, lines: pd.DataFrame, n_skus: int | None,
     return data, ranking
 
 
-def run_method(data: SlottingData, ranking: pd.DataFrame, params: SlottingParams
+def run_method(data: SlottingData, ranking: pd.DataFrame, params: SlottingParams,
+               route: RouteObjective | None = None, progress: Progress | None = None
                ) -> SlottingResult:
-    """Run ``params.method`` on ``data`` (objectives with ``params.lam``)."""
+    """Run ``params.method`` on ``data`` (objectives with ``params.lam``).
+
+    ``'route'`` needs ``route``, the route objective over training orders.
+    """
     m = params.method
+    if m == 'route':
+        if route is None:
+            raise SlottingError("method 'route' needs the route objective of training orders")
+        return solve_route(data, route, lam=params.lam, warm_start=params.warm_start,
+                           moves=params.route_moves or None, seed=params.seed,
+                           time_limit=params.route_time_limit or None, progress=progress,
+                           top_k=params.top_k, ilp_time_limit=params.time_limit,
+                           max_variables=params.max_variables)
     if m in ('ilp_swap', 'ilp'):
         return solve_ilp(data, lam=params.lam, top_k=params.top_k,
                          time_limit=params.time_limit,
@@ -183,9 +239,10 @@ def build_layout(data: SlottingData, result: SlottingResult, ranking: pd.DataFra
 
 
 def _objective(result: SlottingResult) -> dict[str, Any]:
+    # No timings: the layout's content hash must not depend on machine speed.
     keep = ('lam', 'objective', 'objective_linear', 'objective_pair', 'objective_ilp',
             'model_objective', 'bound', 'gap', 'solver_status', 'proven_optimal', 'n_pairs',
-            'n_pairs_full', 'time_total_s')
+            'n_pairs_full', 'route_objective')
     d = result.to_dict()
     return {k: d[k] for k in keep}
 
@@ -198,14 +255,15 @@ def _generate(params: SlottingParams, out: Path) -> Transactions:
 
 
 def run_pipeline(params: SlottingParams | None = None, *, transactions: Transactions | None
-                 = None, store: Store | None = None, **overrides: Any
-                 ) -> tuple[Layout, dict[str, Any]]:
+                 = None, store: Store | None = None, progress: Progress | None = None,
+                 **overrides: Any) -> tuple[Layout, dict[str, Any]]:
     """Run the whole slotting chain; return ``(layout, report)``.
 
     Args:
         params: the parameters (default :class:`SlottingParams`).
         transactions: already loaded transactions (then ``params.data`` is unused).
         store: the geometry (default ``Store.standard(params.rows, params.cols, ...)``).
+        progress: ``progress(stage, share, best_objective)`` callback (module docstring).
         overrides: field values replacing those of ``params``.
 
     Raises :class:`SlottingError` (a ``ValueError``) or
@@ -222,6 +280,9 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
     params.check()
     store = store or build_store(params)
     times: dict[str, float] = {}
+    say: Callable[[str, float, float], None] = progress or (lambda *_: None)
+    nan = float('nan')
+    say('load', 0.0, nan)
 
     t0 = time.perf_counter()
     generated = False
@@ -236,10 +297,19 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
                                        f'{params.generate_products} products, '
                                        f'seed {params.seed})')
     times['load_s'] = time.perf_counter() - t0
-    lines = transactions.lines
-    if len(lines) == 0:
+    if len(transactions.lines) == 0:
         raise SlottingError(f'the transaction log is empty: no valid order lines in '
                             f'{transactions.source or "the data"}')
+    held: Transactions | None = None
+    train = transactions
+    if params.holdout == 'last-order':
+        train, held = split_last_order(transactions)
+        if len(train.lines) == 0:
+            raise SlottingError('holdout last-order leaves no training orders: every user '
+                                'has a single order')
+    lines = train.lines
+    say('load', 1.0, nan)
+    say('mine', 0.0, nan)
 
     t0 = time.perf_counter()
     try:
@@ -254,18 +324,41 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
     rules = association_table(lines, data.skus, params.min_support,
                               limit=params.report_pairs)
     times['apriori_s'] = time.perf_counter() - t0
+    say('mine', 1.0, nan)
 
     t0 = time.perf_counter()
-    result = run_method(data, ranking, params)
+    route = RouteObjective(data, orders_for(data, lines, params.route_sample, params.seed),
+                           exact_max=params.route_exact_max)
+    times['route_objective_s'] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    result = run_method(data, ranking, params, route=route, progress=progress)
     times['optimise_s'] = time.perf_counter() - t0
-    baselines = {
-        'frequency': frequency_slotting(data, lam=params.lam).objective,
-        'abc': abc_slotting(data, abc_classes(ranking), seed=params.seed,
-                            lam=params.lam).objective,
-        'random': random_slotting(data, seed=params.seed, lam=params.lam).objective,
+    others = {
+        'frequency': frequency_slotting(data, lam=params.lam),
+        'abc': abc_slotting(data, abc_classes(ranking), seed=params.seed, lam=params.lam),
+        'random': random_slotting(data, seed=params.seed, lam=params.lam),
     }
+    baselines = {k: r.objective for k, r in others.items()}
+    say('layout', 0.0, result.route_objective if result.route_objective is not None else nan)
     layout = build_layout(data, result, ranking)
+    everyone = {result.method: result, **{k: r for k, r in others.items()
+                                          if k != result.method}}
+    routes = {'sample_orders': route.n_orders,
+              'orders_nearest_neighbour': route.n_heuristic,
+              'exact_max': route.routes.exact_max,
+              'train_route_mean': {k: route.mean(_positions(data, r))
+                                   for k, r in everyone.items()}}
+    if held is not None:
+        held_route = RouteObjective(data, orders_for(data, held.lines, None),
+                                    exact_max=params.route_exact_max)
+        routes['held_out'] = {
+            'split': 'last-order', 'train_orders': train.n_orders,
+            'held_out_orders': held.n_orders, 'held_out_orders_routed': held_route.n_orders,
+            'orders_nearest_neighbour': held_route.n_heuristic,
+            'route_mean': {k: held_route.mean(_positions(data, r))
+                           for k, r in everyone.items()}}
     times['total_s'] = time.perf_counter() - t_start
+    say('layout', 1.0, result.route_objective if result.route_objective is not None else nan)
 
     names = transactions.names()
     iu, ju = np.triu_indices(data.n_skus, k=1)
@@ -305,9 +398,14 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
                       'linear': result.objective_linear, 'pair': result.objective_pair,
                       'ilp': result.objective_ilp, 'baselines': baselines},
         'result': result.to_dict(),
+        'routes': routes,
         'times': times,
         'params': asdict(params),
         'layout_hash': layout.hash,
     }
     return layout, report
 
+
+
+def _positions(data: SlottingData, result: SlottingResult) -> np.ndarray:
+    return np.array([result.sku_slot[s] for s in data.skus], dtype=np.int64)

@@ -172,7 +172,8 @@ class SlottingResult:
     """The outcome of one slotting method.
 
     Attributes:
-        method: ``'ilp'``, ``'ilp_swap'``, ``'frequency'``, ``'abc'`` or ``'random'``.
+        method: ``'route'``, ``'ilp'``, ``'ilp_swap'``, ``'frequency'``, ``'abc'`` or
+            ``'random'``.
         sku_slot: SKU id → slot index.
         lam: the pair weight the objectives use.
         objective: full objective of this assignment (:func:`evaluate`).
@@ -197,6 +198,8 @@ class SlottingResult:
         time_solve_s: seconds in HiGHS (wall clock, includes PuLP's hand-over).
         time_swap_s: seconds in the swap search.
         time_total_s: seconds for the whole method.
+        route_objective: mean training route (steps) the ``'route'`` search reached.
+        extra: method-specific figures (solver details, the route search's work).
     """
 
     method: str
@@ -223,6 +226,7 @@ class SlottingResult:
     time_solve_s: float = 0.0
     time_swap_s: float = 0.0
     time_total_s: float = 0.0
+    route_objective: float | None = None
     extra: dict = field(default_factory=dict)
 
     @property

@@ -1,0 +1,364 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""The route objective and the simulated-annealing search that minimises it.
+
+:class:`RouteObjective` is the expected pick route of a layout: the mean
+route length (start → every slotted SKU of the order → end, exact Held-Karp,
+:mod:`darkstore_slotting.routes`) over a seeded sample of orders. It keeps
+each sampled order's current length, and the orders that hold each SKU, so a
+move that relocates a few SKUs re-routes only the orders holding them.
+
+:func:`anneal` is simulated annealing on that objective. A move is either a
+swap of two storage units (SKU ↔ SKU or SKU ↔ empty unit) or a 3-cycle of
+three SKUs (a → b's unit, b → c's, c → a's); the second unit of a move is,
+with probability ``near_share``, one of the ``near`` units closest to the
+first SKU's slot, else any unit. The temperature falls geometrically from a
+calibrated start (the mean uphill delta of the first proposals is accepted with
+probability 0.2) to 1/200 of it. The default work limit is a number of
+moves, so the same inputs and seed give the same layout on any machine
+(lengths are integers, so every accept decision depends only on them and on
+the seeded generator); a wall-clock limit can be given instead or as well.
+The best layout seen is returned, re-scored from scratch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+import time
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+from darkstore_slotting.problem import (
+    check_assignment,
+    make_result,
+    SlottingData,
+    SlottingError,
+    SlottingResult,
+)
+from darkstore_slotting.routes import csr_orders, DEFAULT_EXACT_MAX, RouteLengths
+
+Progress = Callable[[str, float, float], None]
+"""``progress(stage, share, best_objective)``: stage name, share done in [0, 1], best so far."""
+
+DEFAULT_SAMPLE = 3000
+"""Training orders in the route objective's sample."""
+
+DEFAULT_MOVES = 20_000
+"""Moves of the annealing search (the deterministic work limit)."""
+
+
+# ------------------------------------------------------------------- objective
+class RouteObjective:
+    """Mean route length over a fixed set of orders (SKU indices of one :class:`SlottingData`).
+
+    Args:
+        data: the slotting problem (its store and SKU list).
+        orders: each order as the indices (into ``data.skus``) of its slotted SKUs.
+        exact_max: orders with more slots are routed by nearest neighbour.
+    """
+
+    def __init__(self, data: SlottingData, orders: list[np.ndarray],
+                 exact_max: int = DEFAULT_EXACT_MAX) -> None:
+        if not orders:
+            raise SlottingError('the route objective needs at least one order holding a '
+                                'slotted SKU')
+        self.data = data
+        self.routes = RouteLengths(data.store, exact_max=exact_max)
+        self.ptr, self.items = csr_orders(orders)
+        if len(self.items) and (self.items.min() < 0 or self.items.max() >= data.n_skus):
+            raise SlottingError('order holds a SKU index outside the slotting problem')
+        self.n_orders = len(orders)
+        order_of_line = np.repeat(np.arange(self.n_orders), np.diff(self.ptr))
+        by_sku = np.lexsort((order_of_line, self.items))
+        self.sku_ptr = np.zeros(data.n_skus + 1, dtype=np.int64)
+        np.cumsum(np.bincount(self.items, minlength=data.n_skus), out=self.sku_ptr[1:])
+        self.sku_orders = order_of_line[by_sku]
+        self.sizes = np.array([len(set(o.tolist())) for o in orders], dtype=np.int64)
+
+    @property
+    def n_heuristic(self) -> int:
+        """Orders above ``exact_max`` slots (nearest-neighbour routed)."""
+        return int((self.sizes > self.routes.exact_max).sum())
+
+    def lengths(self, slot_of: np.ndarray) -> np.ndarray:
+        """Return the route length of every order for SKU → slot ``slot_of``."""
+        return self.routes.batch(np.arange(self.n_orders), self.ptr, self.items,
+                                 np.asarray(slot_of, dtype=np.int64))
+
+    def mean(self, slot_of: np.ndarray) -> float:
+        """Return the objective: the mean route length (steps) over the orders."""
+        return float(self.lengths(slot_of).mean())
+
+    def orders_of(self, skus: np.ndarray) -> np.ndarray:
+        """Return the indices of the orders holding any of ``skus`` (sorted, distinct)."""
+        parts = [self.sku_orders[self.sku_ptr[s]:self.sku_ptr[s + 1]] for s in skus]
+        return np.unique(np.concatenate(parts)) if parts else np.zeros(0, dtype=np.int64)
+
+
+def orders_for(data: SlottingData, lines: pd.DataFrame, sample: int | None = DEFAULT_SAMPLE,
+               seed: int = 0) -> list[np.ndarray]:
+    """Return the orders of ``lines`` that hold a slotted SKU, as SKU indices of ``data``.
+
+    Orders are taken in ``order_id`` order; with ``sample`` set and more orders
+    than that, a seeded random sample of ``sample`` of them (without replacement).
+    """
+    index = pd.Index(np.asarray(data.skus, dtype=np.int64))
+    col = index.get_indexer(lines['sku'].to_numpy())
+    keep = col >= 0
+    frame = pd.DataFrame({'o': lines['order_id'].to_numpy()[keep], 's': col[keep]})
+    frame = frame.drop_duplicates().sort_values(['o', 's'], kind='stable')
+    codes, _ = pd.factorize(frame['o'], sort=True)
+    bounds = np.flatnonzero(np.diff(codes)) + 1
+    orders = np.split(frame['s'].to_numpy().astype(np.int64), bounds) if len(codes) else []
+    if sample is not None and sample < 1:
+        raise SlottingError(f'route sample must be >= 1 orders, got {sample}')
+    if sample is not None and len(orders) > sample:
+        pick = np.sort(np.random.default_rng(seed).choice(len(orders), sample, replace=False))
+        orders = [orders[int(i)] for i in pick]
+    return orders
+
+
+# ---------------------------------------------------------------------- search
+@dataclass
+class AnnealOutcome:
+    """Result of :func:`anneal`.
+
+    Attributes:
+        slot_of: SKU index → slot of the best layout found.
+        objective: its mean route (re-scored from scratch).
+        start_objective: mean route of the starting layout.
+        moves: moves proposed (the work done).
+        accepted: moves accepted.
+        improvements: times a new best was found.
+        stopped_by: ``'moves'`` or ``'time'``.
+        time_s: wall-clock seconds.
+        t0: starting temperature (steps summed over the orders).
+    """
+
+    slot_of: np.ndarray
+    objective: float
+    start_objective: float
+    moves: int
+    accepted: int
+    improvements: int
+    stopped_by: str
+    time_s: float
+    t0: float
+
+
+class _Units:
+    """Storage units (``capacity`` per slot) and who holds them."""
+
+    def __init__(self, data: SlottingData, slot_of: np.ndarray, near: int) -> None:
+        self.unit_slot = np.repeat(np.arange(data.n_slots), data.capacity)
+        n_units = len(self.unit_slot)
+        self.holder = np.full(n_units, -1, dtype=np.int64)
+        self.unit_of = np.empty(data.n_skus, dtype=np.int64)
+        free: dict[int, list[int]] = {}
+        for u, j in enumerate(self.unit_slot):
+            free.setdefault(int(j), []).append(u)
+        for s in range(data.n_skus):
+            u = free[int(slot_of[s])].pop(0)
+            self.unit_of[s] = u
+            self.holder[u] = s
+        k = max(1, min(near, n_units - 1))
+        d = data.slot_dist[np.ix_(self.unit_slot, self.unit_slot)].astype(np.float64)
+        d += np.arange(n_units)[None, :] * 1e-9          # ties by unit index
+        np.fill_diagonal(d, np.inf)
+        self.near = np.argsort(d, axis=1, kind='stable')[:, :k]
+
+    def move(self, skus: list[int], units: list[int]) -> None:
+        """Put ``skus[i]`` into ``units[i]`` (the caller keeps the units consistent)."""
+        for s, u in zip(skus, units):
+            self.unit_of[s] = u
+            self.holder[u] = s
+
+
+def anneal(objective: RouteObjective, slot_of: np.ndarray, moves: int | None = DEFAULT_MOVES,
+           seed: int = 0, time_limit: float | None = None, near: int = 12,
+           near_share: float = 0.7, cycle_share: float = 0.3,
+           progress: Progress | None = None) -> AnnealOutcome:
+    """Run simulated annealing on the route objective from ``slot_of``; never worse.
+
+    Stops after ``moves`` proposals or ``time_limit`` seconds, whichever comes
+    first (at least one must be set). ``progress`` is called about every 2 %
+    of the work with ``('anneal', share, best mean route)``.
+    """
+    t_start = time.perf_counter()
+    data = objective.data
+    if moves is None and time_limit is None:
+        raise SlottingError('anneal needs a move limit or a time limit')
+    if moves is not None and moves < 0:
+        raise SlottingError(f'moves must be >= 0, got {moves}')
+    if time_limit is not None and time_limit <= 0:
+        raise SlottingError(f'time limit must be positive, got {time_limit}')
+    if not (0 <= near_share <= 1 and 0 <= cycle_share <= 1):
+        raise SlottingError('near_share and cycle_share must be in [0, 1]')
+    check_assignment(data, slot_of)
+    rng = np.random.default_rng(seed)
+    units = _Units(data, np.asarray(slot_of, dtype=np.int64), near)
+    pos = units.unit_slot[units.unit_of].astype(np.int64)
+    cur = objective.lengths(pos)
+    total = int(cur.sum())
+    start_total = total
+    best_total, best_pos = total, pos.copy()
+    n, n_units = data.n_skus, len(units.unit_slot)
+    n_orders = objective.n_orders
+    limit = moves if moves is not None else 1 << 62
+
+    def propose() -> tuple[list[int], list[int], list[int]] | None:
+        """Return (skus, their new units, units vacated-or-filled by a dummy) or None."""
+        a = int(rng.integers(n))
+        ua = int(units.unit_of[a])
+        if n >= 3 and rng.random() < cycle_share:
+            ub = int(units.near[ua, rng.integers(units.near.shape[1])])
+            b = int(units.holder[ub])
+            if b < 0:
+                return None
+            uc = int(units.near[ub, rng.integers(units.near.shape[1])])
+            c = int(units.holder[uc])
+            if c < 0 or c == a:
+                return None
+            return [a, b, c], [ub, uc, ua], []
+        if rng.random() < near_share:
+            v = int(units.near[ua, rng.integers(units.near.shape[1])])
+        else:
+            v = int(rng.integers(n_units))
+        if v == ua:
+            return None
+        b = int(units.holder[v])
+        if b < 0:
+            return [a], [v], [ua]
+        return [a, b], [v, ua], []
+
+    def delta_of(skus: list[int], new_units: list[int]) -> tuple[int, np.ndarray, np.ndarray]:
+        old = [int(pos[s]) for s in skus]
+        for s, u in zip(skus, new_units):
+            pos[s] = units.unit_slot[u]
+        aff = objective.orders_of(np.asarray(skus, dtype=np.int64))
+        new = objective.routes.batch(aff, objective.ptr, objective.items, pos)
+        for s, j in zip(skus, old):
+            pos[s] = j
+        return int(new.sum() - cur[aff].sum()), aff, new
+
+    # calibrate the starting temperature on proposals that are not applied
+    ups = []
+    for _ in range(min(200, max(limit, 1))):
+        prop = propose()
+        if prop is None:
+            continue
+        d, _, _ = delta_of(prop[0], prop[1])
+        if d > 0:
+            ups.append(d)
+    t0 = float(np.mean(ups)) / math.log(5.0) if ups else 1.0
+    t_end = t0 / 200.0
+    done, accepted, improvements = 0, 0, 0
+    stopped_by = 'moves'
+    step = max(1, limit // 50) if moves is not None else 500
+    while done < limit:
+        elapsed = time.perf_counter() - t_start
+        if time_limit is not None and elapsed > time_limit:
+            stopped_by = 'time'
+            break
+        if moves is not None:
+            share = done / limit
+        else:
+            share = min(1.0, elapsed / time_limit)
+        if time_limit is not None and moves is not None:
+            share = max(share, min(1.0, elapsed / time_limit))
+        temp = t0 * (t_end / t0) ** share
+        done += 1
+        prop = propose()
+        if progress is not None and done % step == 0:
+            progress('anneal', share, best_total / n_orders)
+        if prop is None:
+            continue
+        skus, new_units, vacated = prop
+        d, aff, new = delta_of(skus, new_units)
+        if d <= 0 or rng.random() < math.exp(-d / temp):
+            for u in vacated:
+                units.holder[u] = -1
+            units.move(skus, new_units)
+            for s, u in zip(skus, new_units):
+                pos[s] = units.unit_slot[u]
+            cur[aff] = new
+            total += d
+            accepted += 1
+            if total < best_total:
+                best_total, best_pos = total, pos.copy()
+                improvements += 1
+    final = objective.mean(best_pos)
+    if abs(final * n_orders - best_total) > 1e-6:
+        raise SlottingError('route objective bookkeeping drifted: '
+                            f'{final * n_orders} != {best_total}')
+    if progress is not None:
+        progress('anneal', 1.0, final)
+    return AnnealOutcome(best_pos, final, start_total / n_orders, done, accepted,
+                         improvements, stopped_by, time.perf_counter() - t_start, t0)
+
+
+# ----------------------------------------------------------------------- chain
+WARM_STARTS = ('swap', 'ilp', 'frequency')
+"""Starting layouts of :func:`solve_route`: pair-model swap search from the frequency
+sort (deterministic), the ILP + swap (HiGHS under a wall-clock limit), or the sort."""
+
+
+def solve_route(data: SlottingData, objective: RouteObjective, lam: float = 1.0,
+                warm_start: str = 'swap', moves: int | None = DEFAULT_MOVES, seed: int = 0,
+                time_limit: float | None = None, progress: Progress | None = None,
+                ilp_time_limit: float | None = 30.0, **ilp: object) -> SlottingResult:
+    """Warm start on the linear + pair model, then :func:`anneal` on the route objective.
+
+    The warm start is a fast approximation only: the pair model's objective
+    and (for ``'ilp'``) HiGHS's bound are those of that surrogate, not of the
+    route. The result's ``method`` is ``'route'``; its ``objective`` fields stay
+    the pair model's (for comparison with the other methods), ``route_objective``
+    is the mean training route the search minimised. ``ilp`` goes to
+    :func:`~darkstore_slotting.optimizer.solve_ilp` (with ``ilp_time_limit`` as its
+    HiGHS time limit) when ``warm_start='ilp'``.
+    """
+    from darkstore_slotting.baselines import frequency_positions
+    from darkstore_slotting.optimizer import solve_ilp
+    from darkstore_slotting.swap import swap_local_search
+
+    if warm_start not in WARM_STARTS:
+        raise SlottingError(f'unknown warm start {warm_start!r}, expected one of '
+                            f'{", ".join(WARM_STARTS)}')
+    t0 = time.perf_counter()
+    extra: dict = {'warm_start': warm_start}
+    ilp_res = None
+    if progress is not None:
+        progress('warm_start', 0.0, float('nan'))
+    if warm_start == 'ilp':
+        ilp_res = solve_ilp(data, lam=lam, swap=True, time_limit=ilp_time_limit,
+                            swap_time_limit=None, **ilp)
+        start = np.array([ilp_res.sku_slot[s] for s in data.skus], dtype=np.int64)
+    elif warm_start == 'swap':
+        start = swap_local_search(data, frequency_positions(data), lam).slot_of
+    else:
+        start = frequency_positions(data)
+    t_warm = time.perf_counter() - t0
+    start_route = objective.mean(start)
+    if progress is not None:
+        progress('warm_start', 1.0, start_route)
+    out = anneal(objective, start, moves=moves, seed=seed, time_limit=time_limit,
+                 progress=progress)
+    extra.update({'route_start': start_route, 'moves': out.moves, 'accepted': out.accepted,
+                  'improvements': out.improvements, 'stopped_by': out.stopped_by,
+                  'temperature_start': out.t0, 'route_orders': objective.n_orders,
+                  'route_orders_heuristic': objective.n_heuristic,
+                  'route_exact_max': objective.routes.exact_max, 'seed': seed,
+                  'time_warm_start_s': t_warm, 'time_anneal_s': out.time_s})
+    kw: dict = {}
+    if ilp_res is not None:
+        kw = dict(objective_ilp=ilp_res.objective_ilp, model_objective=ilp_res.model_objective,
+                  bound=ilp_res.bound, gap=ilp_res.gap, solver_status=ilp_res.solver_status,
+                  n_pairs=ilp_res.n_pairs, n_variables=ilp_res.n_variables,
+                  n_constraints=ilp_res.n_constraints, time_solve_s=ilp_res.time_solve_s)
+    res = make_result(data, 'route', out.slot_of, lam, route_objective=out.objective,
+                      extra=extra, **kw)
+    res.time_total_s = time.perf_counter() - t0
+    return res
