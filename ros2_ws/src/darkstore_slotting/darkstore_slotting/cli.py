@@ -53,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
                         'mean optimal pick route of training orders')
     p.add_argument('--holdout', choices=HOLDOUTS, default='none',
                    help="last-order: slot on all but each user's last order and report "
-                        'every layout\'s route on those held out')
+                        "every layout's route on those held out")
     p.add_argument('--moves', type=int, default=5000,
                    help='annealing moves: the deterministic work limit (0 = none)')
     p.add_argument('--route-time-limit', type=float, default=0.0,
