@@ -1,22 +1,29 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Slotting benchmark: held-out pick-route quality and solver / mining speed.
+"""Slotting benchmark: held-out pick routes against the clairvoyant bound; speed; mining.
 
 Writes ``bench/results/slotting.json``.
 
-Quality: synthetic Instacart-format data with co-purchase bundles is split by
-each user's last order (held out); every method slots the top-88 SKUs of the
-training orders on the 13 x 13 store; for every held-out order with at least
-two slotted items, the optimal pick route depot → items → depot is computed
-with ``darkstore_sim.routers.optimal_length`` (orders with more than 12 slotted
-items use the nearest-neighbour route length instead, and are counted).
+Quality: Instacart-format data (``--data DIR``, or generated orders with
+co-purchase bundles) is split by each user's last order (held out); every
+method slots the top-N SKUs of the training orders (N = the store's slots) and
+is scored by the mean optimal route depot → items → depot over the held-out
+orders with at least two slotted items (exact Held-Karp,
+:mod:`darkstore_slotting.routes`, equal to ``darkstore_sim.routers.optimal_length``;
+orders above 12 slotted items by nearest neighbour, counted). The
+*clairvoyant bound* slots the same SKUs with the held-out orders themselves
+(their frequencies and pairs for the warm start, their routes for the
+annealing, the same work) and is scored on them: what a layout could reach
+had it known the future. Every method is reported as a ratio to it. The
+Apriori comparison runs the same route search from a warm start whose pair
+term is the lift-weighted Apriori rules instead of the exact pair supports.
 
-Speed: frequency-only ILP for 88 SKUs; ILP + swap for 88, 300 and 1,000 SKUs on
-standard stores large enough; with ``--full-scale`` the mining pipeline at
-Instacart scale (3.2 M orders, ~32 M lines, generated in a temporary
-directory) in a child process, with its wall time and peak RSS.
+Speed: the route method (warm start + annealing with a move limit) for 300
+and 1,000 SKUs on 30 x 30 and 42 x 42 stores; with ``--full-scale`` the mining
+pipeline at Instacart scale (3.2 M orders, ~32 M lines, generated in a
+temporary directory) in a child process, with its wall time and peak RSS.
 
-Usage: ``python bench/bench_slotting.py [--full-scale] [--orders N] ...``
+Usage: ``python bench/bench_slotting.py [--data DIR] [--full-scale] [--orders N] ...``
 """
 
 from __future__ import annotations
@@ -38,16 +45,25 @@ for _pkg in ('darkstore_sim', 'darkstore_slotting'):
 
 import numpy as np  # noqa: E402
 
-from darkstore_sim.routers import nearest_neighbour_route, optimal_length  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
-from darkstore_slotting.affinity import association_table, support_matrix  # noqa: E402
-from darkstore_slotting.baselines import abc_slotting, frequency_slotting, random_slotting  # noqa: E402
+from darkstore_slotting.affinity import (  # noqa: E402
+    association_table,
+    lift_weighted_matrix,
+    support_matrix,
+)
+from darkstore_slotting.baselines import (  # noqa: E402
+    abc_slotting,
+    frequency_positions,
+    frequency_slotting,
+    random_slotting,
+)
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig  # noqa: E402
 from darkstore_slotting.optimizer import build_model, extract_assignment, solve_ilp, solve_model  # noqa: E402
 from darkstore_slotting.pipeline import slotting_inputs, split_last_order  # noqa: E402
-from darkstore_slotting.problem import evaluate  # noqa: E402
+from darkstore_slotting.problem import evaluate, prepare_data, SlottingData  # noqa: E402
+from darkstore_slotting.route_search import anneal, orders_for, RouteObjective  # noqa: E402
 from darkstore_slotting.swap import swap_local_search  # noqa: E402
-from darkstore_slotting.transactions import load_instacart  # noqa: E402
+from darkstore_slotting.transactions import load_instacart, load_transactions, Transactions  # noqa: E402
 from darkstore_slotting.velocity import (  # noqa: E402
     abc_classes,
     AbcThresholds,
@@ -63,110 +79,154 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def held_out_routes(store: Store, sku_slot: dict[int, int], orders: list[np.ndarray]
-                    ) -> dict:
-    """Mean depot → depot route over held-out orders with >= 2 slotted items."""
-    lengths, n_nn = [], 0
-    for skus in orders:
-        slots = [sku_slot[int(s)] for s in skus if int(s) in sku_slot]
-        if len(slots) < 2:
-            continue
-        items = [store.slots[j].faces for j in slots]
-        if len(items) <= EXACT_MAX:
-            lengths.append(optimal_length(store, items, store.depot, store.depot))
-        else:
-            n_nn += 1
-            lengths.append(nearest_neighbour_route(store, items, store.depot,
-                                                   store.depot).length)
-    return {'held_out_route_mean': float(np.mean(lengths)) if lengths else None,
-            'orders': len(lengths), 'orders_nearest_neighbour': n_nn}
+def _load(args: argparse.Namespace, orders: int, products: int, **gen: object
+          ) -> Transactions:
+    if args.data:
+        return load_transactions(args.data, args.format)
+    with tempfile.TemporaryDirectory(prefix='bench_slot_') as tmp:
+        generate_instacart(tmp, GeneratorConfig(n_orders=orders, n_products=products,
+                                                seed=args.seed, **gen))
+        return load_instacart(tmp)
+
+
+def _positions(data: SlottingData, sku_slot: dict[int, int]) -> np.ndarray:
+    return np.array([sku_slot[s] for s in data.skus], dtype=np.int64)
+
+
+def _route(data: SlottingData, objective: RouteObjective, start: np.ndarray,
+           args: argparse.Namespace) -> tuple[np.ndarray, dict]:
+    out = anneal(objective, start, moves=args.moves, seed=args.seed)
+    return out.slot_of, {'train_route_start': out.start_objective,
+                         'train_route': out.objective, 'moves': out.moves,
+                         'accepted': out.accepted, 'anneal_s': out.time_s}
 
 
 def quality(args: argparse.Namespace) -> dict:
-    """Held-out route quality of every method."""
+    """Held-out route of every method, as a ratio to the clairvoyant bound."""
     t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix='bench_slot_q_') as tmp:
-        generate_instacart(tmp, GeneratorConfig(n_orders=args.orders,
-                                                n_products=args.products, seed=args.seed))
-        tx = load_instacart(tmp)
+    tx = _load(args, args.orders, args.products)
     train, held = split_last_order(tx)
-    store = Store.standard()
-    thresholds = AbcThresholds()
-    data, ranking = slotting_inputs(store, train.lines, None, thresholds, train.names())
-    held_orders = [g['sku'].to_numpy() for _, g in held.lines.groupby('order_id', sort=True)]
+    store = Store.standard(args.rows, args.cols)
+    data, ranking = slotting_inputs(store, train.lines, None, AbcThresholds(), train.names())
     lam = args.lam
-    results = {
-        'random': random_slotting(data, seed=args.seed, lam=lam),
-        'abc': abc_slotting(data, abc_classes(ranking), seed=args.seed, lam=lam),
-        'frequency': frequency_slotting(data, lam=lam),
-    }
+    score = RouteObjective(data, [o for o in orders_for(data, held.lines, None) if len(o) >= 2],
+                           exact_max=EXACT_MAX)
+    train_obj = RouteObjective(data, orders_for(data, train.lines, args.sample, args.seed),
+                               exact_max=args.exact_max)
+    layouts: dict[str, np.ndarray] = {}
+    info: dict[str, dict] = {}
+    for name, res in (('random', random_slotting(data, seed=args.seed, lam=lam)),
+                      ('abc', abc_slotting(data, abc_classes(ranking), seed=args.seed,
+                                           lam=lam)),
+                      ('frequency', frequency_slotting(data, lam=lam))):
+        layouts[name] = _positions(data, res.sku_slot)
     ilp = solve_ilp(data, lam=lam, top_k=args.top_k, time_limit=args.time_limit, swap=False)
-    results['ilp'] = ilp
-    pos = np.array([ilp.sku_slot[s] for s in data.skus])
-    sw = swap_local_search(data, pos, lam, time_limit=args.swap_time_limit)
+    layouts['ilp'] = _positions(data, ilp.sku_slot)
+    info['ilp'] = {'solver_status': ilp.solver_status, 'gap': ilp.gap, 'bound': ilp.bound,
+                   'n_pairs_model': ilp.n_pairs, 'n_pairs_full': ilp.n_pairs_full,
+                   'note': 'bound and gap of the top-k pair surrogate, not of the route'}
+    layouts['ilp_swap'] = swap_local_search(data, layouts['ilp'], lam).slot_of
+    swap = swap_local_search(data, frequency_positions(data), lam).slot_of
+    layouts['swap'] = swap
+    layouts['route'], info['route'] = _route(data, train_obj, swap, args)
+    # Apriori with a job: the lift-weighted rules as the pair term of the warm start
+    t1 = time.perf_counter()
+    lift = prepare_data(store, data.skus, data.freq,
+                        lift_weighted_matrix(train.lines, data.skus, args.min_support))
+    layouts['swap_lift'] = swap_local_search(lift, frequency_positions(lift), lam).slot_of
+    layouts['route_lift'], info['route_lift'] = _route(data, train_obj, layouts['swap_lift'],
+                                                       args)
+    info['route_lift']['apriori_s'] = time.perf_counter() - t1
+    # the clairvoyant bound: the same SKUs slotted with the held-out orders themselves
+    rk = sku_ranking(held.lines, data.skus).set_index('sku')
+    clair_data = prepare_data(store, data.skus, rk.loc[data.skus, 'frequency'].to_numpy(),
+                              support_matrix(held.lines, data.skus))
+    clair_obj = RouteObjective(clair_data, orders_for(clair_data, held.lines, None),
+                               exact_max=args.exact_max)
+    clair_start = swap_local_search(clair_data, frequency_positions(clair_data), lam).slot_of
+    layouts['clairvoyant'], info['clairvoyant'] = _route(clair_data, clair_obj, clair_start,
+                                                         args)
+    bound = score.mean(layouts['clairvoyant'])
     out: dict = {
-        'setup': {'orders': args.orders, 'products': args.products, 'seed': args.seed,
-                  'store': '13x13 standard, 88 slots', 'skus': data.n_skus,
-                  'train_orders': train.n_orders, 'held_out_orders': held.n_orders,
-                  'lambda': lam, 'top_k': args.top_k, 'ilp_time_limit_s': args.time_limit,
-                  'route': f'optimal_length (Held-Karp) depot->depot for <= {EXACT_MAX} '
-                           f'slotted items, nearest_neighbour_route length above'},
+        'setup': {'data': args.data or 'generated', 'orders': tx.n_orders,
+                  'products': args.products if not args.data else None, 'seed': args.seed,
+                  'store': f'{args.rows}x{args.cols} standard, {len(store.slots)} slots',
+                  'skus': data.n_skus, 'train_orders': train.n_orders,
+                  'held_out_orders': held.n_orders, 'scored_orders': score.n_orders,
+                  'scored_orders_nearest_neighbour': score.n_heuristic, 'lambda': lam,
+                  'top_k': args.top_k, 'ilp_time_limit_s': args.time_limit,
+                  'moves': args.moves, 'train_sample': train_obj.n_orders,
+                  'train_sample_nearest_neighbour': train_obj.n_heuristic,
+                  'objective_exact_max': args.exact_max, 'min_support': args.min_support,
+                  'route': f'exact Held-Karp depot->depot for <= {EXACT_MAX} slotted items, '
+                           f'nearest neighbour above; orders with >= 2 slotted items'},
+        'clairvoyant_bound': bound,
     }
-    for name, res in results.items():
-        out[name] = {**held_out_routes(store, res.sku_slot, held_orders),
-                     'train_objective': res.objective}
-    sku_slot = {data.skus[s]: int(sw.slot_of[s]) for s in range(data.n_skus)}
-    out['ilp_swap'] = {**held_out_routes(store, sku_slot, held_orders),
-                       'train_objective': sw.objective, 'swap_iterations': sw.iterations}
-    out['ilp']['solver_status'] = ilp.solver_status
-    out['ilp']['gap'] = ilp.gap
-    out['ilp']['bound'] = ilp.bound
-    best = out['ilp_swap']['held_out_route_mean']
+    for name, pos in layouts.items():
+        mean = score.mean(pos)
+        out[name] = {'held_out_route_mean': mean, 'ratio_to_bound': mean / bound,
+                     'pair_objective': evaluate(data, pos, lam)[0], **info.get(name, {})}
+    best = out['route']['held_out_route_mean']
     out['relative_improvement'] = {
-        f'ilp_swap_vs_{b}': (out[b]['held_out_route_mean'] - best) / out[b]['held_out_route_mean']
-        for b in ('random', 'abc', 'frequency', 'ilp')}
-    out['relative_improvement']['frequency_vs_random'] = (
-        (out['random']['held_out_route_mean'] - out['frequency']['held_out_route_mean'])
-        / out['random']['held_out_route_mean'])
+        f'route_vs_{b}': (out[b]['held_out_route_mean'] - best) / out[b]['held_out_route_mean']
+        for b in ('random', 'abc', 'frequency', 'ilp', 'ilp_swap', 'swap')}
+    out['relative_improvement']['clairvoyant_vs_abc'] = (
+        (out['abc']['held_out_route_mean'] - bound) / out['abc']['held_out_route_mean'])
+    out['apriori'] = {
+        'lift_weighted_route': out['route_lift']['held_out_route_mean'],
+        'exact_support_route': out['route']['held_out_route_mean'],
+        'lift_weighted_warm_start': out['swap_lift']['held_out_route_mean'],
+        'exact_support_warm_start': out['swap']['held_out_route_mean'],
+        'kept': ('exact supports' if out['route']['held_out_route_mean']
+                 <= out['route_lift']['held_out_route_mean'] else 'lift-weighted')}
     out['time_s'] = time.perf_counter() - t0
     return out
 
 
 def speed_case(n_skus: int, store: Store, args: argparse.Namespace) -> dict:
-    """ILP + swap time and gap for ``n_skus`` SKUs on ``store``."""
-    t0 = time.perf_counter()
-    _ = store.slot_distance_matrix
-    t_geom = time.perf_counter() - t0
+    """Run the route method on ``n_skus`` SKUs: stage times, held-out route vs baselines."""
     with tempfile.TemporaryDirectory(prefix='bench_slot_s_') as tmp:
         generate_instacart(tmp, GeneratorConfig(
             n_orders=args.speed_orders, n_products=max(3 * n_skus, 2000),
             n_bundles=max(12, n_skus // 8), bundle_ranks=(5, n_skus), seed=args.seed))
         tx = load_instacart(tmp)
-    data, _ = slotting_inputs(store, tx.lines, n_skus, AbcThresholds(), tx.names())
-    res = solve_ilp(data, lam=args.lam, top_k=args.top_k, time_limit=args.speed_time_limit,
-                    swap=True, swap_time_limit=args.swap_time_limit)
-    freq = frequency_slotting(data, lam=args.lam)
+    train, held = split_last_order(tx)
+    t0 = time.perf_counter()
+    _ = store.slot_distance_matrix
+    t_geom = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    data, ranking = slotting_inputs(store, train.lines, n_skus, AbcThresholds(), train.names())
+    t_mine = time.perf_counter() - t1
+    t1 = time.perf_counter()
+    obj = RouteObjective(data, orders_for(data, train.lines, args.sample, args.seed),
+                         exact_max=args.speed_exact_max)
+    t_obj = time.perf_counter() - t1
+    t1 = time.perf_counter()
+    start = swap_local_search(data, frequency_positions(data), args.lam).slot_of
+    t_warm = time.perf_counter() - t1
+    out = anneal(obj, start, moves=args.speed_moves, seed=args.seed)
+    total = time.perf_counter() - t0
+    score = RouteObjective(data, [o for o in orders_for(data, held.lines, None) if len(o) >= 2],
+                           exact_max=EXACT_MAX)
+    freq = frequency_positions(data)
+    abc = _positions(data, abc_slotting(data, abc_classes(ranking), seed=args.seed).sku_slot)
     return {'skus': n_skus, 'store': f'{store.rows}x{store.cols}', 'slots': len(store.slots),
-            'geometry_s': t_geom, 'build_s': res.time_model_s, 'solve_s': res.time_solve_s,
-            'swap_s': res.time_swap_s, 'total_s': res.time_total_s,
-            'time_limit_s': args.speed_time_limit, 'status': res.solver_status,
-            'proven_optimal': res.proven_optimal, 'gap': res.gap, 'bound': res.bound,
-            'model_objective': res.model_objective, 'objective_ilp': res.objective_ilp,
-            'objective_ilp_swap': res.objective, 'objective_frequency': freq.objective,
-            'swap_iterations': res.swap_iterations, 'swap_converged': res.swap_converged,
-            'n_variables': res.n_variables, 'n_constraints': res.n_constraints,
-            'n_pairs_model': res.n_pairs, 'n_pairs_full': res.n_pairs_full,
-            'restricted_candidates': res.restricted, 'candidate_slots': res.candidate_slots,
-            'pulp_status': res.extra.get('pulp_status')}
+            'orders': tx.n_orders, 'train_sample': obj.n_orders,
+            'train_sample_nearest_neighbour': obj.n_heuristic,
+            'objective_exact_max': args.speed_exact_max, 'moves': out.moves,
+            'accepted': out.accepted, 'geometry_s': t_geom, 'mine_s': t_mine,
+            'objective_build_s': t_obj, 'warm_start_s': t_warm, 'anneal_s': out.time_s,
+            'total_s': total, 'train_route_warm_start': out.start_objective,
+            'train_route': out.objective,
+            'held_out_orders': score.n_orders,
+            'held_out_route': {'route': score.mean(out.slot_of), 'warm_start': score.mean(start),
+                               'frequency': score.mean(freq), 'abc': score.mean(abc)}}
 
 
 def speed(args: argparse.Namespace) -> dict:
     """Solver timings."""
     out: dict = {}
-    with tempfile.TemporaryDirectory(prefix='bench_slot_f_') as tmp:
-        generate_instacart(tmp, GeneratorConfig(n_orders=args.orders,
-                                                n_products=args.products, seed=args.seed))
-        tx = load_instacart(tmp)
+    tx = _load(argparse.Namespace(data=None, seed=args.seed), args.orders, args.products)
     store = Store.standard()
     data, _ = slotting_inputs(store, tx.lines, 88, AbcThresholds(), tx.names())
     model = build_model(data, lam=0.0)
@@ -176,14 +236,14 @@ def speed(args: argparse.Namespace) -> dict:
     out['frequency_only_88'] = {'build_s': model.time_build_s, 'solve_s': info.time_s,
                                 'status': info.status, 'proven_optimal': info.optimal,
                                 'gap': info.gap, 'equals_frequency_sort': bool(same)}
-    stores = {88: Store.standard(), 300: Store.standard(30, 30), 1000: Store.standard(42, 42)}
+    stores = {300: Store.standard(30, 30), 1000: Store.standard(42, 42)}
     for n in args.speed_sizes:
         st = stores.get(n)
         if st is None:
             side = int(np.ceil(np.sqrt(n * 1.6))) + 3
             st = Store.standard(side, side)
-        out[f'ilp_swap_{n}'] = speed_case(n, st, args)
-        print(f'speed {n}: {json.dumps(out[f"ilp_swap_{n}"])}', flush=True)
+        out[f'route_{n}'] = speed_case(n, st, args)
+        print(f'speed {n}: {json.dumps(out[f"route_{n}"])}', flush=True)
     return out
 
 
@@ -228,17 +288,29 @@ def full_scale(args: argparse.Namespace) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument('--data', default=None,
+                   help='Instacart-format folder (or order_id,sku CSV with --format csv); '
+                        'generated data when omitted')
+    p.add_argument('--format', default='instacart', choices=('instacart', 'csv'))
     p.add_argument('--orders', type=int, default=20_000)
     p.add_argument('--products', type=int, default=2_000)
+    p.add_argument('--rows', type=int, default=13)
+    p.add_argument('--cols', type=int, default=13)
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--lam', type=float, default=1.0)
     p.add_argument('--top-k', type=int, default=30)
     p.add_argument('--time-limit', type=float, default=30.0, help='quality ILP seconds')
-    p.add_argument('--swap-time-limit', type=float, default=60.0)
+    p.add_argument('--moves', type=int, default=20_000, help='annealing moves (quality)')
+    p.add_argument('--sample', type=int, default=3000, help='training orders in the objective')
+    p.add_argument('--exact-max', type=int, default=10,
+                   help='objective: exact routes up to this many items')
+    p.add_argument('--min-support', type=float, default=0.005, help='Apriori min support')
     p.add_argument('--speed-sizes', type=lambda s: [int(v) for v in s.split(',')],
-                   default=[88, 300, 1000])
+                   default=[300, 1000])
     p.add_argument('--speed-orders', type=int, default=20_000)
     p.add_argument('--speed-time-limit', type=float, default=30.0)
+    p.add_argument('--speed-moves', type=int, default=5000)
+    p.add_argument('--speed-exact-max', type=int, default=8)
     p.add_argument('--skip-quality', action='store_true')
     p.add_argument('--skip-speed', action='store_true')
     p.add_argument('--full-scale', action='store_true', help='Instacart-scale mining (heavy)')
@@ -265,7 +337,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.full_scale:
         result['full_scale'] = full_scale(args)
         print('full scale:', json.dumps(result['full_scale'], indent=1), flush=True)
-    result['machine_note'] = '2 shared cores; HiGHS threads=1'
+    result['machine_note'] = '2 shared cores; HiGHS threads=1; one process'
     result['last_run_s'] = time.perf_counter() - t0
     out_path.parent.mkdir(parents=True, exist_ok=True)
     out_path.write_text(json.dumps(result, indent=1, default=str) + '\n')

@@ -160,3 +160,30 @@ def top_pairs(supports: dict[tuple[int, int], float], k: int | None) -> list[tup
     if k is not None:
         items = items[:k]
     return [(a, b, s) for (a, b), s in items]
+
+
+def lift_weighted_matrix(lines: pd.DataFrame, skus: Sequence[int],
+                         min_support: float) -> np.ndarray:
+    """Return the pair weights of the Apriori rules: ``support × lift``, rescaled.
+
+    Pairs Apriori finds (support at least ``min_support``) weigh their support
+    times their lift (lift = support / (f_a f_b), so pairs bought together
+    more often than chance count more); the other pairs weigh 0. The matrix is
+    scaled to the same total as :func:`support_matrix` (so the pair weight
+    ``lambda`` keeps its scale) and clipped to ``[0, 1]``. The benchmark
+    compares it with the exact supports on held-out routes.
+    """
+    sku_list = [int(s) for s in skus]
+    index = {s: i for i, s in enumerate(sku_list)}
+    exact = support_matrix(lines, sku_list)
+    table = association_table(lines, sku_list, min_support)
+    w = np.zeros_like(exact)
+    for r in table.itertuples(index=False):
+        items = sorted(int(i) for i in (*r.antecedents, *r.consequents))
+        if len(items) != 2:
+            continue
+        a, b = index[items[0]], index[items[1]]
+        w[a, b] = w[b, a] = float(r.support) * float(r.lift)
+    if w.sum() > 0:
+        w *= exact.sum() / w.sum()
+    return np.clip(w, 0.0, 1.0)

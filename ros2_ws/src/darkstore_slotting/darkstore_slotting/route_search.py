@@ -92,10 +92,20 @@ class RouteObjective:
         """Return the objective: the mean route length (steps) over the orders."""
         return float(self.lengths(slot_of).mean())
 
-    def orders_of(self, skus: np.ndarray) -> np.ndarray:
-        """Return the indices of the orders holding any of ``skus`` (sorted, distinct)."""
+    def orders_of(self, skus: np.ndarray, changed_only: bool = False) -> np.ndarray:
+        """Return the indices of the orders holding any of ``skus`` (sorted, distinct).
+
+        With ``changed_only``, leave out the orders holding *all* of them (at
+        least two): a move that permutes ``skus`` among their own slots leaves
+        those orders' slot sets, and so their routes, as they were.
+        """
         parts = [self.sku_orders[self.sku_ptr[s]:self.sku_ptr[s + 1]] for s in skus]
-        return np.unique(np.concatenate(parts)) if parts else np.zeros(0, dtype=np.int64)
+        if not parts:
+            return np.zeros(0, dtype=np.int64)
+        if not changed_only or len(parts) < 2:
+            return np.unique(np.concatenate(parts))
+        orders, counts = np.unique(np.concatenate(parts), return_counts=True)
+        return orders[counts < len(parts)]
 
 
 def orders_for(data: SlottingData, lines: pd.DataFrame, sample: int | None = DEFAULT_SAMPLE,
@@ -238,7 +248,7 @@ def anneal(objective: RouteObjective, slot_of: np.ndarray, moves: int | None = D
         old = [int(pos[s]) for s in skus]
         for s, u in zip(skus, new_units):
             pos[s] = units.unit_slot[u]
-        aff = objective.orders_of(np.asarray(skus, dtype=np.int64))
+        aff = objective.orders_of(np.asarray(skus, dtype=np.int64), changed_only=True)
         new = objective.routes.batch(aff, objective.ptr, objective.items, pos)
         for s, j in zip(skus, old):
             pos[s] = j
