@@ -26,32 +26,73 @@ def _pct(x: float) -> str:
     return f'{100 * x:.1f} %'
 
 
+_SLOT_LABELS = {
+    'random': 'random',
+    'abc': 'ABC classes (random within a class)',
+    'frequency': 'frequency sort',
+    'ilp': 'ILP (top-k pair surrogate, HiGHS time limit)',
+    'ilp_swap': 'ILP + pair-model swaps',
+    'swap': 'pair-model swaps from the frequency sort (warm start)',
+    'swap_lift': 'warm start, lift-weighted Apriori pairs',
+    'route': '**route** (warm start + annealing on the route), the default',
+    'route_lift': 'route from the lift-weighted warm start',
+    'clairvoyant': 'clairvoyant bound (slotted with the held-out orders)',
+}
+
+
 def slotting(d: dict) -> list[str]:
     q = d['quality']
+    st = q['setup']
     rel = q['relative_improvement']
-    out = ['### Slotting (`python bench/bench_slotting.py [--full-scale]` → `slotting.json`)',
+    out = ['### Slotting (`python bench/bench_slotting.py [--data DIR] [--full-scale]` → '
+           '`slotting.json`)',
            '',
-           f'Held-out quality: {q["setup"]["orders"]} generated orders, split by each user\'s '
-           f'last order; slotted with the training orders ({q["setup"]["skus"]} SKUs, '
-           f'{q["setup"]["store"]}); optimal route depot → picks → depot for every held-out '
-           f'order with at least 2 slotted items.', '',
-           '| layout | mean held-out route (steps) | orders |', '|---|---|---|']
-    for k in ('random', 'abc', 'frequency', 'ilp', 'ilp_swap'):
-        out.append(f'| {k} | {q[k]["held_out_route_mean"]:.2f} | {q[k]["orders"]} |')
-    out += ['', f'ILP + swap is {_pct(rel["ilp_swap_vs_abc"])} shorter than ABC and '
-                f'{_pct(rel["ilp_swap_vs_random"])} shorter than random '
-                f'(aims: 10 % and 25 %).', '',
-            '| run | status | gap | time |', '|---|---|---|---|']
+           f'Held-out quality: {st["orders"]:,} {st["data"]} orders, split by each user\'s '
+           f'last order; every method slots the top {st["skus"]} SKUs of the '
+           f'{st["train_orders"]:,} training orders ({st["store"]}); score: the mean optimal '
+           f'route depot → picks → depot over the {st["scored_orders"]:,} held-out orders '
+           f'with at least 2 slotted items ({st["scored_orders_nearest_neighbour"]} of them '
+           f'above 12 items, routed by nearest neighbour). The route search minimises the '
+           f'same route over a sample of {st["train_sample"]:,} training orders '
+           f'({st["moves"]:,} moves, exact up to {st["objective_exact_max"]} items).', '',
+           '| layout | mean held-out route (steps) | ratio to the clairvoyant bound |',
+           '|---|---|---|']
+    for k in ('random', 'abc', 'frequency', 'ilp', 'ilp_swap', 'swap', 'route',
+              'swap_lift', 'route_lift', 'clairvoyant'):
+        if k in q:
+            out.append(f'| {_SLOT_LABELS[k]} | {q[k]["held_out_route_mean"]:.2f} | '
+                       f'{q[k]["ratio_to_bound"]:.3f} |')
+    ilp = q['ilp']
+    ap = q['apriori']
+    out += ['', f'The route layout is {_pct(rel["route_vs_abc"])} shorter than ABC and '
+                f'{_pct(rel["route_vs_random"])} shorter than random, '
+                f'{_pct(q["route"]["ratio_to_bound"] - 1)} above the clairvoyant bound '
+                f'(aims: within 3 % of the bound, ≥ 15 % shorter than ABC; the bound itself is '
+                f'{_pct(rel["clairvoyant_vs_abc"])} shorter than ABC). The ILP is a warm start: '
+                f'it models {ilp["n_pairs_model"]} of {ilp["n_pairs_full"]} pairs; HiGHS '
+                f'stopped with "{ilp["solver_status"]}", gap {_pct(ilp["gap"] or 0)} on that '
+                f'surrogate, which bounds the surrogate, not the route. Apriori: with the '
+                f'lift-weighted rules as the pair term the route search reaches '
+                f'{ap["lift_weighted_route"]:.2f} against {ap["exact_support_route"]:.2f} with '
+                f'the exact pair supports; kept: {ap["kept"]}.', '']
     sp = d['speed']
     f = sp['frequency_only_88']
-    out.append(f'| 88 SKUs, frequency only | {f["status"]} | {f["gap"]:.2g} | '
-               f'{f["build_s"] + f["solve_s"]:.2f} s |')
-    for n in ('88', '300', '1000'):
-        r = sp.get(f'ilp_swap_{n}')
-        if r:
-            out.append(f'| {n} SKUs, ILP + swap ({r["store"]}, {r["n_pairs_model"]} of '
-                       f'{r["n_pairs_full"]} pairs in the ILP) | {r["status"]} | '
-                       f'{r["gap"]:.2%} | {r["total_s"]:.1f} s |')
+    out.append(f'Frequency-only ILP, 88 SKUs: {f["status"]}, gap {f["gap"]:.2g}, '
+               f'{f["build_s"] + f["solve_s"]:.2f} s, equal to the frequency sort: '
+               f'{"yes" if f["equals_frequency_sort"] else "no"}.')
+    rows = [sp[k] for k in sorted(sp, key=lambda k: (len(k), k)) if k.startswith('route_')]
+    if rows:
+        out += ['', '| route method | store | training sample (NN-routed) | moves | '
+                    'warm start | annealing | total | held-out route: route / warm start / '
+                    'frequency / ABC |', '|---|---|---|---|---|---|---|---|']
+        for r in rows:
+            h = r['held_out_route']
+            out.append(f'| {r["skus"]} SKUs | {r["store"]} | {r["train_sample"]:,} '
+                       f'({r["train_sample_nearest_neighbour"]:,} above '
+                       f'{r["objective_exact_max"]} items) | {r["moves"]:,} | '
+                       f'{r["warm_start_s"]:.1f} s | {r["anneal_s"]:.1f} s | '
+                       f'{r["total_s"]:.1f} s | {h["route"]:.2f} / {h["warm_start"]:.2f} / '
+                       f'{h["frequency"]:.2f} / {h["abc"]:.2f} |')
     full = d.get('full_scale')
     if full:
         m = full['mining']

@@ -67,6 +67,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--orders', dest='generate_orders', type=int, default=5000,
                    help='orders to generate when --data is omitted')
+    p.add_argument('--current', dest='current_layout', default=None,
+                   help='layout.json as the store stands: re-slot it within --move-budget '
+                        'SKU moves instead of slotting from scratch')
+    p.add_argument('--move-budget', type=int, default=10,
+                   help='most SKUs that may change slot with --current')
     p.add_argument('--out', default='layout.json', help='layout.json to write')
     p.add_argument('--report', default=None, help='JSON report to write')
     p.add_argument('--heatmap', default=None, help='PNG heatmap to write')
@@ -88,7 +93,8 @@ def slot_main(argv: list[str] | None = None) -> int:
                             method=args.method, swap=not args.no_swap, seed=args.seed,
                             generate_orders=args.generate_orders, holdout=args.holdout,
                             route_moves=args.moves, route_time_limit=args.route_time_limit,
-                            route_sample=args.route_sample, warm_start=args.warm_start)
+                            route_sample=args.route_sample, warm_start=args.warm_start,
+                            current_layout=args.current_layout, move_budget=args.move_budget)
     try:
         if not args.data:
             print(f'no --data given: generating {args.generate_orders} synthetic '
@@ -104,6 +110,18 @@ def slot_main(argv: list[str] | None = None) -> int:
         print(f'objective {obj["total"]:.4f} (linear {obj["linear"]:.4f}, pair '
               f'{obj["pair"]:.4f}, lambda {obj["lam"]}); solver {solver["status"]}, '
               f'bound {solver["bound"]}, gap {solver["gap"]}')
+        stock = report['stock']
+        print(f'stock: {stock["stocked"]} of {stock["catalogue"]} SKUs fill '
+              f'{stock["line_share"]:.1%} of order lines, {stock["whole_order_share"]:.1%} of '
+              f'whole orders')
+        if layout.method == 'reslot':
+            ex = report['result']['extra']
+            per = ex['saved_per_move']
+            print(f're-slot: {ex["moves_used"]} of {ex["move_budget"]} moves, mean route '
+                  f'{ex["route_current"]:.2f} -> {report["result"]["route_objective"]:.2f}'
+                  + (f' ({per:.3f} steps saved per move)' if per is not None else '')
+                  + f'; the unconstrained target {ex["route_target"]:.2f} needs '
+                  f'{ex["moves_target"]} moves')
         routes = report['routes']
         print('mean pick route (steps), training sample of '
               f'{routes["sample_orders"]} orders: '

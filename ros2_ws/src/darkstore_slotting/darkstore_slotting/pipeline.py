@@ -27,13 +27,20 @@ from typing import Any, Callable
 import numpy as np
 import pandas as pd
 
-from darkstore_sim.layout import Layout, SkuInfo
+from darkstore_sim.layout import Layout, load_layout, SkuInfo
 from darkstore_sim.store import Store, StoreGeometryError
 from darkstore_slotting.affinity import association_table, support_matrix
 from darkstore_slotting.baselines import abc_slotting, frequency_slotting, random_slotting
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig
 from darkstore_slotting.optimizer import solve_ilp
-from darkstore_slotting.problem import prepare_data, SlottingData, SlottingError, SlottingResult
+from darkstore_slotting.problem import (
+    make_result,
+    prepare_data,
+    SlottingData,
+    SlottingError,
+    SlottingResult,
+)
+from darkstore_slotting.reslot import reslot, stock_shares
 from darkstore_slotting.route_search import (
     orders_for,
     Progress,
@@ -83,6 +90,10 @@ class SlottingParams:
         route_exact_max: orders up to this many slots are routed exactly (Held-Karp),
             larger ones by nearest neighbour.
         warm_start: starting layout of ``'route'``: one of ``swap``, ``ilp``, ``frequency``.
+        current_layout: ``layout.json`` of the store as it stands: re-slot it (same SKUs,
+            their frequencies from the log) within ``move_budget`` SKU moves instead of
+            slotting from scratch; the result's method is ``'reslot'``.
+        move_budget: most SKUs that may change slot when re-slotting.
         seed: seed of the generator and the random / ABC baselines.
         abc_a: cumulative share threshold of class A.
         abc_b: cumulative share threshold of class B.
@@ -111,6 +122,8 @@ class SlottingParams:
     route_time_limit: float = 0.0
     route_exact_max: int = 10
     warm_start: str = 'swap'
+    current_layout: str | None = None
+    move_budget: int = 10
     seed: int = 0
     abc_a: float = 0.80
     abc_b: float = 0.95
@@ -142,6 +155,8 @@ class SlottingParams:
         if not 1 <= self.route_exact_max <= 16:
             raise SlottingError(f'route_exact_max must be in [1, 16], got '
                                 f'{self.route_exact_max}')
+        if self.move_budget < 0:
+            raise SlottingError(f'move_budget must be >= 0, got {self.move_budget}')
         if self.n_skus is not None and self.n_skus < 0:
             raise SlottingError(f'n_skus must be >= 0, got {self.n_skus}')
         if self.lam < 0 or not np.isfinite(self.lam):
@@ -181,14 +196,20 @@ def split_last_order(tx: Transactions) -> tuple[Transactions, Transactions]:
 
 
 def slotting_inputs(store: Store, lines: pd.DataFrame, n_skus: int | None,
-                    thresholds: AbcThresholds,
-                    names: dict[int, str] | None = None) -> tuple[SlottingData, pd.DataFrame]:
-    """Return the optimiser data and the ABC ranking of the top-``n_skus`` SKUs of ``lines``."""
+                    thresholds: AbcThresholds, names: dict[int, str] | None = None,
+                    skus: list[int] | None = None) -> tuple[SlottingData, pd.DataFrame]:
+    """Return the optimiser data and the ABC ranking of the top-``n_skus`` SKUs of ``lines``.
+
+    The top SKUs by lines are the stock choice that fills the most order lines
+    (:func:`~darkstore_slotting.reslot.choose_stock`); ``skus`` given instead
+    fixes the SKU set (a re-slot keeps the stock).
+    """
     if len(lines) == 0:
         raise SlottingError('the transaction log is empty: no order lines to slot')
     n = n_skus or len(store.slots)
     try:
-        skus = top_skus(lines, n)
+        if skus is None:
+            skus = top_skus(lines, n)
         ranking = sku_ranking(lines, skus, names=names, thresholds=thresholds)
     except VelocityError as exc:
         raise SlottingError(str(exc)) from None
@@ -316,8 +337,19 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
         thresholds = AbcThresholds(params.abc_a, params.abc_b)
     except VelocityError as exc:
         raise SlottingError(str(exc)) from None
-    data, ranking = slotting_inputs(store, lines, params.n_skus, thresholds,
-                                    transactions.names())
+    current = None
+    if params.current_layout:
+        current = load_layout(params.current_layout)
+        if current.store != store:
+            raise SlottingError(f'the current layout {params.current_layout} is for '
+                                f'{current.store!r}, not {store!r}')
+        if not current.assignment:
+            raise SlottingError(f'the current layout {params.current_layout} stores no SKU')
+        data, ranking = slotting_inputs(store, lines, None, thresholds, transactions.names(),
+                                        skus=current.skus)
+    else:
+        data, ranking = slotting_inputs(store, lines, params.n_skus, thresholds,
+                                        transactions.names())
     times['velocity_affinity_s'] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -331,7 +363,10 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
                            exact_max=params.route_exact_max)
     times['route_objective_s'] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    result = run_method(data, ranking, params, route=route, progress=progress)
+    if current is not None:
+        result = _reslot(data, route, current, params, progress)
+    else:
+        result = run_method(data, ranking, params, route=route, progress=progress)
     times['optimise_s'] = time.perf_counter() - t0
     others = {
         'frequency': frequency_slotting(data, lam=params.lam),
@@ -369,6 +404,7 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
                   'name_b': names.get(data.skus[ju[k]], ''), 'support': float(sup[k])}
                  for k in order if sup[k] > 0]
     n_lines_slotted = int(ranking['count'].sum())
+    line_share, order_share = stock_shares(lines, data.skus)
     report: dict[str, Any] = {
         'data': {'source': transactions.source, 'generated': generated,
                  'format': 'instacart' if generated else params.fmt,
@@ -379,6 +415,9 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
                   'depot': list(store.depot)},
         'skus': {'slotted': data.n_skus, 'requested': params.n_skus or len(store.slots),
                  'line_coverage': n_lines_slotted / max(1, transactions.n_lines)},
+        'stock': {'catalogue': int(lines['sku'].nunique()), 'stocked': data.n_skus,
+                  'line_share': line_share, 'whole_order_share': order_share,
+                  'scope': 'training orders'},
         'abc': {'thresholds': {'A': thresholds.a, 'B': thresholds.b},
                 'scope': 'slotted SKUs', 'counts': class_counts(ranking),
                 'ranking': [{k: (v.item() if hasattr(v, 'item') else v) for k, v in row.items()}
@@ -409,3 +448,26 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
 
 def _positions(data: SlottingData, result: SlottingResult) -> np.ndarray:
     return np.array([result.sku_slot[s] for s in data.skus], dtype=np.int64)
+
+
+def _reslot(data: SlottingData, route: RouteObjective, current: Layout,
+            params: SlottingParams, progress: Progress | None) -> SlottingResult:
+    """Re-slot ``current`` within ``params.move_budget`` moves on the route objective."""
+    t0 = time.perf_counter()
+    if progress is not None:
+        progress('anneal', 0.0, float('nan'))
+    start = np.array([current.sku_slot[s] for s in data.skus], dtype=np.int64)
+    out = reslot(route, start, params.move_budget, moves=params.route_moves or 5000,
+                 seed=params.seed)
+    if progress is not None:
+        progress('anneal', 1.0, out.route)
+    res = make_result(data, 'reslot', out.slot_of, params.lam, route_objective=out.route,
+                      extra={'move_budget': params.move_budget, 'moves_used': out.moves,
+                             'route_current': out.route_current,
+                             'route_target': out.route_target,
+                             'moves_target': out.moves_target,
+                             'saved_per_move': out.saved_per_move,
+                             'steps': [{'moves': st.moves, 'route': st.route,
+                                        'moved': st.moved} for st in out.steps]})
+    res.time_total_s = time.perf_counter() - t0
+    return res
