@@ -61,6 +61,7 @@ from darkstore_slotting.generator import generate_instacart, GeneratorConfig  # 
 from darkstore_slotting.optimizer import build_model, extract_assignment, solve_ilp, solve_model  # noqa: E402
 from darkstore_slotting.pipeline import slotting_inputs, split_last_order  # noqa: E402
 from darkstore_slotting.problem import evaluate, prepare_data, SlottingData  # noqa: E402
+from darkstore_slotting.reslot import reslot  # noqa: E402
 from darkstore_slotting.route_search import anneal, orders_for, RouteObjective  # noqa: E402
 from darkstore_slotting.swap import swap_local_search  # noqa: E402
 from darkstore_slotting.transactions import load_instacart, load_transactions, Transactions  # noqa: E402
@@ -179,6 +180,17 @@ def quality(args: argparse.Namespace) -> dict:
         'exact_support_warm_start': out['swap']['held_out_route_mean'],
         'kept': ('exact supports' if out['route']['held_out_route_mean']
                  <= out['route_lift']['held_out_route_mean'] else 'lift-weighted')}
+    # the weekly re-slot: from the ABC layout towards the route layout, K SKU moves at most
+    out['reslot'] = {'from': 'abc', 'target': 'route', 'budgets': []}
+    for k in args.budgets:
+        r = reslot(train_obj, layouts['abc'], k, target=layouts['route'])
+        held_k = score.mean(r.slot_of)
+        out['reslot']['budgets'].append({
+            'budget': k, 'moves': r.moves, 'train_route': r.route,
+            'held_out_route': held_k,
+            'held_out_saved_per_move': ((out['abc']['held_out_route_mean'] - held_k) / r.moves
+                                        if r.moves else None),
+            'moves_target': r.moves_target})
     out['time_s'] = time.perf_counter() - t0
     return out
 
@@ -305,6 +317,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--exact-max', type=int, default=10,
                    help='objective: exact routes up to this many items')
     p.add_argument('--min-support', type=float, default=0.005, help='Apriori min support')
+    p.add_argument('--budgets', type=lambda s: [int(v) for v in s.split(',')],
+                   default=[5, 10, 20, 40], help='re-slot move budgets')
     p.add_argument('--speed-sizes', type=lambda s: [int(v) for v in s.split(',')],
                    default=[300, 1000])
     p.add_argument('--speed-orders', type=int, default=20_000)

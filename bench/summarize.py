@@ -75,6 +75,18 @@ def slotting(d: dict) -> list[str]:
                 f'lift-weighted rules as the pair term the route search reaches '
                 f'{ap["lift_weighted_route"]:.2f} against {ap["exact_support_route"]:.2f} with '
                 f'the exact pair supports; kept: {ap["kept"]}.', '']
+    rs = q.get('reslot')
+    if rs:
+        out += ['Weekly re-slot from the ABC layout towards the route layout (which is '
+                f'{rs["budgets"][0]["moves_target"]} SKU moves away), at most K SKU moves, '
+                'greedy by route saved per move:', '',
+                '| K | moves used | held-out route | saved per move (steps) |',
+                '|---|---|---|---|']
+        for b in rs['budgets']:
+            per = b['held_out_saved_per_move']
+            out.append(f'| {b["budget"]} | {b["moves"]} | {b["held_out_route"]:.2f} | '
+                       f'{"–" if per is None else f"{per:.3f}"} |')
+        out.append('')
     sp = d['speed']
     f = sp['frequency_only_88']
     out.append(f'Frequency-only ILP, 88 SKUs: {f["status"]}, gap {f["gap"]:.2g}, '
