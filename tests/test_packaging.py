@@ -25,7 +25,7 @@ ROSDEP = {
     'sb3_contrib': 'python3-sb3-contrib-pip', 'onnx': 'python3-onnx-pip',
     'onnxruntime': 'python3-onnxruntime-pip', 'rosbags': 'python3-rosbags-pip',
     'mcap': 'python3-mcap-pip', 'mcap_ros2': 'python3-mcap-ros2-support-pip',
-    'foxglove': 'python3-foxglove-sdk-pip',
+    'foxglove': 'python3-foxglove-sdk-pip', 'numba': 'python3-numba-pip',
 }
 """Top-level import name -> rosdep key."""
 

@@ -22,6 +22,7 @@
   <exec_depend>python3-highspy-pip</exec_depend>
   <exec_depend>python3-mlxtend-pip</exec_depend>
   <exec_depend>python3-pyarrow-pip</exec_depend>
+  <exec_depend>python3-numba-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 
