@@ -210,8 +210,8 @@ def speed_case(n_skus: int, store: Store, args: argparse.Namespace) -> dict:
     data, ranking = slotting_inputs(store, train.lines, n_skus, AbcThresholds(), train.names())
     t_mine = time.perf_counter() - t1
     t1 = time.perf_counter()
-    obj = RouteObjective(data, orders_for(data, train.lines, args.sample, args.seed),
-                         exact_max=args.speed_exact_max)
+    obj = RouteObjective(data, orders_for(data, train.lines, args.speed_sample or None,
+                                          args.seed), exact_max=args.speed_exact_max)
     t_obj = time.perf_counter() - t1
     t1 = time.perf_counter()
     start = swap_local_search(data, frequency_positions(data), args.lam).slot_of
@@ -323,7 +323,9 @@ def main(argv: list[str] | None = None) -> int:
                    default=[300, 1000])
     p.add_argument('--speed-orders', type=int, default=20_000)
     p.add_argument('--speed-time-limit', type=float, default=30.0)
-    p.add_argument('--speed-moves', type=int, default=5000)
+    p.add_argument('--speed-moves', type=int, default=20_000)
+    p.add_argument('--speed-sample', type=int, default=0,
+                   help='training orders in the objective at scale (0 = all)')
     p.add_argument('--speed-exact-max', type=int, default=8)
     p.add_argument('--skip-quality', action='store_true')
     p.add_argument('--skip-speed', action='store_true')

@@ -32,10 +32,10 @@ _SLOT_LABELS = {
     'frequency': 'frequency sort',
     'ilp': 'ILP (top-k pair surrogate, HiGHS time limit)',
     'ilp_swap': 'ILP + pair-model swaps',
-    'swap': 'pair-model swaps from the frequency sort (warm start)',
-    'swap_lift': 'warm start, lift-weighted Apriori pairs',
-    'route': '**route** (warm start + annealing on the route), the default',
-    'route_lift': 'route from the lift-weighted warm start',
+    'swap': 'pair-model swaps from the frequency sort, exact pair supports',
+    'swap_lift': 'pair-model swaps, lift-weighted Apriori pairs',
+    'route': 'route search (annealing on the route) from the exact-support swaps',
+    'route_lift': '**route search from the lift-weighted swaps (the default)**',
     'clairvoyant': 'clairvoyant bound (slotted with the held-out orders)',
 }
 
@@ -64,9 +64,15 @@ def slotting(d: dict) -> list[str]:
                        f'{q[k]["ratio_to_bound"]:.3f} |')
     ilp = q['ilp']
     ap = q['apriori']
-    out += ['', f'The route layout is {_pct(rel["route_vs_abc"])} shorter than ABC and '
-                f'{_pct(rel["route_vs_random"])} shorter than random, '
-                f'{_pct(q["route"]["ratio_to_bound"] - 1)} above the clairvoyant bound '
+    main = 'route_lift' if ap['kept'] == 'lift-weighted' else 'route'
+    best = q[main]['held_out_route_mean']
+
+    def shorter(base: str) -> str:
+        return _pct((q[base]['held_out_route_mean'] - best) / q[base]['held_out_route_mean'])
+
+    out += ['', f'The default route search is {shorter("abc")} shorter than ABC and '
+                f'{shorter("random")} shorter than random, '
+                f'{_pct(q[main]["ratio_to_bound"] - 1)} above the clairvoyant bound '
                 f'(aims: within 3 % of the bound, ≥ 15 % shorter than ABC; the bound itself is '
                 f'{_pct(rel["clairvoyant_vs_abc"])} shorter than ABC). The ILP is a warm start: '
                 f'it models {ilp["n_pairs_model"]} of {ilp["n_pairs_full"]} pairs; HiGHS '
@@ -74,7 +80,10 @@ def slotting(d: dict) -> list[str]:
                 f'surrogate, which bounds the surrogate, not the route. Apriori: with the '
                 f'lift-weighted rules as the pair term the route search reaches '
                 f'{ap["lift_weighted_route"]:.2f} against {ap["exact_support_route"]:.2f} with '
-                f'the exact pair supports; kept: {ap["kept"]}.', '']
+                f'the exact pair supports (the warm start alone: '
+                f'{ap["lift_weighted_warm_start"]:.2f} against '
+                f'{ap["exact_support_warm_start"]:.2f}); kept as the default: {ap["kept"]} '
+                f'(one data set, one seed).', '']
     rs = q.get('reslot')
     if rs:
         out += ['Weekly re-slot from the ABC layout towards the route layout (which is '

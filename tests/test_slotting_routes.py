@@ -142,3 +142,13 @@ def test_pipeline_holdout_progress_and_determinism(tx):
         run_pipeline(holdout='first', **{k: v for k, v in kw.items() if k != 'holdout'})
     with pytest.raises(SlottingError, match='route_moves or route_time_limit'):
         run_pipeline(**{**kw, 'route_moves': 0})
+
+
+def test_pair_weights_choice(tx):
+    kw = dict(transactions=tx, rows=7, cols=7, route_moves=200)
+    _, lift = run_pipeline(**kw)
+    _, exact = run_pipeline(pair_weights='support', **kw)
+    assert lift['params']['pair_weights'] == 'lift'
+    assert lift['result']['extra']['route_start'] != exact['result']['extra']['route_start']
+    with pytest.raises(SlottingError, match='pair weights'):
+        run_pipeline(pair_weights='cosine', **kw)

@@ -15,7 +15,13 @@ from typing import NoReturn
 
 import pandas as pd
 
-from darkstore_slotting.pipeline import HOLDOUTS, METHODS, run_pipeline, SlottingParams
+from darkstore_slotting.pipeline import (
+    HOLDOUTS,
+    METHODS,
+    PAIR_WEIGHTS,
+    run_pipeline,
+    SlottingParams,
+)
 from darkstore_slotting.route_search import WARM_STARTS
 from darkstore_slotting.transactions import FORMATS
 from darkstore_slotting.velocity import abc_table, RANKING_COLUMNS
@@ -63,6 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help='training orders in the route objective')
     p.add_argument('--warm-start', choices=WARM_STARTS, default='swap',
                    help='starting layout of the route search')
+    p.add_argument('--pair-weights', choices=PAIR_WEIGHTS, default='lift',
+                   help='pair term of the warm start: lift-weighted Apriori rules (measured '
+                        'better on held-out routes) or the exact supports')
     p.add_argument('--no-swap', action='store_true', help='skip the swap local search')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--orders', dest='generate_orders', type=int, default=5000,
@@ -94,6 +103,7 @@ def slot_main(argv: list[str] | None = None) -> int:
                             generate_orders=args.generate_orders, holdout=args.holdout,
                             route_moves=args.moves, route_time_limit=args.route_time_limit,
                             route_sample=args.route_sample, warm_start=args.warm_start,
+                            pair_weights=args.pair_weights,
                             current_layout=args.current_layout, move_budget=args.move_budget)
     try:
         if not args.data:

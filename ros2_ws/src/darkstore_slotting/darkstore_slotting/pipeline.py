@@ -29,7 +29,7 @@ import pandas as pd
 
 from darkstore_sim.layout import Layout, load_layout, SkuInfo
 from darkstore_sim.store import Store, StoreGeometryError
-from darkstore_slotting.affinity import association_table, support_matrix
+from darkstore_slotting.affinity import association_table, lift_weighted_matrix, support_matrix
 from darkstore_slotting.baselines import abc_slotting, frequency_slotting, random_slotting
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig
 from darkstore_slotting.optimizer import solve_ilp
@@ -60,6 +60,7 @@ from darkstore_slotting.velocity import (
 
 METHODS = ('route', 'ilp_swap', 'ilp', 'frequency', 'abc', 'random')
 HOLDOUTS = ('none', 'last-order')
+PAIR_WEIGHTS = ('lift', 'support')
 
 
 @dataclass
@@ -90,6 +91,10 @@ class SlottingParams:
         route_exact_max: orders up to this many slots are routed exactly (Held-Karp),
             larger ones by nearest neighbour.
         warm_start: starting layout of ``'route'``: one of ``swap``, ``ilp``, ``frequency``.
+        pair_weights: pair term of the route method's warm start: ``'lift'`` (the Apriori
+            rules' support x lift, :func:`~darkstore_slotting.affinity.lift_weighted_matrix`;
+            the default because it measured the shorter held-out routes in
+            ``bench/bench_slotting.py``) or ``'support'`` (the exact pair supports).
         current_layout: ``layout.json`` of the store as it stands: re-slot it (same SKUs,
             their frequencies from the log) within ``move_budget`` SKU moves instead of
             slotting from scratch; the result's method is ``'reslot'``.
@@ -122,6 +127,7 @@ class SlottingParams:
     route_time_limit: float = 0.0
     route_exact_max: int = 10
     warm_start: str = 'swap'
+    pair_weights: str = 'lift'
     current_layout: str | None = None
     move_budget: int = 10
     seed: int = 0
@@ -155,6 +161,9 @@ class SlottingParams:
         if not 1 <= self.route_exact_max <= 16:
             raise SlottingError(f'route_exact_max must be in [1, 16], got '
                                 f'{self.route_exact_max}')
+        if self.pair_weights not in PAIR_WEIGHTS:
+            raise SlottingError(f'unknown pair weights {self.pair_weights!r}, expected one of '
+                                f'{", ".join(PAIR_WEIGHTS)}')
         if self.move_budget < 0:
             raise SlottingError(f'move_budget must be >= 0, got {self.move_budget}')
         if self.n_skus is not None and self.n_skus < 0:
@@ -220,17 +229,26 @@ def slotting_inputs(store: Store, lines: pd.DataFrame, n_skus: int | None,
 
 
 def run_method(data: SlottingData, ranking: pd.DataFrame, params: SlottingParams,
-               route: RouteObjective | None = None, progress: Progress | None = None
-               ) -> SlottingResult:
+               route: RouteObjective | None = None, progress: Progress | None = None,
+               lines: pd.DataFrame | None = None) -> SlottingResult:
     """Run ``params.method`` on ``data`` (objectives with ``params.lam``).
 
-    ``'route'`` needs ``route``, the route objective over training orders.
+    ``'route'`` needs ``route``, the route objective over training orders, and
+    with ``pair_weights='lift'`` the training ``lines`` for the Apriori rules.
     """
     m = params.method
     if m == 'route':
         if route is None:
             raise SlottingError("method 'route' needs the route objective of training orders")
+        warm = None
+        if params.pair_weights == 'lift':
+            if lines is None:
+                raise SlottingError("pair_weights 'lift' needs the training order lines")
+            warm = prepare_data(data.store, data.skus, data.freq,
+                                lift_weighted_matrix(lines, data.skus, params.min_support),
+                                capacity=data.capacity)
         return solve_route(data, route, lam=params.lam, warm_start=params.warm_start,
+                           warm_data=warm,
                            moves=params.route_moves or None, seed=params.seed,
                            time_limit=params.route_time_limit or None, progress=progress,
                            top_k=params.top_k, ilp_time_limit=params.time_limit,
@@ -366,7 +384,8 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
     if current is not None:
         result = _reslot(data, route, current, params, progress)
     else:
-        result = run_method(data, ranking, params, route=route, progress=progress)
+        result = run_method(data, ranking, params, route=route, progress=progress,
+                            lines=lines)
     times['optimise_s'] = time.perf_counter() - t0
     others = {
         'frequency': frequency_slotting(data, lam=params.lam),

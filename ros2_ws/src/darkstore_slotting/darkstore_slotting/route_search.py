@@ -319,7 +319,8 @@ sort (deterministic), the ILP + swap (HiGHS under a wall-clock limit), or the so
 def solve_route(data: SlottingData, objective: RouteObjective, lam: float = 1.0,
                 warm_start: str = 'swap', moves: int | None = DEFAULT_MOVES, seed: int = 0,
                 time_limit: float | None = None, progress: Progress | None = None,
-                ilp_time_limit: float | None = 30.0, **ilp: object) -> SlottingResult:
+                ilp_time_limit: float | None = 30.0, warm_data: SlottingData | None = None,
+                **ilp: object) -> SlottingResult:
     """Warm start on the linear + pair model, then :func:`anneal` on the route objective.
 
     The warm start is a fast approximation only: the pair model's objective
@@ -328,7 +329,8 @@ def solve_route(data: SlottingData, objective: RouteObjective, lam: float = 1.0,
     the pair model's (for comparison with the other methods), ``route_objective``
     is the mean training route the search minimised. ``ilp`` goes to
     :func:`~darkstore_slotting.optimizer.solve_ilp` (with ``ilp_time_limit`` as its
-    HiGHS time limit) when ``warm_start='ilp'``.
+    HiGHS time limit) when ``warm_start='ilp'``. ``warm_data`` (same SKUs and store)
+    gives the warm start other pair weights, e.g. the lift-weighted Apriori rules.
     """
     from darkstore_slotting.baselines import frequency_positions
     from darkstore_slotting.optimizer import solve_ilp
@@ -338,18 +340,21 @@ def solve_route(data: SlottingData, objective: RouteObjective, lam: float = 1.0,
         raise SlottingError(f'unknown warm start {warm_start!r}, expected one of '
                             f'{", ".join(WARM_STARTS)}')
     t0 = time.perf_counter()
+    warm = data if warm_data is None else warm_data
+    if warm.skus != data.skus or warm.store != data.store:
+        raise SlottingError('warm_data must hold the same SKUs on the same store')
     extra: dict = {'warm_start': warm_start}
     ilp_res = None
     if progress is not None:
         progress('warm_start', 0.0, float('nan'))
     if warm_start == 'ilp':
-        ilp_res = solve_ilp(data, lam=lam, swap=True, time_limit=ilp_time_limit,
+        ilp_res = solve_ilp(warm, lam=lam, swap=True, time_limit=ilp_time_limit,
                             swap_time_limit=None, **ilp)
         start = np.array([ilp_res.sku_slot[s] for s in data.skus], dtype=np.int64)
     elif warm_start == 'swap':
-        start = swap_local_search(data, frequency_positions(data), lam).slot_of
+        start = swap_local_search(warm, frequency_positions(warm), lam).slot_of
     else:
-        start = frequency_positions(data)
+        start = frequency_positions(warm)
     t_warm = time.perf_counter() - t0
     start_route = objective.mean(start)
     if progress is not None:
