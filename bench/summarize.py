@@ -35,7 +35,7 @@ _SLOT_LABELS = {
     'swap': 'pair-model swaps from the frequency sort, exact pair supports',
     'swap_lift': 'pair-model swaps, lift-weighted Apriori pairs',
     'route': 'route search (annealing on the route) from the exact-support swaps',
-    'route_lift': '**route search from the lift-weighted swaps (the default)**',
+    'route_lift': '**route search from the lift-weighted swaps (the default method)**',
     'clairvoyant': 'clairvoyant bound (slotted with the held-out orders)',
 }
 
@@ -70,7 +70,7 @@ def slotting(d: dict) -> list[str]:
     def shorter(base: str) -> str:
         return _pct((q[base]['held_out_route_mean'] - best) / q[base]['held_out_route_mean'])
 
-    out += ['', f'The default route search is {shorter("abc")} shorter than ABC and '
+    out += ['', f'The default method is {shorter("abc")} shorter than ABC and '
                 f'{shorter("random")} shorter than random, '
                 f'{_pct(q[main]["ratio_to_bound"] - 1)} above the clairvoyant bound '
                 f'(aims: within 3 % of the bound, ≥ 15 % shorter than ABC; the bound itself is '
