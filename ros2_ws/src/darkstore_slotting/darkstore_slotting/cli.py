@@ -15,7 +15,14 @@ from typing import NoReturn
 
 import pandas as pd
 
-from darkstore_slotting.pipeline import METHODS, run_pipeline, SlottingParams
+from darkstore_slotting.pipeline import (
+    HOLDOUTS,
+    METHODS,
+    PAIR_WEIGHTS,
+    run_pipeline,
+    SlottingParams,
+)
+from darkstore_slotting.route_search import WARM_STARTS
 from darkstore_slotting.transactions import FORMATS
 from darkstore_slotting.velocity import abc_table, RANKING_COLUMNS
 
@@ -47,11 +54,33 @@ def build_parser() -> argparse.ArgumentParser:
                    help='weight of the pair-affinity term')
     p.add_argument('--top-k', type=int, default=30, help='affine pairs in the ILP')
     p.add_argument('--time-limit', type=float, default=30.0, help='HiGHS seconds')
-    p.add_argument('--method', choices=METHODS, default='ilp_swap')
+    p.add_argument('--method', choices=METHODS, default='route',
+                   help='route (default): pair-model warm start, then annealing on the '
+                        'mean optimal pick route of training orders')
+    p.add_argument('--holdout', choices=HOLDOUTS, default='none',
+                   help="last-order: slot on all but each user's last order and report "
+                        "every layout's route on those held out")
+    p.add_argument('--moves', type=int, default=5000,
+                   help='annealing moves: the deterministic work limit (0 = none)')
+    p.add_argument('--route-time-limit', type=float, default=0.0,
+                   help='annealing seconds (0 = none; a limit makes the layout depend on '
+                        'machine speed)')
+    p.add_argument('--route-sample', type=int, default=2000,
+                   help='training orders in the route objective')
+    p.add_argument('--warm-start', choices=WARM_STARTS, default='swap',
+                   help='starting layout of the route search')
+    p.add_argument('--pair-weights', choices=PAIR_WEIGHTS, default='lift',
+                   help='pair term of the warm start: lift-weighted Apriori rules (measured '
+                        'better on held-out routes) or the exact supports')
     p.add_argument('--no-swap', action='store_true', help='skip the swap local search')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--orders', dest='generate_orders', type=int, default=5000,
                    help='orders to generate when --data is omitted')
+    p.add_argument('--current', dest='current_layout', default=None,
+                   help='layout.json as the store stands: re-slot it within --move-budget '
+                        'SKU moves instead of slotting from scratch')
+    p.add_argument('--move-budget', type=int, default=10,
+                   help='most SKUs that may change slot with --current')
     p.add_argument('--out', default='layout.json', help='layout.json to write')
     p.add_argument('--report', default=None, help='JSON report to write')
     p.add_argument('--heatmap', default=None, help='PNG heatmap to write')
@@ -71,7 +100,11 @@ def slot_main(argv: list[str] | None = None) -> int:
                             cols=args.cols, cross_aisle_every=args.cross_aisle_every,
                             lam=args.lam, top_k=args.top_k, time_limit=args.time_limit,
                             method=args.method, swap=not args.no_swap, seed=args.seed,
-                            generate_orders=args.generate_orders)
+                            generate_orders=args.generate_orders, holdout=args.holdout,
+                            route_moves=args.moves, route_time_limit=args.route_time_limit,
+                            route_sample=args.route_sample, warm_start=args.warm_start,
+                            pair_weights=args.pair_weights,
+                            current_layout=args.current_layout, move_budget=args.move_budget)
     try:
         if not args.data:
             print(f'no --data given: generating {args.generate_orders} synthetic '
@@ -87,6 +120,26 @@ def slot_main(argv: list[str] | None = None) -> int:
         print(f'objective {obj["total"]:.4f} (linear {obj["linear"]:.4f}, pair '
               f'{obj["pair"]:.4f}, lambda {obj["lam"]}); solver {solver["status"]}, '
               f'bound {solver["bound"]}, gap {solver["gap"]}')
+        stock = report['stock']
+        print(f'stock: {stock["stocked"]} of {stock["catalogue"]} SKUs fill '
+              f'{stock["line_share"]:.1%} of order lines, {stock["whole_order_share"]:.1%} of '
+              f'whole orders')
+        if layout.method == 'reslot':
+            ex = report['result']['extra']
+            per = ex['saved_per_move']
+            print(f're-slot: {ex["moves_used"]} of {ex["move_budget"]} moves, mean route '
+                  f'{ex["route_current"]:.2f} -> {report["result"]["route_objective"]:.2f}'
+                  + (f' ({per:.3f} steps saved per move)' if per is not None else '')
+                  + f'; the unconstrained target {ex["route_target"]:.2f} needs '
+                  f'{ex["moves_target"]} moves')
+        routes = report['routes']
+        print('mean pick route (steps), training sample of '
+              f'{routes["sample_orders"]} orders: '
+              + ', '.join(f'{k} {v:.2f}' for k, v in routes['train_route_mean'].items()))
+        held = routes.get('held_out')
+        if held:
+            print(f'held-out ({held["held_out_orders_routed"]} last orders): '
+                  + ', '.join(f'{k} {v:.2f}' for k, v in held['route_mean'].items()))
         if args.report:
             path = Path(args.report)
             path.parent.mkdir(parents=True, exist_ok=True)
