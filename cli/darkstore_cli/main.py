@@ -29,6 +29,8 @@ ENV_MARK = 'DARKSTORE_ROS_ENV'
 COMMANDS: dict[str, tuple[str, str, str]] = {
     'bag': ('darkstore_cli.bag', 'bag_main',
             'bag info | report | repair | play: inspect, analyse, repair and replay runs'),
+    'console': ('darkstore_cli.console', 'console_main',
+                'the web console (live store, queue, charts, roles, replay) and Foxglove'),
     'demo': ('darkstore_cli.demo', 'demo_main',
              'the main job: generate, slot, bring up the graph, stream, record, report'),
     'eval': ('training.evaluate', 'eval_main',

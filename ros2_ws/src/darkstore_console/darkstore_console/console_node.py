@@ -1,0 +1,291 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""The console node: the web console and the Foxglove server, fed by what the graph publishes.
+
+The node subscribes raw (CDR bytes) to every darkstore topic in any namespace
+(discovered every ``discovery_period`` seconds, as the recorder does): the bytes
+go to the Foxglove server unchanged, and ``layout``, ``robot_state``,
+``fleet_state``, ``pick_list_status`` and ``diagnostics`` are decoded and handed
+to the web server's asyncio loop with ``loop.call_soon_threadsafe``. The rclpy
+executor spins in a thread; aiohttp runs on the main thread's loop.
+
+Operator actions go through the graph's interfaces only: ``pick_list``
+(publish), ``cancel_pick_list`` (``darkstore_msgs/srv/CancelPickList``),
+``set_robot_paused`` (``darkstore_msgs/srv/SetRobotPaused``) and the slotting
+node's ``recompute_layout`` (``darkstore_msgs/srv/RecomputeLayout``). A service
+nobody offers is answered 503 with the reason.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import importlib
+from pathlib import Path
+import signal
+import threading
+import time
+from typing import Any
+
+from aiohttp import web
+from darkstore_msgs.msg import PickList
+from darkstore_msgs.srv import CancelPickList, RecomputeLayout, SetRobotPaused
+from rcl_interfaces.msg import ParameterDescriptor
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message
+from rclpy.signals import SignalHandlerOptions
+
+from darkstore_console.auth import default_state_dir
+from darkstore_console.replay import KINDS
+from darkstore_console.server import BackendError, ConsoleServer, ServerConfig
+from darkstore_sim.qos import COMMANDS, LATCHED, TOPICS
+
+WATCHED = {**TOPICS, 'fleet_state': ('darkstore_msgs/msg/FleetState', COMMANDS)}
+"""Topics (base names) the console subscribes to, in any namespace, with type and QoS."""
+
+LIVE_DEPTH = 100
+"""Reader queue of the high-rate topics: the console wants the latest, not every sample."""
+
+
+def message_class(msgtype: str) -> Any:
+    """Import the Python class of ``pkg/msg/Type``."""
+    pkg, kind, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+
+
+def web_dir() -> Path:
+    """Return the installed page assets (``share/darkstore_console/web``)."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        path = Path(get_package_share_directory('darkstore_console')) / 'web'
+    except (ImportError, LookupError, OSError):
+        path = Path(__file__).resolve().parents[1] / 'web'
+    if not (path / 'index.html').is_file():
+        path = Path(__file__).resolve().parents[1] / 'web'
+    return path
+
+
+class ConsoleNode(Node):
+    """Subscriptions, service clients and the bridge to the web server's loop."""
+
+    def __init__(self) -> None:
+        super().__init__('console_node')
+        p = self.declare_parameter
+        p('host', '127.0.0.1', ParameterDescriptor(
+            description='address the web console binds to (127.0.0.1: this machine only)'))
+        p('port', 8080, ParameterDescriptor(description='web console port; 0 = any free port'))
+        p('foxglove_port', 8765, ParameterDescriptor(
+            description='Foxglove WebSocket server port; -1 = no Foxglove server, 0 = any'))
+        p('state_dir', '', ParameterDescriptor(
+            description="tokens, audit log and uploads; '' = $ROS_HOME/darkstore/console"))
+        p('bag_dir', 'bags', ParameterDescriptor(description='folder of bags offered for replay'))
+        p('rate', 20.0, ParameterDescriptor(description='most state updates per second per page'))
+        p('max_upload_mb', 200.0, ParameterDescriptor(description='largest upload (MB)'))
+        p('discovery_period', 1.0, ParameterDescriptor(description='seconds between scans'))
+        p('service_timeout', 5.0, ParameterDescriptor(
+            description='seconds to wait for cancel_pick_list / set_robot_paused'))
+        p('reslot_timeout', 600.0, ParameterDescriptor(
+            description='seconds to wait for recompute_layout'))
+        v = self.get_parameter
+        state_dir = Path(v('state_dir').value or default_state_dir())
+        self.config = ServerConfig(
+            state_dir=state_dir, bag_dir=Path(v('bag_dir').value).resolve(), web_dir=web_dir(),
+            rate=float(v('rate').value),
+            max_upload_bytes=int(float(v('max_upload_mb').value) * 1024 * 1024))
+        self.loop: asyncio.AbstractEventLoop | None = None
+        self.server: ConsoleServer | None = None
+        self.bridge = None
+        fox_port = int(v('foxglove_port').value)
+        if fox_port >= 0:
+            from darkstore_console.foxglove_bridge import FoxgloveBridge
+
+            self.bridge = FoxgloveBridge(str(v('host').value), fox_port)
+            self.get_logger().info(f'Foxglove server on ws://{v("host").value}:'
+                                   f'{self.bridge.port}')
+        self.subs: dict[str, Any] = {}
+        self.pick_pub = self.create_publisher(PickList, 'pick_list', COMMANDS)
+        self.cancel_client = self.create_client(CancelPickList, 'cancel_pick_list')
+        self.pause_client = self.create_client(SetRobotPaused, 'set_robot_paused')
+        self.recompute_client = self.create_client(RecomputeLayout, 'recompute_layout')
+
+    # ------------------------------------------------------- subscribing
+    def start(self, loop: asyncio.AbstractEventLoop, server: ConsoleServer) -> None:
+        """Hand messages to ``server`` on ``loop`` from now on; begin discovery."""
+        self.loop, self.server = loop, server
+        for name, (msgtype, _) in WATCHED.items():
+            self.subscribe(self.resolve_topic_name(name), msgtype)
+        self.discover()
+        self.create_timer(float(self.get_parameter('discovery_period').value), self.discover)
+
+    def discover(self) -> None:
+        """Subscribe to darkstore topics that appeared in any namespace."""
+        for topic, types in self.get_topic_names_and_types():
+            base = topic.rsplit('/', 1)[-1]
+            if topic in self.subs or not types or base not in WATCHED:
+                continue
+            if types[0] == WATCHED[base][0]:
+                self.subscribe(topic, types[0])
+
+    def subscribe(self, topic: str, msgtype: str) -> None:
+        """Subscribe raw to ``topic``."""
+        if topic in self.subs:
+            return
+        base = topic.rsplit('/', 1)[-1]
+        profile = WATCHED[base][1]
+        if profile is COMMANDS:
+            profile = QoSProfile(depth=LIVE_DEPTH, history=COMMANDS.history,
+                                 reliability=COMMANDS.reliability,
+                                 durability=COMMANDS.durability)
+        cls = message_class(msgtype)
+        if self.bridge is not None:
+            try:
+                self.bridge.add_topic(topic, msgtype, latched=profile is LATCHED)
+            except ValueError as exc:
+                self.get_logger().warning(f'Foxglove: {exc}')
+        decode = cls if base in KINDS else None
+        self.subs[topic] = self.create_subscription(
+            cls, topic, lambda data, t=topic, c=decode: self.on_raw(t, c, data), profile,
+            raw=True)
+
+    def on_raw(self, topic: str, cls: Any, data: bytes) -> None:
+        """One message: to Foxglove as it is; to the page decoded."""
+        now = time.time()
+        if self.bridge is not None:
+            self.bridge.log(topic, data, time.time_ns())
+        if cls is None or self.loop is None or self.server is None:
+            return
+        msg = deserialize_message(data, cls)
+        try:
+            self.loop.call_soon_threadsafe(self.server.ingest, topic, msg, now)
+        except RuntimeError:
+            pass  # the loop is closed: shutting down
+
+    # --------------------------------------------------- the Backend API
+    async def submit(self, pick_list: dict[str, Any]) -> str:
+        """Publish a pick-list on ``pick_list``."""
+        readers = self.pick_pub.get_subscription_count()
+        if readers == 0:
+            raise BackendError(503, 'nobody subscribes to pick_list (is the picker running?)')
+        msg = PickList(id=pick_list['id'], robot_id=pick_list['robot_id'],
+                       skus=pick_list['skus'], quantities=pick_list['quantities'],
+                       priority=pick_list['priority'])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.pick_pub.publish(msg)
+        return f'published on {self.resolve_topic_name("pick_list")} ({readers} readers)'
+
+    async def _call(self, client: Any, request: Any, timeout: float) -> Any:
+        if not client.service_is_ready():
+            raise BackendError(503, f'the picker offers no {client.srv_name} service'
+                               if 'recompute' not in client.srv_name else
+                               f'the slotting node offers no {client.srv_name} service')
+        loop = asyncio.get_running_loop()
+        done: asyncio.Future = loop.create_future()
+
+        def finished(future: Any) -> None:
+            def settle() -> None:
+                if done.done():
+                    return
+                if future.exception() is not None:
+                    done.set_exception(future.exception())
+                else:
+                    done.set_result(future.result())
+            loop.call_soon_threadsafe(settle)
+
+        future = client.call_async(request)
+        future.add_done_callback(finished)
+        try:
+            return await asyncio.wait_for(done, timeout)
+        except asyncio.TimeoutError:
+            client.remove_pending_request(future)
+            raise BackendError(504, f'{client.srv_name} did not answer in {timeout:.0f} s'
+                               ) from None
+
+    async def cancel(self, pick_list_id: str) -> dict[str, Any]:
+        """Call ``cancel_pick_list``."""
+        res = await self._call(self.cancel_client, CancelPickList.Request(
+            pick_list_id=pick_list_id), float(self.get_parameter('service_timeout').value))
+        return {'success': bool(res.success), 'message': str(res.message)}
+
+    async def pause(self, robot_id: str, paused: bool) -> dict[str, Any]:
+        """Call ``set_robot_paused``."""
+        res = await self._call(self.pause_client, SetRobotPaused.Request(
+            robot_id=robot_id, paused=paused), float(self.get_parameter('service_timeout').value))
+        return {'success': bool(res.success), 'message': str(res.message)}
+
+    async def recompute(self, data_dir: str, fmt: str, n_skus: int) -> dict[str, Any]:
+        """Call ``recompute_layout``."""
+        res = await self._call(self.recompute_client, RecomputeLayout.Request(
+            data_dir=data_dir, format=fmt, n_skus=n_skus),
+            float(self.get_parameter('reslot_timeout').value))
+        return {'success': bool(res.success), 'message': str(res.message),
+                'layout_hash': str(res.layout_hash), 'objective': float(res.objective),
+                'gap': float(res.gap)}
+
+    def close(self) -> None:
+        """Stop the Foxglove server."""
+        if self.bridge is not None:
+            self.bridge.stop()
+
+
+async def serve(node: ConsoleNode, stop: asyncio.Event) -> None:
+    """Run the web server until ``stop`` is set."""
+    loop = asyncio.get_running_loop()
+    server = ConsoleServer(node.config, node)
+    node.start(loop, server)
+    runner = web.AppRunner(server.app(), access_log=None)
+    await runner.setup()
+    host = str(node.get_parameter('host').value)
+    site = web.TCPSite(runner, host, int(node.get_parameter('port').value))
+    await site.start()
+    port = site._server.sockets[0].getsockname()[1]  # the real port when 0 was asked
+    node.get_logger().info(f'console on http://{host}:{port}/ ({len(server.tokens)} tokens in '
+                           f'{server.tokens.path}; bags from {node.config.bag_dir})')
+    if not len(server.tokens):
+        node.get_logger().warning('no token exists yet: create one with '
+                                  '`darkstore console --create-token admin`')
+    try:
+        await stop.wait()
+    finally:
+        await runner.cleanup()
+
+
+def _spin(executor: SingleThreadedExecutor) -> None:
+    try:
+        executor.spin()
+    except (ExternalShutdownException, KeyboardInterrupt):
+        pass
+
+
+def main(args: list[str] | None = None) -> None:
+    """Serve the console until SIGINT/SIGTERM."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    executor = SingleThreadedExecutor()
+    loop = asyncio.new_event_loop()
+    thread = threading.Thread(target=_spin, args=(executor,), daemon=True)
+    try:
+        node = ConsoleNode()
+        executor.add_node(node)
+        stop = asyncio.Event()
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            loop.add_signal_handler(sig, stop.set)
+        thread.start()
+        loop.run_until_complete(serve(node, stop))
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if node is not None:
+            node.close()
+        executor.shutdown()
+        thread.join(timeout=2)
+        if node is not None:
+            node.destroy_node()
+        loop.close()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
