@@ -56,7 +56,11 @@ def message_class(msgtype: str) -> Any:
 
 
 def web_dir() -> Path:
-    """Return the installed page assets (``share/darkstore_console/web``)."""
+    """Return the folder of the page assets (``share/darkstore_console/web``), resolved.
+
+    A ``--symlink-install`` share folder holds links to the sources; the static
+    file server follows no link, so the folder the links point into is served.
+    """
     try:
         from ament_index_python.packages import get_package_share_directory
 
@@ -65,7 +69,7 @@ def web_dir() -> Path:
         path = Path(__file__).resolve().parents[1] / 'web'
     if not (path / 'index.html').is_file():
         path = Path(__file__).resolve().parents[1] / 'web'
-    return path
+    return (path / 'index.html').resolve().parent
 
 
 class ConsoleNode(Node):

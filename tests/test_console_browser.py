@@ -1,0 +1,251 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""The console in a real browser (headless Debian Chromium via Playwright) against the graph.
+
+One graph + console for the module; each test opens its own page. In CI (``CI=true``)
+a missing browser fails the module, elsewhere it skips it.
+"""
+
+import asyncio
+from concurrent.futures import ThreadPoolExecutor
+import json
+from pathlib import Path
+import struct
+import sys
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / 'ros2_ws' / 'src' / 'darkstore_console'))
+
+dmsg = pytest.importorskip('darkstore_msgs.msg')
+dsrv = pytest.importorskip('darkstore_msgs.srv')
+sync_api = pytest.importorskip('playwright.sync_api')
+
+from console_harness import ConsoleGraph, launch_chromium  # noqa: E402
+from ros_harness import RosClient  # noqa: E402
+
+from darkstore_sim.qos import COMMANDS  # noqa: E402
+
+
+@pytest.fixture(scope='module')
+def browser():
+    with sync_api.sync_playwright() as p:
+        b = launch_chromium(p)
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+@pytest.fixture(scope='module')
+def console(browser, tmp_path_factory):
+    cg = ConsoleGraph(tmp_path_factory.mktemp('console'))
+    try:
+        cg.start()
+        yield cg
+    finally:
+        cg.stop()
+
+
+@pytest.fixture(scope='module')
+def ros(console):
+    client = RosClient(console.domain, 'console_test_client')
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+@pytest.fixture
+def page(browser):
+    context = browser.new_context(viewport={'width': 1400, 'height': 1000})
+    pg = context.new_page()
+    errors: list[str] = []
+    pg.on('pageerror', lambda exc: errors.append(str(exc)))
+    try:
+        yield pg
+    finally:
+        context.close()
+    assert not errors, f'JavaScript errors on the page: {errors}'
+
+
+def open_page(page, console, role):
+    page.goto(console.page_url(role))
+    page.wait_for_function('window.darkstore.layout && window.darkstore.state', timeout=20000)
+
+
+def pixel_at(page, row, col):
+    return page.evaluate(
+        """([r, c]) => { const [x, y] = window.darkstore.cellCenter(r, c);
+        const d = document.getElementById('store').getContext('2d')
+          .getImageData(Math.round(x), Math.round(y), 1, 1).data;
+        return '#' + [d[0], d[1], d[2]].map((v) => v.toString(16).padStart(2, '0')).join(''); }""",
+        [row, col])
+
+
+def test_the_page_draws_the_robot_where_robot_state_says(console, ros, page):
+    layout = console.get('/api/layout')
+    depot = tuple(layout['depot'])
+    floor = [(r, c) for r, line in enumerate(layout['cells']) for c, ch in enumerate(line)
+             if ch == '.']
+    target = max(floor, key=lambda rc: abs(rc[0] - depot[0]) + abs(rc[1] - depot[1]))
+    states = ros.collect(dmsg.RobotState, 'robot_state', COMMANDS)
+    reset = ros.node.create_client(dsrv.ResetRobot, 'reset_robot')
+    assert reset.wait_for_service(timeout_sec=10)
+    future = reset.call_async(dsrv.ResetRobot.Request(use_depot=False, row=target[0],
+                                                      col=target[1]))
+    assert ros.spin_until(future.done, 10) and future.result().success
+    assert ros.spin_until(lambda: states and (states[-1].row, states[-1].col) == target, 10)
+    said = states[-1]
+    open_page(page, console, 'viewer')
+    page.wait_for_function(
+        """([r, c]) => window.darkstore.state.robots.some((x) => x.row === r && x.col === c)""",
+        arg=[said.row, said.col], timeout=10000)
+    page.wait_for_timeout(200)
+    color = page.evaluate("window.darkstore.robotColor('robot')")
+    assert pixel_at(page, said.row, said.col) == color
+    assert pixel_at(page, *depot) != color  # and not where it was before
+    assert page.text_content('#robots tbody tr[data-id="robot"] td.cell') == \
+        f'({said.row}, {said.col})'
+
+
+def test_a_pick_list_submitted_from_the_page_completes(console, page):
+    open_page(page, console, 'operator')
+    assert page.is_visible('#pick-form') and not page.is_visible('#upload-form')
+    page.fill('#pick-skus', ' '.join(str(s) for s in console.skus[3:6]))
+    page.fill('#pick-id', 'from-the-page')
+    page.click('#pick-form button[type=submit]')
+    page.wait_for_function(
+        """() => { const td = document.querySelector(
+          '#queue tr[data-id="from-the-page"] td.state');
+        return td && td.textContent === 'COMPLETED'; }""", timeout=30000)
+    assert page.text_content('#pick-result').startswith('202')
+    page.wait_for_function(
+        """() => [...document.querySelectorAll('#audit li')]
+        .some((li) => li.textContent.includes('test-operator (operator) submit pick-list'))""",
+        timeout=5000)
+
+
+def test_refused_requests_say_why(console, page):
+    open_page(page, console, 'viewer')
+    assert not page.is_visible('#upload-form') and not page.is_visible('#pick-form')
+    status, body = page.evaluate(
+        """async () => { const f = new FormData(); f.append('format', 'csv');
+        f.append('files', new Blob(['order_id,sku\\n1,2\\n']), 'x.csv');
+        const r = await window.darkstore.api('/api/upload', {method: 'POST', body: f});
+        return [r.status, r.body]; }""")
+    assert status == 403 and body['error'] == \
+        'role viewer may not upload transaction logs (needs admin)'
+    status, body = page.evaluate(
+        """async () => { const r = await window.darkstore.api('/api/pick_lists',
+        {method: 'POST', headers: {'Content-Type': 'application/json'},
+         body: JSON.stringify({skus: [1]})}); return [r.status, r.body]; }""")
+    assert status == 403 and 'needs operator' in body['error']
+    other = page.context.new_page()
+    other.goto(console.url + '/#token=not-a-token')
+    other.wait_for_selector('#login', state='visible', timeout=10000)
+    assert other.text_content('#login-error') == 'unknown token'
+
+
+def test_cancel_and_pause_go_through_the_picker_services(console):
+    status, body = console.request('/api/pick_lists/nope/cancel', 'operator', {})
+    assert status == 503 and body['error'] == 'the picker offers no cancel_pick_list service'
+    status, body = console.request('/api/robots/pause', 'operator',
+                                   {'robot_id': '', 'paused': True})
+    assert status == 503 and body['error'] == 'the picker offers no set_robot_paused service'
+
+
+def test_an_upload_reslots_and_the_drawing_changes(console, page, tmp_path):
+    open_page(page, console, 'admin')
+    before_hash = page.evaluate('window.darkstore.layout.hash')
+    before = page.evaluate("document.getElementById('store').toDataURL()")
+    bad = tmp_path / 'bad.csv'
+    bad.write_text('order,item\n1,2\n')
+    page.select_option('#upload-format', 'csv')
+    page.set_input_files('#upload-files', str(bad))
+    page.click('#upload-form button[type=submit]')
+    page.wait_for_function("document.getElementById('upload-result').textContent"
+                           ".startsWith('422')", timeout=20000)
+    assert 'missing column' in page.text_content('#upload-result')
+    assert console.get('/api/layout')['hash'] == before_hash  # a bad file changes nothing
+    good = tmp_path / 'orders.csv'
+    lines = ['order_id,sku'] + [f'{o},{s}' for o in range(300)
+                                for s in {(o * 7) % 97 + 1, (o * 13) % 89 + 1, o % 5 + 1}]
+    good.write_text('\n'.join(lines) + '\n')
+    page.set_input_files('#upload-files', str(good))
+    page.click('#upload-form button[type=submit]')
+    page.wait_for_selector('#jobs li[data-stage="switched in"]', timeout=120000)
+    page.wait_for_function('(h) => window.darkstore.layout.hash !== h', arg=before_hash,
+                           timeout=20000)
+    page.wait_for_timeout(300)
+    after = page.evaluate("document.getElementById('store').toDataURL()")
+    assert after != before
+    names = page.evaluate('window.darkstore.layout.slots.map((s) => s.name)')
+    assert 'SKU 1' in names  # the plain CSV names its products 'SKU <id>'
+
+
+def test_foxglove_server_carries_the_latched_layout(console):
+    import aiohttp
+    from rclpy.serialization import deserialize_message
+
+    async def fetch_layout() -> bytes:
+        async with aiohttp.ClientSession() as session:
+            async with session.ws_connect(f'ws://127.0.0.1:{console.foxglove_port}',
+                                          protocols=['foxglove.sdk.v1']) as ws:
+                channels = {}
+                while '/layout' not in channels:
+                    msg = json.loads((await asyncio.wait_for(ws.receive(), 10)).data)
+                    if msg['op'] == 'advertise':
+                        channels.update({c['topic']: c for c in msg['channels']})
+                ch = channels['/layout']
+                assert (ch['encoding'], ch['schemaName'], ch['schemaEncoding']) == (
+                    'cdr', 'darkstore_msgs/msg/Layout', 'ros2msg')
+                assert 'MSG: darkstore_msgs/Slot' in ch['schema']
+                await ws.send_str(json.dumps({'op': 'subscribe', 'subscriptions': [
+                    {'id': 7, 'channelId': ch['id']}]}))
+                while True:
+                    msg = await asyncio.wait_for(ws.receive(), 10)
+                    if msg.type == aiohttp.WSMsgType.BINARY:
+                        op, sub = struct.unpack_from('<BI', msg.data)
+                        assert (op, sub) == (1, 7)
+                        return bytes(msg.data[13:])
+
+    # Playwright's sync API holds this thread's event loop: run the client in another thread.
+    with ThreadPoolExecutor(1) as pool:
+        data = pool.submit(asyncio.run, fetch_layout()).result(timeout=60)
+    layout = deserialize_message(data, dmsg.Layout)
+    assert layout.layout_hash == console.get('/api/layout')['hash']
+
+
+def test_replay_of_the_bag_reaches_its_last_frame(console, page):
+    status, _ = console.request('/api/pick_lists', 'operator',
+                                {'id': 'for-the-bag', 'skus': console.skus[:2]})
+    assert status == 202
+    open_page(page, console, 'viewer')
+    page.wait_for_function(
+        """() => window.darkstore.state.lists.some((l) => l.id === 'for-the-bag'
+        && ['COMPLETED', 'REJECTED'].includes(l.state))""", timeout=30000)
+    page.wait_for_timeout(500)  # the recorder flushes every 0.2 s
+    page.click('#tab-replay')
+    page.wait_for_function("document.querySelectorAll('#bag-select option').length > 0",
+                           timeout=10000)
+    page.select_option('#bag-select', 'live')
+    page.click('#bag-open')
+    page.wait_for_function('window.darkstore.replay && window.darkstore.replay.data',
+                           timeout=60000)
+    count = page.evaluate('window.darkstore.replay.data.frames.length')
+    assert count > 10
+    page.fill('#speed', '200')
+    page.click('#play')
+    page.wait_for_function('window.darkstore.replay.ended', timeout=60000)
+    assert page.evaluate('window.darkstore.replay.index') == count - 1
+    assert page.text_content('#frame-label').endswith(f'frame {count}/{count}')
+    last = page.evaluate('window.darkstore.replay.data.frames.at(-1).state')
+    drawn = json.loads(page.get_attribute('#store', 'data-robots'))
+    assert drawn == [[r['id'], r['row'], r['col']] for r in last['robots']]
+    ids = page.eval_on_selector_all('#queue tbody tr', 'rows => rows.map((r) => r.dataset.id)')
+    assert 'for-the-bag' in ids  # the last pick-list is in the bag's last frame
+    page.evaluate("""() => { const t = document.getElementById('timeline'); t.value = '0';
+        t.dispatchEvent(new Event('input')); }""")
+    assert page.evaluate('window.darkstore.replay.index') == 0
