@@ -94,6 +94,13 @@ class ConsoleGraph:
 
     def start(self, timeout: float = 90.0) -> None:
         """Start the graph and the console; wait until the console shows layout and robot."""
+        try:
+            self._start(timeout)
+        except BaseException:
+            self.stop()
+            raise
+
+    def _start(self, timeout: float) -> None:
         self.graph.start()
         if not self.graph.wait_ready(timeout=timeout):
             raise RuntimeError(f'graph not ready; logs in {self.work / "logs"}')

@@ -48,9 +48,9 @@ def layout_msg(layout, layout_hash='h1'):
                            method=doc['method'], objective=0.0)
 
 
-def robot_state(t, row, col, seq, active='', result=1, steps=0, robot_id=''):
+def robot_state(t, row, col, seq, active='', result=1, steps=0, robot_id='', coll=0):
     return SimpleNamespace(header=stamp(t), robot_id=robot_id, row=row, col=col, steps=steps,
-                           collisions=0, active_pick_list=active, picked_skus=[],
+                           collisions=coll, active_pick_list=active, picked_skus=[],
                            remaining_skus=[], last_move_seq=seq, last_move_result=result,
                            layout_hash='h1')
 
@@ -68,21 +68,22 @@ def test_state_follows_robot_lists_and_figures():
     assert st.layout['rows'] == 13 and len(st.layout['slots']) > 0
     st.on_status(status(100.0, 'a', 0), 0)  # ACCEPTED
     st.on_robot_state('/robot_state', robot_state(100.0, 0, 6, 0), 0)
-    # The first move lands 200 ms after ACCEPTED; the second is blocked.
-    st.on_robot_state('/robot_state', robot_state(100.2, 1, 6, 1, active='a'), 0)
-    st.on_robot_state('/robot_state', robot_state(100.3, 1, 6, 2, active='a', result=2), 0)
-    st.on_robot_state('/robot_state', robot_state(100.4, 2, 6, 3, active='a'), 0)
+    # The first move lands 200 ms after ACCEPTED; the second is blocked; the console
+    # missed the sample of the third, the fourth counts both.
+    st.on_robot_state('/robot_state', robot_state(100.2, 1, 6, 1, 'a', steps=1), 0)
+    st.on_robot_state('/robot_state', robot_state(100.3, 1, 6, 2, 'a', 2, steps=1, coll=1), 0)
+    st.on_robot_state('/robot_state', robot_state(100.5, 3, 6, 4, 'a', steps=3, coll=1), 0)
     st.on_status(status(101.0, 'a', 3), 0)  # COMPLETED
     st.on_status(status(101.1, 'a', 2), 0)  # a late IN_PROGRESS never reopens it
     snap = st.snapshot()
     robot = snap['robots'][0]
-    assert (robot['id'], robot['row'], robot['col']) == ('robot', 2, 6)
-    assert robot['trail'] == [[0, 6], [1, 6], [2, 6]]
+    assert (robot['id'], robot['row'], robot['col']) == ('robot', 3, 6)
+    assert robot['trail'] == [[0, 6], [1, 6], [3, 6]]
     assert snap['lists'][0]['state'] == 'COMPLETED'
     assert snap['counts']['COMPLETED'] == 1 and snap['counts']['ACCEPTED'] == 0
     charts = snap['charts']
     assert charts['latency'][-1][1] == pytest.approx(200.0, abs=1)
-    assert charts['blocked'][-1][1] == pytest.approx(1 / 3, abs=1e-3)
+    assert charts['blocked'][-1][1] == pytest.approx(1 / 4, abs=1e-3)
     assert charts['throughput'][-1][1] == pytest.approx(6.0)  # 1 in a 10 s window
 
 

@@ -45,8 +45,9 @@ from darkstore_sim.qos import COMMANDS, LATCHED, TOPICS
 WATCHED = {**TOPICS, 'fleet_state': ('darkstore_msgs/msg/FleetState', COMMANDS)}
 """Topics (base names) the console subscribes to, in any namespace, with type and QoS."""
 
-LIVE_DEPTH = 100
-"""Reader queue of the high-rate topics: the console wants the latest, not every sample."""
+LIVE_DEPTH = 10
+"""Reader queue of the high-rate topics: the console wants the newest sample, never a
+backlog (a slow console skips samples; the state model counts moves from counters)."""
 
 
 def message_class(msgtype: str) -> Any:

@@ -9,8 +9,9 @@ imports rclpy, so it is tested with a fake backend as well as with the graph.
 
 Live updates: each WebSocket client gets the layout when it connects or
 changes, and the latest state at most ``rate`` times a second, only when
-something changed. A slow client is sent less often, never a backlog: the
-state is rendered once per change and every client takes the newest one.
+something changed, and only after it acknowledged (``ack``) the previous one.
+A slow client is sent less often, never a backlog: the state is rendered once
+per change and every client takes the newest one.
 
 Routes (a token is ``Authorization: Bearer <token>``; the WebSocket takes
 ``?token=`` as browsers cannot set headers on it):
@@ -56,6 +57,8 @@ from darkstore_console.state import ConsoleState
 from darkstore_console.uploads import new_upload_dir, safe_file_name, validate_upload
 
 MAX_ID_LENGTH = 128
+ACK_TIMEOUT = 5.0
+"""Seconds to wait for a page's ``ack`` before sending it the newest state anyway."""
 
 
 class BackendError(Exception):
@@ -201,6 +204,7 @@ class ConsoleServer:
             snap['audit'] = list(self.audit.recent)[-25:][::-1]
             snap['jobs'] = list(self.jobs)[::-1]
             snap['type'] = 'state'
+            snap['rendered'] = time.time()
             self._cache = (key, json.dumps(snap, separators=(',', ':')))
         return self._cache[1]
 
@@ -214,20 +218,30 @@ class ConsoleServer:
         await ws.prepare(request)
         event = asyncio.Event()
         event.set()
+        acked = asyncio.Event()
+        acked.set()
         self._clients.add(event)
         period = 1.0 / self.config.rate
-        sender = asyncio.ensure_future(self._send_loop(ws, who, event, period))
+        sender = asyncio.ensure_future(self._send_loop(ws, who, event, acked, period))
         try:
             async for msg in ws:
                 if msg.type == WSMsgType.ERROR:
                     break
+                if msg.type == WSMsgType.TEXT and msg.data == 'ack':
+                    acked.set()
         finally:
             self._clients.discard(event)
             sender.cancel()
         return ws
 
     async def _send_loop(self, ws: web.WebSocketResponse, who: Principal,
-                         event: asyncio.Event, period: float) -> None:
+                         event: asyncio.Event, acked: asyncio.Event, period: float) -> None:
+        """Send the newest state when it changed, at most once per ``period``.
+
+        One state message is in flight at a time: the page answers ``ack`` when it
+        has drawn one, and only then gets the next (the newest, whatever came in
+        between), so neither socket buffers nor the page's event queue fill up.
+        """
         sent_layout = None
         sent_key = None
         await ws.send_str(json.dumps({'type': 'hello', 'who': who.label, 'role': who.role,
@@ -235,6 +249,10 @@ class ConsoleServer:
         try:
             while not ws.closed:
                 await event.wait()
+                try:
+                    await asyncio.wait_for(acked.wait(), ACK_TIMEOUT)
+                except asyncio.TimeoutError:
+                    pass  # a page that never acks (an old one) still gets one a while
                 event.clear()
                 started = time.monotonic()
                 layout = self.state.layout
@@ -245,6 +263,7 @@ class ConsoleServer:
                 text = self.state_text()
                 if self._cache[0] != sent_key:
                     sent_key = self._cache[0]
+                    acked.clear()
                     await ws.send_str(text)
                     self.sent += 1
                 await asyncio.sleep(max(0.0, period - (time.monotonic() - started)))

@@ -15,9 +15,9 @@ Figures on the page:
 
 * throughput: pick-lists COMPLETED per minute, over the last ``window_s`` seconds;
 * first-move latency: from a pick-list's ACCEPTED status to the first
-  ``robot_state`` that shows a move applied for it (milliseconds);
-* blocked share: of the moves applied in the window, the share the twin
-  refused (``RESULT_COLLISION``: a shelf, a wall or another robot in the way).
+  ``robot_state`` that shows a move made for it (milliseconds);
+* blocked share: of the moves made in the window, the share the twin refused
+  (``RobotState.collisions``: a shelf, a wall or another robot in the way).
 """
 
 from __future__ import annotations
@@ -166,21 +166,28 @@ class ConsoleState:
         if not robot.trail or robot.trail[-1] != cell:
             robot.trail.append(cell)
         robot.row, robot.col = cell
-        robot.active = str(msg.active_pick_list)
-        robot.steps, robot.collisions = int(msg.steps), int(msg.collisions)
+        active = str(msg.active_pick_list)
+        steps, collisions = int(msg.steps), int(msg.collisions)
+        # Counters run per pick-list: the deltas count every move even when the console
+        # skipped a sample (its reader keeps only the newest few).
+        if active != robot.active:
+            d_moves, d_blocked = steps + collisions, collisions
+        else:
+            d_moves = max(0, steps + collisions - robot.steps - robot.collisions)
+            d_blocked = max(0, collisions - robot.collisions)
+        if active and d_moves:
+            bucket = self._bucket(t)
+            bucket.moves += d_moves
+            bucket.blocked += d_blocked
+            started = self._accepted_at.pop(active, None)
+            if started is not None:
+                bucket.latencies.append(max(0.0, t - started) * 1e3)
+        robot.active, robot.steps, robot.collisions = active, steps, collisions
         robot.picked = [int(s) for s in msg.picked_skus]
         robot.remaining = [int(s) for s in msg.remaining_skus]
         robot.stamp = t
-        seq = int(msg.last_move_seq)
+        robot.last_seq = int(msg.last_move_seq)
         collided = int(msg.last_move_result) == RESULT_COLLISION
-        if seq != robot.last_seq and robot.last_seq >= 0 and seq > 0:
-            bucket = self._bucket(t)
-            bucket.moves += 1
-            bucket.blocked += int(collided)
-            started = self._accepted_at.pop(robot.active, None)
-            if started is not None:
-                bucket.latencies.append(max(0.0, t - started) * 1e3)
-        robot.last_seq = seq
         robot.mode = ('IDLE' if not robot.active else 'BLOCKED' if collided else 'MOVING')
         self._touch(t)
 

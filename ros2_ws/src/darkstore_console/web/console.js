@@ -13,7 +13,7 @@
   const view = {
     mode: 'live', token: '', role: '', who: '', layout: null, state: null,
     layouts: {}, robotIndex: {}, cell: 0, ox: 0, oy: 0,
-    lag: [], received: 0, lastStamp: {}, replay: null,
+    lag: [], lagServer: [], received: 0, lastStamp: {}, replay: null,
   };
   window.darkstore = view;
 
@@ -332,14 +332,17 @@
         const now = Date.now() / 1000;
         for (const rb of msg.robots) {
           if (rb.stamp && view.lastStamp[rb.id] !== rb.stamp) {
+            // Update lag: robot_state stamp -> this page (and -> the server's rendering).
             view.lastStamp[rb.id] = rb.stamp;
-            if (view.lag.length >= 20000) view.lag.shift();
+            if (view.lag.length >= 20000) { view.lag.shift(); view.lagServer.shift(); }
             view.lag.push(now - rb.stamp);
+            view.lagServer.push(msg.rendered - rb.stamp);
           }
         }
         view.received++;
         view.state = msg;
         if (view.mode === 'live') render(view.state, view.layout);
+        ws.send('ack');  // drawn: the server may send the next (the newest) state
       }
     };
   }
