@@ -37,16 +37,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / 'tests'))  # the DDS and browser helpers live with the tests
 sys.path.insert(0, str(ROOT / 'ros2_ws' / 'src' / 'darkstore_console'))
 
-from console_harness import ConsoleGraph, launch_chromium  # noqa: E402
-from darkstore_msgs.msg import PickList, PickListStatus  # noqa: E402
+from console_harness import ConsoleGraph, launch_chromium, Load  # noqa: E402
 import numpy as np  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 from ros_harness import RosClient  # noqa: E402
 
-from darkstore_sim.qos import COMMANDS, STATUS  # noqa: E402
-
-FINAL = (PickListStatus.STATE_REJECTED, PickListStatus.STATE_COMPLETED,
-         PickListStatus.STATE_FAILED, PickListStatus.STATE_CANCELLED)
 CLK = os.sysconf('SC_CLK_TCK')
 
 
@@ -62,48 +57,6 @@ def rss_mb(pid: int) -> float:
         if line.startswith('VmRSS:'):
             return int(line.split()[1]) / 1024
     return float('nan')
-
-
-class Load:
-    """Keeps ``outstanding`` pick-lists open on the picker."""
-
-    def __init__(self, client: RosClient, skus: list[int], outstanding: int) -> None:
-        self.client = client
-        self.skus = skus
-        self.outstanding = outstanding
-        self.open: set[str] = set()
-        self.sent = self.completed = 0
-        self.rng = np.random.default_rng(7)
-        client.node.create_subscription(PickListStatus, 'pick_list_status', self.on_status,
-                                        STATUS)
-        self.pub = client.node.create_publisher(PickList, 'pick_list', COMMANDS)
-
-    def on_status(self, msg: PickListStatus) -> None:
-        """Close a pick-list at its final status."""
-        if msg.state in FINAL and msg.pick_list_id in self.open:
-            self.open.discard(msg.pick_list_id)
-            self.completed += msg.state == PickListStatus.STATE_COMPLETED
-
-    def top_up(self) -> None:
-        """Publish pick-lists until ``outstanding`` are open."""
-        while len(self.open) < self.outstanding:
-            pid = f'bench-{self.sent}'
-            k = int(self.rng.integers(3, 9))
-            skus = [int(s) for s in self.rng.choice(self.skus, size=k, replace=False)]
-            self.pub.publish(PickList(id=pid, skus=skus))
-            self.open.add(pid)
-            self.sent += 1
-
-    def run_for(self, seconds: float, every: float = 5.0, sample=None) -> None:
-        """Spin and top up for ``seconds``; call ``sample()`` every ``every`` seconds."""
-        end = time.monotonic() + seconds
-        next_sample = time.monotonic()
-        while time.monotonic() < end:
-            self.top_up()
-            self.client.executor.spin_once(timeout_sec=0.01)
-            if sample is not None and time.monotonic() >= next_sample:
-                sample()
-                next_sample += every
 
 
 def pct(values: list[float], q: float) -> float:

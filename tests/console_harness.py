@@ -52,11 +52,16 @@ def launch_chromium(playwright: Any) -> Any:
 
 
 class ConsoleGraph:
-    """Slotting, sim, picker (and recorder) plus the console, on a domain of their own."""
+    """Slotting, sim, picker (and recorder) plus the console, on a domain of their own.
+
+    The store is ``default_layout()``, or with ``slot_generated`` what the slotting
+    node makes of generated orders (ABC classes and frequencies to look at).
+    """
 
     def __init__(self, work: Path, policy: str = 'optimal', record: bool = True,
                  overrides: dict[str, dict[str, object]] | None = None,
-                 console_params: dict[str, object] | None = None) -> None:
+                 console_params: dict[str, object] | None = None,
+                 slot_generated: bool = False) -> None:
         from darkstore_console.auth import TokenStore
 
         from darkstore_cli.graph import Graph
@@ -69,8 +74,11 @@ class ConsoleGraph:
         self.skus = layout.skus
         self.bag_dir = self.work / 'bags'
         self.bag = self.bag_dir / 'live'
-        params = {'slotting_node': {'layout_file': str(layout.save(self.work / 'layout.json')),
-                                    'time_limit': 2.0},
+        self.slot_generated = slot_generated
+        slotting: dict[str, object] = {'time_limit': 2.0}
+        if not slot_generated:  # else the parameter file's '' (slot generated orders)
+            slotting['layout_file'] = str(layout.save(self.work / 'layout.json'))
+        params = {'slotting_node': slotting,
                   'picker_node': {'policy': policy},
                   'recorder_node': {'bag_path': str(self.bag), 'flush_period': 0.2}}
         for node, values in (overrides or {}).items():
@@ -121,6 +129,9 @@ class ConsoleGraph:
                 time.sleep(0.2)
                 continue
             if state['layout_hash'] and state['robots']:
+                if self.slot_generated:
+                    self.skus = [s['sku'] for s in self.get('/api/layout')['slots']
+                                 if s['sku'] is not None]
                 return
             time.sleep(0.2)
         raise RuntimeError(f'console never showed layout and robot: {self.log()[-2000:]}')
@@ -168,3 +179,54 @@ class ConsoleGraph:
                 os.killpg(self.console.pid, 9)
                 self.console.wait(timeout=5)
         self.graph.stop()
+
+
+class Load:
+    """Keeps ``outstanding`` random pick-lists (3-8 items) open on the picker."""
+
+    def __init__(self, client: Any, skus: list[int], outstanding: int) -> None:
+        from darkstore_msgs.msg import PickList, PickListStatus
+        import numpy as np
+
+        from darkstore_sim.qos import COMMANDS, STATUS
+
+        self.final = (PickListStatus.STATE_REJECTED, PickListStatus.STATE_COMPLETED,
+                      PickListStatus.STATE_FAILED, PickListStatus.STATE_CANCELLED)
+        self.completed_state = PickListStatus.STATE_COMPLETED
+        self.msg = PickList
+        self.client = client
+        self.skus = skus
+        self.outstanding = outstanding
+        self.open: set[str] = set()
+        self.sent = self.completed = 0
+        self.rng = np.random.default_rng(7)
+        client.node.create_subscription(PickListStatus, 'pick_list_status', self.on_status,
+                                        STATUS)
+        self.pub = client.node.create_publisher(PickList, 'pick_list', COMMANDS)
+
+    def on_status(self, msg: Any) -> None:
+        """Close a pick-list at its final status."""
+        if msg.state in self.final and msg.pick_list_id in self.open:
+            self.open.discard(msg.pick_list_id)
+            self.completed += msg.state == self.completed_state
+
+    def top_up(self) -> None:
+        """Publish pick-lists until ``outstanding`` are open."""
+        while len(self.open) < self.outstanding:
+            pid = f'bench-{self.sent}'
+            k = int(self.rng.integers(3, 9))
+            skus = [int(s) for s in self.rng.choice(self.skus, size=k, replace=False)]
+            self.pub.publish(self.msg(id=pid, skus=skus))
+            self.open.add(pid)
+            self.sent += 1
+
+    def run_for(self, seconds: float, every: float = 5.0, sample=None) -> None:
+        """Spin and top up for ``seconds``; call ``sample()`` every ``every`` seconds."""
+        end = time.monotonic() + seconds
+        next_sample = time.monotonic()
+        while time.monotonic() < end:
+            self.top_up()
+            self.client.executor.spin_once(timeout_sec=0.01)
+            if sample is not None and time.monotonic() >= next_sample:
+                sample()
+                next_sample += every

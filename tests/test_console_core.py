@@ -87,6 +87,19 @@ def test_state_follows_robot_lists_and_figures():
     assert charts['throughput'][-1][1] == pytest.approx(6.0)  # 1 in a 10 s window
 
 
+def test_first_move_latency_does_not_count_queueing():
+    st = ConsoleState(window_s=5, history_s=10)
+    st.on_status(status(100.0, 'a', 0), 0)
+    st.on_status(status(100.1, 'b', 0), 0)  # queued behind 'a'
+    st.on_robot_state('/robot_state', robot_state(100.0, 0, 6, 0), 0)
+    st.on_robot_state('/robot_state', robot_state(100.03, 1, 6, 1, 'a', steps=1), 0)
+    st.on_status(status(102.0, 'a', 3), 0)
+    st.on_robot_state('/robot_state', robot_state(102.04, 0, 5, 2, 'b', steps=1), 0)
+    lat = [b.latencies for b in st._buckets.values() if b.latencies]
+    assert [round(x) for xs in lat for x in xs] == [30, 40]
+    assert st.charts()['throughput'][0][0] == 100  # the series start with the data
+
+
 def test_fleet_modes_win_and_namespaced_robots_are_named():
     st = ConsoleState()
     st.on_robot_state('/robot_state', robot_state(5, 3, 3, 1), 0)

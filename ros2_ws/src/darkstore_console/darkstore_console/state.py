@@ -14,8 +14,10 @@ are the charts of the live run; a zero stamp falls back to the receive time.
 Figures on the page:
 
 * throughput: pick-lists COMPLETED per minute, over the last ``window_s`` seconds;
-* first-move latency: from a pick-list's ACCEPTED status to the first
-  ``robot_state`` that shows a move made for it (milliseconds);
+* first-move latency: from the moment a robot could start a pick-list (its
+  ACCEPTED status, or the final status of the robot's previous pick-list if
+  that came later: queueing is not latency) to the first ``robot_state`` that
+  shows a move made for it (milliseconds);
 * blocked share: of the moves made in the window, the share the twin refused
   (``RobotState.collisions``: a shelf, a wall or another robot in the way).
 """
@@ -82,6 +84,7 @@ class RobotView:
     stamp: float = 0.0
     last_seq: int = -1
     fleet_mode: str | None = None
+    previous: str = ''
 
     def to_dict(self) -> dict[str, Any]:
         """Return the JSON form."""
@@ -121,6 +124,7 @@ class ConsoleState:
         self.diagnostics: dict[str, dict[str, Any]] = {}
         self.fleet: dict[str, Any] | None = None
         self._accepted_at: dict[str, float] = {}
+        self._finished_at: dict[str, float] = {}
         self._buckets: OrderedDict[int, _Bucket] = OrderedDict()
 
     # ------------------------------------------------------------- input
@@ -172,6 +176,8 @@ class ConsoleState:
         # skipped a sample (its reader keeps only the newest few).
         if active != robot.active:
             d_moves, d_blocked = steps + collisions, collisions
+            if robot.active:
+                robot.previous = robot.active
         else:
             d_moves = max(0, steps + collisions - robot.steps - robot.collisions)
             d_blocked = max(0, collisions - robot.collisions)
@@ -181,6 +187,8 @@ class ConsoleState:
             bucket.blocked += d_blocked
             started = self._accepted_at.pop(active, None)
             if started is not None:
+                # From when the robot was free for it: accepted, and its previous one ended.
+                started = max(started, self._finished_at.get(robot.previous, started))
                 bucket.latencies.append(max(0.0, t - started) * 1e3)
         robot.active, robot.steps, robot.collisions = active, steps, collisions
         robot.picked = [int(s) for s in msg.picked_skus]
@@ -229,6 +237,9 @@ class ConsoleState:
             self._accepted_at[pid] = t
         if state in FINAL_STATES:
             self._accepted_at.pop(pid, None)
+            self._finished_at[pid] = t
+            while len(self._finished_at) > self.max_lists:
+                self._finished_at.pop(next(iter(self._finished_at)))
             if state == 'COMPLETED':
                 self._bucket(t).completed += 1
         entry.update({'state': state, 'robot': str(msg.robot_id), 'steps': int(msg.steps),
@@ -258,15 +269,19 @@ class ConsoleState:
 
     # ------------------------------------------------------------ output
     def charts(self) -> dict[str, list[list[float | None]]]:
-        """Return the three series ``[t, value]`` over the last ``history_s`` seconds."""
+        """Return the three series ``[t, value]`` over the last ``history_s`` seconds.
+
+        The series start at the first second with data; each value covers the
+        ``window_s`` seconds up to its time.
+        """
         if not self._buckets:
             return {'throughput': [], 'latency': [], 'blocked': []}
         end = int(math.floor(self.now))
         win = int(self.window_s)
-        keys = range(end - self.history_s + 1, end + 1)
+        first = max(end - self.history_s + 1, next(iter(self._buckets)))
+        keys = range(first, end + 1)
         empty = _Bucket()
-        per = [self._buckets.get(k, empty) for k in range(end - self.history_s - win + 1,
-                                                          end + 1)]
+        per = [self._buckets.get(k, empty) for k in range(first - win, end + 1)]
         out: dict[str, list[list[float | None]]] = {'throughput': [], 'latency': [],
                                                     'blocked': []}
         for i, k in enumerate(keys):

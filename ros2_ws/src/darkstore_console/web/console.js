@@ -99,7 +99,10 @@
         ctx.beginPath();
         rb.trail.forEach((p, i) => {
           const [x, y] = cellCenter(p[0], p[1]);
-          if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+          const q = rb.trail[i - 1];
+          // A gap (samples the console skipped at full speed) is left open, not drawn across.
+          if (i === 0 || Math.abs(p[0] - q[0]) + Math.abs(p[1] - q[1]) > 1) ctx.moveTo(x, y);
+          else ctx.lineTo(x, y);
         });
         ctx.stroke();
         ctx.globalAlpha = 1;
