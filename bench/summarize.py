@@ -222,6 +222,31 @@ def _spread(samples: list[dict[str, float]]) -> str:
     return f'{max(max(x[n] for x in samples) - min(x[n] for x in samples) for n in names):.1f}'
 
 
+def console(d: dict) -> list[str]:
+    """Render ``console.json`` (bench/bench_console.py)."""
+    cmd = d.get('command', 'bench/bench_console.py').replace(
+        str(Path(__file__).resolve().parents[1]), '.')
+    pl, mem = d['pick_lists'], d['memory']
+    out = [f'### The web console (`python {cmd}` → `console.json`)', '',
+           f'{d["seconds"]:.0f} s against the graph at full speed (optimal router, '
+           f'{d["outstanding"]} pick-lists kept open: {pl["sent"]:,} sent, {pl["completed"]:,} '
+           f'completed), the console capped at {d["rate_cap_per_page"]:.0f} updates/s per page; '
+           'the first half with one headless Chromium page open, the second with '
+           f'{d["phases"][-1]["pages"]}. Lag is a `robot_state` header stamp → the page '
+           'receiving the update that carries it.', '',
+           '| pages | lag p50 | lag p95 | lag max | stamp → server render p50 / p95 | '
+           'updates/s per page | graph moves/s | console CPU (share of one core) |',
+           '|---|---|---|---|---|---|---|---|']
+    for ph in d['phases']:
+        out.append(f'| {ph["pages"]} | {ph["lag_ms_p50"]:.1f} ms | {ph["lag_ms_p95"]:.1f} ms | '
+                   f'{ph["lag_ms_max"]:.0f} ms | {ph["to_server_render_ms_p50"]:.1f} / '
+                   f'{ph["to_server_render_ms_p95"]:.1f} ms | '
+                   f'{ph["updates_per_s_per_page_mean"]:.1f} | {ph["moves_per_s"]:.0f} | '
+                   f'{100 * ph["server_cpu_share_of_one_core"]:.0f} % |')
+    out += ['', f'Console memory (RSS, every 5 s): {mem["start_mb"]:.0f} MB at the start, '
+                f'{mem["end_mb"]:.0f} MB at the end, {mem["max_mb"]:.0f} MB at most '
+                f'({len(mem["samples"])} samples).']
+    return out
 
 BEGIN, END = '<!-- figures:begin -->', '<!-- figures:end -->'
 README = Path(__file__).resolve().parents[1] / 'README.md'
@@ -231,7 +256,7 @@ def render() -> str:
     """Return the Markdown of every benchmark's figures."""
     parts = []
     for name, fn in (('slotting', slotting), ('sim', sim), ('picker', picker),
-                     ('graph', graph), ('fleet', fleet)):
+                     ('graph', graph), ('fleet', fleet), ('console', console)):
         data = _load(name)
         if data is None:
             parts.append(f'(`bench/results/{name}.json` missing: run `make bench`)')

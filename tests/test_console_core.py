@@ -4,6 +4,7 @@
 
 import asyncio
 import json
+import os
 from pathlib import Path
 import sys
 from types import SimpleNamespace
@@ -368,3 +369,56 @@ def test_layout_view_marks_every_slot():
 def test_server_config_is_checked(tmp_path):
     with pytest.raises(ValueError, match='rate'):
         ServerConfig(state_dir=tmp_path, bag_dir=tmp_path, web_dir=WEB, rate=0)
+
+
+# ------------------------------------------------------- package, layout file
+PKG = ROOT / 'ros2_ws' / 'src' / 'darkstore_console'
+
+
+def _layout_topics(doc) -> set[str]:
+    """Every topic a Foxglove layout file names."""
+    found: set[str] = set()
+    for config in doc['configById'].values():
+        found.update(config.get('topics', {}))
+        for key in ('topicPath', 'topicToRender'):
+            if key in config:
+                found.add(config[key])
+        for path in config.get('paths', []):
+            found.add(path['value'].split('.')[0])
+    return found
+
+
+def test_the_foxglove_layout_names_only_our_topics():
+    pytest.importorskip('rclpy')
+    from darkstore_console.console_node import WATCHED
+
+    doc = json.loads((PKG / 'foxglove' / 'darkstore_layout.json').read_text())
+    topics = _layout_topics(doc)
+    assert {'/layout', '/robot_state', '/pick_list_status'} - topics == {'/layout'}
+    assert all(t.lstrip('/') in WATCHED for t in topics), topics
+
+
+def test_the_console_package_is_installed_for_ros2_run():
+    install = ROOT / 'ros2_ws' / 'install' / 'darkstore_console'
+    if not install.is_dir():
+        pytest.fail('workspace not built: run `make setup`')
+    exe = install / 'lib' / 'darkstore_console' / 'console_node'
+    assert exe.is_file() and os.access(exe, os.X_OK)
+    share = install / 'share' / 'darkstore_console'
+    for name in ('web/index.html', 'web/console.js', 'web/console.css',
+                 'foxglove/darkstore_layout.json', 'package.xml'):
+        assert (share / name).is_file(), name
+    marker = install / 'share' / 'ament_index' / 'resource_index' / 'packages'
+    assert (marker / 'darkstore_console').is_file()
+
+
+
+def test_the_page_loads_nothing_from_another_host():
+    import re
+
+    html = (PKG / 'web' / 'index.html').read_text()
+    refs = re.findall(r'(?:src|href)="([^"]+)"', html)
+    assert refs and all(r.startswith('/static/') for r in refs), refs
+    for name in ('console.js', 'console.css'):
+        text = (PKG / 'web' / name).read_text()
+        assert not re.search(r'https?://|url\(', text), name
