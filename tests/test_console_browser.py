@@ -148,12 +148,29 @@ def test_refused_requests_say_why(console, page):
     assert other.text_content('#login-error') == 'unknown token'
 
 
-def test_cancel_and_pause_go_through_the_picker_services(console):
+def test_pause_and_cancel_from_the_page_go_through_the_picker(console, page):
+    open_page(page, console, 'operator')
+    page.click('#robots tr[data-id="robot"] button.pause')
+    page.wait_for_function("document.getElementById('pick-result').textContent === '200: paused'",
+                           timeout=10000)
+    page.wait_for_selector('#robots tr[data-id="robot"] button.pause:text("resume")')
+    page.fill('#pick-skus', ' '.join(str(s) for s in console.skus[6:8]))
+    page.fill('#pick-id', 'to-cancel')
+    page.click('#pick-form button[type=submit]')
+    row = '#queue tr[data-id="to-cancel"]'
+    page.wait_for_selector(f'{row} td.state:text("ACCEPTED")', timeout=10000)
+    page.wait_for_timeout(500)
+    assert page.text_content(f'{row} td.state') == 'ACCEPTED'  # paused: it waits
+    page.click(f'{row} button')
+    page.wait_for_selector(f'{row} td.state:text("CANCELLED")', timeout=10000)
+    assert 'CANCELLED' in page.text_content(f'{row} td.reason')
+    page.click('#robots tr[data-id="robot"] button.pause')
+    page.wait_for_selector('#robots tr[data-id="robot"] button.pause:text("pause")')
     status, body = console.request('/api/pick_lists/nope/cancel', 'operator', {})
-    assert status == 503 and body['error'] == 'the picker offers no cancel_pick_list service'
-    status, body = console.request('/api/robots/pause', 'operator',
-                                   {'robot_id': '', 'paused': True})
-    assert status == 503 and body['error'] == 'the picker offers no set_robot_paused service'
+    assert status == 409 and body['message'] == "no open pick-list 'nope'"
+    actions = [(e['who'], e['action']) for e in console.get('/api/audit', 'viewer')]
+    for action in ('pause robot', 'cancel pick-list', 'resume robot'):
+        assert ('test-operator', action) in actions
 
 
 def test_an_upload_reslots_and_the_drawing_changes(console, page, tmp_path):

@@ -20,7 +20,7 @@
   <exec_depend>darkstore_slotting</exec_depend>
   <exec_depend>darkstore_bag</exec_depend>
   <exec_depend>python3-aiohttp</exec_depend>
-  <!-- foxglove-sdk has no rosdep key: pip install foxglove-sdk (pinned in requirements.lock) -->
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -42,8 +42,10 @@ from darkstore_console.replay import KINDS
 from darkstore_console.server import BackendError, ConsoleServer, ServerConfig
 from darkstore_sim.qos import COMMANDS, LATCHED, TOPICS
 
-WATCHED = {**TOPICS, 'fleet_state': ('darkstore_msgs/msg/FleetState', COMMANDS)}
-"""Topics (base names) the console subscribes to, in any namespace, with type and QoS."""
+KNOWN = {**TOPICS, 'fleet_state': ('darkstore_msgs/msg/FleetState', COMMANDS)}
+"""Topics the console subscribes to at once (relative, or absolute as ``/diagnostics``)."""
+WATCHED = {name.rsplit('/', 1)[-1]: entry for name, entry in KNOWN.items()}
+"""The same by base name: found in any namespace by discovery, with type and QoS."""
 
 LIVE_DEPTH = 10
 """Reader queue of the high-rate topics: the console wants the newest sample, never a
@@ -120,7 +122,7 @@ class ConsoleNode(Node):
     def start(self, loop: asyncio.AbstractEventLoop, server: ConsoleServer) -> None:
         """Hand messages to ``server`` on ``loop`` from now on; begin discovery."""
         self.loop, self.server = loop, server
-        for name, (msgtype, _) in WATCHED.items():
+        for name, (msgtype, _) in KNOWN.items():
             self.subscribe(self.resolve_topic_name(name), msgtype)
         self.discover()
         self.create_timer(float(self.get_parameter('discovery_period').value), self.discover)
@@ -140,7 +142,7 @@ class ConsoleNode(Node):
             return
         base = topic.rsplit('/', 1)[-1]
         profile = WATCHED[base][1]
-        if profile is COMMANDS:
+        if profile is COMMANDS:  # deep for lossless commands; the console wants the newest
             profile = QoSProfile(depth=LIVE_DEPTH, history=COMMANDS.history,
                                  reliability=COMMANDS.reliability,
                                  durability=COMMANDS.durability)

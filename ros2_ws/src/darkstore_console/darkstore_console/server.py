@@ -148,6 +148,8 @@ class ConsoleServer:
         self.tokens = TokenStore(config.state_dir / 'tokens.json')
         self.audit = AuditLog(config.state_dir / 'audit.jsonl')
         self.jobs: deque[dict[str, Any]] = deque(maxlen=10)
+        self.paused: dict[str, bool] = {}
+        """Robot -> paused, as this console last set it (the picker publishes no such state)."""
         self.jobs_version = 0
         self._job_ids = itertools.count(1)
         self._clients: set[asyncio.Event] = set()
@@ -203,6 +205,7 @@ class ConsoleServer:
             snap = self.state.snapshot()
             snap['audit'] = list(self.audit.recent)[-25:][::-1]
             snap['jobs'] = list(self.jobs)[::-1]
+            snap['paused'] = dict(self.paused)
             snap['type'] = 'state'
             snap['rendered'] = time.time()
             self._cache = (key, json.dumps(snap, separators=(',', ':')))
@@ -378,6 +381,9 @@ class ConsoleServer:
             return _error(400, str(exc))
         except BackendError as exc:
             return _error(exc.status, exc.reason)
+        if result['success']:
+            self.paused[robot] = doc['paused']
+            self.jobs_version += 1  # the state message carries it
         action = 'pause robot' if doc['paused'] else 'resume robot'
         self.audit.write(who, action, {'robot_id': robot},
                          ('ok: ' if result['success'] else 'refused: ') + result['message'])

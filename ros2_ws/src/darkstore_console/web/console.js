@@ -191,10 +191,13 @@
       cell(tr, `${rb.picked.length}/${rb.picked.length + rb.remaining.length}`);
       const td = cell(tr, '');
       if (view.role !== 'viewer' && view.mode === 'live') {
-        const paused = rb.mode === 'PAUSED';
+        const key = rb.id === 'robot' ? '' : rb.id;
+        const paused = rb.mode === 'PAUSED' || Boolean(state.paused && state.paused[key]);
+        if (paused && rb.mode !== 'PAUSED') tr.querySelector('td.mode').textContent = 'PAUSED';
         const b = document.createElement('button');
+        b.className = 'pause';
         b.textContent = paused ? 'resume' : 'pause';
-        b.onclick = () => act('/api/robots/pause', { robot_id: rb.id === 'robot' ? '' : rb.id, paused: !paused }, $('pick-result'));
+        b.onclick = () => act('/api/robots/pause', { robot_id: key, paused: !paused }, $('pick-result'));
         td.appendChild(b);
       }
       body.appendChild(tr);
