@@ -198,6 +198,10 @@ def test_an_upload_reslots_and_the_drawing_changes(console, page, tmp_path):
     page.wait_for_timeout(300)
     after = page.evaluate("document.getElementById('store').toDataURL()")
     assert after != before
+    job = console.get('/api/state')['jobs'][0]
+    assert job['result']['success'] and job['report']['lines'] == len(lines) - 1
+    # compute_layout's feedback reached the page's job while it ran
+    assert job['progress']['stage'] in ('ingest', 'mine', 'solve', 'search', 'publish')
     names = page.evaluate('window.darkstore.layout.slots.map((s) => s.name)')
     assert 'SKU 1' in names  # the plain CSV names its products 'SKU <id>'
 

@@ -274,8 +274,9 @@ class FakeBackend:
         self.calls.append(('pause', robot_id, paused))
         return {'success': robot_id == '', 'message': 'ok' if robot_id == '' else 'no robot'}
 
-    async def recompute(self, data_dir, fmt, n_skus):
+    async def recompute(self, data_dir, fmt, n_skus, progress=None):
         self.calls.append(('recompute', Path(data_dir).name, fmt, n_skus))
+        progress('solve', 0.5, 12.0)
         return {'success': True, 'message': 'done', 'layout_hash': 'new', 'objective': 1.0,
                 'gap': 0.0}
 
@@ -343,6 +344,7 @@ def test_web_server_roles_limits_and_audit(tmp_path):
                     break
                 await asyncio.sleep(0.02)
             assert server.jobs[-1]['stage'] == 'switched in'
+            assert server.jobs[-1]['progress'] == {'stage': 'solve', 'share': 0.5, 'best': 12.0}
             assert backend.calls[-1][0] == 'recompute' and backend.calls[-1][2] == 'csv'
             r = await client.get('/api/audit', headers=auth('viewer'))
             actions = [(e['who'], e['action']) for e in await r.json()]
@@ -389,7 +391,7 @@ def _layout_topics(doc) -> set[str]:
 
 
 def test_the_foxglove_layout_names_only_our_topics():
-    pytest.importorskip('rclpy')
+    pytest.importorskip('darkstore_msgs.msg')
     from darkstore_console.console_node import WATCHED
 
     doc = json.loads((PKG / 'foxglove' / 'darkstore_layout.json').read_text())

@@ -12,8 +12,10 @@ executor spins in a thread; aiohttp runs on the main thread's loop.
 Operator actions go through the graph's interfaces only: ``pick_list``
 (publish), ``cancel_pick_list`` (``darkstore_msgs/srv/CancelPickList``),
 ``set_robot_paused`` (``darkstore_msgs/srv/SetRobotPaused``) and the slotting
-node's ``recompute_layout`` (``darkstore_msgs/srv/RecomputeLayout``). A service
-nobody offers is answered 503 with the reason.
+node's ``compute_layout`` action (``darkstore_msgs/action/ComputeLayout``, whose
+feedback is the progress shown on the page) or, without it, its ``recompute_layout``
+service (``darkstore_msgs/srv/RecomputeLayout``). A service nobody offers is
+answered 503 with the reason.
 """
 
 from __future__ import annotations
@@ -24,13 +26,15 @@ from pathlib import Path
 import signal
 import threading
 import time
-from typing import Any
+from typing import Any, Callable
 
 from aiohttp import web
+from darkstore_msgs.action import ComputeLayout
 from darkstore_msgs.msg import PickList
 from darkstore_msgs.srv import CancelPickList, RecomputeLayout, SetRobotPaused
 from rcl_interfaces.msg import ParameterDescriptor
 import rclpy
+from rclpy.action import ActionClient
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -117,6 +121,7 @@ class ConsoleNode(Node):
         self.cancel_client = self.create_client(CancelPickList, 'cancel_pick_list')
         self.pause_client = self.create_client(SetRobotPaused, 'set_robot_paused')
         self.recompute_client = self.create_client(RecomputeLayout, 'recompute_layout')
+        self.compute_action = ActionClient(self, ComputeLayout, 'compute_layout')
 
     # ------------------------------------------------------- subscribing
     def start(self, loop: asyncio.AbstractEventLoop, server: ConsoleServer) -> None:
@@ -183,28 +188,31 @@ class ConsoleNode(Node):
         self.pick_pub.publish(msg)
         return f'published on {self.resolve_topic_name("pick_list")} ({readers} readers)'
 
+    @staticmethod
+    def _bridge(future: Any) -> asyncio.Future:
+        """Return an asyncio future of this loop settled when the rclpy ``future`` is."""
+        loop = asyncio.get_running_loop()
+        done: asyncio.Future = loop.create_future()
+
+        def settle() -> None:
+            if done.done():
+                return
+            if future.exception() is not None:
+                done.set_exception(future.exception())
+            else:
+                done.set_result(future.result())
+
+        future.add_done_callback(lambda _: loop.call_soon_threadsafe(settle))
+        return done
+
     async def _call(self, client: Any, request: Any, timeout: float) -> Any:
         if not client.service_is_ready():
             raise BackendError(503, f'the picker offers no {client.srv_name} service'
                                if 'recompute' not in client.srv_name else
                                f'the slotting node offers no {client.srv_name} service')
-        loop = asyncio.get_running_loop()
-        done: asyncio.Future = loop.create_future()
-
-        def finished(future: Any) -> None:
-            def settle() -> None:
-                if done.done():
-                    return
-                if future.exception() is not None:
-                    done.set_exception(future.exception())
-                else:
-                    done.set_result(future.result())
-            loop.call_soon_threadsafe(settle)
-
         future = client.call_async(request)
-        future.add_done_callback(finished)
         try:
-            return await asyncio.wait_for(done, timeout)
+            return await asyncio.wait_for(self._bridge(future), timeout)
         except asyncio.TimeoutError:
             client.remove_pending_request(future)
             raise BackendError(504, f'{client.srv_name} did not answer in {timeout:.0f} s'
@@ -222,11 +230,35 @@ class ConsoleNode(Node):
             robot_id=robot_id, paused=paused), float(self.get_parameter('service_timeout').value))
         return {'success': bool(res.success), 'message': str(res.message)}
 
-    async def recompute(self, data_dir: str, fmt: str, n_skus: int) -> dict[str, Any]:
-        """Call ``recompute_layout``."""
-        res = await self._call(self.recompute_client, RecomputeLayout.Request(
-            data_dir=data_dir, format=fmt, n_skus=n_skus),
-            float(self.get_parameter('reslot_timeout').value))
+    async def recompute(self, data_dir: str, fmt: str, n_skus: int,
+                        progress: Callable[[str, float, float], None] | None = None
+                        ) -> dict[str, Any]:
+        """Slot again: the ``compute_layout`` action (with progress), else ``recompute_layout``."""
+        timeout = float(self.get_parameter('reslot_timeout').value)
+        if not self.compute_action.server_is_ready():
+            res = await self._call(self.recompute_client, RecomputeLayout.Request(
+                data_dir=data_dir, format=fmt, n_skus=n_skus), timeout)
+        else:
+            loop = asyncio.get_running_loop()
+
+            def feedback(msg: Any) -> None:
+                fb = msg.feedback
+                if progress is not None:
+                    loop.call_soon_threadsafe(progress, str(fb.stage), float(fb.progress),
+                                              float(fb.best_objective))
+
+            goal = ComputeLayout.Goal(data_dir=data_dir, format=fmt, n_skus=n_skus)
+            handle = await self._bridge(self.compute_action.send_goal_async(
+                goal, feedback_callback=feedback))
+            if not handle.accepted:
+                raise BackendError(409, 'the slotting node refused the compute_layout goal')
+            try:
+                res = (await asyncio.wait_for(self._bridge(handle.get_result_async()),
+                                              timeout)).result
+            except asyncio.TimeoutError:
+                handle.cancel_goal_async()
+                raise BackendError(504, f'compute_layout did not finish in {timeout:.0f} s'
+                                   ) from None
         return {'success': bool(res.success), 'message': str(res.message),
                 'layout_hash': str(res.layout_hash), 'objective': float(res.objective),
                 'gap': float(res.gap)}

@@ -47,7 +47,7 @@ import json
 from pathlib import Path
 import shutil
 import time
-from typing import Any, Protocol
+from typing import Any, Callable, Protocol
 
 from aiohttp import web, WSMsgType
 
@@ -82,8 +82,10 @@ class Backend(Protocol):
     async def pause(self, robot_id: str, paused: bool) -> dict[str, Any]:
         """Call ``set_robot_paused``; return ``{"success", "message"}``."""
 
-    async def recompute(self, data_dir: str, fmt: str, n_skus: int) -> dict[str, Any]:
-        """Call ``recompute_layout``; return its response fields."""
+    async def recompute(self, data_dir: str, fmt: str, n_skus: int,
+                        progress: Callable[[str, float, float], None] | None = None
+                        ) -> dict[str, Any]:
+        """Slot again from ``data_dir``; ``progress(stage, share, best)`` on the loop thread."""
 
 
 @dataclass
@@ -468,8 +470,12 @@ class ConsoleServer:
 
     async def _reslot(self, job: dict[str, Any], who: Principal, folder: str, fmt: str,
                       n_skus: int) -> None:
+        def progress(stage: str, share: float, best: float) -> None:
+            job['progress'] = {'stage': stage, 'share': round(share, 3), 'best': best}
+            self._job_update(job)
+
         try:
-            result = await self.backend.recompute(folder, fmt, n_skus)
+            result = await self.backend.recompute(folder, fmt, n_skus, progress)
         except BackendError as exc:
             result = {'success': False, 'message': exc.reason}
         job['result'] = result

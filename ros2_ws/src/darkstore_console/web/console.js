@@ -250,6 +250,7 @@
       li.dataset.job = j.id;
       li.dataset.stage = j.stage;
       let text = `#${j.id} ${j.files.join(', ')} (${j.format}) by ${j.who}: ${j.stage}`;
+      if (j.stage === 'slotting' && j.progress) text += ` (${j.progress.stage} ${(100 * j.progress.share).toFixed(0)} %${j.progress.best ? ', best ' + j.progress.best.toFixed(2) : ''})`;
       if (j.report) text += j.report.ok ? ` — ${j.report.lines} order lines, ${j.report.orders} orders, ${j.report.validation.rows_read - j.report.validation.rows_kept} rows skipped` : ` — ${j.report.error}`;
       if (j.result) text += ` — ${j.result.success ? 'layout ' + j.result.layout_hash.slice(0, 12) : j.result.message}`;
       li.textContent = text;
