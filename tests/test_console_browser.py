@@ -110,6 +110,25 @@ def test_the_page_draws_the_robot_where_robot_state_says(console, ros, page):
         f'({said.row}, {said.col})'
 
 
+def test_a_robot_in_another_namespace_is_found_and_drawn(console, ros, page):
+    pub = ros.node.create_publisher(dmsg.RobotState, '/aisle_2/robot_9/robot_state', COMMANDS)
+    layout = console.get('/api/layout')
+    cell = next((r, c) for r, line in enumerate(layout['cells']) for c, ch in enumerate(line)
+                if ch == '.' and r > 3)
+    open_page(page, console, 'viewer')
+
+    def seen():
+        pub.publish(dmsg.RobotState(row=cell[0], col=cell[1]))  # no robot_id: named by topic
+        return any(r['id'] == 'aisle_2/robot_9' for r in console.get('/api/state')['robots'])
+
+    assert ros.spin_until(seen, 15), 'the console did not discover the namespaced robot'
+    page.wait_for_function(
+        "window.darkstore.state.robots.some((r) => r.id === 'aisle_2/robot_9')", timeout=10000)
+    page.wait_for_timeout(200)
+    assert pixel_at(page, *cell) == page.evaluate("window.darkstore.robotColor('aisle_2/robot_9')")
+    ros.node.destroy_publisher(pub)
+
+
 def test_a_pick_list_submitted_from_the_page_completes(console, page):
     open_page(page, console, 'operator')
     assert page.is_visible('#pick-form') and not page.is_visible('#upload-form')

@@ -120,6 +120,7 @@ class ConsoleNode(Node):
         self.pick_pub = self.create_publisher(PickList, 'pick_list', COMMANDS)
         self.cancel_client = self.create_client(CancelPickList, 'cancel_pick_list')
         self.pause_client = self.create_client(SetRobotPaused, 'set_robot_paused')
+        self.robot_pause_clients: dict[str, Any] = {}
         self.recompute_client = self.create_client(RecomputeLayout, 'recompute_layout')
         self.compute_action = ActionClient(self, ComputeLayout, 'compute_layout')
 
@@ -224,9 +225,28 @@ class ConsoleNode(Node):
             pick_list_id=pick_list_id), float(self.get_parameter('service_timeout').value))
         return {'success': bool(res.success), 'message': str(res.message)}
 
+    def pause_client_for(self, robot_id: str) -> Any:
+        """Return the ``set_robot_paused`` client for a robot.
+
+        A robot whose ``robot_state`` comes from a namespace with its own picker
+        (``/<ns>/set_robot_paused`` offered) is paused there; any other robot through
+        the console's own namespace, with its name in the request.
+        """
+        view = self.server.state.robots.get(robot_id) if self.server else None
+        ns = view.topic.rsplit('/', 1)[0] if view is not None else ''
+        name = f'{ns}/set_robot_paused'
+        if not ns or name == self.pause_client.srv_name:
+            return self.pause_client
+        if name not in {n for n, _ in self.get_service_names_and_types()}:
+            return self.pause_client
+        if name not in self.robot_pause_clients:
+            self.robot_pause_clients[name] = self.create_client(SetRobotPaused, name)
+        return self.robot_pause_clients[name]
+
     async def pause(self, robot_id: str, paused: bool) -> dict[str, Any]:
-        """Call ``set_robot_paused``."""
-        res = await self._call(self.pause_client, SetRobotPaused.Request(
+        """Call ``set_robot_paused`` (the robot's own picker's, when it has one)."""
+        client = self.pause_client_for(robot_id)
+        res = await self._call(client, SetRobotPaused.Request(
             robot_id=robot_id, paused=paused), float(self.get_parameter('service_timeout').value))
         return {'success': bool(res.success), 'message': str(res.message)}
 
