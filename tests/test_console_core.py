@@ -424,3 +424,19 @@ def test_the_page_loads_nothing_from_another_host():
     for name in ('console.js', 'console.css'):
         text = (PKG / 'web' / name).read_text()
         assert not re.search(r'https?://|url\(', text), name
+
+
+def test_darkstore_console_create_token_prints_it_once(tmp_path, capsys):
+    from darkstore_cli.console import console_main
+    from darkstore_cli.main import COMMANDS
+
+    assert COMMANDS['console'][:2] == ('darkstore_cli.console', 'console_main')
+    assert console_main(['--state-dir', str(tmp_path), '--create-token', 'operator',
+                         '--label', 'olga']) == 0
+    token = capsys.readouterr().out.strip()
+    assert TokenStore(tmp_path / 'tokens.json').authenticate(token) == \
+        Principal('olga', 'operator')
+    assert console_main(['--state-dir', str(tmp_path), '--create-token', 'operator',
+                         '--label', 'olga']) == 2  # a label is one person
+    with pytest.raises(SystemExit):
+        console_main(['--create-token', 'root'])
