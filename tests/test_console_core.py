@@ -38,7 +38,7 @@ def stamp(t: float) -> SimpleNamespace:
 def layout_msg(layout, layout_hash='h1'):
     """Return a duck-typed darkstore_msgs/Layout of ``layout`` (the fields the console reads)."""
     doc = layout.to_dict()
-    codes = {'.': 0, '#': 1, 'D': 2}
+    codes = {'.': 0, '#': 1, 'D': 2, 'S': 3}
     cells = [codes[ch] for row in doc['grid']['cells'] for ch in row]
     slots = [SimpleNamespace(row=s['cell'][0], col=s['cell'][1],
                              sku=-1 if s['sku'] is None else s['sku'], name=s['name'],
@@ -111,6 +111,10 @@ def test_fleet_modes_win_and_namespaced_robots_are_named():
                         blocked_waits=0, picks=0, completed=0)]), 0)
     modes = {r['id']: r['mode'] for r in st.snapshot()['robots']}
     assert modes == {'r1': 'PAUSED', 'robot': 'IDLE', 'store2/robot_7': 'IDLE'}
+    stopped = robot_state(7, 3, 3, 2)
+    stopped.e_stop = True
+    st.on_robot_state('/robot_state', stopped, 0)
+    assert {r['id']: r['mode'] for r in st.snapshot()['robots']}['robot'] == 'E_STOP'
 
 
 def test_a_bad_layout_keeps_the_last_good_one():
@@ -227,7 +231,7 @@ def _write_bag(path: Path) -> None:
             header=hdr, robot_id='', row=0, col=k % 13, steps=k, collisions=0,
             active_pick_list='p', picked_skus=np.array([], dtype=np.int64),
             remaining_skus=np.array([], dtype=np.int64), last_move_seq=k,
-            last_move_result=1, layout_hash='h')
+            last_move_result=1, layout_hash='h', e_stop=False)
         writer.write('/robot_state', int(t * 1e9), serialize(msg, 'darkstore_msgs/msg/RobotState'))
     st = types['darkstore_msgs/msg/PickListStatus'](
         header=hdr, pick_list_id='p', robot_id='', state=3, error_code=0, reason='',

@@ -196,7 +196,10 @@ class ConsoleState:
         robot.stamp = t
         robot.last_seq = int(msg.last_move_seq)
         collided = int(msg.last_move_result) == RESULT_COLLISION
-        robot.mode = ('IDLE' if not robot.active else 'BLOCKED' if collided else 'MOVING')
+        if getattr(msg, 'e_stop', False):  # bags recorded before the field have none
+            robot.mode = 'E_STOP'
+        else:
+            robot.mode = 'IDLE' if not robot.active else 'BLOCKED' if collided else 'MOVING'
         self._touch(t)
 
     def on_fleet_state(self, msg: Any, received: float) -> None:

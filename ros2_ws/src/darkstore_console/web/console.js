@@ -7,7 +7,7 @@
   const ROBOT_COLORS = ['#0f766e', '#be185d', '#4d7c0f', '#7c2d12', '#1e3a8a', '#a21caf',
     '#b45309', '#155e75', '#3f6212', '#831843'];
   const MODE_COLORS = { IDLE: '#9ca3af', MOVING: '#10b981', PICKING: '#f59e0b',
-    BLOCKED: '#ef4444', DROPPING: '#8b5cf6', PAUSED: '#111827' };
+    BLOCKED: '#ef4444', DROPPING: '#8b5cf6', PAUSED: '#111827', E_STOP: '#dc2626' };
 
   const $ = (id) => document.getElementById(id);
   const view = {
