@@ -1,34 +1,51 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Benchmark of the picking policies; writes ``bench/results/picker.json``.
+"""Benchmark of the picking policies on the TEST split; writes ``bench/results/picker.json``.
 
-Runs :func:`training.evaluate.evaluate` (every policy through
-``darkstore_picker.policy``, stepping ``DarkStoreEnv``) on the same held-out
-pick-lists for each condition:
+Every policy runs through :func:`training.evaluate.evaluate_stores` (``Policy.start`` /
+``Policy.act`` as the picker node drives them, ``DarkStoreEnv`` applying the moves)
+on the test stores (:func:`darkstore_sim.store_families.store_set` ``('test')``,
+the 13 x 13 paper store among them; never trained on) with test pick-lists
+(:mod:`training.splits`; never trained on), ``--episodes`` lists per store and
+condition: 3 items and 10 items.
 
-* ``random_3``, ``random_5``, ``random_10``: random distinct SKUs (3, 5, 10 items);
-* ``orders``: baskets of a synthetic order history (up to 10 items each);
-* ``reslot_3``, ``reslot_orders``: the same SKU lists (random 3-item; order history)
-  on the store with its SKUs permuted over the slots (no retraining).
+Rows:
 
-Policies: ``ppo`` (shipped), ``paper`` (shipped baseline, only where the lists
-fit the ``max_items`` it was trained with), ``optimal`` and the heuristics.
-Decision latency is the median wall time of one ``Policy.act`` call.
+* ``ppo``: the bare learned policy, one row per seed of the shipped configuration
+  (``bench/models/ppo_<budget>_s<seed>.onnx``) and their mean ± std; seed 0 is the
+  shipped ``models/ppo_picker.onnx``;
+* ``ppo_200k``: the same configuration at the paper's 200k-step budget, per seed;
+* ``ppo_masked``: the shipped network with the shelf and revisit masks (a named
+  variant), with the share of decisions the masks changed;
+* ``paper`` (3 items; it was trained for 3), ``distance_rule`` (the one-line
+  rule on the ranked observation), ``nearest``, ``optimal``, ``sshape``,
+  ``largest_gap``, ``return``.
 
-Run: ``python bench/bench_picker.py [--episodes 1000] [--seed S] [--out FILE]
-[--model-evals]``; ``--model-evals`` also writes ``<model>.eval.json`` beside the
-shipped checkpoints (their evaluation on every condition).
+Runtime (``runtime``): decision latency of the shipped policy with onnxruntime
+(``.onnx``) and with torch (the training zip, rebuilt without unpickling) on the
+same lists, and the picker node's memory (RSS, MB) with each: a graph per backend
+on its own ROS domain, RSS read once ready and again after 20 pick-lists.
+
+Rows are evaluated in ``--workers`` processes (default 2, one per core); the
+runtime figures are measured afterwards, alone. Run: ``python bench/bench_picker.py
+[--episodes 100] [--seed S] [--out FILE] [--no-memory] [--workers 2]``.
 """
 
 from __future__ import annotations
 
 import argparse
+from concurrent.futures import ProcessPoolExecutor
 import json
+from multiprocessing import get_context
 import os
 from pathlib import Path
 import platform
 import sys
+import tempfile
 import time
+from typing import Any
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
@@ -38,109 +55,165 @@ from training import ensure_workspace_path  # noqa: E402
 
 ensure_workspace_path()
 
-from darkstore_picker.policy import (  # noqa: E402
-    LEARNED_POLICIES,
-    make_policy,
-    PolicyError,
-    ROUTER_POLICIES,
-)
-from darkstore_sim.env import default_layout  # noqa: E402
-from training.evaluate import (  # noqa: E402
-    DEFAULT_SEED,
-    evaluate,
-    format_table,
-    order_history,
-    reslotted_layout,
-)
+from darkstore_picker.policy import make_policy, ROUTER_POLICIES  # noqa: E402
+from darkstore_sim.store_families import store_set  # noqa: E402
+from training.evaluate import DEFAULT_SEED, evaluate_stores, format_table  # noqa: E402
 
 MODELS_DIR = ROOT / 'ros2_ws' / 'src' / 'darkstore_picker' / 'models'
-FILES = {'ppo': MODELS_DIR / 'ppo_picker.zip', 'paper': MODELS_DIR / 'paper_picker.zip'}
+SEED_DIR = ROOT / 'bench' / 'models'
+CONDITIONS = {'test_3': 3, 'test_10': 10}
+SEEDS = (0, 1, 2)
+FIGURES = ('success_rate', 'steps_over_optimal_mean', 'steps_over_optimal_p95',
+           'collisions_per_episode')
 
 
-def conditions(seed: int) -> list[dict]:
-    base = default_layout()
-    orders, source = order_history(seed, base)
-    moved = reslotted_layout(seed, base)
-    return [
-        {'name': 'random_3', 'items': 3, 'layout': base, 'orders': None},
-        {'name': 'random_5', 'items': 5, 'layout': base, 'orders': None},
-        {'name': 'random_10', 'items': 10, 'layout': base, 'orders': None},
-        {'name': 'orders', 'items': 10, 'layout': base, 'orders': orders,
-         'orders_source': source},
-        {'name': 'reslot_3', 'items': 3, 'layout': moved, 'orders': None},
-        {'name': 'reslot_orders', 'items': 10, 'layout': moved, 'orders': orders,
-         'orders_source': source},
-    ]
+def seed_models(budget: str) -> dict[int, Path]:
+    """Return ``{seed: onnx}`` of the seed runs of one budget that exist."""
+    return {s: SEED_DIR / f'ppo_{budget}_s{s}.onnx' for s in SEEDS
+            if (SEED_DIR / f'ppo_{budget}_s{s}.onnx').is_file()}
+
+
+def spread(results: list[dict]) -> dict[str, Any]:
+    """Return mean and std (population, over seeds) of the headline figures."""
+    out: dict[str, Any] = {'seeds': len(results)}
+    for key in FIGURES:
+        values = np.array([r[key] for r in results], dtype=float)
+        out[key] = {'mean': float(values.mean()), 'std': float(values.std()),
+                    'values': values.tolist()}
+    return out
+
+
+def _run_row(job: tuple) -> dict:
+    """Evaluate one row on every test store (run in a worker process)."""
+    (cond, items, row, policy_name, model), episodes, seed = job
+    res = evaluate_stores(policy_name, list(store_set('test')), items, episodes, seed=seed,
+                          split='test', model_path=model)
+    res['row'] = row
+    return res
+
+
+def picker_memory(model_path: Path | None, work: Path, n_lists: int = 20) -> dict[str, float]:
+    """Return the picker node's RSS (MB) once ready and after ``n_lists`` pick-lists."""
+    sys.path.insert(0, str(ROOT / 'tests'))
+    from darkstore_msgs.msg import PickList, PickListStatus
+    from ros_harness import isolated_env, next_domain_id, RosClient
+
+    from bench.bench_graph import rss_mb
+    from darkstore_cli.graph import Graph
+    from darkstore_sim.env import default_layout
+    from darkstore_sim.qos import COMMANDS, STATUS
+
+    domain = next_domain_id()
+    layout = default_layout()
+    path = layout.save(work / 'layout.json')
+    picker = {'policy': 'ppo'}
+    if model_path is not None:
+        picker['model_path'] = str(model_path)
+    graph = Graph(overrides={'slotting_node': {'layout_file': str(path)},
+                             'picker_node': picker, 'sim_node': {'state_rate': 0.0}},
+                  record=False, log_dir=work / 'logs', env=isolated_env(domain, work / 'home'))
+    graph.start()
+    client = None
+    try:
+        if not graph.wait_ready(timeout=120):
+            raise RuntimeError(f'graph did not come up; logs in {work / "logs"}')
+        pid = graph.procs['picker_node'].pid
+        ready = rss_mb(pid)
+        client = RosClient(domain, 'bench_picker_client')
+        done: set[str] = set()
+        client.node.create_subscription(
+            PickListStatus, 'pick_list_status',
+            lambda m: done.add(m.pick_list_id) if m.state in (
+                PickListStatus.STATE_COMPLETED, PickListStatus.STATE_FAILED) else None, STATUS)
+        pub = client.node.create_publisher(PickList, 'pick_list', COMMANDS)
+        client.spin_until(lambda: pub.get_subscription_count() >= 1, 30)
+        rng = np.random.default_rng(0)
+        skus = layout.skus
+        for i in range(n_lists):
+            pick = [int(skus[int(k)]) for k in rng.choice(len(skus), 5, replace=False)]
+            pub.publish(PickList(id=f'mem-{i}', skus=pick))
+        client.spin_until(lambda: len(done) >= n_lists, 120)
+        return {'ready_mb': round(ready, 1), 'after_mb': round(rss_mb(pid), 1),
+                'pick_lists_done': len(done)}
+    finally:
+        if client is not None:
+            client.close()
+        graph.stop()
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run every row; write the JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--episodes', type=int, default=1000)
+    parser.add_argument('--episodes', type=int, default=100, help='test lists per store')
     parser.add_argument('--seed', type=int, default=DEFAULT_SEED)
+    parser.add_argument('--budget', default='500k', help='shipped budget tag of bench/models')
     parser.add_argument('--out', default=str(ROOT / 'bench' / 'results' / 'picker.json'))
-    parser.add_argument('--only', action='append',
-                        help='run only this condition (repeatable) and merge into --out')
-    parser.add_argument('--model-evals', action='store_true',
-                        help='also write <model>.eval.json beside the shipped checkpoints')
+    parser.add_argument('--no-memory', action='store_true', help='skip the picker-node RSS')
+    parser.add_argument('--workers', type=int, default=2, help='evaluation processes')
     args = parser.parse_args(argv)
-    policies = {}
-    for name in tuple(LEARNED_POLICIES) + tuple(ROUTER_POLICIES):
-        try:
-            policies[name] = make_policy(name, FILES.get(name))
-        except PolicyError as exc:
-            sys.stderr.write(f'bench_picker: skipping {name}: {exc}\n')
+    stores = list(store_set('test'))
     t0 = time.perf_counter()
-    out = Path(args.out)
-    table: dict[str, dict] = {}
-    if args.only and out.is_file():
-        table = json.loads(out.read_text())['conditions']
-    flat = []
-    for cond in conditions(args.seed):
-        if args.only and cond['name'] not in args.only:
-            continue
-        rows: dict[str, dict] = {}
-        for name, policy in policies.items():
-            limit = getattr(policy, 'max_items', None)
-            if limit is not None and cond['items'] > limit:
-                rows[name] = {'skipped': f'trained for at most {limit} items'}
-                continue
-            result = evaluate(name, items=cond['items'], episodes=args.episodes,
-                              seed=args.seed, orders=cond['orders'], layout=cond['layout'],
+    shipped = {s: p for s, p in seed_models(args.budget).items()}
+    paper_budget = seed_models('200k')
+    tasks: list[tuple[str, int, str, str, Path | None]] = []
+    for cond, items in CONDITIONS.items():
+        for tag, models in (('ppo', shipped), ('ppo_200k', paper_budget)):
+            tasks += [(cond, items, f'{tag}_s{s}', 'ppo', m) for s, m in models.items()]
+        tasks.append((cond, items, 'ppo_masked', 'ppo_masked', None))
+        if items <= 3:
+            tasks.append((cond, items, 'paper', 'paper', None))
+        tasks.append((cond, items, 'distance_rule', 'distance_rule', None))
+        tasks += [(cond, items, name, name, None) for name in ROUTER_POLICIES]
+    tasks.sort(key=lambda t: -t[1])  # the long lists first: the two workers end together
+    jobs = [(t, args.episodes, args.seed) for t in tasks]
+    with ProcessPoolExecutor(max_workers=args.workers, mp_context=get_context('fork')) as pool:
+        done = list(pool.map(_run_row, jobs))
+    table: dict[str, dict[str, Any]] = {cond: {} for cond in CONDITIONS}
+    for (cond, _, row, _, _), res in zip(tasks, done):
+        table[cond][row] = res
+    for cond, rows in table.items():
+        for tag in ('ppo', 'ppo_200k'):
+            per = [rows[k] for k in sorted(rows) if k.startswith(f'{tag}_s')]
+            if per:
+                rows[tag] = spread(per)
+        print(f'\n== {cond} ==')
+        print(format_table([r for r in rows.values() if 'policy' in r]))
+    # runtime: one decision, ONNX vs torch, same lists
+    runtime: dict[str, Any] = {}
+    for backend, path in (('onnx', MODELS_DIR / 'ppo_picker.onnx'),
+                          ('torch', MODELS_DIR / 'ppo_picker.zip')):
+        policy = make_policy('ppo', path)
+        res = evaluate_stores('ppo', stores[:1], 3, 200, seed=args.seed, split='test',
                               policy=policy)
-            result['condition'] = cond['name']
-            if 'orders_source' in cond:
-                result['orders_source'] = cond['orders_source']
-            rows[name] = result
-            flat.append(result)
-        table[cond['name']] = rows
-        print(f'\n== {cond["name"]} ==')
-        print(format_table([r for r in rows.values() if 'skipped' not in r]))
+        runtime[backend] = {'decision_latency_ms_median': res['decision_latency_ms_median'],
+                            'decision_latency_ms_p99': res['decision_latency_ms_p99'],
+                            'decisions': res['decisions'], 'store': res['stores'][0]}
+    if not args.no_memory:
+        for backend, path in (('onnx', None), ('torch', MODELS_DIR / 'ppo_picker.zip')):
+            with tempfile.TemporaryDirectory(prefix='darkstore-mem-') as tmp:
+                runtime[backend]['picker_node_rss'] = picker_memory(path, Path(tmp))
+    print('\n== runtime ==')
+    print(json.dumps(runtime, indent=2))
     doc = {
-        'benchmark': 'darkstore picking policies',
-        'episodes': args.episodes,
+        'benchmark': 'darkstore picking policies (test stores x test pick-lists)',
+        'episodes_per_store': args.episodes,
         'seed': args.seed,
+        'split': 'test',
+        'stores': [{'name': fs.name, 'shape': list(fs.store.shape), 'depot': list(fs.store.depot),
+                    'slots': len(fs.layout.skus)} for fs in stores],
+        'budget': args.budget,
+        'models': {f'ppo_s{s}': str(p.relative_to(ROOT)) for s, p in shipped.items()}
+        | {f'ppo_200k_s{s}': str(p.relative_to(ROOT)) for s, p in paper_budget.items()},
         'wall_time_s': round(time.perf_counter() - t0, 1),
         'machine': {'platform': platform.platform(), 'cpu_count': os.cpu_count(),
                     'python': platform.python_version()},
-        'models': {n: {'path': str(p.relative_to(ROOT)), 'sha256': policies[n].card.sha256}
-                   for n, p in FILES.items() if n in policies},
         'conditions': table,
+        'runtime': runtime,
     }
+    out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(doc, indent=2, sort_keys=True) + '\n')
+    out.write_text(json.dumps(doc, indent=2, sort_keys=True, default=float) + '\n')
     print(f'\nwrote {out}')
-    if args.model_evals:
-        for name, path in FILES.items():
-            if name not in policies:
-                continue
-            evals = {c: rows[name] for c, rows in table.items() if 'skipped' not in rows[name]}
-            target = path.with_name(path.stem + '.eval.json')
-            target.write_text(json.dumps({'seed': args.seed, 'episodes': args.episodes,
-                                          'command': 'python bench/bench_picker.py '
-                                                     '--model-evals',
-                                          'conditions': evals}, indent=2, sort_keys=True)
-                              + '\n')
-            print(f'wrote {target}')
     return 0
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+import statistics
 import sys
 
 RESULTS = Path(__file__).resolve().parent / 'results'
@@ -84,28 +85,72 @@ def sim(d: dict) -> list[str]:
     return out
 
 
+def _pm(spread: dict, key: str, fmt: str, scale: float = 1.0) -> str:
+    """Return ``mean ± std`` of one figure over seeds."""
+    f = spread[key]
+    return f'{format(f["mean"] * scale, fmt)} ± {format(f["std"] * scale, fmt)}'
+
+
+PICKER_ROWS = (('ppo', 'ppo (bare, shipped config)'), ('ppo_200k', 'ppo at 200k steps (bare)'),
+               ('ppo_masked', 'ppo_masked (variant: shelf + revisit masks)'),
+               ('paper', 'paper'), ('distance_rule', 'distance rule (no learning)'),
+               ('nearest', 'nearest'), ('optimal', 'optimal'), ('sshape', 'sshape'),
+               ('largest_gap', 'largest_gap'), ('return', 'return'))
+
+
 def picker(d: dict) -> list[str]:
+    """Render the learned-picker section from ``picker.json``."""
+    stores = d['stores']
     out = ['### Learned picker (`python bench/bench_picker.py` → `picker.json`)', '',
-           f'{d["episodes"]} held-out episodes per row (seed {d["seed"]}), every policy driven '
-           'through `darkstore_picker.policy` as the picker node runs it; steps / optimal is '
-           'per episode; latency is one decision.', '',
-           '| pick-lists | policy | success | steps/optimal mean | p95 | collisions/ep | '
-           'decision ms | loop breaks/ep |', '|---|---|---|---|---|---|---|---|']
-    names = {'random_3': 'random 3 items', 'random_5': 'random 5', 'random_10': 'random 10',
-             'orders': 'order history (≤ 10)', 'reslot_3': 're-slotted, 3',
-             'reslot_orders': 're-slotted, orders'}
-    for cond, label in names.items():
+           f'Test split only: {len(stores)} test stores never trained on '
+           f'({", ".join(s["name"] for s in stores)}), {d["episodes_per_store"]} test '
+           'pick-lists per store and row (their SKU sets hash to the test bucket; training '
+           'never samples one). Every policy is driven through `darkstore_picker.policy` as '
+           'the picker node runs it; steps / optimal is per episode over all episodes '
+           '(a failure counts the steps to its cap, max(100 or 200, 3 × optimal)). Learned '
+           'rows run from ONNX with onnxruntime. The two `ppo` rows are mean ± std over '
+           f'{d["conditions"]["test_3"].get("ppo", {}).get("seeds", 0)} and '
+           f'{d["conditions"]["test_3"].get("ppo_200k", {}).get("seeds", 0)} training seeds. '
+           'The aisle heuristics refuse lists on stores whose geometry they cannot serve '
+           '(an item with no pick face inside an aisle); a refused list counts as a failure.',
+           '',
+           '| items | policy | success | steps/optimal mean | p95 | collisions/ep | '
+           'decision ms | masks changed |', '|---|---|---|---|---|---|---|---|']
+    for cond, label in (('test_3', '3'), ('test_10', '10')):
         rows = d['conditions'].get(cond, {})
-        for pol in ('ppo', 'paper', 'optimal', 'nearest', 'sshape', 'largest_gap', 'return'):
-            r = rows.get(pol)
-            if not r or 'success_rate' not in r:
-                continue  # not run for this condition (e.g. paper: trained for 3 items)
-            loops = r.get('loop_breaks_per_episode')
-            out.append(f'| {label} | {pol} | {_pct(r["success_rate"])} | '
+        for key, name in PICKER_ROWS:
+            r = rows.get(key)
+            if not r:
+                continue
+            if 'seeds' in r:
+                lat = statistics.median([rows[f'{key}_s{i}']['decision_latency_ms_median']
+                                 for i in range(3) if f'{key}_s{i}' in rows])
+                out.append(f'| {label} | {name} | {_pm(r, "success_rate", ".2f", 100)} % | '
+                           f'{_pm(r, "steps_over_optimal_mean", ".4f")} | '
+                           f'{_pm(r, "steps_over_optimal_p95", ".3f")} | '
+                           f'{_pm(r, "collisions_per_episode", ".2f")} | {lat:.3f} | – |')
+                continue
+            over = r.get('overrides_per_decision')
+            masks = ('–' if over is None or not r.get('masked')
+                     else f'{100 * over:.2f} % of decisions')
+            refused = f' ({r["refused"]} refused)' if r.get('refused') else ''
+            out.append(f'| {label} | {name} | {_pct(r["success_rate"])}{refused} | '
                        f'{r["steps_over_optimal_mean"]:.4f} | {r["steps_over_optimal_p95"]:.3f} '
                        f'| {r["collisions_per_episode"]:.2f} | '
-                       f'{r["decision_latency_ms_median"]:.3f} | '
-                       f'{"–" if loops is None else f"{loops:.2f}"} |')
+                       f'{r["decision_latency_ms_median"]:.3f} | {masks} |')
+    rt = d.get('runtime', {})
+    if rt:
+        out += ['', '| shipped policy runtime | decision ms (median) | p99 | '
+                'picker node RSS ready → after 20 lists (MB) |', '|---|---|---|---|']
+        for backend, label in (('onnx', 'ONNX (onnxruntime, no torch)'),
+                               ('torch', 'torch (zip, weights_only)')):
+            r = rt.get(backend)
+            if not r:
+                continue
+            mem = r.get('picker_node_rss')
+            mem_s = f'{mem["ready_mb"]:.0f} → {mem["after_mb"]:.0f}' if mem else 'not measured'
+            out.append(f'| {label} | {r["decision_latency_ms_median"]:.3f} | '
+                       f'{r["decision_latency_ms_p99"]:.3f} | {mem_s} |')
     return out
 
 

@@ -90,7 +90,8 @@ def test_pick_list_split_is_a_property_of_the_sku_set():
     assert seen == {'train', 'validation', 'test'}
     for split in ('train', 'validation', 'test'):
         for _ in range(200):
-            assert list_split(sample_pick_list(rng, skus, int(rng.integers(1, 11)), split)) == split
+            pick = sample_pick_list(rng, skus, int(rng.integers(1, 11)), split)
+            assert list_split(pick) == split
     with pytest.raises(ValueError, match='unknown split'):
         sample_pick_list(rng, skus, 3, 'dev')
     with pytest.raises(ValueError, match='empty'):

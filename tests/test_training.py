@@ -18,11 +18,12 @@ from darkstore_picker.policy import (
 from darkstore_sim.env import default_layout
 from darkstore_sim.store import Direction
 from training.evaluate import eval_main, evaluate, KEYS, pick_lists, reslotted_layout
+from training.splits import list_key, list_split
 from training.train import ItemCountWrapper, load_config, make_env, train, train_main
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / 'training' / 'configs'
-SHIPPED = ROOT / 'ros2_ws' / 'src' / 'darkstore_picker' / 'models' / 'ppo_picker.zip'
+SHIPPED = ROOT / 'ros2_ws' / 'src' / 'darkstore_picker' / 'models' / 'ppo_picker.onnx'
 
 TINY = {
     'algo': 'maskable_ppo', 'name': 'tiny', 'seed': 3, 'n_timesteps': 1024, 'n_envs': 2,
@@ -51,15 +52,33 @@ def test_training_run_saves_everything_and_reloads(tiny_model):
     assert (card.algo, card.observation, card.max_items) == ('maskable_ppo', 'distance', 6)
     assert card.meta['timesteps'] >= 1024 and card.meta['config']
     assert card.meta['reproduce']
-    policy = LearnedPolicy(tiny_model)
+    policy = LearnedPolicy(tiny_model, masked=True)
+    assert policy.backend == 'torch'  # a zip runs in torch, its weights read without unpickling
     store = default_layout().store
     slots = [3, 40, 70]
     policy.start(store, store.depot, slots)
     move = policy.act(store.depot, slots)
     assert isinstance(move, Direction)
-    assert not store.step(store.depot, move)[1]  # never into a shelf
-    result = evaluate('ppo', model_path=tiny_model, items=3, episodes=3)
-    assert set(KEYS) | {'loop_breaks_per_episode'} <= set(result)
+    assert not store.step(store.depot, move)[1]  # the masked variant never moves into a shelf
+    result = evaluate('ppo', model_path=tiny_model, items=3, episodes=3, split='validation')
+    assert set(KEYS) | {'shelf_overrides_per_episode', 'overrides_per_decision'} <= set(result)
+
+
+def test_a_pointer_policy_trains_exports_and_runs_from_onnx(tmp_path):
+    from training.export import ship
+
+    cfg = {**TINY, 'algo': 'ppo', 'name': 'ptr', 'policy': 'PointerPolicy', 'stores': 'train',
+           'cap_factor': 2.0, 'eval_freq': 0, 'checkpoint_freq': 0,
+           'policy_kwargs': {'net_arch': {'pi': [8], 'vf': [16]}},
+           'env_kwargs': {'observation': 'ranked', 'reward': 'shaped', 'max_items': 6}}
+    model = train(cfg, tmp_path / 'run')
+    onnx_path = ship(model, 'ptr', models=tmp_path / 'shipped')
+    policy = LearnedPolicy(onnx_path)
+    assert policy.backend == 'onnx' and policy.max_items == 6
+    res = evaluate('ppo', model_path=onnx_path, items=4, episodes=3, split='validation')
+    assert res['backend'] == 'onnx' and res['episodes'] == 3
+    with pytest.raises(ValueError, match='PointerPolicy needs'):
+        load_config({**cfg, 'env_kwargs': {'observation': 'distance'}})
 
 
 def test_tampered_checkpoint_is_refused(tiny_model, tmp_path):
@@ -107,10 +126,17 @@ def test_eval_cli_writes_json_per_policy(tmp_path, capsys):
 
 def test_pick_lists_are_held_out_and_reslotting_permutes_skus():
     layout = default_layout()
-    env = make_env({'env_kwargs': {}}, [3, 3])
+    env = make_env({'env_kwargs': {}}, [1, 3])
     env.reset(seed=0)
-    train_lists = [env.reset()[1]['pick_list'] for _ in range(50)]
-    assert pick_lists(layout, 3, 50, seed=0) != train_lists
+    train_keys = {list_key(env.reset()[1]['pick_list']) for _ in range(2000)}
+    assert {list_split(k.split(',')) for k in train_keys} == {'train'}
+    for split in ('validation', 'test'):
+        for n in (1, 2, 3):
+            held = {list_key(p) for p in pick_lists(layout, n, 300, seed=0, split=split)}
+            assert {list_split(k.split(',')) for k in held} == {split}
+            assert not held & train_keys  # every 1-item list recurs in training: not these
+    with pytest.raises(ValueError, match='evaluation split'):
+        pick_lists(layout, 3, 5, seed=0, split='train')
     assert pick_lists(layout, 3, 5, seed=4) == pick_lists(layout, 3, 5, seed=4)
     moved = reslotted_layout(4)
     assert sorted(moved.skus) == sorted(layout.skus)
@@ -132,9 +158,9 @@ def test_item_count_wrapper_draws_lengths_in_range():
 
 
 def test_config_validation(tmp_path, capsys):
-    for name in ('ppo_picker.yaml', 'ppo_paper.yaml'):
-        cfg = load_config(CONFIGS / name)
-        assert cfg['n_timesteps'] == 200_000
+    assert load_config(CONFIGS / 'ppo_paper.yaml')['n_timesteps'] == 200_000
+    shipped = load_config(CONFIGS / 'ppo_picker.yaml')
+    assert shipped['n_timesteps'] <= 2_000_000 and shipped['stores'] == 'train'
     with pytest.raises(ValueError, match='unknown config keys'):
         load_config({**TINY, 'learnig_rate': 1e-3})
     with pytest.raises(ValueError, match='shaping_gamma'):
@@ -152,8 +178,9 @@ def test_config_validation(tmp_path, capsys):
 def test_shipped_policy_verifies_and_picks():
     assert SHIPPED.is_file(), f'no shipped checkpoint at {SHIPPED}'
     card = load_model_card(SHIPPED)
+    assert card.pinned
     assert 'darkstore train --config training/configs/' in card.meta['reproduce']
-    res = evaluate('ppo', items=3, episodes=100, seed=99)
+    res = evaluate('ppo', items=3, episodes=100, seed=99, split='validation')
     assert res['success_rate'] >= 0.99
     assert res['collisions_per_episode'] == 0.0
     assert res['decision_latency_ms_median'] < 1.0

@@ -9,14 +9,17 @@ is the same authority the sim node uses) applies the moves. An episode
 succeeds when every item is picked (and, in ``'return'`` mode, the robot is
 back on the depot) within the step cap.
 
-Held-out pick-lists
--------------------
-The lists are drawn before the episodes from
-``numpy.random.default_rng(SeedSequence(seed, spawn_key=(EVAL_STREAM,)))``.
-Training seeds envs with plain integer seeds (``SeedSequence(seed)``), whose
-streams never coincide with a spawned child stream, so evaluation lists are
-disjoint from the training stream for every pair of seeds. The same
-``seed`` gives the same lists to every policy.
+Splits
+------
+Pick-lists come from one split of :mod:`training.splits` (``'validation'`` for
+model selection and experiments, ``'test'`` for the README): a list's split is
+a hash of its sorted SKU set, and training only ever samples ``'train'`` lists,
+so evaluation lists are never trained on. Stores come from the named sets of
+:mod:`darkstore_sim.store_families` (``--stores validation`` / ``test``, or one
+store by name; ``standard`` is the 13 x 13 paper store, itself a test store).
+The lists are drawn from
+``numpy.random.default_rng(SeedSequence(seed, spawn_key=(EVAL_STREAM, ...)))``;
+the same ``seed`` gives the same lists to every policy.
 
 Figures (per policy)
 --------------------
@@ -27,7 +30,12 @@ successful ones; ``collisions_per_episode``; ``decision_latency_ms_median``
 (and ``_p99``): wall time of one ``Policy.act`` call (a router plans its whole route
 in ``Policy.start``, timed as ``start_latency_ms_median``, then pops one move per
 ``act``); for learned policies
-``loop_breaks_per_episode`` (decisions the loop breaking changed).
+``refused``: lists a router refused at ``Policy.start`` (an aisle heuristic that
+cannot serve a store's geometry): failures, left out of the steps figures.
+``shelf_overrides`` / ``revisit_overrides`` per episode and per decision (how often
+the ``ppo_masked`` variant's rules replaced the network's move; 0 for the bare
+policy). Step cap: ``max(100 or 200, 3 x optimal)`` per episode (200 above 5
+items) unless given.
 
 Pick-list sources: random distinct SKUs (``items`` each); ``--orders``: baskets
 of a synthetic order history from :mod:`darkstore_slotting.generator`
@@ -54,6 +62,7 @@ from training import ensure_workspace_path
 ensure_workspace_path()
 
 from darkstore_picker.policy import (  # noqa: E402
+    BASELINE_POLICIES,
     LEARNED_POLICIES,
     LearnedPolicy,
     make_policy,
@@ -65,15 +74,19 @@ from darkstore_picker.policy import (  # noqa: E402
 from darkstore_sim.env import DarkStoreEnv, default_layout  # noqa: E402
 from darkstore_sim.layout import Layout  # noqa: E402
 from darkstore_sim.routers import MAX_EXACT_ITEMS  # noqa: E402
+from darkstore_sim.store_families import FamilyStore, store_by_name, store_set  # noqa: E402
+from training.splits import list_split, sample_pick_list  # noqa: E402
 
 EVAL_STREAM = 0xE7A1
 """Spawn key of the evaluation seed stream (see the module docstring)."""
 
 DEFAULT_SEED = 2026
-ALL_POLICIES = tuple(LEARNED_POLICIES) + tuple(ROUTER_POLICIES)
+ALL_POLICIES = tuple(LEARNED_POLICIES) + tuple(BASELINE_POLICIES) + tuple(ROUTER_POLICIES)
+EVAL_SPLITS = ('validation', 'test')
+"""Pick-list splits an evaluation may use (never ``'train'``)."""
 KEYS = ('success_rate', 'steps_over_optimal_mean', 'steps_over_optimal_p95',
         'collisions_per_episode', 'episodes', 'decision_latency_ms_median')
-"""Keys every evaluation result holds (plus ``loop_breaks_per_episode`` for learned ones)."""
+"""Keys every evaluation result holds (plus the override counts for learned ones)."""
 
 
 def eval_rng(seed: int, purpose: int = 0) -> np.random.Generator:
@@ -116,28 +129,51 @@ def order_history(seed: int, layout: Layout | None = None, n_orders: int = 3000
 
 
 def pick_lists(layout: Layout, items: int, episodes: int, seed: int,
-               orders: Sequence[Sequence[int]] | None = None) -> list[list[int]]:
-    """Return the held-out pick-lists: random distinct SKUs, or baskets from ``orders``."""
+               orders: Sequence[Sequence[int]] | None = None, split: str = 'test'
+               ) -> list[list[int]]:
+    """Return ``episodes`` pick-lists of ``split``: random distinct SKUs, or from ``orders``.
+
+    Random lists hold ``items`` SKUs; an order basket keeps at most ``items``
+    of its SKUs (a random subset of a larger one). A list whose canonical key
+    is not in ``split`` is redrawn (:func:`training.splits.list_split`).
+    """
+    if split not in EVAL_SPLITS:
+        raise ValueError(f'evaluation split must be one of {EVAL_SPLITS}, got {split!r}')
     rng = eval_rng(seed)
     stored = sorted(layout.skus)  # by SKU, not slot: a re-slotted layout moves the same lists
     if orders is None:
         if items > len(stored):
             raise ValueError(f'items={items} exceeds the {len(stored)} stored SKUs')
-        return [[int(stored[int(k)]) for k in rng.choice(len(stored), items, replace=False)]
-                for _ in range(episodes)]
+        return [sample_pick_list(rng, stored, items, split) for _ in range(episodes)]
     sku_slot = layout.sku_slot
     usable = [list(dict.fromkeys(int(s) for s in b if int(s) in sku_slot)) for b in orders]
     usable = [b for b in usable if b]
     if not usable:
         raise ValueError('no basket in orders holds a SKU stored in the layout')
-    out = []
-    for _ in range(episodes):
+    out: list[list[int]] = []
+    for _ in range(100 * episodes):
+        if len(out) == episodes:
+            break
         basket = usable[int(rng.integers(len(usable)))]
         if len(basket) > items:
             keep = np.sort(rng.choice(len(basket), items, replace=False))
             basket = [basket[int(k)] for k in keep]
-        out.append(basket)
+        if list_split(basket) == split:
+            out.append(basket)
+    if len(out) < episodes:
+        raise ValueError(f'found only {len(out)} {split} baskets of {episodes}')
     return out
+
+
+def resolve_stores(name: str) -> list[FamilyStore]:
+    """Return the stores of ``--stores``: a set (validation, test), a name or standard."""
+    if name in EVAL_SPLITS:
+        return list(store_set(name))
+    if name == 'train':
+        raise ValueError('evaluation never runs on the training stores; use validation or test')
+    if name == 'standard':
+        name = 'paper_13x13'
+    return [store_by_name(name)]
 
 
 def default_model_path(policy_name: str) -> Path:
@@ -146,16 +182,21 @@ def default_model_path(policy_name: str) -> Path:
     return path.with_name(f'{PAPER_BASENAME}.zip') if policy_name == 'paper' else path
 
 
-def default_step_cap(items: int) -> int:
-    """Step cap of an episode: 100 moves up to 5 items, 200 beyond."""
-    return 100 if items <= 5 else 200
+def default_step_cap(items: int, optimal: int = 0) -> int:
+    """Step cap of an episode: 100 moves up to 5 items, 200 beyond, at least 3 x optimal."""
+    return max(100 if items <= 5 else 200, 3 * int(optimal))
 
 
 def evaluate(policy_name: str, model_path: str | Path | None = None, items: int = 3,
              episodes: int = 1000, seed: int = DEFAULT_SEED, mode: str = 'no_depot',
              orders: Sequence[Sequence[int]] | None = None, layout: Layout | None = None,
-             max_steps: int | None = None, policy: Any = None) -> dict[str, Any]:
-    """Run ``episodes`` held-out pick-lists with one policy; return its figures.
+             max_steps: int | None = None, policy: Any = None, split: str = 'test',
+             lists: Sequence[Sequence[int]] | None = None,
+             keep_ratios: bool = False) -> dict[str, Any]:
+    """Run ``episodes`` pick-lists of ``split`` with one policy; return its figures.
+
+    ``lists`` gives the pick-lists directly (then ``episodes`` is their number);
+    ``keep_ratios`` keeps the per-episode ratios (``'ratios'``) for :func:`pool`.
 
     ``policy`` may be an already built policy (to evaluate one loaded model
     several times); otherwise ``make_policy(policy_name, model_path)`` builds it.
@@ -167,7 +208,6 @@ def evaluate(policy_name: str, model_path: str | Path | None = None, items: int 
         raise ValueError(f'episodes must be >= 1, got {episodes}')
     items, episodes = int(items), int(episodes)
     layout = layout or default_layout()
-    cap = int(max_steps) if max_steps is not None else default_step_cap(items)
     if policy is None:
         if model_path is None and policy_name in LEARNED_POLICIES:
             model_path = default_model_path(policy_name)
@@ -176,21 +216,37 @@ def evaluate(policy_name: str, model_path: str | Path | None = None, items: int 
     if learned and items > policy.max_items:
         raise ValueError(f'{policy_name} was trained with max_items={policy.max_items}; '
                          f'cannot evaluate {items}-item lists')
-    lists = pick_lists(layout, items, episodes, seed, orders)
+    if lists is None:
+        lists = pick_lists(layout, items, episodes, seed, orders, split=split)
+    lists = [list(p) for p in lists]
+    episodes = len(lists)
     env = DarkStoreEnv(layout=layout, n_items=1, max_items=max(items, 10), mode=mode,
-                       max_steps=cap, observation='paper', reward='sparse')
+                       max_steps=10**9, observation='paper', reward='sparse')
     sku_slot = layout.sku_slot
     ratios, ratios_ok, steps_all, optimal_all = [], [], [], []
-    successes = collisions = loop_breaks = 0
+    successes = collisions = shelf = revisit = refused = 0
+    refusal = ''
+    caps: list[int] = []
     latencies: list[float] = []
     starts: list[float] = []
     for pick_list in lists:
+        env.max_steps = 10**9
         _, info = env.reset(options={'pick_list': pick_list})
+        env.max_steps = (int(max_steps) if max_steps is not None
+                         else default_step_cap(items, info['optimal_length']))
+        caps.append(env.max_steps)
         targets = [sku_slot[s] for s in pick_list]
         t0 = time.perf_counter()
-        policy.start(env.store, info['cell'], targets)
+        try:
+            policy.start(env.store, info['cell'], targets)
+        except ValueError as exc:  # a heuristic that cannot serve this store's geometry
+            if learned:
+                raise
+            refused += 1
+            refusal = str(exc)
+            continue
         starts.append(time.perf_counter() - t0)
-        before = getattr(policy, 'loop_breaks', 0)
+        before = (getattr(policy, 'shelf_overrides', 0), getattr(policy, 'revisit_overrides', 0))
         done = bool(info['is_success'])
         while not done:
             picked = set(info['picked'])
@@ -203,7 +259,8 @@ def evaluate(policy_name: str, model_path: str | Path | None = None, items: int 
         ok = bool(info['is_success'])
         successes += ok
         collisions += int(info['collisions'])
-        loop_breaks += getattr(policy, 'loop_breaks', 0) - before
+        shelf += getattr(policy, 'shelf_overrides', 0) - before[0]
+        revisit += getattr(policy, 'revisit_overrides', 0) - before[1]
         steps, opt = int(info['steps']), int(info['optimal_length'])
         ratio = steps / opt if opt > 0 else 1.0
         ratios.append(ratio)
@@ -212,6 +269,10 @@ def evaluate(policy_name: str, model_path: str | Path | None = None, items: int 
         steps_all.append(steps)
         optimal_all.append(opt)
     lat_ms = np.array(latencies) * 1e3 if latencies else np.zeros(1)
+    if not ratios:
+        ratios, steps_all, optimal_all = [float('nan')], [0], [0]
+    if not starts:
+        starts = [0.0]
     result: dict[str, Any] = {
         'policy': policy_name,
         'episodes': episodes,
@@ -220,8 +281,12 @@ def evaluate(policy_name: str, model_path: str | Path | None = None, items: int 
         'seed': int(seed),
         'pick_lists': 'order_history' if orders is not None else 'random',
         'layout': layout.method,
-        'step_cap': cap,
+        'split': split,
+        'store': str(layout.objective.get('store', f'{layout.store.rows}x{layout.store.cols}')),
+        'step_cap_max': int(max(caps)),
         'success_rate': successes / episodes,
+        'refused': refused,
+        'refusal': refusal,
         'steps_over_optimal_mean': float(np.mean(ratios)),
         'steps_over_optimal_p95': float(np.percentile(ratios, 95)),
         'steps_over_optimal_mean_success': float(np.mean(ratios_ok)) if ratios_ok else None,
@@ -234,49 +299,134 @@ def evaluate(policy_name: str, model_path: str | Path | None = None, items: int 
         'decision_latency_ms_p99': float(np.percentile(lat_ms, 99)),
         'start_latency_ms_median': float(np.median(starts) * 1e3),
     }
+    if keep_ratios:
+        result['ratios'] = np.asarray(ratios)
     if learned:
-        result['loop_breaks_per_episode'] = loop_breaks / episodes
-        result['loop_breaking'] = bool(policy.loop_breaking)
+        decisions = max(1, len(latencies))
+        result['masked'] = bool(policy.masked)
+        result['backend'] = policy.backend
+        result['shelf_overrides_per_episode'] = shelf / episodes
+        result['revisit_overrides_per_episode'] = revisit / episodes
+        result['overrides_per_decision'] = (shelf + revisit) / decisions
         result['model'] = {'path': str(policy.card.path), 'sha256': policy.card.sha256,
                            'algo': policy.card.algo, 'observation': policy.card.observation}
     return result
 
 
+def pool(results: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Pool per-store results of one policy into one result (episode-weighted)."""
+    if not results:
+        raise ValueError('nothing to pool')
+    n = sum(r['episodes'] for r in results)
+
+    def mean(key: str) -> float:
+        return float(sum(r[key] * r['episodes'] for r in results) / n)
+
+    all_ratios = np.concatenate([np.asarray(r['ratios'], dtype=float) for r in results])
+    out = dict(results[0])
+    out.update({
+        'episodes': n, 'store': f'{len(results)} stores',
+        'stores': [r['store'] for r in results],
+        'success_rate': mean('success_rate'),
+        'refused': int(sum(r.get('refused', 0) for r in results)),
+        'steps_over_optimal_mean': float(np.nanmean(all_ratios)),
+        'steps_over_optimal_p95': float(np.nanpercentile(all_ratios, 95)),
+        'collisions_per_episode': mean('collisions_per_episode'),
+        'steps_mean': mean('steps_mean'), 'optimal_length_mean': mean('optimal_length_mean'),
+        'decisions': int(sum(r['decisions'] for r in results)),
+        'decision_latency_ms_median': float(np.median(
+            [r['decision_latency_ms_median'] for r in results])),
+        'per_store': {r['store']: {k: r[k] for k in ('success_rate', 'steps_over_optimal_mean',
+                                                     'collisions_per_episode', 'episodes')}
+                      for r in results},
+    })
+    ok = [r for r in results if r['steps_over_optimal_mean_success'] is not None]
+    out['steps_over_optimal_mean_success'] = (
+        float(np.average([r['steps_over_optimal_mean_success'] for r in ok],
+                         weights=[r['success_rate'] * r['episodes'] for r in ok]))
+        if ok and any(r['success_rate'] for r in ok) else None)
+    for key in ('shelf_overrides_per_episode', 'revisit_overrides_per_episode'):
+        if key in results[0]:
+            out[key] = mean(key)
+    if 'overrides_per_decision' in results[0]:
+        over = sum((r['shelf_overrides_per_episode'] + r['revisit_overrides_per_episode'])
+                   * r['episodes'] for r in results)
+        out['overrides_per_decision'] = float(over / max(1, out['decisions']))
+    out.pop('ratios', None)
+    return out
+
+
+def evaluate_stores(policy_name: str, stores: Sequence[FamilyStore], items: int,
+                    episodes: int, seed: int = DEFAULT_SEED, split: str = 'test',
+                    policy: Any = None, model_path: str | Path | None = None,
+                    orders_for: Any = None, mode: str = 'no_depot') -> dict[str, Any]:
+    """Evaluate one policy on ``episodes`` lists of ``split`` on each store; return the pool.
+
+    ``orders_for`` (optional) maps a layout to an order history; then the lists
+    are its baskets (at most ``items`` SKUs each).
+    """
+    if policy is None:
+        if model_path is None and policy_name in LEARNED_POLICIES:
+            model_path = default_model_path(policy_name)
+        policy = make_policy(policy_name, model_path)
+    per = []
+    for k, fs in enumerate(stores):
+        orders = orders_for(fs.layout) if orders_for is not None else None
+        r = evaluate(policy_name, items=items, episodes=episodes, seed=seed + 7919 * k,
+                     layout=fs.layout, policy=policy, split=split, orders=orders, mode=mode,
+                     keep_ratios=True)
+        r['store'] = fs.name
+        per.append(r)
+    return pool(per)
+
+
 def format_table(results: Sequence[dict[str, Any]]) -> str:
     """One line per result: the headline figures."""
-    head = (f'{"policy":<12} {"items":>5} {"lists":<13} {"layout":<10} {"success":>8} '
-            f'{"steps/opt":>9} {"p95":>6} {"coll/ep":>7} {"lat ms":>7} {"loops/ep":>8}')
+    head = (f'{"policy":<13} {"items":>5} {"lists":<13} {"store":<22} {"success":>8} '
+            f'{"steps/opt":>9} {"p95":>6} {"coll/ep":>7} {"lat ms":>7} {"overr/dec":>9}')
     rows = [head, '-' * len(head)]
     for r in results:
-        loops = r.get('loop_breaks_per_episode')
-        rows.append(f'{r["policy"]:<12} {r["items"]:>5} {r["pick_lists"]:<13} '
-                    f'{r["layout"]:<10} {r["success_rate"]:>8.3%} '
+        over = r.get('overrides_per_decision')
+        lists = r['pick_lists'] + '/' + r['split']
+        rows.append(f'{r.get("row", r["policy"]):<13} {r["items"]:>5} {lists:<13} '
+                    f'{r["store"][:22]:<22} {r["success_rate"]:>8.3%} '
                     f'{r["steps_over_optimal_mean"]:>9.4f} {r["steps_over_optimal_p95"]:>6.3f} '
                     f'{r["collisions_per_episode"]:>7.3f} '
                     f'{r["decision_latency_ms_median"]:>7.3f} '
-                    f'{"-" if loops is None else f"{loops:.3f}":>8}')
+                    f'{"-" if over is None else f"{over:.4f}":>9}')
     return '\n'.join(rows)
 
 
 def eval_main(argv: Sequence[str] | None = None) -> int:
     """``darkstore eval --policy NAME [...]``: print one table, optionally write JSON."""
     parser = argparse.ArgumentParser(prog='darkstore eval',
-                                     description='Evaluate picking policies on held-out '
-                                                 'pick-lists, as the picker node runs them.')
+                                     description='Evaluate picking policies on validation or '
+                                                 'test pick-lists and stores, as the picker '
+                                                 'node runs them.')
     parser.add_argument('--policy', action='append', required=True,
-                        help=f'one of {", ".join(ALL_POLICIES)} or all (repeatable)')
-    parser.add_argument('--model', help='checkpoint zip for a learned policy '
-                                        '(default: its shipped file)')
+                        help=f'one of {", ".join(ALL_POLICIES)} or all (repeatable); ppo is '
+                             'the bare policy, ppo_masked its variant with shelf and revisit '
+                             'masks')
+    parser.add_argument('--model', help='.onnx (onnxruntime) or SB3 .zip (torch) for a learned '
+                                        'policy (default: its shipped file)')
     parser.add_argument('--items', type=int, default=3, help='items per pick-list (max)')
-    parser.add_argument('--episodes', type=int, default=1000)
+    parser.add_argument('--episodes', type=int, default=1000,
+                        help='pick-lists per store')
     parser.add_argument('--seed', type=int, default=DEFAULT_SEED)
+    parser.add_argument('--split', default='test', choices=EVAL_SPLITS,
+                        help='pick-list split (validation for model selection, test to report)')
+    parser.add_argument('--stores', default='standard',
+                        help='validation or test (the store sets), a store name, or standard '
+                             '(the 13 x 13 paper store)')
     parser.add_argument('--mode', default='no_depot', choices=('no_depot', 'return'))
-    parser.add_argument('--max-steps', type=int, help='step cap (default 100, 200 > 5 items)')
+    parser.add_argument('--max-steps', type=int,
+                        help='step cap (default max(100 or 200 above 5 items, 3 x optimal))')
     parser.add_argument('--json', help='write {policy: result} here')
     parser.add_argument('--orders', action='store_true',
                         help='pick-lists from a synthetic order history')
     parser.add_argument('--reslot', action='store_true',
-                        help='SKUs permuted over the same shelves (seeded), no retraining')
+                        help='SKUs permuted over the same shelves (seeded), no retraining '
+                             '(standard store only)')
     args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
     names: list[str] = []
     for name in args.policy:
@@ -287,16 +437,38 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
                 return 2
             if n not in names:
                 names.append(n)
-    if args.model and sum(n in LEARNED_POLICIES for n in names) > 1:
-        sys.stderr.write('darkstore eval: --model applies to one learned policy only\n')
+    if args.model and 'paper' in names and len(set(names) & {'ppo', 'ppo_masked'}):
+        sys.stderr.write('darkstore eval: --model applies to one network (ppo and ppo_masked '
+                         'share it; paper is another)\n')
         return 2
     try:
-        layout = reslotted_layout(args.seed) if args.reslot else default_layout()
-        orders = order_history(args.seed, layout)[0] if args.orders else None
-        results = [evaluate(n, model_path=args.model if n in LEARNED_POLICIES else None,
-                            items=args.items, episodes=args.episodes, seed=args.seed,
-                            mode=args.mode, orders=orders, layout=layout,
-                            max_steps=args.max_steps) for n in names]
+        stores = resolve_stores(args.stores)
+        if args.reslot:
+            if len(stores) != 1:
+                raise ValueError('--reslot needs one store')
+            fs = stores[0]
+            stores = [FamilyStore(fs.name + '-reslotted', fs.spec, fs.store,
+                                  reslotted_layout(args.seed, fs.layout))]
+        orders_for = ((lambda layout: order_history(args.seed, layout)[0])
+                      if args.orders else None)
+        results = []
+        for n in names:
+            if args.max_steps is not None:
+                raise_cap = int(args.max_steps)
+                per = [evaluate(n, model_path=args.model if n in LEARNED_POLICIES else None,
+                                items=args.items, episodes=args.episodes,
+                                seed=args.seed + 7919 * k, mode=args.mode,
+                                orders=orders_for(fs.layout) if orders_for else None,
+                                layout=fs.layout, max_steps=raise_cap, split=args.split,
+                                keep_ratios=True) for k, fs in enumerate(stores)]
+                for r, fs in zip(per, stores):
+                    r['store'] = fs.name
+                results.append(pool(per))
+            else:
+                results.append(evaluate_stores(
+                    n, stores, args.items, args.episodes, seed=args.seed, split=args.split,
+                    model_path=args.model if n in LEARNED_POLICIES else None,
+                    orders_for=orders_for, mode=args.mode))
     except (ValueError, OSError) as exc:  # PolicyError is a ValueError
         sys.stderr.write(f'darkstore eval: {exc}\n')
         return 2
@@ -307,8 +479,8 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-__all__ = ['KEYS', 'PolicyError', 'evaluate', 'eval_main', 'order_history', 'pick_lists',
-           'reslotted_layout']
+__all__ = ['KEYS', 'PolicyError', 'evaluate', 'evaluate_stores', 'eval_main', 'order_history',
+           'pick_lists', 'pool', 'reslotted_layout', 'resolve_stores']
 
 if __name__ == '__main__':
     raise SystemExit(eval_main())

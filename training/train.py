@@ -54,12 +54,13 @@ PPO_KEYS = ('learning_rate', 'n_steps', 'batch_size', 'n_epochs', 'gamma', 'gae_
             'target_kl')
 RUN_KEYS = ('algo', 'name', 'seed', 'n_timesteps', 'n_envs', 'policy', 'policy_kwargs',
             'env_kwargs', 'items', 'eval_freq', 'eval_episodes', 'checkpoint_freq',
-            'final_eval_episodes', 'vec_env', 'progress_bar')
+            'final_eval_episodes', 'vec_env', 'progress_bar', 'stores', 'cap_factor')
 DEFAULTS: dict[str, Any] = {
     'algo': 'maskable_ppo', 'name': 'ppo_picker', 'seed': 0, 'n_timesteps': 200_000,
     'n_envs': 8, 'policy': 'MlpPolicy', 'policy_kwargs': {}, 'env_kwargs': {}, 'items': 3,
     'eval_freq': 20_000, 'eval_episodes': 200, 'checkpoint_freq': 50_000,
     'final_eval_episodes': 1000, 'vec_env': 'dummy', 'progress_bar': True,
+    'stores': 'standard', 'cap_factor': None,
 }
 ENV_KEYS = ('layout', 'max_items', 'mode', 'max_steps', 'reward', 'observation',
             'shaping_gamma')
@@ -67,36 +68,67 @@ EVAL_SEED_OFFSET = 1000
 """The evaluation callback's env is seeded with ``seed + EVAL_SEED_OFFSET``."""
 
 
-class ItemCountWrapper(gymnasium.Wrapper):
-    """Draw each episode's pick-list length uniformly from ``lo..hi``.
+STORE_SOURCES = ('standard', 'train')
+"""``stores`` config values: the default 13 x 13 layout only, or the training store set."""
 
-    The SKUs are drawn without replacement from the layout's stored SKUs with
-    the wrapped env's ``np_random``, so the env's seed fixes the whole stream.
-    A ``pick_list`` passed in ``reset(options=...)`` is used as given.
+
+def episode_step_cap(optimal: int, factor: float, minimum: int) -> int:
+    """Return the truncation of one episode: ``max(minimum, ceil(factor * optimal))``."""
+    return max(int(minimum), int(np.ceil(float(factor) * int(optimal))))
+
+
+class ItemCountWrapper(gymnasium.Wrapper):
+    """Draw each episode's store, pick-list length and training pick-list.
+
+    The length is uniform in ``lo..hi``; the SKUs are distinct SKUs of the
+    episode's layout drawn by :func:`training.splits.sample_pick_list` from the
+    ``'train'`` split only, so no validation or test list is ever trained on.
+    With ``stores`` (a sequence of :class:`~darkstore_sim.layout.Layout`) each
+    episode runs on one of them, drawn uniformly; otherwise on the env's layout.
+    With ``cap_factor`` the episode is truncated after
+    :func:`episode_step_cap` ``(optimal, cap_factor, env.max_steps)`` moves.
+    Everything is drawn with the wrapped env's ``np_random``, so the env's seed
+    fixes the whole stream. A ``pick_list`` passed in ``reset(options=...)`` is
+    used as given.
     """
 
-    def __init__(self, env: DarkStoreEnv, lo: int, hi: int) -> None:
+    def __init__(self, env: DarkStoreEnv, lo: int, hi: int, stores: Sequence[Any] | None = None,
+                 cap_factor: float | None = None) -> None:
         super().__init__(env)
         base = env.unwrapped
         if not 1 <= lo <= hi <= base.max_items:
             raise ValueError(f'items range must satisfy 1 <= lo <= hi <= max_items='
                              f'{base.max_items}, got [{lo}, {hi}]')
         self.lo, self.hi = int(lo), int(hi)
+        self.stores = list(stores) if stores is not None else None
+        if self.stores is not None and not self.stores:
+            raise ValueError('stores must hold at least one layout')
+        self.cap_factor = None if cap_factor is None else float(cap_factor)
+        self.min_steps = int(base.max_steps)
 
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
-        """Reset with a pick-list of random length (unless ``options`` has one)."""
+        """Reset on a drawn store with a training pick-list (unless ``options`` has one)."""
+        from training.splits import sample_pick_list
+
         base = self.env.unwrapped
         if seed is not None:
             base.reset(seed=seed)  # seeds np_random before we draw from it
         options = dict(options or {})
+        rng = base.np_random
+        if self.stores is not None and options.get('layout') is None:
+            options['layout'] = self.stores[int(rng.integers(len(self.stores)))]
         if options.get('pick_list') is None:
-            rng = base.np_random
-            skus = base.layout.skus
-            k = int(rng.integers(self.lo, self.hi + 1))
-            pick = rng.choice(len(skus), size=min(k, len(skus)), replace=False)
-            options['pick_list'] = [int(skus[int(i)]) for i in pick]
-        return self.env.reset(options=options)
+            skus = (options.get('layout') or base.layout).skus
+            k = min(int(rng.integers(self.lo, self.hi + 1)), len(skus))
+            options['pick_list'] = sample_pick_list(rng, skus, k, 'train')
+        if self.cap_factor is not None:
+            base.max_steps = 10**9  # set below, once the optimal length is known
+        obs, info = self.env.reset(options=options)
+        if self.cap_factor is not None:
+            base.max_steps = episode_step_cap(info['optimal_length'], self.cap_factor,
+                                              self.min_steps)
+        return obs, info
 
     def action_masks(self) -> np.ndarray:
         """Forward the wrapped env's action masks."""
@@ -135,8 +167,11 @@ def load_config(config: str | Path | Mapping[str, Any]) -> dict[str, Any]:
     cfg = {**copy.deepcopy(DEFAULTS), **doc}
     if cfg['algo'] not in ALGOS:
         raise ValueError(f'algo must be one of {ALGOS}, got {cfg["algo"]!r}')
-    if cfg['policy'] != 'MlpPolicy':
-        raise ValueError(f"policy must be 'MlpPolicy', got {cfg['policy']!r}")
+    if cfg['policy'] not in ('MlpPolicy', 'PointerPolicy'):
+        raise ValueError(f"policy must be 'MlpPolicy' or 'PointerPolicy', got {cfg['policy']!r}")
+    if cfg['policy'] == 'PointerPolicy' and (
+            cfg['env_kwargs'].get('observation') != 'ranked' or cfg['algo'] != 'ppo'):
+        raise ValueError('PointerPolicy needs algo ppo and env_kwargs.observation ranked')
     if cfg['vec_env'] not in ('dummy', 'subproc'):
         raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {cfg['vec_env']!r}")
     for key in ('seed', 'n_timesteps', 'n_envs', 'eval_freq', 'eval_episodes',
@@ -174,6 +209,13 @@ def load_config(config: str | Path | Mapping[str, Any]) -> dict[str, Any]:
     if not 1 <= cfg['items'][0] <= cfg['items'][1] <= max_items:
         raise ValueError(f'items {cfg["items"]} must satisfy 1 <= lo <= hi <= max_items='
                          f'{max_items}')
+    if cfg['stores'] not in STORE_SOURCES:
+        raise ValueError(f'stores must be one of {STORE_SOURCES}, got {cfg["stores"]!r}')
+    if cfg['cap_factor'] is not None:
+        cf = cfg['cap_factor']
+        if isinstance(cf, bool) or not isinstance(cf, (int, float)) or not cf >= 1.0:
+            raise ValueError(f'cap_factor must be a number >= 1 or null, got {cf!r}')
+        cfg['cap_factor'] = float(cf)
     pk = cfg['policy_kwargs']
     if not isinstance(pk, dict) or set(pk) - {'net_arch', 'activation_fn', 'ortho_init'}:
         raise ValueError('policy_kwargs may hold net_arch, activation_fn and ortho_init only')
@@ -206,7 +248,13 @@ def make_env(cfg: Mapping[str, Any], items: Sequence[int], monitor_file: str | N
 
     kwargs = dict(cfg['env_kwargs'])
     kwargs['n_items'] = int(items[1])
-    env = ItemCountWrapper(DarkStoreEnv(**kwargs), int(items[0]), int(items[1]))
+    stores = None
+    if cfg.get('stores', 'standard') == 'train':
+        from darkstore_sim.store_families import store_set
+
+        stores = [fs.layout for fs in store_set('train')]
+    env = ItemCountWrapper(DarkStoreEnv(**kwargs), int(items[0]), int(items[1]), stores=stores,
+                           cap_factor=cfg.get('cap_factor'))
     return Monitor(env, filename=monitor_file, info_keywords=('is_success',))
 
 
@@ -285,9 +333,15 @@ def train(config: str | Path | Mapping[str, Any], run_dir: str | Path | None = N
         from stable_baselines3 import PPO as Algo  # noqa: N811
         from stable_baselines3.common.callbacks import EvalCallback as Eval
     ppo_args = {k: cfg[k] for k in PPO_KEYS if k in cfg}
-    model = Algo(cfg['policy'], venv, seed=seed, device='cpu', verbose=0,
-                 tensorboard_log=str(out / 'tb'),
-                 policy_kwargs=_policy_kwargs(cfg['policy_kwargs']), **ppo_args)
+    policy: Any = cfg['policy']
+    policy_kwargs = _policy_kwargs(cfg['policy_kwargs'])
+    if policy == 'PointerPolicy':
+        from training.pointer import PointerPolicy
+
+        policy = PointerPolicy
+        policy_kwargs['max_items'] = int(cfg['env_kwargs'].get('max_items', 10))
+    model = Algo(policy, venv, seed=seed, device='cpu', verbose=0,
+                 tensorboard_log=str(out / 'tb'), policy_kwargs=policy_kwargs, **ppo_args)
 
     callbacks = []
     if cfg['eval_freq'] > 0:

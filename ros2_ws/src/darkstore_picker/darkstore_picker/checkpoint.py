@@ -1,0 +1,223 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Training checkpoints read without unpickling, and their export to ONNX.
+
+An SB3 zip holds ``data`` (JSON whose class and schedule fields are base64
+pickles), ``policy.pth`` (the network's state dict, ``torch.save``) and optimiser
+state. :func:`load_actor` reads only ``policy.pth``, with
+``torch.load(weights_only=True)``, which refuses any pickle opcode that would
+build an arbitrary object (a ``__reduce__`` that runs code raises
+``UnpicklingError`` before anything runs); ``data`` is never decoded. The
+actor network is rebuilt from the training config recorded in the model card
+(``net_arch``, ``activation_fn``, observation size) and the weights are loaded
+strictly: a missing, extra or misshapen tensor is an error.
+
+:func:`export_onnx` writes that actor (observation → four action logits) as an
+ONNX graph, the form the picker runs with ``onnxruntime``. Imports torch; the
+picker at run time does not import this module.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import Any, Mapping
+import warnings
+import zipfile
+
+import numpy as np
+
+ACTIVATIONS = ('tanh', 'relu', 'elu', 'leaky_relu')
+"""Activation names a config may give (``policy_kwargs.activation_fn``)."""
+
+SB3_DEFAULT_NET = (64, 64)
+SB3_DEFAULT_ACTIVATION = 'tanh'
+N_ACTIONS = 4
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be read safely or does not fit its config."""
+
+
+POLICIES = ('MlpPolicy', 'PointerPolicy')
+"""Actor architectures: SB3's MLP, or the item-pointer actor (:class:`PointerActor`)."""
+
+
+def policy_kind(config: Mapping[str, Any]) -> str:
+    """Return the actor architecture a training config names (``policy``)."""
+    cfg = config.get('darkstore/DarkStore-v0', config)
+    kind = str(cfg.get('policy', 'MlpPolicy'))
+    if kind not in POLICIES:
+        raise CheckpointError(f'unknown policy architecture {kind!r}; choose from {POLICIES}')
+    return kind
+
+
+def actor_spec(config: Mapping[str, Any]) -> tuple[tuple[int, ...], str]:
+    """Return ``(hidden sizes, activation)`` of the actor from a training config mapping.
+
+    ``config`` is the resolved run config (``{'darkstore/DarkStore-v0': {...}}``
+    or its inner mapping).
+    """
+    cfg = config.get('darkstore/DarkStore-v0', config)
+    pk = dict(cfg.get('policy_kwargs') or {})
+    arch = pk.get('net_arch', list(SB3_DEFAULT_NET))
+    if isinstance(arch, Mapping):
+        arch = arch.get('pi', list(SB3_DEFAULT_NET))
+    try:
+        hidden = tuple(int(h) for h in arch)
+    except (TypeError, ValueError):
+        raise CheckpointError(f'net_arch must list layer sizes, got {arch!r}') from None
+    act = str(pk.get('activation_fn', SB3_DEFAULT_ACTIVATION))
+    if act not in ACTIVATIONS or any(h < 1 for h in hidden):
+        raise CheckpointError(f'unsupported actor: net_arch {arch!r}, activation {act!r}')
+    return hidden, act
+
+
+def mlp(width: int, hidden: tuple[int, ...], out: int, activation: str) -> Any:
+    """Return ``Linear → activation`` per hidden size, then a ``Linear`` to ``out``."""
+    import torch.nn as nn
+
+    act = {'tanh': nn.Tanh, 'relu': nn.ReLU, 'elu': nn.ELU, 'leaky_relu': nn.LeakyReLU}[activation]
+    layers: list[Any] = []
+    for h in hidden:
+        layers += [nn.Linear(int(width), h), act()]
+        width = h
+    layers.append(nn.Linear(int(width), int(out)))
+    return nn.Sequential(*layers)
+
+
+def build_actor(obs_size: int, hidden: tuple[int, ...], activation: str) -> Any:
+    """Return the MLP actor ``torch.nn.Sequential``: SB3's policy net then ``action_net``."""
+    return mlp(obs_size, hidden, N_ACTIONS, activation)
+
+
+def _pointer_class() -> type:
+    import torch
+    import torch.nn as nn
+
+    class PointerActor(nn.Module):
+        """Item-pointer actor on the ``ranked`` observation (``max_items`` item slots).
+
+        One small MLP, shared by every item slot, scores each item still to pick
+        from its own features (present, distance, its four per-move distance
+        changes, its distance to the depot, its distances to the other items)
+        and the robot's context (blocked moves, depot distance and changes,
+        return flag). A softmax over the scores says which item the robot heads
+        for; the logit of each move is ``gain`` times the score-weighted sum of
+        the items' distance changes for that move, plus ``blocked_bias`` for a
+        move into a shelf. Everything is learned (scorer, ``gain``,
+        ``blocked_bias``); no route is planned.
+        """
+
+        def __init__(self, max_items: int, hidden: tuple[int, ...], activation: str) -> None:
+            super().__init__()
+            m = int(max_items)
+            self.m = m
+            full = np.zeros((m, m), dtype=np.int64)  # 0 indexes a zero column
+            for k, (i, j) in enumerate(zip(*np.triu_indices(m, 1))):
+                full[i, j] = full[j, i] = k + 1
+            self.register_buffer('pair_index', torch.as_tensor(full.reshape(-1)))
+            self.scorer = mlp(6 + 1 + m + 10, hidden, 1, activation)
+            self.gain = nn.Parameter(torch.tensor(2.0))
+            self.blocked_bias = nn.Parameter(torch.tensor(-1.0))
+
+        def forward(self, obs: Any) -> Any:
+            m = self.m
+            b = obs.shape[0]
+            blocked = obs[:, :4]
+            per = obs[:, 4:4 + 6 * m].reshape(b, m, 6)
+            t0 = 4 + 6 * m
+            t1 = t0 + m * (m - 1) // 2
+            tri = torch.cat([obs[:, :1] * 0.0, obs[:, t0:t1]], dim=1)
+            pair = tri[:, self.pair_index].reshape(b, m, m)
+            depot = obs[:, t1:t1 + m].reshape(b, m, 1)
+            context = torch.cat([blocked, obs[:, t1 + m:t1 + m + 6]], dim=1)
+            feats = torch.cat([per, depot, pair, context.unsqueeze(1).expand(b, m, 10)], dim=2)
+            score = self.scorer(feats).squeeze(-1) + (per[:, :, 0] - 1.0) * 1e4
+            weight = torch.softmax(score, dim=1)
+            toward = (weight.unsqueeze(-1) * per[:, :, 2:6]).sum(dim=1)
+            return self.gain * toward + self.blocked_bias * blocked
+
+    return PointerActor
+
+
+def build_pointer_actor(max_items: int, hidden: tuple[int, ...], activation: str) -> Any:
+    """Return a :class:`PointerActor` (see :func:`_pointer_class`) for ``max_items`` slots."""
+    return _pointer_class()(max_items, hidden, activation)
+
+
+def max_items_of(config: Mapping[str, Any]) -> int:
+    """Return ``env_kwargs.max_items`` of a training config (default 10)."""
+    cfg = config.get('darkstore/DarkStore-v0', config)
+    return int(dict(cfg.get('env_kwargs') or {}).get('max_items', 10))
+
+
+def read_state_dict(zip_path: str | Path) -> dict[str, Any]:
+    """Return ``policy.pth`` of an SB3 zip, loaded with ``weights_only=True`` (no code runs)."""
+    import pickle
+
+    import torch
+
+    try:
+        with zipfile.ZipFile(zip_path) as zf:
+            raw = zf.read('policy.pth')
+    except (OSError, KeyError, zipfile.BadZipFile) as exc:
+        raise CheckpointError(f'{zip_path}: not an SB3 checkpoint ({exc})') from None
+    try:
+        state = torch.load(io.BytesIO(raw), map_location='cpu', weights_only=True)
+    except (pickle.UnpicklingError, RuntimeError, EOFError, ValueError) as exc:
+        reason = f'{type(exc).__name__}: {str(exc).splitlines()[0][:200]}'
+        raise CheckpointError(f'{zip_path}: policy.pth is not a plain state dict; '
+                              f'refusing it ({reason})') from None
+    if not isinstance(state, dict) or not all(isinstance(k, str) for k in state):
+        raise CheckpointError(f'{zip_path}: policy.pth does not hold a state dict')
+    return state
+
+
+def load_actor(zip_path: str | Path, config: Mapping[str, Any], obs_size: int) -> Any:
+    """Rebuild the actor from ``config`` and load its weights from the zip (strictly)."""
+    hidden, activation = actor_spec(config)
+    state = read_state_dict(zip_path)
+    if policy_kind(config) == 'PointerPolicy':
+        actor = build_pointer_actor(max_items_of(config), hidden, activation)
+        prefix = 'mlp_extractor.actor.'
+        own = {k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)}
+        try:
+            actor.load_state_dict(own, strict=True)
+        except RuntimeError as exc:
+            raise CheckpointError(f'{zip_path}: weights do not fit the pointer actor '
+                                  f'{hidden}: {str(exc)[:300]}') from None
+        actor.eval()
+        return actor
+    actor = build_actor(obs_size, hidden, activation)
+    n = len(hidden)
+    mapping = {f'{2 * i}.{p}': f'mlp_extractor.policy_net.{2 * i}.{p}'
+               for i in range(n) for p in ('weight', 'bias')}
+    mapping.update({f'{2 * n}.weight': 'action_net.weight', f'{2 * n}.bias': 'action_net.bias'})
+    missing = [src for src in mapping.values() if src not in state]
+    if missing:
+        raise CheckpointError(f'{zip_path}: state dict lacks {missing} for net_arch {hidden}')
+    own = {dst: state[src] for dst, src in mapping.items()}
+    try:
+        actor.load_state_dict(own, strict=True)
+    except RuntimeError as exc:
+        raise CheckpointError(f'{zip_path}: weights do not fit net_arch {hidden} and '
+                              f'observation size {obs_size}: {str(exc)[:300]}') from None
+    actor.eval()
+    return actor
+
+
+def export_onnx(actor: Any, obs_size: int, out: str | Path) -> Path:
+    """Write ``actor`` as ONNX (input ``obs`` float32 ``[batch, obs_size]``, output ``logits``)."""
+    import torch
+
+    out = Path(out)
+    dummy = torch.zeros(1, int(obs_size), dtype=torch.float32)
+    with warnings.catch_warnings():
+        # the TorchScript exporter is deprecated but exact for these small static graphs
+        warnings.simplefilter('ignore', DeprecationWarning)
+        torch.onnx.export(actor, (dummy,), str(out), input_names=['obs'],
+                          output_names=['logits'],
+                          dynamic_axes={'obs': {0: 'batch'}, 'logits': {0: 'batch'}},
+                          opset_version=17, dynamo=False)
+    return out

@@ -1,0 +1,174 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Checkpoints that cannot run code: pinned digests, ONNX at run time, zips read safely."""
+
+import base64
+import io
+import json
+import os
+from pathlib import Path
+import pickle
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+
+from darkstore_picker.artefacts import SHA256
+from darkstore_picker.policy import (
+    DistanceRulePolicy,
+    LearnedPolicy,
+    load_model_card,
+    make_policy,
+    PolicyError,
+    sha256_of,
+)
+from darkstore_sim.observation import build_observation
+from darkstore_sim.store_families import store_set
+from training.evaluate import evaluate, pick_lists
+
+ROOT = Path(__file__).resolve().parents[1]
+MODELS = ROOT / 'ros2_ws' / 'src' / 'darkstore_picker' / 'models'
+
+
+class _Evil:
+    """Unpickling this runs ``touch <marker>``."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (os.system, (f'touch {self.marker}',))
+
+
+def _evil_zip(path: Path, marker: Path, card_from: Path) -> Path:
+    import torch
+
+    buf = io.BytesIO()
+    torch.save({'mlp_extractor.policy_net.0.weight': _Evil(marker)}, buf)
+    evil_data = base64.b64encode(pickle.dumps(_Evil(marker))).decode()
+    data = {'policy_class': {':type:': "<class 'abc.ABCMeta'>", ':serialized:': evil_data}}
+    with zipfile.ZipFile(path, 'w') as zf:
+        zf.writestr('data', json.dumps(data))
+        zf.writestr('policy.pth', buf.getvalue())
+    card = json.loads(card_from.read_text())
+    card['sha256'] = sha256_of(path)  # a card that matches: only the pickle is wrong
+    path.with_suffix('.json').write_text(json.dumps(card))
+    return path
+
+
+def test_every_shipped_file_is_pinned_and_matches():
+    files = {p.name for p in MODELS.iterdir() if p.is_file()}
+    assert files == set(SHA256), 'run python -m training.export --pin-only'
+    for name, digest in SHA256.items():
+        assert sha256_of(MODELS / name) == digest, name
+    for name in ('ppo', 'paper'):
+        policy = make_policy(name)
+        assert policy.card.pinned and policy.backend == 'onnx'
+
+
+def test_a_shipped_file_that_differs_from_its_pin_is_refused(tmp_path, monkeypatch):
+    import darkstore_picker.policy as policy_mod
+
+    copy = tmp_path / 'models'
+    copy.mkdir()
+    for name in SHA256:
+        (copy / name).write_bytes((MODELS / name).read_bytes())
+    monkeypatch.setattr(policy_mod, 'shipped_model_dir', lambda: copy)
+    LearnedPolicy(copy / 'ppo_picker.onnx')  # intact copy in the shipped folder loads
+    data = bytearray((copy / 'ppo_picker.onnx').read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    (copy / 'ppo_picker.onnx').write_bytes(bytes(data))
+    card = json.loads((copy / 'ppo_picker.json').read_text())
+    with pytest.raises(PolicyError, match='integrity'):
+        LearnedPolicy(copy / 'ppo_picker.onnx')
+    # rewriting the card beside it does not help: the pin lives in the package
+    card['onnx_sha256'] = sha256_of(copy / 'ppo_picker.onnx')
+    (copy / 'ppo_picker.json').write_text(json.dumps(card))
+    with pytest.raises(PolicyError, match='integrity'):
+        LearnedPolicy(copy / 'ppo_picker.onnx')
+
+
+def test_a_zip_whose_pickle_runs_code_is_refused_and_the_code_never_runs(tmp_path):
+    marker = tmp_path / 'pwned'
+    bad = _evil_zip(tmp_path / 'evil.zip', marker, MODELS / 'ppo_picker.json')
+    with pytest.raises(PolicyError, match='refusing'):
+        LearnedPolicy(bad)
+    with pytest.raises(PolicyError):
+        make_policy('ppo', bad)
+    assert not marker.exists()
+    # control: plain unpickling of the same zip's contents does run it
+    control = tmp_path / 'control'
+    code = ('import pickle, base64, json, zipfile, sys; '
+            'd = json.loads(zipfile.ZipFile(sys.argv[1]).read("data")); '
+            'pickle.loads(base64.b64decode(d["policy_class"][":serialized:"]))')
+    _evil_zip(tmp_path / 'control.zip', control, MODELS / 'ppo_picker.json')
+    subprocess.run([sys.executable, '-c', code, str(tmp_path / 'control.zip')], check=True,
+                   cwd=str(Path(__file__).parent))
+    assert control.exists()
+
+
+def test_onnx_and_torch_pick_the_same_action_on_10000_recorded_observations():
+    onnx_policy = make_policy('ppo')
+    torch_policy = LearnedPolicy(MODELS / 'ppo_picker.zip')
+    assert (onnx_policy.backend, torch_policy.backend) == ('onnx', 'torch')
+    # record observations along the shipped policy's own walks on validation stores
+    obs = []
+    for k, fs in enumerate(store_set('validation')):
+        for items in (2, 6, 10):
+            for pick in pick_lists(fs.layout, items, 6, seed=k, split='validation'):
+                slots = [fs.layout.sku_slot[s] for s in pick]
+                cell, left = fs.store.depot, list(slots)
+                onnx_policy.start(fs.store, cell, slots)
+                for _ in range(3 * 60):
+                    if not left:
+                        break
+                    obs.append(onnx_policy.observe(cell, left))
+                    cell = fs.store.step(cell, onnx_policy.act(cell, left))[0]
+                    left = [t for t in left if cell not in fs.store.slots[t].faces]
+    rng = np.random.default_rng(0)
+    while len(obs) < 10_000:  # top up with perturbed copies of recorded states
+        base = obs[int(rng.integers(len(obs)))]
+        obs.append(np.clip(base + rng.normal(0, 0.02, base.shape), -1, 1).astype(np.float32))
+    batch = np.stack(obs[:10_000])
+    a = onnx_policy.logits(batch).argmax(axis=1)
+    b = torch_policy.logits(batch).argmax(axis=1)
+    assert len(batch) == 10_000
+    assert np.array_equal(a, b)
+    assert len(set(a.tolist())) > 1  # not a constant policy
+
+
+def test_the_picker_runtime_never_imports_torch():
+    code = ('import sys; from darkstore_picker.policy import make_policy; '
+            'from darkstore_sim.store import Store; s = Store.standard(); '
+            'p = make_policy("ppo"); p.start(s, s.depot, [3, 40]); p.act(s.depot, [3, 40]); '
+            'print("torch" in sys.modules)')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True, env={**os.environ, 'PYTHONPATH': os.pathsep.join(sys.path)})
+    assert out.stdout.split()[0] == 'False'
+
+
+def test_the_distance_rule_is_argmax_of_the_first_ranked_item():
+    fs = store_set('validation')[0]
+    rule = make_policy('distance_rule')
+    assert isinstance(rule, DistanceRulePolicy)
+    slots = [fs.layout.sku_slot[s] for s in pick_lists(fs.layout, 4, 1, 5, split='validation')[0]]
+    rule.start(fs.store, fs.store.depot, slots)
+    obs = build_observation('ranked', fs.store, fs.store.depot, slots, [False] * 4, 4)
+    assert int(rule.act(fs.store.depot, slots)) == int(np.argmax(obs[6:10]))
+    res = evaluate('distance_rule', items=5, episodes=30, seed=3, layout=fs.layout,
+                   split='validation')
+    assert res['success_rate'] == 1.0 and res['steps_over_optimal_mean'] >= 1.0
+
+
+def test_the_masked_variant_counts_every_override():
+    fs = store_set('validation')[1]
+    bare = evaluate('ppo', items=5, episodes=20, seed=1, layout=fs.layout, split='validation')
+    masked = evaluate('ppo_masked', items=5, episodes=20, seed=1, layout=fs.layout,
+                      split='validation')
+    assert bare['shelf_overrides_per_episode'] == bare['revisit_overrides_per_episode'] == 0
+    assert not bare['masked'] and masked['masked']
+    assert masked['collisions_per_episode'] == 0.0  # the shelf mask never lets one through
+    card = load_model_card(MODELS / 'ppo_picker.onnx')
+    assert card.observation == 'ranked' and card.max_items == 10

@@ -1,0 +1,118 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Ship a trained policy: export it to ONNX and pin every shipped file's SHA-256.
+
+``python -m training.export RUN/ppo_picker.zip [--name ppo_picker]`` reads the
+zip's weights without unpickling (:func:`darkstore_picker.checkpoint.load_actor`,
+network rebuilt from the card's config), writes ``<name>.onnx``, copies the zip
+and its card (with ``onnx_sha256`` added) into
+``ros2_ws/src/darkstore_picker/models/``, checks that onnxruntime and torch pick
+the same action on a batch of observations, and rewrites
+:mod:`darkstore_picker.artefacts` with the digest of every file in that folder.
+``python -m training.export --pin-only`` only rewrites the pins;
+``--out DIR --no-zip`` exports a seed run's ONNX and card elsewhere (``bench/models``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+import shutil
+import sys
+from typing import Sequence
+
+import numpy as np
+
+from training import ensure_workspace_path, ROOT
+
+ensure_workspace_path()
+
+from darkstore_picker.checkpoint import export_onnx, load_actor  # noqa: E402
+from darkstore_picker.policy import LearnedPolicy, PolicyError, sha256_of  # noqa: E402
+from darkstore_sim.observation import observation_size  # noqa: E402
+
+PICKER = ROOT / 'ros2_ws' / 'src' / 'darkstore_picker'
+MODELS = PICKER / 'models'
+PINS = PICKER / 'darkstore_picker' / 'artefacts.py'
+
+_HEADER = '''# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""SHA-256 of every shipped artefact in ``share/darkstore_picker/models/``.
+
+Written by ``python -m training.export`` (never by hand). A shipped file is
+checked against this table before it is read (:func:`darkstore_picker.policy.load_model_card`);
+the digests live in the package, not in a file beside the model.
+"""
+
+SHA256: dict[str, str] = {
+'''
+
+
+def write_pins(models: Path = MODELS, out: Path = PINS) -> dict[str, str]:
+    """Rewrite :mod:`darkstore_picker.artefacts` with the digest of every file in ``models``."""
+    pins = {p.name: sha256_of(p) for p in sorted(models.iterdir()) if p.is_file()}
+    body = ''.join(f"    '{name}': '{digest}',\n" for name, digest in pins.items())
+    out.write_text(_HEADER + body + '}\n"""File name → SHA-256 hex digest."""\n')
+    import importlib
+
+    import darkstore_picker.artefacts
+
+    importlib.reload(darkstore_picker.artefacts)
+    return pins
+
+
+def ship(zip_path: Path, name: str, models: Path = MODELS, copy_zip: bool = True) -> Path:
+    """Export ``zip_path`` as ``<name>.onnx`` into ``models`` with its card (and the zip)."""
+    card_path = zip_path.with_suffix('.json')
+    card = json.loads(card_path.read_text())
+    if card.get('sha256') != sha256_of(zip_path):
+        raise PolicyError(f'{zip_path} does not match its card {card_path.name}')
+    size = observation_size(card['observation'], int(card['max_items']))
+    actor = load_actor(zip_path, card['config'], size)
+    models.mkdir(parents=True, exist_ok=True)
+    onnx_path = export_onnx(actor, size, models / f'{name}.onnx')
+    if copy_zip and zip_path.resolve() != (models / f'{name}.zip').resolve():
+        shutil.copyfile(zip_path, models / f'{name}.zip')
+    card['onnx_sha256'] = sha256_of(onnx_path)
+    card['shipped_from'] = str(zip_path)
+    (models / f'{name}.json').write_text(json.dumps(card, indent=2, sort_keys=True) + '\n')
+    if models == MODELS:
+        write_pins(models)
+    # the two backends must agree (the full 10,000-observation check is a test)
+    onnx_p, torch_p = LearnedPolicy(onnx_path), LearnedPolicy(zip_path)
+    obs = np.random.default_rng(0).uniform(-1, 1, (2000, size)).astype(np.float32)
+    same = np.mean(onnx_p.logits(obs).argmax(1) == torch_p.logits(obs).argmax(1))
+    if same < 1.0:
+        raise PolicyError(f'ONNX and torch disagree on {1 - same:.2%} of random observations')
+    return onnx_path
+
+
+def export_main(argv: Sequence[str] | None = None) -> int:
+    """Command line: ship one zip (or only re-pin) and print the pins."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('zip', nargs='?', help='trained SB3 zip with its card beside it')
+    parser.add_argument('--name', default='ppo_picker', help='shipped file stem')
+    parser.add_argument('--out', type=Path, default=MODELS,
+                        help='target folder (default: the shipped models; pins only there)')
+    parser.add_argument('--no-zip', action='store_true', help='do not copy the zip')
+    parser.add_argument('--pin-only', action='store_true', help='only rewrite the pins')
+    args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
+    try:
+        if not args.pin_only:
+            if not args.zip:
+                parser.error('give a zip or --pin-only')
+            print(f'wrote {ship(Path(args.zip), args.name, args.out, not args.no_zip)}')
+        if args.out != MODELS:
+            return 0
+        pins = write_pins()
+    except (ValueError, OSError) as exc:
+        sys.stderr.write(f'export: {exc}\n')
+        return 2
+    for name, digest in pins.items():
+        print(f'{digest}  {name}')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(export_main())
