@@ -79,21 +79,22 @@ def plot_curves(run_dir: str | Path, out: str | Path | None = None, window: int 
 
 
 def policy_gif(out: str | Path, policy_name: str = 'ppo', model_path: str | Path | None = None,
-               items: int = 3, seed: int = 0, fps: int = 4) -> Path:
-    """Render one held-out pick-list walked by a policy to a GIF; return its path."""
+               items: int = 3, seed: int = 0, fps: int = 4, store: str = 'standard') -> Path:
+    """Render one test pick-list on ``store`` walked by a policy to a GIF; return its path."""
     from darkstore_picker.policy import make_policy
     from darkstore_sim.env import DarkStoreEnv, default_layout
     from darkstore_sim.render import trajectory_gif
-    from training.evaluate import default_model_path, pick_lists
+    from training.evaluate import default_model_path, default_step_cap, pick_lists, resolve_stores
 
-    layout = default_layout()
-    pick = pick_lists(layout, items, 1, seed)[0]
+    layout = default_layout() if store == 'standard' else resolve_stores(store)[0].layout
+    pick = pick_lists(layout, items, 1, seed, split='test')[0]
     if model_path is None and policy_name in ('ppo', 'paper'):
         model_path = default_model_path(policy_name)
     policy = make_policy(policy_name, model_path)
     env = DarkStoreEnv(layout=layout, n_items=1, max_items=max(items, 10),
                        observation='paper', reward='sparse')
     _, info = env.reset(options={'pick_list': pick})
+    env.max_steps = default_step_cap(items, info['optimal_length'])
     slots = [layout.sku_slot[s] for s in pick]
     policy.start(env.store, info['cell'], slots)
     cells = [info['cell']]
@@ -118,13 +119,15 @@ def plots_main(argv: Sequence[str] | None = None) -> int:
     g.add_argument('--model')
     g.add_argument('--items', type=int, default=3)
     g.add_argument('--seed', type=int, default=0)
+    g.add_argument('--store', default='standard', help='a store name (default the 13 x 13)')
     g.add_argument('--out', required=True)
     args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
     try:
         if args.cmd == 'curves':
             path = plot_curves(args.run_dir, args.out)
         else:
-            path = policy_gif(args.out, args.policy, args.model, args.items, args.seed)
+            path = policy_gif(args.out, args.policy, args.model, args.items, args.seed,
+                              store=args.store)
     except (ValueError, OSError) as exc:
         sys.stderr.write(f'training.plots: {exc}\n')
         return 2
