@@ -12,9 +12,10 @@ condition: 3 items and 10 items.
 Rows:
 
 * ``ppo``: the bare learned policy, one row per seed of the shipped configuration
-  (``bench/models/ppo_<budget>_s<seed>.onnx``) and their mean ± std; seed 0 is the
-  shipped ``models/ppo_picker.onnx``;
-* ``ppo_200k``: the same configuration at the paper's 200k-step budget, per seed;
+  (:data:`GROUPS`, ``bench/models/<stem>_s<seed>.onnx``) and their mean ± std; seed 0
+  is the shipped ``models/ppo_picker.onnx``; it is trained for the paper's 200k steps,
+  so it is also the paper-budget row;
+* ``ppo_v2_500k``: the pointer without the previous move, 500k steps, per seed;
 * ``ppo_masked``: the shipped network with the shelf and revisit masks (a named
   variant), with the share of decisions the masks changed;
 * ``paper`` (3 items; it was trained for 3), ``distance_rule`` (the one-line
@@ -67,10 +68,16 @@ FIGURES = ('success_rate', 'steps_over_optimal_mean', 'steps_over_optimal_p95',
            'collisions_per_episode')
 
 
-def seed_models(budget: str) -> dict[int, Path]:
-    """Return ``{seed: onnx}`` of the seed runs of one budget that exist."""
-    return {s: SEED_DIR / f'ppo_{budget}_s{s}.onnx' for s in SEEDS
-            if (SEED_DIR / f'ppo_{budget}_s{s}.onnx').is_file()}
+GROUPS = {'ppo': 'v3_200k', 'ppo_v2_500k': 'v2_500k'}
+"""Row → file stem of its seed models in ``bench/models`` (``<stem>_s<seed>.onnx``):
+``ppo`` is the shipped configuration (v3 of ``training/EXPERIMENTS.md``, trained for the
+paper's 200k steps), ``ppo_v2_500k`` the pointer without the previous move at 500k steps."""
+
+
+def seed_models(stem: str) -> dict[int, Path]:
+    """Return ``{seed: onnx}`` of the seed runs of one group that exist."""
+    return {s: SEED_DIR / f'{stem}_s{s}.onnx' for s in SEEDS
+            if (SEED_DIR / f'{stem}_s{s}.onnx').is_file()}
 
 
 def spread(results: list[dict]) -> dict[str, Any]:
@@ -146,18 +153,16 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--episodes', type=int, default=100, help='test lists per store')
     parser.add_argument('--seed', type=int, default=DEFAULT_SEED)
-    parser.add_argument('--budget', default='500k', help='shipped budget tag of bench/models')
     parser.add_argument('--out', default=str(ROOT / 'bench' / 'results' / 'picker.json'))
     parser.add_argument('--no-memory', action='store_true', help='skip the picker-node RSS')
     parser.add_argument('--workers', type=int, default=2, help='evaluation processes')
     args = parser.parse_args(argv)
     stores = list(store_set('test'))
     t0 = time.perf_counter()
-    shipped = {s: p for s, p in seed_models(args.budget).items()}
-    paper_budget = seed_models('200k')
+    groups = {tag: seed_models(stem) for tag, stem in GROUPS.items()}
     tasks: list[tuple[str, int, str, str, Path | None]] = []
     for cond, items in CONDITIONS.items():
-        for tag, models in (('ppo', shipped), ('ppo_200k', paper_budget)):
+        for tag, models in groups.items():
             tasks += [(cond, items, f'{tag}_s{s}', 'ppo', m) for s, m in models.items()]
         tasks.append((cond, items, 'ppo_masked', 'ppo_masked', None))
         if items <= 3:
@@ -172,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
     for (cond, _, row, _, _), res in zip(tasks, done):
         table[cond][row] = res
     for cond, rows in table.items():
-        for tag in ('ppo', 'ppo_200k'):
+        for tag in GROUPS:
             per = [rows[k] for k in sorted(rows) if k.startswith(f'{tag}_s')]
             if per:
                 rows[tag] = spread(per)
@@ -201,9 +206,9 @@ def main(argv: list[str] | None = None) -> int:
         'split': 'test',
         'stores': [{'name': fs.name, 'shape': list(fs.store.shape), 'depot': list(fs.store.depot),
                     'slots': len(fs.layout.skus)} for fs in stores],
-        'budget': args.budget,
-        'models': {f'ppo_s{s}': str(p.relative_to(ROOT)) for s, p in shipped.items()}
-        | {f'ppo_200k_s{s}': str(p.relative_to(ROOT)) for s, p in paper_budget.items()},
+        'groups': GROUPS,
+        'models': {f'{tag}_s{s}': str(p.relative_to(ROOT)) for tag, models in groups.items()
+                   for s, p in models.items()},
         'wall_time_s': round(time.perf_counter() - t0, 1),
         'machine': {'platform': platform.platform(), 'cpu_count': os.cpu_count(),
                     'python': platform.python_version()},

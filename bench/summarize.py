@@ -91,7 +91,8 @@ def _pm(spread: dict, key: str, fmt: str, scale: float = 1.0) -> str:
     return f'{format(f["mean"] * scale, fmt)} ± {format(f["std"] * scale, fmt)}'
 
 
-PICKER_ROWS = (('ppo', 'ppo (bare, shipped config)'), ('ppo_200k', 'ppo at 200k steps (bare)'),
+PICKER_ROWS = (('ppo', 'ppo (bare; shipped config, 200k steps = paper budget)'),
+               ('ppo_v2_500k', 'ppo v2 (bare; no previous move, 500k steps)'),
                ('ppo_masked', 'ppo_masked (variant: shelf + revisit masks)'),
                ('paper', 'paper'), ('distance_rule', 'distance rule (no learning)'),
                ('nearest', 'nearest'), ('optimal', 'optimal'), ('sshape', 'sshape'),
@@ -110,7 +111,8 @@ def picker(d: dict) -> list[str]:
            '(a failure counts the steps to its cap, max(100 or 200, 3 × optimal)). Learned '
            'rows run from ONNX with onnxruntime. The two `ppo` rows are mean ± std over '
            f'{d["conditions"]["test_3"].get("ppo", {}).get("seeds", 0)} and '
-           f'{d["conditions"]["test_3"].get("ppo_200k", {}).get("seeds", 0)} training seeds. '
+           f'{d["conditions"]["test_3"].get("ppo_v2_500k", {}).get("seeds", 0)} training '
+           'seeds. '
            'The aisle heuristics refuse lists on stores whose geometry they cannot serve '
            '(an item with no pick face inside an aisle); a refused list counts as a failure.',
            '',

@@ -171,4 +171,4 @@ def test_the_masked_variant_counts_every_override():
     assert not bare['masked'] and masked['masked']
     assert masked['collisions_per_episode'] == 0.0  # the shelf mask never lets one through
     card = load_model_card(MODELS / 'ppo_picker.onnx')
-    assert card.observation == 'ranked' and card.max_items == 10
+    assert card.observation in ('ranked', 'ranked_prev') and card.max_items == 10

@@ -32,7 +32,7 @@ class PointerExtractor(nn.Module):
     def __init__(self, obs_size: int, max_items: int, pi: tuple[int, ...],
                  vf: tuple[int, ...], activation: str) -> None:
         super().__init__()
-        self.actor = build_pointer_actor(max_items, pi, activation)
+        self.actor = build_pointer_actor(max_items, pi, activation, obs_size)
         self.value = mlp(obs_size, vf[:-1], vf[-1], activation)
         self.value_act = nn.ReLU() if activation == 'relu' else nn.Tanh()
         self.latent_dim_pi = N_ACTIONS

@@ -170,8 +170,10 @@ def load_config(config: str | Path | Mapping[str, Any]) -> dict[str, Any]:
     if cfg['policy'] not in ('MlpPolicy', 'PointerPolicy'):
         raise ValueError(f"policy must be 'MlpPolicy' or 'PointerPolicy', got {cfg['policy']!r}")
     if cfg['policy'] == 'PointerPolicy' and (
-            cfg['env_kwargs'].get('observation') != 'ranked' or cfg['algo'] != 'ppo'):
-        raise ValueError('PointerPolicy needs algo ppo and env_kwargs.observation ranked')
+            cfg['env_kwargs'].get('observation') not in ('ranked', 'ranked_prev')
+            or cfg['algo'] != 'ppo'):
+        raise ValueError('PointerPolicy needs algo ppo and env_kwargs.observation ranked '
+                         'or ranked_prev')
     if cfg['vec_env'] not in ('dummy', 'subproc'):
         raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {cfg['vec_env']!r}")
     for key in ('seed', 'n_timesteps', 'n_envs', 'eval_freq', 'eval_episodes',

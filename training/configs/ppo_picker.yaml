@@ -5,7 +5,7 @@ darkstore/DarkStore-v0:
   algo: ppo                     # plain PPO, no action mask: the bare policy must avoid shelves itself
   name: ppo_picker              # run folder / checkpoint stem
   seed: 0                       # training env i is seeded seed + i; eval callback seed + 1000
-  n_timesteps: !!float 5e5      # environment steps of the whole run (about 9 min here)
+  n_timesteps: !!float 2e5      # environment steps: the paper's budget (curves plateau by ~100k)
   n_envs: 8                     # vectorised envs (DummyVecEnv: one process)
   vec_env: dummy                # 'dummy' (in-process; faster than subproc here) or 'subproc'
   policy: PointerPolicy         # item-pointer actor (training/pointer.py) + MLP critic
@@ -28,7 +28,7 @@ darkstore/DarkStore-v0:
   stores: train                 # each episode on one of the 96 training stores (store_families)
   cap_factor: 2.0               # truncate an episode after 2 x its optimal length (min max_steps)
   env_kwargs:
-    observation: ranked         # items nearest-first, each move's distance change as +-1 (no router)
+    observation: ranked_prev    # items nearest-first, per-move distance change +-1, previous move
     reward: shaped              # -1/step, -1/collision, potential = exact distance to go
     mode: no_depot              # the episode ends at the last pick
     max_items: 10               # observation padding: lists of up to 10 items

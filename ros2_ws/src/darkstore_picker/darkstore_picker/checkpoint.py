@@ -102,22 +102,29 @@ def _pointer_class() -> type:
         from its own features (present, distance, its four per-move distance
         changes, its distance to the depot, its distances to the other items)
         and the robot's context (blocked moves, depot distance and changes,
-        return flag). A softmax over the scores says which item the robot heads
+        return flag, and any features after the ranked ones, e.g. the previous
+        move of ``'ranked_prev'``). A softmax over the scores says which item the robot heads
         for; the logit of each move is ``gain`` times the score-weighted sum of
         the items' distance changes for that move, plus ``blocked_bias`` for a
         move into a shelf. Everything is learned (scorer, ``gain``,
         ``blocked_bias``); no route is planned.
         """
 
-        def __init__(self, max_items: int, hidden: tuple[int, ...], activation: str) -> None:
+        def __init__(self, max_items: int, hidden: tuple[int, ...], activation: str,
+                     obs_size: int | None = None) -> None:
             super().__init__()
             m = int(max_items)
             self.m = m
+            self.base = 4 + 6 * m + m * (m - 1) // 2 + m + 6  # the ranked observation
+            self.extra = 0 if obs_size is None else int(obs_size) - self.base
+            if self.extra < 0:
+                raise CheckpointError(f'observation size {obs_size} is smaller than the ranked '
+                                      f'observation of {m} items ({self.base})')
             full = np.zeros((m, m), dtype=np.int64)  # 0 indexes a zero column
             for k, (i, j) in enumerate(zip(*np.triu_indices(m, 1))):
                 full[i, j] = full[j, i] = k + 1
             self.register_buffer('pair_index', torch.as_tensor(full.reshape(-1)))
-            self.scorer = mlp(6 + 1 + m + 10, hidden, 1, activation)
+            self.scorer = mlp(6 + 1 + m + 10 + self.extra, hidden, 1, activation)
             self.gain = nn.Parameter(torch.tensor(2.0))
             self.blocked_bias = nn.Parameter(torch.tensor(-1.0))
 
@@ -131,8 +138,9 @@ def _pointer_class() -> type:
             tri = torch.cat([obs[:, :1] * 0.0, obs[:, t0:t1]], dim=1)
             pair = tri[:, self.pair_index].reshape(b, m, m)
             depot = obs[:, t1:t1 + m].reshape(b, m, 1)
-            context = torch.cat([blocked, obs[:, t1 + m:t1 + m + 6]], dim=1)
-            feats = torch.cat([per, depot, pair, context.unsqueeze(1).expand(b, m, 10)], dim=2)
+            context = torch.cat([blocked, obs[:, t1 + m:t1 + m + 6], obs[:, self.base:]], dim=1)
+            feats = torch.cat([per, depot, pair,
+                               context.unsqueeze(1).expand(b, m, 10 + self.extra)], dim=2)
             score = self.scorer(feats).squeeze(-1) + (per[:, :, 0] - 1.0) * 1e4
             weight = torch.softmax(score, dim=1)
             toward = (weight.unsqueeze(-1) * per[:, :, 2:6]).sum(dim=1)
@@ -141,9 +149,14 @@ def _pointer_class() -> type:
     return PointerActor
 
 
-def build_pointer_actor(max_items: int, hidden: tuple[int, ...], activation: str) -> Any:
-    """Return a :class:`PointerActor` (see :func:`_pointer_class`) for ``max_items`` slots."""
-    return _pointer_class()(max_items, hidden, activation)
+def build_pointer_actor(max_items: int, hidden: tuple[int, ...], activation: str,
+                        obs_size: int | None = None) -> Any:
+    """Return a ``PointerActor`` (see :func:`_pointer_class`) for ``max_items`` slots.
+
+    ``obs_size`` beyond the ranked observation's size adds those trailing features
+    to the robot's context (``'ranked_prev'``: the previous move).
+    """
+    return _pointer_class()(max_items, hidden, activation, obs_size)
 
 
 def max_items_of(config: Mapping[str, Any]) -> int:
@@ -179,7 +192,7 @@ def load_actor(zip_path: str | Path, config: Mapping[str, Any], obs_size: int) -
     hidden, activation = actor_spec(config)
     state = read_state_dict(zip_path)
     if policy_kind(config) == 'PointerPolicy':
-        actor = build_pointer_actor(max_items_of(config), hidden, activation)
+        actor = build_pointer_actor(max_items_of(config), hidden, activation, obs_size)
         prefix = 'mlp_extractor.actor.'
         own = {k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)}
         try:

@@ -46,6 +46,15 @@ values in ``[-1, 1]``)
     * ``item_depot[max_items]``;
     * distance to the depot and its change per move (4), and ``return_flag``.
 
+``'ranked_prev'`` (size of ``'ranked'`` + 4, values in ``[-1, 1]``)
+    ``'ranked'`` followed by the previous move as a one-hot vector over UP, RIGHT,
+    DOWN, LEFT (all zero before the first move of a pick-list). The robot knows
+    what it did last; with it a memoryless policy can learn to keep a heading
+    instead of reversing at a tie between two items.
+
+Every builder takes ``last_move`` (a :class:`~darkstore_sim.store.Direction`
+value or ``None``); only ``'ranked_prev'`` uses it.
+
 All builders validate their input and raise ``ValueError`` with the reason.
 """
 
@@ -123,8 +132,9 @@ def _check(store: Store, robot_cell: Cell, target_slots: Sequence[int],
 
 def paper_observation(store: Store, robot_cell: Cell, target_slots: Sequence[int],
                       picked: Sequence[bool], max_items: int,
-                      return_to_depot: bool = False) -> np.ndarray:
-    """Return the paper's observation (see the module docstring); ``return_to_depot`` is unused."""
+                      return_to_depot: bool = False,
+                      last_move: int | None = None) -> np.ndarray:
+    """Return the paper's observation (module docstring); ``return_to_depot`` is unused."""
     cell, targets, done = _check(store, robot_cell, target_slots, picked, max_items)
     norm = np.array([max(1, store.rows - 1), max(1, store.cols - 1)], dtype=np.float32)
     out = np.empty(2 + 3 * max_items, dtype=np.float32)
@@ -151,7 +161,8 @@ def _distance_size(max_items: int) -> int:
 
 def distance_observation(store: Store, robot_cell: Cell, target_slots: Sequence[int],
                          picked: Sequence[bool], max_items: int,
-                         return_to_depot: bool = False) -> np.ndarray:
+                         return_to_depot: bool = False,
+                         last_move: int | None = None) -> np.ndarray:
     """Return the distance observation (see the module docstring)."""
     cell, targets, done = _check(store, robot_cell, target_slots, picked, max_items)
     tab = _tables(store)
@@ -199,7 +210,8 @@ def _ranked_size(max_items: int) -> int:
 
 def ranked_observation(store: Store, robot_cell: Cell, target_slots: Sequence[int],
                        picked: Sequence[bool], max_items: int,
-                       return_to_depot: bool = False) -> np.ndarray:
+                       return_to_depot: bool = False,
+                       last_move: int | None = None) -> np.ndarray:
     """Return the ranked observation (see the module docstring)."""
     cell, targets, done = _check(store, robot_cell, target_slots, picked, max_items)
     tab = _tables(store)
@@ -238,13 +250,29 @@ def ranked_observation(store: Store, robot_cell: Cell, target_slots: Sequence[in
     return out
 
 
+def ranked_prev_observation(store: Store, robot_cell: Cell, target_slots: Sequence[int],
+                            picked: Sequence[bool], max_items: int,
+                            return_to_depot: bool = False,
+                            last_move: int | None = None) -> np.ndarray:
+    """Return the ranked observation plus the previous move, one-hot (module docstring)."""
+    base = ranked_observation(store, robot_cell, target_slots, picked, max_items,
+                              return_to_depot=return_to_depot)
+    prev = np.zeros(4, dtype=np.float32)
+    if last_move is not None:
+        k = int(last_move)
+        if not 0 <= k < 4:
+            raise ValueError(f'last_move must be a move direction 0..3 or None, got {last_move!r}')
+        prev[k] = 1.0
+    return np.concatenate([base, prev])
+
+
 @dataclass(frozen=True)
 class ObservationMode:
     """One observation mode.
 
     Attributes:
         build: the builder ``(store, robot_cell, target_slots, picked, max_items,
-            return_to_depot=False) -> float32 array``.
+            return_to_depot=False, last_move=None) -> float32 array``.
         size: vector length for a given ``max_items``.
         low: lower bound of every entry.
         high: upper bound of every entry.
@@ -260,6 +288,8 @@ OBSERVATIONS: dict[str, ObservationMode] = {
     'paper': ObservationMode(paper_observation, lambda m: 2 + 3 * m, -1.0, 1.0),
     'distance': ObservationMode(distance_observation, _distance_size, 0.0, 1.0),
     'ranked': ObservationMode(ranked_observation, _ranked_size, -1.0, 1.0),
+    'ranked_prev': ObservationMode(ranked_prev_observation, lambda m: _ranked_size(m) + 4,
+                                   -1.0, 1.0),
 }
 """Observation mode name → :class:`ObservationMode`."""
 
@@ -288,8 +318,8 @@ def observation_space(mode: str, max_items: int) -> 'Box':
 
 def build_observation(mode: str, store: Store, robot_cell: Cell, target_slots: Sequence[int],
                       picked: Sequence[bool], max_items: int,
-                      return_to_depot: bool = False) -> np.ndarray:
+                      return_to_depot: bool = False, last_move: int | None = None) -> np.ndarray:
     """Return the observation of ``mode`` (dispatch over :data:`OBSERVATIONS`)."""
     return _mode(mode).build(store, robot_cell, target_slots, picked, max_items,
-                             return_to_depot=return_to_depot)
+                             return_to_depot=return_to_depot, last_move=last_move)
 
