@@ -19,8 +19,7 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-torch-pip</exec_depend>
-  <exec_depend>python3-stable-baselines3-pip</exec_depend>
-  <exec_depend>python3-sb3-contrib-pip</exec_depend>
+  <exec_depend>python3-onnxruntime-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 
