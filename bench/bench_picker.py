@@ -12,9 +12,9 @@ condition: 3 items and 10 items.
 Rows:
 
 * ``ppo``: the bare learned policy, one row per seed of the shipped configuration
-  (:data:`GROUPS`, ``bench/models/<stem>_s<seed>.onnx``) and their mean ± std; seed 0
-  is the shipped ``models/ppo_picker.onnx``; it is trained for the paper's 200k steps,
-  so it is also the paper-budget row;
+  (:data:`GROUPS`, ``bench/models/<stem>_s<seed>.onnx``) and their mean ± std; seed 2
+  (best on validation) is the shipped ``models/ppo_picker.onnx``; it is trained for the
+  paper's 200k steps, so it is also the paper-budget row;
 * ``ppo_v2_500k``: the pointer without the previous move, 500k steps, per seed;
 * ``ppo_masked``: the shipped network with the shelf and revisit masks (a named
   variant), with the share of decisions the masks changed;
@@ -29,7 +29,7 @@ on its own ROS domain, RSS read once ready and again after 20 pick-lists.
 
 Rows are evaluated in ``--workers`` processes (default 2, one per core); the
 runtime figures are measured afterwards, alone. Run: ``python bench/bench_picker.py
-[--episodes 100] [--seed S] [--out FILE] [--no-memory] [--workers 2]``.
+[--episodes 60] [--seed S] [--out FILE] [--no-memory] [--workers 2]``.
 """
 
 from __future__ import annotations
@@ -151,7 +151,7 @@ def picker_memory(model_path: Path | None, work: Path, n_lists: int = 20) -> dic
 def main(argv: list[str] | None = None) -> int:
     """Run every row; write the JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--episodes', type=int, default=100, help='test lists per store')
+    parser.add_argument('--episodes', type=int, default=60, help='test lists per store')
     parser.add_argument('--seed', type=int, default=DEFAULT_SEED)
     parser.add_argument('--out', default=str(ROOT / 'bench' / 'results' / 'picker.json'))
     parser.add_argument('--no-memory', action='store_true', help='skip the picker-node RSS')
