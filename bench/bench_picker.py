@@ -15,7 +15,6 @@ Rows:
   (:data:`GROUPS`, ``bench/models/<stem>_s<seed>.onnx``) and their mean ± std; seed 2
   (best on validation) is the shipped ``models/ppo_picker.onnx``; it is trained for the
   paper's 200k steps, so it is also the paper-budget row;
-* ``ppo_v2_500k``: the pointer without the previous move, 500k steps, per seed;
 * ``ppo_masked``: the shipped network with the shelf and revisit masks (a named
   variant), with the share of decisions the masks changed;
 * ``paper`` (3 items; it was trained for 3), ``distance_rule`` (the one-line
@@ -68,10 +67,12 @@ FIGURES = ('success_rate', 'steps_over_optimal_mean', 'steps_over_optimal_p95',
            'collisions_per_episode')
 
 
-GROUPS = {'ppo': 'v3_200k', 'ppo_v2_500k': 'v2_500k'}
+GROUPS = {'ppo': 'v3_200k'}
 """Row → file stem of its seed models in ``bench/models`` (``<stem>_s<seed>.onnx``):
 ``ppo`` is the shipped configuration (v3 of ``training/EXPERIMENTS.md``, trained for the
-paper's 200k steps), ``ppo_v2_500k`` the pointer without the previous move at 500k steps."""
+paper's 200k steps). The v2 models in ``bench/models`` are not benchmarked on test: they
+were trained before the station cells changed the store hashes, so their training stores
+are not the current training set."""
 
 
 def seed_models(stem: str) -> dict[int, Path]:
