@@ -54,7 +54,7 @@ import numpy as np  # noqa: E402
 from darkstore_picker.allocation import Allocator, batching_saving  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
 from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
-from darkstore_sim.fleet_planners import make_planner, PLANNERS  # noqa: E402
+from darkstore_sim.fleet_planners import FleetPlanner, make_planner, PLANNERS  # noqa: E402
 from darkstore_sim.layout import Layout  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig  # noqa: E402
@@ -92,11 +92,18 @@ def slotted_store(rows: int, cols: int, seed: int, orders: int
     return layout, lists, info
 
 
-def run_fleet(store: Store, lists: list[list[int]], planner_name: str, n: int, humans: int,
-              ticks: int, budget: float, seed: int) -> dict[str, Any]:
-    """Run one fleet with the nearest-idle-robot dispatcher; return its figures."""
+def run_fleet(store: Store, lists: list[list[int]], planner_name: str | FleetPlanner, n: int,
+              humans: int, ticks: int, budget: float, seed: int) -> dict[str, Any]:
+    """Run one fleet with the nearest-idle-robot dispatcher; return its figures.
+
+    ``planner_name`` names a planner of :data:`PLANNERS` or is a planner object
+    (``reset(twin)``, ``plan(twin)``, ``name``), e.g. a learned policy.
+    """
     twin = FleetTwin(store, n, humans=humans, deadlock_ticks=50, seed=seed)
-    planner = make_planner(planner_name)
+    if isinstance(planner_name, str):
+        planner = make_planner(planner_name)
+    else:
+        planner, planner_name = planner_name, planner_name.name
     planner.reset(twin)
     alloc = Allocator(store, twin.robot_ids, 'nearest')
     rng = np.random.default_rng(seed)

@@ -1,0 +1,170 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Benchmark of the learned fleet policy (shared-parameter MaskablePPO) against the planners.
+
+Writes ``bench/results/fleet_rl.json``. The loop, dispatcher and every metric are
+:func:`bench_fleet.run_fleet`'s (nearest idle robot, every robot kept busy,
+deadlock K = 50, collisions = shelf bumps + rule violations found by an
+independent check of every tick). Each store is slotted by frequency from a
+generated order history whose seed is an *evaluation seed* (default 1001, 1002):
+the training never sees these pick-lists (it draws uniform random lists, see
+:mod:`training.fleet_train`), and it never sees the 22 × 31 store (11 aisles)
+at all: it trains on 13 × 13 only.
+
+Rows per store, fleet size N and evaluation seed: ``independent``,
+``prioritized``, ``pibt``, and per trained model (one per training seed)
+``mappo`` (sampled actions through the env's action mask: the safety layer; the
+decisions where the mask changed the bare policy's action are counted) and
+``mappo (bare)`` (no mask: an illegal move is a shelf bump, a collision).
+Figures are means over evaluation seeds, then mean ± std over training seeds.
+
+Run: ``python bench/bench_fleet_rl.py --models runs/mappo_fleet_0 runs/mappo_fleet_1 ...``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+import platform
+import sys
+import time
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+for p in (ROOT, ROOT / 'bench'):
+    if str(p) not in sys.path:
+        sys.path.insert(0, str(p))
+
+from training import ensure_workspace_path  # noqa: E402
+
+ensure_workspace_path()
+
+from bench_fleet import run_fleet, slotted_store, STORES  # noqa: E402
+import numpy as np  # noqa: E402
+
+from darkstore_sim.fleet_planners import PLANNERS  # noqa: E402
+from training.fleet_rl import PolicyPlanner  # noqa: E402
+
+METRICS = ('pick_lists_per_1000_ticks', 'blocked_share', 'refused_share', 'deadlocks',
+           'collisions', 'cycle_ticks_mean', 'plan_ms_mean')
+
+
+def _row(r: dict[str, Any]) -> dict[str, Any]:
+    keep = {k: r[k] for k in ('planner', 'robots', 'ticks', 'pick_lists', 'blocked_share',
+                              'refused_share', 'deadlocks', 'collisions', 'cycle_ticks_mean',
+                              'plan_ms_mean', 'unresolved_deadlock_at_end')}
+    keep['pick_lists_per_1000_ticks'] = 1000 * r['pick_lists_per_tick']
+    return keep
+
+
+def _mean(rows: list[dict[str, Any]]) -> dict[str, float]:
+    out = {}
+    for k in METRICS:
+        vals = [r[k] for r in rows if r.get(k) is not None]
+        out[k] = float(np.mean(vals)) if vals else None
+    return out
+
+
+def evaluate(args: argparse.Namespace) -> dict[str, Any]:
+    """Every row of the module docstring; return the JSON body."""
+    from sb3_contrib import MaskablePPO
+    import torch
+
+    torch.set_num_threads(1)
+    models = {Path(m).name: MaskablePPO.load(str(Path(m) / 'model.zip'), device='cpu')
+              for m in args.models}
+    cards = {Path(m).name: json.loads((Path(m) / 'card.json').read_text()) for m in args.models}
+    stores: dict[str, Any] = {}
+    for name in args.stores:
+        spec = STORES[name]
+        per_seed: list[dict[str, Any]] = []
+        setups = []
+        for es in args.eval_seeds:
+            layout, lists, info = slotted_store(spec['rows'], spec['cols'], es, args.orders)
+            setups.append(dict(info, eval_seed=es))
+            store = layout.store
+            for n in args.robots:
+                for planner in PLANNERS:
+                    r = _row(run_fleet(store, lists, planner, n, 0, args.ticks, 1e9, es))
+                    per_seed.append(dict(r, eval_seed=es, model=None, variant=planner))
+                    print(name, es, json.dumps(per_seed[-1]), flush=True)
+                for mname, model in models.items():
+                    for variant, masked in (('mappo', True), ('mappo (bare)', False)):
+                        pol = PolicyPlanner(model, masked=masked, seed=es)
+                        r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
+                        r.update(eval_seed=es, model=mname, variant=variant,
+                                 decisions=pol.decisions, mask_overrides=pol.overrides,
+                                 override_share=(pol.overrides / pol.decisions
+                                                 if pol.decisions else None))
+                        per_seed.append(r)
+                        print(name, es, json.dumps(r), flush=True)
+        summary = []
+        variants = list(PLANNERS) + ['mappo', 'mappo (bare)']
+        for n in args.robots:
+            for v in variants:
+                rows = [r for r in per_seed if r['robots'] == n and r['variant'] == v]
+                if not rows:
+                    continue
+                by_model: dict[Any, list] = {}
+                for r in rows:
+                    by_model.setdefault(r['model'], []).append(r)
+                means = [_mean(rs) for rs in by_model.values()]
+                s: dict[str, Any] = {'variant': v, 'robots': n, 'training_seeds': len(means)
+                                     if v.startswith('mappo') else 0}
+                for k in METRICS:
+                    vals = [m[k] for m in means if m[k] is not None]
+                    s[k] = float(np.mean(vals)) if vals else None
+                    s[k + '_std'] = float(np.std(vals)) if len(vals) > 1 else None
+                s['deadlocks_total'] = int(sum(r['deadlocks'] for r in rows))
+                s['collisions_total'] = int(sum(r['collisions'] for r in rows))
+                if v == 'mappo':
+                    dec = sum(r['decisions'] for r in rows)
+                    s['mask_overrides'] = int(sum(r['mask_overrides'] for r in rows))
+                    s['decisions'] = int(dec)
+                    s['override_share'] = s['mask_overrides'] / dec if dec else None
+                summary.append(s)
+        stores[name] = {'setup': setups, 'runs': per_seed, 'summary': summary}
+    return {'stores': stores, 'models': cards}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the evaluation and write the JSON."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--models', nargs='+', type=Path, required=True,
+                        help='run folders of training.fleet_train (model.zip + card.json)')
+    parser.add_argument('--out', type=Path, default=ROOT / 'bench/results/fleet_rl.json')
+    parser.add_argument('--ticks', type=int, default=4000)
+    parser.add_argument('--orders', type=int, default=3000)
+    parser.add_argument('--robots', nargs='+', type=int, default=[4, 8])
+    parser.add_argument('--eval-seeds', nargs='+', type=int, default=[1001, 1002])
+    parser.add_argument('--stores', nargs='+', default=list(STORES), choices=list(STORES))
+    args = parser.parse_args(argv)
+    for m in args.models:
+        if not (m / 'model.zip').is_file():
+            raise SystemExit(f'{m}: no model.zip (train with python -m training.fleet_train)')
+    started = time.perf_counter()
+    result: dict[str, Any] = {
+        'benchmark': 'darkstore fleet, learned policy vs planners',
+        'python': platform.python_version(),
+        'settings': {'ticks': args.ticks, 'orders': args.orders, 'robots': args.robots,
+                     'eval_seeds': args.eval_seeds, 'pick_ticks': 1, 'drop_ticks': 1,
+                     'deadlock_ticks': 50,
+                     'dispatcher': 'nearest (first come, nearest idle robot)',
+                     'safety_layer': "the env's action mask (shelf / off-grid moves; any move "
+                                     'while picking or dropping)',
+                     'command': 'python bench/bench_fleet_rl.py ' + ' '.join(
+                         str(a) for a in (argv if argv is not None else sys.argv[1:]))},
+    }
+    result.update(evaluate(args))
+    result['wall_time_s'] = time.perf_counter() - started
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.out.with_suffix('.json.tmp')
+    tmp.write_text(json.dumps(result, indent=1) + '\n')
+    tmp.replace(args.out)
+    print(f'wrote {args.out}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

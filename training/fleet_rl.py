@@ -1,0 +1,253 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Shared-parameter multi-agent PPO on the fleet: the VecEnv adapter and the policy as a planner.
+
+Parameter sharing (Gupta et al. 2017; Terry et al. 2020): every robot acts on
+its own observation with one network. :class:`FleetVecEnv` exposes each agent
+of one or more :class:`~darkstore_sim.fleet_env.FleetParallelEnv` as one
+sub-env of a Stable-Baselines3 ``VecEnv`` (sub-env order: env 0's
+``robot_0 … robot_{N0-1}``, then env 1's robots, …), with the env's
+``infos[agent]['action_mask']`` served through ``action_masks()`` for
+MaskablePPO. All agents of a parallel env are truncated together; that env is
+then reset and its agents' infos carry ``terminal_observation`` and
+``TimeLimit.truncated``.
+
+Reward: the env's own (+1 per item, +1 per drop-off, -0.01 per tick) plus an
+optional *progress* term, ``progress`` × (walking distance to the goal before
+the tick − after it, both to the goal held before the tick): map knowledge, no
+planner. Moving away and back again nets zero, so it cannot be farmed. Optional
+``blocked``: a penalty per move the twin refused because of another robot (a
+blocked wait). Optional ``team``: each robot's reward becomes
+``(1 - team) * own + team * mean over its fleet`` (cooperation: a robot that
+yields gains when the fleet gains).
+
+:class:`PolicyPlanner` runs a trained policy as a fleet planner
+(``reset(twin)``, ``plan(twin) -> np.ndarray``), building the same observation
+from any :class:`~darkstore_sim.fleet.FleetTwin`, so it runs in the benchmark's
+loop like ``pibt``. Its safety layer is the env's action mask (moves into a
+shelf or off the grid, and moves of a robot that is picking or dropping, are
+masked); it counts per decision how often the mask changed the action the bare
+policy would have taken with the same random draw.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from training import ensure_workspace_path
+
+ensure_workspace_path()
+
+from stable_baselines3.common.vec_env import VecEnv  # noqa: E402
+
+from darkstore_sim.fleet import FleetTwin  # noqa: E402
+from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
+from darkstore_sim.fleet_planners import graph_of  # noqa: E402
+
+
+class FleetVecEnv(VecEnv):
+    """Every agent of some PettingZoo fleet envs as one sub-env of an SB3 ``VecEnv``.
+
+    Args:
+        envs: the parallel envs (stores and robot counts may differ; the
+            observation size must not, i.e. the same ``window``).
+        progress: weight of the progress reward (0 turns it off).
+        blocked: penalty per blocked wait (a move refused because of another robot).
+        team: weight of the fleet's mean reward in each robot's reward, in ``[0, 1]``.
+    """
+
+    def __init__(self, envs: Sequence[FleetParallelEnv], progress: float = 0.0,
+                 blocked: float = 0.0, team: float = 0.0) -> None:
+        if not envs:
+            raise ValueError('FleetVecEnv needs at least one FleetParallelEnv')
+        spaces = {e.observation_space(e.possible_agents[0]).shape for e in envs}
+        if len(spaces) != 1:
+            raise ValueError(f'the envs must share one observation shape, got {sorted(spaces)}')
+        if progress < 0 or blocked < 0:
+            raise ValueError(f'progress and blocked must be >= 0, got {progress}, {blocked}')
+        if not 0 <= team <= 1:
+            raise ValueError(f'team must be in [0, 1], got {team}')
+        self.blocked, self.team = float(blocked), float(team)
+        self.envs = list(envs)
+        self.progress = float(progress)
+        self.sizes = [e.n for e in self.envs]
+        self.offsets = np.concatenate([[0], np.cumsum(self.sizes)]).astype(np.int64)
+        first = self.envs[0]
+        super().__init__(int(self.offsets[-1]), first.observation_space(first.possible_agents[0]),
+                         first.action_space(first.possible_agents[0]))
+        self._obs = np.zeros((self.num_envs,) + self.observation_space.shape, dtype=np.float32)
+        self._masks = np.ones((self.num_envs, 5), dtype=bool)
+        self._actions = np.full(self.num_envs, 4, dtype=np.int64)
+
+    def agent_of(self, i: int) -> tuple[int, str]:
+        """Return ``(env index, agent name)`` of sub-env ``i``."""
+        if not 0 <= i < self.num_envs:
+            raise ValueError(f'sub-env {i} does not exist (there are {self.num_envs})')
+        e = int(np.searchsorted(self.offsets, i, side='right') - 1)
+        return e, self.envs[e].possible_agents[i - int(self.offsets[e])]
+
+    def _put(self, e: int, obs: dict, infos: dict) -> None:
+        env, o = self.envs[e], int(self.offsets[e])
+        for k, a in enumerate(env.possible_agents):
+            self._obs[o + k] = obs[a]
+            self._masks[o + k] = infos[a]['action_mask'].astype(bool)
+
+    def reset(self) -> np.ndarray:
+        """Reset every parallel env (seeded from :meth:`seed` when it was called)."""
+        for e, env in enumerate(self.envs):
+            seed = self._seeds[int(self.offsets[e])]
+            obs, infos = env.reset(seed=seed)
+            self._put(e, obs, infos)
+        self._reset_seeds()
+        return self._obs.copy()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        """Store one action per sub-env (agent)."""
+        actions = np.asarray(actions, dtype=np.int64).reshape(-1)
+        if actions.shape != (self.num_envs,):
+            raise ValueError(f'need {self.num_envs} actions, got shape {actions.shape}')
+        self._actions = actions
+
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict]]:
+        """Tick every parallel env once with its agents' actions; auto-reset ended ones."""
+        rewards = np.zeros(self.num_envs, dtype=np.float32)
+        dones = np.zeros(self.num_envs, dtype=bool)
+        infos: list[dict] = [{} for _ in range(self.num_envs)]
+        for e, env in enumerate(self.envs):
+            o, n = int(self.offsets[e]), env.n
+            act = self._actions[o:o + n]
+            if self.progress:
+                twin = env.twin
+                g = graph_of(env.store)
+                goal, pos0 = twin.goal.copy(), twin.pos.copy()
+            obs, rew, _, truncs, inf = env.step(dict(zip(env.possible_agents, act.tolist())))
+            r = np.array([rew[a] for a in env.possible_agents], dtype=np.float64)
+            if self.progress:
+                has = goal >= 0
+                gw = g.widx[np.where(has, goal, pos0)]
+                before = g.dist[g.widx[pos0], gw]
+                after = g.dist[g.widx[twin.pos], gw]
+                r += self.progress * np.where(has, before - after, 0)
+            r -= self.blocked * env.twin.last_blocked
+            if self.team:
+                r = (1 - self.team) * r + self.team * r.mean()
+            rewards[o:o + n] = r
+            done = any(truncs.values())
+            if done:
+                for k, a in enumerate(env.possible_agents):
+                    infos[o + k] = {'terminal_observation': obs[a].copy(),
+                                    'TimeLimit.truncated': True}
+                obs, inf = env.reset()
+                dones[o:o + n] = True
+            self._put(e, obs, inf)
+        return self._obs.copy(), rewards, dones, infos
+
+    def action_masks(self) -> np.ndarray:
+        """Legal actions of every sub-env, shape ``(num_envs, 5)``."""
+        return self._masks.copy()
+
+    def close(self) -> None:
+        """Close the parallel envs."""
+        for env in self.envs:
+            env.close()
+
+    def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
+        """Return an attribute per sub-env: of the agent's parallel env (or ``action_masks``)."""
+        idx = self._get_indices(indices)
+        if attr_name == 'action_masks':
+            return [lambda i=i: self._masks[i].copy() for i in idx]
+        return [getattr(self.envs[self.agent_of(i)[0]], attr_name) for i in idx]
+
+    def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
+        """Set an attribute on the parallel envs of the given sub-envs."""
+        for i in self._get_indices(indices):
+            setattr(self.envs[self.agent_of(i)[0]], attr_name, value)
+
+    def env_method(self, method_name: str, *method_args: Any, indices: Any = None,
+                   **method_kwargs: Any) -> list[Any]:
+        """Call ``action_masks`` per sub-env (MaskablePPO's hook); nothing else is per agent."""
+        idx = self._get_indices(indices)
+        if method_name == 'action_masks':
+            return [self._masks[i].copy() for i in idx]
+        raise AttributeError(f'FleetVecEnv sub-envs are agents; {method_name!r} is not per agent')
+
+    def env_is_wrapped(self, wrapper_class: type, indices: Any = None) -> list[bool]:
+        """No sub-env is wrapped by a Gymnasium wrapper."""
+        return [False for _ in self._get_indices(indices)]
+
+
+def observe(twin: FleetTwin, env: FleetParallelEnv) -> tuple[np.ndarray, np.ndarray]:
+    """Return every robot's observation ``(N, dim)`` and action mask ``(N, 5)`` for a twin.
+
+    ``env`` supplies the observation tables of the twin's store (build it once
+    with ``FleetParallelEnv(store=twin.store, n_robots=twin.n)``); the observation
+    is the env's own code, so the policy sees in the benchmark what it saw in training.
+    """
+    if env.store is not twin.store or env.n != twin.n:
+        raise ValueError("observe() needs an env built for the twin's store and robot count")
+    env.twin = twin
+    obs, masks = env._observe()
+    return np.stack([obs[a] for a in env.possible_agents]), masks.astype(bool)
+
+
+class PolicyPlanner:
+    """A trained shared-parameter policy as a fleet planner (one forward pass per tick).
+
+    Args:
+        model: a MaskablePPO model or a path to its zip.
+        deterministic: take the most likely action (True) or sample (False, default:
+            the policy as trained; sampling breaks symmetric stand-offs).
+        masked: apply the env's action mask (the safety layer); False runs the bare policy.
+        seed: seeds the sampling.
+        window: observation radius used in training.
+    """
+
+    name = 'mappo'
+
+    def __init__(self, model: Any, deterministic: bool = False, masked: bool = True,
+                 seed: int = 0, window: int = 2) -> None:
+        if isinstance(model, (str, Path)):
+            from sb3_contrib import MaskablePPO
+            model = MaskablePPO.load(str(model), device='cpu')
+        self.model = model
+        self.deterministic, self.masked = bool(deterministic), bool(masked)
+        self.seed, self.window = int(seed), int(window)
+        self.decisions = 0
+        self.overrides = 0
+
+    def reset(self, twin: FleetTwin) -> None:
+        """Build the observation tables for the twin's store; zero the counters."""
+        self.env = FleetParallelEnv(store=twin.store, n_robots=twin.n, window=self.window)
+        if self.env.observation_space('robot_0').shape != self.model.observation_space.shape:
+            raise ValueError(f'the policy expects observations of shape '
+                             f'{self.model.observation_space.shape}, the env gives '
+                             f'{self.env.observation_space("robot_0").shape}')
+        self.rng = np.random.default_rng(self.seed)
+        self.decisions = 0
+        self.overrides = 0
+
+    def logits(self, obs: np.ndarray) -> np.ndarray:
+        """Return the policy's action logits ``(N, 5)`` for observations ``(N, dim)``."""
+        import torch
+
+        with torch.no_grad():
+            t = torch.as_tensor(obs, dtype=torch.float32)
+            dist = self.model.policy.get_distribution(t)
+            return dist.distribution.logits.numpy().astype(np.float64)
+
+    def plan(self, twin: FleetTwin) -> np.ndarray:
+        """Return one Direction per robot; count decisions where the mask changed the action."""
+        obs, masks = observe(twin, self.env)
+        logits = self.logits(obs)
+        noise = 0.0 if self.deterministic else self.rng.gumbel(size=logits.shape)
+        bare = np.argmax(logits + noise, axis=1)
+        if not self.masked:
+            return bare.astype(np.int64)
+        act = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
+        free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
+        self.decisions += int(free.sum())
+        self.overrides += int((free & (act != bare)).sum())
+        return act.astype(np.int64)

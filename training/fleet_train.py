@@ -1,0 +1,134 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Train the shared-parameter fleet policy (MaskablePPO over ``FleetVecEnv``).
+
+Config: ``training/configs/mappo_fleet.yaml`` (one top-level key, the env name
+``darkstore/Fleet-v0``; read with ``yaml.safe_load``). Training runs only on
+the 13 × 13 standard store, with one parallel env per entry of ``fleets``
+(robot count each) and pick-lists of 1–``max_items`` slots drawn uniformly from
+the training seed's own stream (``np.random.default_rng(seed)``); the
+benchmark's evaluation pick-lists come from a generated order history with
+seeds the training never uses (``bench/bench_fleet_rl.py``).
+
+Each run writes ``runs/<name>_<seed>/``: ``config.yaml`` (resolved), ``model.zip``,
+``monitor.csv`` (VecMonitor episodes) and ``card.json`` (timesteps, wall time,
+the command). Run: ``python -m training.fleet_train --config FILE --seed S``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+import sys
+import time
+from typing import Any, Mapping
+
+import numpy as np
+import yaml
+
+from training import ensure_workspace_path, ROOT
+
+ensure_workspace_path()
+
+from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
+from darkstore_sim.store import Store  # noqa: E402
+from training.fleet_rl import FleetVecEnv  # noqa: E402
+
+ENV_NAME = 'darkstore/Fleet-v0'
+PPO_KEYS = ('learning_rate', 'n_steps', 'batch_size', 'n_epochs', 'gamma', 'gae_lambda',
+            'clip_range', 'ent_coef', 'vf_coef', 'max_grad_norm')
+DEFAULTS: dict[str, Any] = {
+    'name': 'mappo_fleet', 'seed': 0, 'n_timesteps': 300_000, 'fleets': [4, 8],
+    'max_items': 10, 'max_ticks': 500, 'window': 2, 'progress': 0.1, 'blocked': 0.0, 'team': 0.0,
+    'lists_per_env': 4000,
+    'net_arch': [128, 128], 'activation_fn': 'relu',
+}
+
+
+def load_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
+    """Return the resolved config (defaults overlaid); ``ValueError`` for unknown keys."""
+    raw = path if isinstance(path, Mapping) else yaml.safe_load(Path(path).read_text())
+    if not isinstance(raw, Mapping) or ENV_NAME not in raw:
+        raise ValueError(f'a fleet config has one top-level key {ENV_NAME!r}')
+    cfg = dict(DEFAULTS)
+    cfg.update(raw[ENV_NAME] or {})
+    unknown = sorted(set(cfg) - set(DEFAULTS) - set(PPO_KEYS))
+    if unknown:
+        raise ValueError(f'unknown config keys {unknown}')
+    if not cfg['fleets'] or any(int(n) < 1 for n in cfg['fleets']):
+        raise ValueError(f'fleets must list robot counts >= 1, got {cfg["fleets"]}')
+    if int(cfg['max_items']) < 1:
+        raise ValueError('max_items must be >= 1')
+    return cfg
+
+
+def training_lists(store: Store, count: int, max_items: int, rng: np.random.Generator
+                   ) -> list[list[int]]:
+    """Return ``count`` pick-lists of 1..``max_items`` distinct slots, drawn with ``rng``."""
+    n = len(store.slots)
+    sizes = rng.integers(1, min(max_items, n) + 1, size=count)
+    return [rng.choice(n, size=int(k), replace=False).tolist() for k in sizes]
+
+
+def make_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
+    """Build the training VecEnv: one 13 × 13 parallel env per entry of ``fleets``."""
+    store = Store.standard()
+    rng = np.random.default_rng(seed)
+    envs = [FleetParallelEnv(store=store, n_robots=int(n), max_ticks=int(cfg['max_ticks']),
+                             window=int(cfg['window']),
+                             pick_lists=training_lists(store, int(cfg['lists_per_env']),
+                                                       int(cfg['max_items']), rng))
+            for n in cfg['fleets']]
+    return FleetVecEnv(envs, progress=float(cfg['progress']), blocked=float(cfg['blocked']),
+                       team=float(cfg['team']))
+
+
+def train(cfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:
+    """Train one seed; return the run folder."""
+    from sb3_contrib import MaskablePPO
+    from stable_baselines3.common.vec_env import VecMonitor
+    import torch
+    import torch.nn as nn
+
+    torch.set_num_threads(1)
+    run = out_root / f'{cfg["name"]}_{seed}'
+    run.mkdir(parents=True, exist_ok=True)
+    (run / 'config.yaml').write_text(yaml.safe_dump({ENV_NAME: dict(cfg, seed=seed)}))
+    venv = VecMonitor(make_vec_env(cfg, seed), filename=str(run / 'monitor.csv'))
+    acts = {'relu': nn.ReLU, 'tanh': nn.Tanh}
+    if cfg['activation_fn'] not in acts:
+        raise ValueError(f'activation_fn must be one of {sorted(acts)}')
+    model = MaskablePPO('MlpPolicy', venv, seed=seed, device='cpu', verbose=0,
+                        policy_kwargs={'net_arch': list(cfg['net_arch']),
+                                       'activation_fn': acts[cfg['activation_fn']]},
+                        **{k: cfg[k] for k in PPO_KEYS if k in cfg})
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=int(cfg['n_timesteps']))
+    wall = time.perf_counter() - t0
+    model.save(str(run / 'model.zip'))
+    card = {'seed': seed, 'timesteps': int(model.num_timesteps), 'train_wall_s': wall,
+            'agents_per_step': venv.num_envs,
+            'command': 'python -m training.fleet_train ' + ' '.join(sys.argv[1:])}
+    (run / 'card.json').write_text(json.dumps(card, indent=1) + '\n')
+    print(json.dumps(card), flush=True)
+    return run
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse the command line and train."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument('--config', type=Path, default=ROOT / 'training/configs/mappo_fleet.yaml')
+    p.add_argument('--seed', type=int, default=None)
+    p.add_argument('--timesteps', type=int, default=None, help='override n_timesteps')
+    p.add_argument('--out', type=Path, default=ROOT / 'runs')
+    args = p.parse_args(argv)
+    cfg = load_config(args.config)
+    if args.timesteps is not None:
+        cfg['n_timesteps'] = args.timesteps
+    train(cfg, cfg['seed'] if args.seed is None else args.seed, args.out)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
