@@ -216,6 +216,66 @@ def fleet(d: dict) -> list[str]:
     return out
 
 
+def _pm(s: dict, key: str, fmt: str = '.1f') -> str:
+    """Return ``mean ± std`` (std only over several training seeds)."""
+    m, sd = s[key], s.get(key + '_std')
+    if m is None:
+        return '–'
+    return f'{m:{fmt}}' + ('' if sd is None else f' ± {sd:{fmt}}')
+
+
+def fleet_rl(d: dict) -> list[str]:
+    st = d['settings']
+    seeds = sorted(c['seed'] for c in d['models'].values())
+    steps = sorted({c['timesteps'] for c in d['models'].values()})
+    out = ['### Learned fleet policy (`python bench/bench_fleet_rl.py --models ...` → '
+           '`fleet_rl.json`)', '',
+           f'Shared-parameter MaskablePPO (`training/configs/mappo_fleet.yaml`, '
+           f'{", ".join(f"{x:,}" for x in steps)} agent-steps, training seeds '
+           f'{", ".join(map(str, seeds))}; trained on 13×13 only, with random pick-lists) '
+           f'against the planners in `bench_fleet`\'s loop and metrics: {st["ticks"]:,} ticks '
+           f'per run, dispatcher {st["dispatcher"]}, pick-lists from generated order '
+           f'histories with evaluation seeds {", ".join(map(str, st["eval_seeds"]))} (never '
+           'used in training). Planner rows: mean over evaluation seeds; policy rows: mean ± '
+           'std over training seeds of the mean over evaluation seeds. `mappo` samples its '
+           f'actions through the safety layer, {st["safety_layer"]}; "mask overrides" = '
+           'decisions of a robot free to move where the mask changed the action the bare '
+           'policy would have taken with the same random draw. `mappo (bare)` has no mask: '
+           'its illegal moves are shelf bumps (collisions). Deadlocks and collisions are '
+           'totals over all runs of the row.']
+    for name, sec in d['stores'].items():
+        su = sec['setup'][0]
+        out += ['', f'**{su["store"]}**{" (never seen in training)" if name != "13x13" else ""}'
+                    f' ({su["slots"]} slots, mean {su["mean_lines"]:.1f} lines per pick-list):',
+                '', '| policy | robots | pick-lists / 1,000 ticks | blocked (share) | deadlocks | '
+                'collisions | mask overrides |', '|---|---|---|---|---|---|---|']
+        for r in sec['summary']:
+            ov = '–'
+            if r.get('override_share') is not None:
+                ov = f'{_pct(r["override_share"])} of {r["decisions"]:,}'
+            out.append(f'| {r["variant"]} | {r["robots"]} | {_pm(r, "pick_lists_per_1000_ticks")}'
+                       f' | {_pm(r, "blocked_share", ".3f")} | {r["deadlocks_total"]} | '
+                       f'{r["collisions_total"]} | {ov} |')
+        aims = []
+        for n in sorted({r['robots'] for r in sec['summary']}):
+            rows = [r for r in sec['summary'] if r['robots'] == n]
+            plan = [r for r in rows if not r['variant'].startswith('mappo')]
+            pol = [r for r in rows if r['variant'] == 'mappo']
+            if not plan or not pol:
+                continue
+            best, p = max(plan, key=lambda r: r['pick_lists_per_1000_ticks']), pol[0]
+            mine, theirs = p['pick_lists_per_1000_ticks'], best['pick_lists_per_1000_ticks']
+            ok = mine >= theirs and not p['deadlocks_total'] and not p['collisions_total']
+            aim = (f': aim (≥ best planner, 0 collisions, 0 deadlocks) '
+                   f'{"reached" if ok else "not reached"}' if name == '13x13' else '')
+            aims.append(f'N = {n}: `mappo` {mine:.1f} against the best planner '
+                        f'(`{best["variant"]}`) {theirs:.1f} pick-lists / 1,000 ticks '
+                        f'({mine / theirs:.0%}){aim}')
+        if aims:
+            out += ['', '; '.join(aims) + '.']
+    return out
+
+
 def _spread(samples: list[dict[str, float]]) -> str:
     """Return the largest max-min RSS spread over the nodes, as text."""
     names = samples[0].keys()
@@ -223,6 +283,8 @@ def _spread(samples: list[dict[str, float]]) -> str:
 
 
 
+MISSING = {'fleet_rl': 'train with `python -m training.fleet_train --seed S` and run '
+                        '`python bench/bench_fleet_rl.py --models runs/mappo_fleet_S ...`'}
 BEGIN, END = '<!-- figures:begin -->', '<!-- figures:end -->'
 README = Path(__file__).resolve().parents[1] / 'README.md'
 
@@ -231,10 +293,11 @@ def render() -> str:
     """Return the Markdown of every benchmark's figures."""
     parts = []
     for name, fn in (('slotting', slotting), ('sim', sim), ('picker', picker),
-                     ('graph', graph), ('fleet', fleet)):
+                     ('graph', graph), ('fleet', fleet), ('fleet_rl', fleet_rl)):
         data = _load(name)
         if data is None:
-            parts.append(f'(`bench/results/{name}.json` missing: run `make bench`)')
+            how = MISSING.get(name, 'run `make bench`')
+            parts.append(f'(`bench/results/{name}.json` missing: {how})')
         else:
             parts.append('\n'.join(fn(data)))
     return '\n\n'.join(parts)
