@@ -15,7 +15,8 @@ Rows per store, fleet size N and evaluation seed: ``independent``,
 ``prioritized``, ``pibt``, and per trained model (one per training seed)
 ``mappo`` (sampled actions through the env's action mask: the safety layer; the
 decisions where the mask changed the bare policy's action are counted) and
-``mappo (bare)`` (no mask: an illegal move is a shelf bump, a collision).
+``mappo (bare)`` (no mask: an illegal move is a shelf bump, a collision; on the
+``--bare-stores``, 13 × 13 by default).
 Figures are means over evaluation seeds, then mean ± std over training seeds.
 
 Run: ``python bench/bench_fleet_rl.py --models runs/mappo_fleet_0 runs/mappo_fleet_1 ...``.
@@ -90,7 +91,10 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                     per_seed.append(dict(r, eval_seed=es, model=None, variant=planner))
                     print(name, es, json.dumps(per_seed[-1]), flush=True)
                 for mname, model in models.items():
-                    for variant, masked in (('mappo', True), ('mappo (bare)', False)):
+                    variants = [('mappo', True)]
+                    if name in args.bare_stores:
+                        variants.append(('mappo (bare)', False))
+                    for variant, masked in variants:
                         pol = PolicyPlanner(model, masked=masked, seed=es)
                         r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
                         r.update(eval_seed=es, model=mname, variant=variant,
@@ -134,11 +138,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--models', nargs='+', type=Path, required=True,
                         help='run folders of training.fleet_train (model.zip + card.json)')
     parser.add_argument('--out', type=Path, default=ROOT / 'bench/results/fleet_rl.json')
-    parser.add_argument('--ticks', type=int, default=4000)
+    parser.add_argument('--ticks', type=int, default=2000)
     parser.add_argument('--orders', type=int, default=3000)
     parser.add_argument('--robots', nargs='+', type=int, default=[4, 8])
     parser.add_argument('--eval-seeds', nargs='+', type=int, default=[1001, 1002])
     parser.add_argument('--stores', nargs='+', default=list(STORES), choices=list(STORES))
+    parser.add_argument('--bare-stores', nargs='*', default=['13x13'], choices=list(STORES),
+                        help='stores on which the bare (unmasked) policy is measured too')
     args = parser.parse_args(argv)
     for m in args.models:
         if not (m / 'model.zip').is_file():

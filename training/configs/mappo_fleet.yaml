@@ -3,7 +3,7 @@
 darkstore/Fleet-v0:
   name: mappo_fleet             # run folder stem: runs/mappo_fleet_<seed>
   seed: 0                       # seeds the training pick-lists, the envs and PPO
-  n_timesteps: !!float 1e6      # agent-steps of the whole run (12 agents per env tick)
+  n_timesteps: !!float 6e5      # agent-steps of the whole run (12 agents per env tick)
   fleets: [4, 8]                # one 13x13 parallel env per entry: 4 + 8 = 12 agents (sub-envs)
   max_items: 10                 # training pick-lists: 1..10 slots, uniform
   lists_per_env: 4000           # pick-lists per parallel env (served in order, cycling)
