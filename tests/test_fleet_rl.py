@@ -2,6 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """The shared-parameter fleet PPO: VecEnv adapter, masks, the policy as a fleet planner."""
 
+from pathlib import Path
+import sys
 from types import SimpleNamespace
 
 import numpy as np
@@ -164,3 +166,19 @@ def test_a_trained_policy_as_planner_gives_legal_intents_on_a_small_fleet():
     assert pol.decisions > 0 and 0 <= pol.overrides <= pol.decisions
     with pytest.raises(ValueError):
         PolicyPlanner(model, window=1).reset(twin)
+
+
+def test_the_benchmark_loop_runs_a_policy_planner_with_the_planners_metrics():
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'bench'))
+    from bench_fleet import run_fleet
+
+    store = Store.standard()
+    dim = FleetParallelEnv(store=store, n_robots=2).observation_space('robot_0').shape[0]
+    lists = [[0, 5, 9], [20, 30], [40]]
+    masked = run_fleet(store, lists, PolicyPlanner(_AlwaysUp(dim), deterministic=True), 2, 0,
+                       30, 1e9, 0)
+    assert masked['planner'] == 'mappo' and masked['ticks'] == 30
+    assert masked['collisions'] == 0
+    bare = run_fleet(store, lists, PolicyPlanner(_AlwaysUp(dim), deterministic=True,
+                                                 masked=False), 2, 0, 30, 1e9, 0)
+    assert bare['collisions'] > 0
