@@ -117,7 +117,7 @@ def test_onnx_and_torch_pick_the_same_action_on_10000_recorded_observations():
     obs = []
     for k, fs in enumerate(store_set('validation')):
         for items in (2, 6, 10):
-            for pick in pick_lists(fs.layout, items, 6, seed=k, split='validation'):
+            for pick in pick_lists(fs.layout, items, 14, seed=k, split='validation'):
                 slots = [fs.layout.sku_slot[s] for s in pick]
                 cell, left = fs.store.depot, list(slots)
                 onnx_policy.start(fs.store, cell, slots)
@@ -127,10 +127,7 @@ def test_onnx_and_torch_pick_the_same_action_on_10000_recorded_observations():
                     obs.append(onnx_policy.observe(cell, left))
                     cell = fs.store.step(cell, onnx_policy.act(cell, left))[0]
                     left = [t for t in left if cell not in fs.store.slots[t].faces]
-    rng = np.random.default_rng(0)
-    while len(obs) < 10_000:  # top up with perturbed copies of recorded states
-        base = obs[int(rng.integers(len(obs)))]
-        obs.append(np.clip(base + rng.normal(0, 0.02, base.shape), -1, 1).astype(np.float32))
+    assert len(obs) >= 10_000, len(obs)
     batch = np.stack(obs[:10_000])
     a = onnx_policy.logits(batch).argmax(axis=1)
     b = torch_policy.logits(batch).argmax(axis=1)
