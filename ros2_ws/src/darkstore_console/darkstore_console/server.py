@@ -44,6 +44,7 @@ from collections import deque
 from dataclasses import dataclass
 import itertools
 import json
+import math
 from pathlib import Path
 import shutil
 import time
@@ -471,7 +472,9 @@ class ConsoleServer:
     async def _reslot(self, job: dict[str, Any], who: Principal, folder: str, fmt: str,
                       n_skus: int) -> None:
         def progress(stage: str, share: float, best: float) -> None:
-            job['progress'] = {'stage': stage, 'share': round(share, 3), 'best': best}
+            # JSON has no NaN: a solver stage without a route value yet reports none.
+            known = best if math.isfinite(best) else None
+            job['progress'] = {'stage': stage, 'share': round(share, 3), 'best': known}
             self._job_update(job)
 
         try:

@@ -29,8 +29,8 @@ running and keeps the last good layout.
 from __future__ import annotations
 
 from dataclasses import fields
-import inspect
 import json
+import math
 from pathlib import Path
 import threading
 from typing import Any
@@ -149,11 +149,8 @@ class SlottingNode(LifecycleNode):
         params = self.slotting_params(data_dir, fmt, n_skus)
         self.get_logger().info(f'slotting {data_dir or "generated data"} ({fmt}) with '
                                f'{params.method}, lambda={params.lam}, top_k={params.top_k}')
-        kwargs = {}
-        if progress is not None and 'progress' in inspect.signature(run_pipeline).parameters:
-            kwargs['progress'] = progress
         with self.solving:
-            layout, report = run_pipeline(params, **kwargs)
+            layout, report = run_pipeline(params, progress=progress)
         counts = report.get('validation', {})
         self.get_logger().info(f'validation: {json.dumps(counts, default=str)[:400]}')
         report_file = self.param('report_file')
@@ -205,8 +202,9 @@ class SlottingNode(LifecycleNode):
         req = goal_handle.request
 
         def progress(stage: str, share: float, best: float = 0.0) -> None:
+            best = float(best) if math.isfinite(float(best)) else 0.0  # 0: not known yet
             goal_handle.publish_feedback(ComputeLayout.Feedback(
-                stage=str(stage), progress=float(share), best_objective=float(best)))
+                stage=str(stage), progress=float(share), best_objective=best))
 
         progress('ingest', 0.0)
         ok, message, objective, gap = self._recompute(req.data_dir, req.format, req.n_skus,
