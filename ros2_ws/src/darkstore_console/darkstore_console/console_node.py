@@ -43,7 +43,7 @@ from rclpy.signals import SignalHandlerOptions
 from darkstore_console.auth import default_state_dir
 from darkstore_console.replay import KINDS
 from darkstore_console.server import BackendError, ConsoleServer, ServerConfig
-from darkstore_sim.params import read_only
+from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import COMMANDS, LATCHED, TOPICS
 
 KNOWN = {**TOPICS, 'fleet_state': ('darkstore_msgs/msg/FleetState', COMMANDS)}
@@ -87,19 +87,20 @@ class ConsoleNode(Node):
         p = self.declare_parameter
         p('host', '127.0.0.1', read_only(
             'address the web console binds to (127.0.0.1: this machine only)'))
-        p('port', 8080, read_only('web console port; 0 = any free port'))
+        p('port', 8080, read_only('web console port; 0 = any free port', int_range=(0, 65535)))
         p('foxglove_port', 8765, read_only(
-            'Foxglove WebSocket server port; -1 = no Foxglove server, 0 = any'))
+            'Foxglove WebSocket server port; -1 = no Foxglove server, 0 = any',
+            int_range=(-1, 65535)))
         p('state_dir', '', read_only(
             "tokens, audit log and uploads; '' = $ROS_HOME/darkstore/console"))
         p('bag_dir', 'bags', read_only('folder of bags offered for replay'))
         p('rate', 20.0, read_only('most state updates per second per page'))
         p('max_upload_mb', 200.0, read_only('largest upload (MB)'))
         p('discovery_period', 1.0, read_only('seconds between scans'))
-        p('service_timeout', 5.0, read_only(
-            'seconds to wait for cancel_pick_list / set_robot_paused'))
-        p('reslot_timeout', 600.0, read_only(
-            'seconds to wait for recompute_layout'))
+        p('service_timeout', 5.0, live(
+            'seconds to wait for cancel_pick_list / set_robot_paused (read at each call)'))
+        p('reslot_timeout', 600.0, live(
+            'seconds to wait for a re-slot (read at each call)'))
         v = self.get_parameter
         state_dir = Path(v('state_dir').value or default_state_dir())
         self.config = ServerConfig(
