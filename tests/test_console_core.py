@@ -281,8 +281,10 @@ class FakeBackend:
     async def recompute(self, data_dir, fmt, n_skus, progress=None):
         self.calls.append(('recompute', Path(data_dir).name, fmt, n_skus))
         progress('solve', 0.5, 12.0)
+        progress('mine', 0.1, float('nan'))  # no objective known yet
+        progress('solve', 0.5, 12.0)
         return {'success': True, 'message': 'done', 'layout_hash': 'new', 'objective': 1.0,
-                'gap': 0.0}
+                'gap': float('nan')}
 
 
 def test_web_server_roles_limits_and_audit(tmp_path):
@@ -349,6 +351,8 @@ def test_web_server_roles_limits_and_audit(tmp_path):
                 await asyncio.sleep(0.02)
             assert server.jobs[-1]['stage'] == 'switched in'
             assert server.jobs[-1]['progress'] == {'stage': 'solve', 'share': 0.5, 'best': 12.0}
+            assert server.jobs[-1]['result']['gap'] is None
+            json.loads(server.state_text())  # strict JSON, as a browser parses it
             assert backend.calls[-1][0] == 'recompute' and backend.calls[-1][2] == 'csv'
             r = await client.get('/api/audit', headers=auth('viewer'))
             actions = [(e['who'], e['action']) for e in await r.json()]

@@ -44,6 +44,7 @@ from collections import deque
 from dataclasses import dataclass
 import itertools
 import json
+import math
 from pathlib import Path
 import shutil
 import time
@@ -135,6 +136,13 @@ def parse_pick_list(doc: Any) -> dict[str, Any]:
             'priority': priority}
 
 
+def _finite(value: Any) -> Any:
+    """Return ``value``, or None for a NaN or infinite float (JSON has neither)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def _error(status: int, reason: str, **extra: Any) -> web.Response:
     return web.json_response({'error': reason, **extra}, status=status)
 
@@ -210,7 +218,8 @@ class ConsoleServer:
             snap['paused'] = dict(self.paused)
             snap['type'] = 'state'
             snap['rendered'] = time.time()
-            self._cache = (key, json.dumps(snap, separators=(',', ':')))
+            # allow_nan=False: a NaN that slipped in fails here, loudly, not in every page
+            self._cache = (key, json.dumps(snap, separators=(',', ':'), allow_nan=False))
         return self._cache[1]
 
     async def websocket(self, request: web.Request) -> web.StreamResponse:
@@ -471,13 +480,15 @@ class ConsoleServer:
     async def _reslot(self, job: dict[str, Any], who: Principal, folder: str, fmt: str,
                       n_skus: int) -> None:
         def progress(stage: str, share: float, best: float) -> None:
-            job['progress'] = {'stage': stage, 'share': round(share, 3), 'best': best}
+            job['progress'] = {'stage': stage, 'share': _finite(round(share, 3)),
+                               'best': _finite(best)}
             self._job_update(job)
 
         try:
             result = await self.backend.recompute(folder, fmt, n_skus, progress)
         except BackendError as exc:
             result = {'success': False, 'message': exc.reason}
+        result = {k: _finite(v) for k, v in result.items()}
         job['result'] = result
         job['stage'] = 'switched in' if result.get('success') else 'failed'
         job['finished'] = time.time()
