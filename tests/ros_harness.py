@@ -134,6 +134,32 @@ class RosClient:
             self.executor.spin_once(timeout_sec=0.05)
         return predicate()
 
+    def call(self, srv_type: Any, name: str, request: Any, timeout: float = 60.0,
+             idempotent: bool = True, attempt: float = 10.0) -> Any:
+        """Call a service and return its response; fail the test with the reason.
+
+        ``service_is_ready`` turns true when the server's request reader has matched, which
+        can be before its response writer matches this client; a request sent in that gap is
+        answered into the void (seen in CI on a loaded machine). So the call waits a moment
+        after discovery and, for an ``idempotent`` request (a query), re-sends every
+        ``attempt`` seconds until ``timeout``. A state-changing request is sent once.
+        """
+        cli = self.node.create_client(srv_type, name)
+        try:
+            assert self.spin_until(cli.service_is_ready, timeout=timeout), f'{name} not offered'
+            self.spin_until(lambda: False, timeout=0.5)
+            deadline = time.monotonic() + timeout
+            while True:
+                left = deadline - time.monotonic()
+                fut = cli.call_async(request)
+                wait = min(attempt, left) if idempotent else left
+                if self.spin_until(fut.done, timeout=max(wait, 0.0)):
+                    return fut.result()
+                cli.remove_pending_request(fut)
+                assert idempotent and time.monotonic() < deadline, f'{name} did not answer'
+        finally:
+            self.node.destroy_client(cli)
+
     def collect(self, msg_type: Any, topic: str, qos: Any = 10) -> list:
         """Subscribe and return the (growing) list of received messages."""
         box: list = []

@@ -11,12 +11,8 @@ from ros_harness import latched_qos  # noqa: E402
 from darkstore_sim.messages import layout_from_msg  # noqa: E402
 
 
-def call(client, srv_type, name, request, timeout=60.0):
-    cli = client.node.create_client(srv_type, name)
-    assert client.spin_until(cli.service_is_ready, timeout=timeout), f'{name} not offered'
-    fut = cli.call_async(request)
-    assert client.spin_until(fut.done, timeout=timeout), f'{name} did not answer'
-    return fut.result()
+def call(client, srv_type, name, request, timeout=60.0, idempotent=True):
+    return client.call(srv_type, name, request, timeout=timeout, idempotent=idempotent)
 
 
 def test_late_subscriber_gets_the_latched_layout(nodes, ros_client, tmp_path):
@@ -64,7 +60,7 @@ def change_state(client, node, transition_id):
 
     req = ChangeState.Request()
     req.transition.id = transition_id
-    return call(client, ChangeState, f'/{node}/change_state', req).success
+    return call(client, ChangeState, f'/{node}/change_state', req, idempotent=False).success
 
 
 def get_state(client, node):

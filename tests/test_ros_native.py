@@ -29,12 +29,8 @@ def graph(nodes, tmp_path):
     return nodes
 
 
-def call(client, srv_type, name, request, timeout=30.0):
-    cli = client.node.create_client(srv_type, name)
-    assert client.spin_until(cli.service_is_ready, timeout=timeout), f'{name} not offered'
-    fut = cli.call_async(request)
-    assert client.spin_until(fut.done, timeout=timeout)
-    return fut.result()
+def call(client, srv_type, name, request, timeout=30.0, idempotent=True):
+    return client.call(srv_type, name, request, timeout=timeout, idempotent=idempotent)
 
 
 def set_param(client, name, value):
@@ -93,7 +89,7 @@ def test_cancel_service_pause_and_resume(graph, ros_client):
                     dsrv.SetRobotPaused.Request(robot_id='robot_9', paused=True))
     assert not no_robot.success and 'robot_9' in no_robot.message
     res = call(ros_client, dsrv.CancelPickList, 'cancel_pick_list',
-               dsrv.CancelPickList.Request(pick_list_id='queued'))
+               dsrv.CancelPickList.Request(pick_list_id='queued'), idempotent=False)
     assert res.success
     missing = call(ros_client, dsrv.CancelPickList, 'cancel_pick_list',
                    dsrv.CancelPickList.Request(pick_list_id='never-sent'))
@@ -229,12 +225,14 @@ def test_managed_sim_and_picker_refuse_a_wrong_transition_and_go_on(graph, ros_c
     # Deactivated, the picker refuses new work with a reason; activated again, it serves.
     req = ChangeState.Request()
     req.transition.id = Transition.TRANSITION_DEACTIVATE
-    assert call(ros_client, ChangeState, '/picker_node/change_state', req).success
+    assert call(ros_client, ChangeState, '/picker_node/change_state', req,
+                idempotent=False).success
     publish_ready(ros_client, [dmsg.PickList(id='while-inactive', skus=[5])])
     assert ros_client.spin_until(lambda: 'while-inactive' in finals(statuses), timeout=30)
     assert finals(statuses)['while-inactive'].error_code == S.ERROR_NOT_ACTIVE
     req.transition.id = Transition.TRANSITION_ACTIVATE
-    assert call(ros_client, ChangeState, '/picker_node/change_state', req).success
+    assert call(ros_client, ChangeState, '/picker_node/change_state', req,
+                idempotent=False).success
     publish_ready(ros_client, [dmsg.PickList(id='active-again', skus=[5, 40])])
     assert ros_client.spin_until(lambda: 'active-again' in finals(statuses), timeout=60)
     assert finals(statuses)['active-again'].state == S.STATE_COMPLETED
