@@ -7,9 +7,12 @@ Writes ``bench/results/fleet_rl.json``. The loop, dispatcher and every metric ar
 deadlock K = 50, collisions = shelf bumps + rule violations found by an
 independent check of every tick). Each store is slotted by frequency from a
 generated order history whose seed is an *evaluation seed* (default 1001, 1002):
-the training never sees these pick-lists (it draws uniform random lists, see
-:mod:`training.fleet_train`), and it never sees the 22 × 31 store (11 aisles)
-at all: it trains on 13 × 13 only.
+only the lists of the ``--split`` bucket of :mod:`training.splits` are served
+(keyed on their slots; ``validation`` for model selection, ``test`` for the
+README), and the training only ever draws ``train`` lists
+(:mod:`training.fleet_train`), so no evaluated list was trained on. The stores
+the training used are in each model's config; the 22 × 31 store (11 aisles) is
+never one of them.
 
 Rows per store, fleet size N and evaluation seed: ``independent``,
 ``prioritized``, ``pibt``, and per trained model (one per training seed)
@@ -44,8 +47,9 @@ ensure_workspace_path()
 from bench_fleet import run_fleet, slotted_store, STORES  # noqa: E402
 import numpy as np  # noqa: E402
 
+from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_sim.fleet_planners import PLANNERS  # noqa: E402
-from training.fleet_rl import PolicyPlanner  # noqa: E402
+from training.splits import list_split  # noqa: E402
 
 METRICS = ('pick_lists_per_1000_ticks', 'blocked_share', 'refused_share', 'deadlocks',
            'collisions', 'cycle_ticks_mean', 'plan_ms_mean')
@@ -69,13 +73,11 @@ def _mean(rows: list[dict[str, Any]]) -> dict[str, float]:
 
 def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     """Every row of the module docstring; return the JSON body."""
-    from sb3_contrib import MaskablePPO
-    import torch
-
-    torch.set_num_threads(1)
-    models = {Path(m).name: MaskablePPO.load(str(Path(m) / 'model.zip'), device='cpu')
-              for m in args.models}
-    cards = {Path(m).name: json.loads((Path(m) / 'card.json').read_text()) for m in args.models}
+    models = {Path(m).name: Path(m) / 'model.zip' for m in args.models}
+    cards = {}
+    for m in args.models:
+        card = json.loads((Path(m) / 'model.json').read_text())
+        cards[Path(m).name] = {k: v for k, v in card.items() if k != 'config'}
     stores: dict[str, Any] = {}
     for name in args.stores:
         spec = STORES[name]
@@ -83,7 +85,8 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
         setups = []
         for es in args.eval_seeds:
             layout, lists, info = slotted_store(spec['rows'], spec['cols'], es, args.orders)
-            setups.append(dict(info, eval_seed=es))
+            lists = [x for x in lists if list_split(x) == args.split]
+            setups.append(dict(info, eval_seed=es, split=args.split, split_lists=len(lists)))
             store = layout.store
             for n in args.robots:
                 for planner in PLANNERS:
@@ -95,7 +98,7 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                     if name in args.bare_stores:
                         variants.append(('mappo (bare)', False))
                     for variant, masked in variants:
-                        pol = PolicyPlanner(model, masked=masked, seed=es)
+                        pol = FleetPolicyPlanner(model, masked=masked, seed=es)
                         r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
                         r.update(eval_seed=es, model=mname, variant=variant,
                                  decisions=pol.decisions, mask_overrides=pol.overrides,
@@ -136,25 +139,30 @@ def main(argv: list[str] | None = None) -> int:
     """Run the evaluation and write the JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--models', nargs='+', type=Path, required=True,
-                        help='run folders of training.fleet_train (model.zip + card.json)')
+                        help='run folders of training.fleet_train (model.zip + model.json)')
     parser.add_argument('--out', type=Path, default=ROOT / 'bench/results/fleet_rl.json')
     parser.add_argument('--ticks', type=int, default=2000)
     parser.add_argument('--orders', type=int, default=3000)
     parser.add_argument('--robots', nargs='+', type=int, default=[4, 8])
     parser.add_argument('--eval-seeds', nargs='+', type=int, default=[1001, 1002])
+    parser.add_argument('--split', choices=('validation', 'test'), default='test',
+                        help='which bucket of training.splits the pick-lists come from '
+                             '(model selection: validation; the README: test)')
     parser.add_argument('--stores', nargs='+', default=list(STORES), choices=list(STORES))
     parser.add_argument('--bare-stores', nargs='*', default=['13x13'], choices=list(STORES),
                         help='stores on which the bare (unmasked) policy is measured too')
     args = parser.parse_args(argv)
     for m in args.models:
-        if not (m / 'model.zip').is_file():
-            raise SystemExit(f'{m}: no model.zip (train with python -m training.fleet_train)')
+        if not (m / 'model.zip').is_file() or not (m / 'model.json').is_file():
+            raise SystemExit(f'{m}: no model.zip and model.json '
+                             '(train with python -m training.fleet_train)')
     started = time.perf_counter()
     result: dict[str, Any] = {
         'benchmark': 'darkstore fleet, learned policy vs planners',
         'python': platform.python_version(),
         'settings': {'ticks': args.ticks, 'orders': args.orders, 'robots': args.robots,
-                     'eval_seeds': args.eval_seeds, 'pick_ticks': 1, 'drop_ticks': 1,
+                     'eval_seeds': args.eval_seeds, 'split': args.split,
+                     'pick_ticks': 1, 'drop_ticks': 1,
                      'deadlock_ticks': 50,
                      'dispatcher': 'nearest (first come, nearest idle robot)',
                      'safety_layer': "the env's action mask (shelf / off-grid moves; any move "

@@ -103,3 +103,38 @@ def test_render_and_bad_arguments():
         FleetParallelEnv(n_items=0)
     with pytest.raises(ValueError, match='render_mode'):
         FleetParallelEnv(render_mode='human')
+
+
+def test_neighbour_features_see_an_oncoming_robot_in_the_aisle_and_who_has_priority():
+    """Two robots head for each other in aisle column 3: each sees the other coming."""
+    from darkstore_sim.fleet import FleetTwin
+    from darkstore_sim.fleet_env import CHANNELS, N_SCALARS
+
+    store = Store.standard()
+    env = FleetParallelEnv(store=store, n_robots=2)
+    twin = FleetTwin(store, 2, starts=[(2, 3), (6, 3)])
+    deep = next(s.index for s in store.slots if (9, 3) in s.faces)
+    front = next(s.index for s in store.slots if (1, 3) in s.faces)
+    twin.assign(0, ['a'], [deep])    # robot 0 wants DOWN, robot 1 wants UP
+    twin.assign(1, ['b'], [front])
+    obs, _ = env.observe_twin(twin)
+    up, down = Direction.UP, Direction.DOWN
+    assert obs[0, 18 + down] == 1 and obs[0, 22 + down] == 0.25 and obs[0, 26 + down] == 1
+    assert obs[1, 18 + up] == 1 and obs[1, 22 + up] == 0.25 and obs[1, 26 + up] == 1
+    assert obs[0, 18:22].sum() == 1 and obs[0, 14:18].sum() == 0    # not adjacent yet
+    for _ in range(3):                           # robot 1 walks up until it is adjacent
+        twin.tick([Direction.WAIT, up])
+    assert twin.cells()[1] == (3, 3)
+    obs, _ = env.observe_twin(twin)
+    assert obs[0, 14 + down] == 1 and obs[1, 14 + up] == 1   # each wants the other's cell
+    assert obs[0, 14:18].sum() == 1 and obs[1, 14:18].sum() == 1
+    k = env._k
+    centre, below = k // 2, k // 2 + 5                                # window side 5
+    robot, frozen, higher, wanted = (N_SCALARS + CHANNELS.index(c) * k for c in CHANNELS[1:5])
+    assert obs[0, robot + below] == 1 and obs[0, robot + centre] == 0  # not oneself
+    assert obs[0, frozen + below] == 0
+    # robot 0's goal is older (robot 1's was just set equally: ties go to the lower index)
+    assert obs[0, higher + below] == 0 and obs[1, higher + k // 2 - 5] == 1
+    assert obs[0, wanted + centre] == 0.5          # one robot wants robot 0's cell
+    assert obs[1, wanted + centre] == 0.5          # and robot 0 wants robot 1's
+    assert env.observation_space('robot_0').contains(obs[0])

@@ -105,6 +105,9 @@ def test_training_lists_are_distinct_slots_of_the_right_sizes():
     assert all(1 <= len(x) <= 10 and len(set(x)) == len(x) for x in lists)
     assert {len(x) for x in lists} == set(range(1, 11))
     assert all(0 <= s < len(store.slots) for x in lists for s in x)
+    from training.splits import list_split
+
+    assert {list_split(x) for x in lists} == {'train'}   # never a validation or test list
 
 
 class _AlwaysUp:

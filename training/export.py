@@ -10,7 +10,8 @@ and its card (with ``onnx_sha256`` added) into
 the same action on a batch of observations, and rewrites
 :mod:`darkstore_picker.artefacts` with the digest of every file in that folder.
 ``python -m training.export --pin-only`` only rewrites the pins;
-``--out DIR --no-zip`` exports a seed run's ONNX and card elsewhere (``bench/models``).
+``--out DIR --no-zip`` exports a seed run's ONNX and card elsewhere (``bench/models``);
+``--fleet RUN`` ships a fleet run (:mod:`training.fleet_train`) as ``mappo_fleet.onnx``.
 """
 
 from __future__ import annotations
@@ -88,6 +89,58 @@ def ship(zip_path: Path, name: str, models: Path = MODELS, copy_zip: bool = True
     return onnx_path
 
 
+def ship_fleet(run: Path, name: str = 'mappo_fleet', models: Path = MODELS) -> Path:
+    """Export a fleet run's ``model.zip`` as ``<name>.onnx`` with its card into ``models``.
+
+    The zip is copied beside it (training and the ONNX-vs-torch test only: the
+    fleet planner runs the ONNX file); the card keeps the zip's digest, the
+    config and ``onnx_sha256``. The ONNX and torch planners
+    must choose the same action on 2,000 observations of a random fleet (the
+    10,000-observation check is a test).
+    """
+    from darkstore_picker.checkpoint import load_mlp_actor
+    from darkstore_picker.fleet_policy import FleetPolicyPlanner, N_FLEET_ACTIONS
+
+    zip_path = run / 'model.zip'
+    card = json.loads((run / 'model.json').read_text())
+    if card.get('sha256') != sha256_of(zip_path):
+        raise PolicyError(f'{zip_path} does not match its card model.json')
+    torch_p = FleetPolicyPlanner(zip_path, deterministic=True)
+    cfg = card['config']['darkstore/Fleet-v0']
+    actor = load_mlp_actor(zip_path, torch_p.obs_size, cfg['net_arch'],
+                           str(cfg['activation_fn']), N_FLEET_ACTIONS)
+    models.mkdir(parents=True, exist_ok=True)
+    onnx_path = export_onnx(actor, torch_p.obs_size, models / f'{name}.onnx')
+    shutil.copyfile(zip_path, models / f'{name}.zip')
+    card['onnx_sha256'] = sha256_of(onnx_path)
+    card['shipped_from'] = str(zip_path)
+    (models / f'{name}.json').write_text(json.dumps(card, indent=2, sort_keys=True) + '\n')
+    if models == MODELS:
+        write_pins(models)
+    onnx_p = FleetPolicyPlanner(onnx_path, deterministic=True)
+    obs = fleet_observations(torch_p.window, 2000)
+    same = np.mean(onnx_p.logits(obs).argmax(1) == torch_p.logits(obs).argmax(1))
+    if same < 1.0:
+        raise PolicyError(f'ONNX and torch disagree on {1 - same:.2%} of fleet observations')
+    return onnx_path
+
+
+def fleet_observations(window: int, count: int, seed: int = 0) -> np.ndarray:
+    """Return ``count`` observations of 8 robots on 13 x 13 under random legal moves."""
+    from darkstore_sim.fleet_env import FleetParallelEnv
+
+    env = FleetParallelEnv(n_robots=8, n_items=5, window=window, max_ticks=10**9)
+    obs, infos = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) * env.n < count:
+        out.append(np.stack([obs[a] for a in env.possible_agents]))
+        act = {a: int(np.argmax(rng.random(5) * infos[a]['action_mask']))
+               for a in env.possible_agents}
+        obs, _, _, _, infos = env.step(act)
+    return np.concatenate(out)[:count]
+
+
 def export_main(argv: Sequence[str] | None = None) -> int:
     """Command line: ship one zip (or only re-pin) and print the pins."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -97,9 +150,13 @@ def export_main(argv: Sequence[str] | None = None) -> int:
                         help='target folder (default: the shipped models; pins only there)')
     parser.add_argument('--no-zip', action='store_true', help='do not copy the zip')
     parser.add_argument('--pin-only', action='store_true', help='only rewrite the pins')
+    parser.add_argument('--fleet', type=Path, metavar='RUN',
+                        help='ship a fleet run (training.fleet_train) as mappo_fleet.onnx')
     args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
     try:
-        if not args.pin_only:
+        if args.fleet is not None:
+            print(f'wrote {ship_fleet(args.fleet, models=args.out)}')
+        elif not args.pin_only:
             if not args.zip:
                 parser.error('give a zip or --pin-only')
             print(f'wrote {ship(Path(args.zip), args.name, args.out, not args.no_zip)}')

@@ -21,19 +21,17 @@ blocked wait). Optional ``team``: each robot's reward becomes
 ``(1 - team) * own + team * mean over its fleet`` (cooperation: a robot that
 yields gains when the fleet gains).
 
-:class:`PolicyPlanner` runs a trained policy as a fleet planner
-(``reset(twin)``, ``plan(twin) -> np.ndarray``), building the same observation
-from any :class:`~darkstore_sim.fleet.FleetTwin`, so it runs in the benchmark's
-loop like ``pibt``. Its safety layer is the env's action mask (moves into a
-shelf or off the grid, and moves of a robot that is picking or dropping, are
-masked); it counts per decision how often the mask changed the action the bare
-policy would have taken with the same random draw.
+:class:`PolicyPlanner` runs an in-memory SB3 model as a fleet planner with
+the decisions of :class:`darkstore_picker.fleet_policy.FleetPolicyPlanner`
+(which runs a saved run's weights or the shipped ONNX file): the same
+observation from any :class:`~darkstore_sim.fleet.FleetTwin`, the env's action
+mask as the named safety layer, and a count per decision of how often the mask
+changed the action the bare policy would have taken with the same random draw.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -43,6 +41,7 @@ ensure_workspace_path()
 
 from stable_baselines3.common.vec_env import VecEnv  # noqa: E402
 
+from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
 from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
 from darkstore_sim.fleet_planners import graph_of  # noqa: E402
@@ -57,10 +56,14 @@ class FleetVecEnv(VecEnv):
         progress: weight of the progress reward (0 turns it off).
         blocked: penalty per blocked wait (a move refused because of another robot).
         team: weight of the fleet's mean reward in each robot's reward, in ``[0, 1]``.
+        remake: optional ``remake(e)``, called when env ``e``'s episode ends, returns the
+            env of its next episode (e.g. the same robot count on another store); it
+            must keep the robot count and the observation shape.
     """
 
     def __init__(self, envs: Sequence[FleetParallelEnv], progress: float = 0.0,
-                 blocked: float = 0.0, team: float = 0.0) -> None:
+                 blocked: float = 0.0, team: float = 0.0,
+                 remake: Callable[[int], FleetParallelEnv] | None = None) -> None:
         if not envs:
             raise ValueError('FleetVecEnv needs at least one FleetParallelEnv')
         spaces = {e.observation_space(e.possible_agents[0]).shape for e in envs}
@@ -71,6 +74,7 @@ class FleetVecEnv(VecEnv):
         if not 0 <= team <= 1:
             raise ValueError(f'team must be in [0, 1], got {team}')
         self.blocked, self.team = float(blocked), float(team)
+        self.remake = remake
         self.envs = list(envs)
         self.progress = float(progress)
         self.sizes = [e.n for e in self.envs]
@@ -140,10 +144,20 @@ class FleetVecEnv(VecEnv):
                 for k, a in enumerate(env.possible_agents):
                     infos[o + k] = {'terminal_observation': obs[a].copy(),
                                     'TimeLimit.truncated': True}
+                if self.remake is not None:
+                    env = self.envs[e] = self._remade(e)
                 obs, inf = env.reset()
                 dones[o:o + n] = True
             self._put(e, obs, inf)
         return self._obs.copy(), rewards, dones, infos
+
+    def _remade(self, e: int) -> FleetParallelEnv:
+        old, new = self.envs[e], self.remake(e)
+        shape = new.observation_space('robot_0').shape
+        if new.n != old.n or shape != self.observation_space.shape:
+            raise ValueError(f'remake({e}) changed the robot count or the observation shape')
+        new.np_random = old.np_random    # the episode stream goes on
+        return new
 
     def action_masks(self) -> np.ndarray:
         """Legal actions of every sub-env, shape ``(num_envs, 5)``."""
@@ -180,52 +194,31 @@ class FleetVecEnv(VecEnv):
 
 
 def observe(twin: FleetTwin, env: FleetParallelEnv) -> tuple[np.ndarray, np.ndarray]:
-    """Return every robot's observation ``(N, dim)`` and action mask ``(N, 5)`` for a twin.
-
-    ``env`` supplies the observation tables of the twin's store (build it once
-    with ``FleetParallelEnv(store=twin.store, n_robots=twin.n)``); the observation
-    is the env's own code, so the policy sees in the benchmark what it saw in training.
-    """
-    if env.store is not twin.store or env.n != twin.n:
-        raise ValueError("observe() needs an env built for the twin's store and robot count")
-    env.twin = twin
-    obs, masks = env._observe()
-    return np.stack([obs[a] for a in env.possible_agents]), masks.astype(bool)
+    """Return every robot's observation and action mask for a twin (the env's own code)."""
+    return env.observe_twin(twin)
 
 
-class PolicyPlanner:
-    """A trained shared-parameter policy as a fleet planner (one forward pass per tick).
+class PolicyPlanner(FleetPolicyPlanner):
+    """An in-memory SB3 policy (e.g. during training) as a fleet planner.
+
+    The same decisions, mask and override count as the shipped planner
+    (:class:`darkstore_picker.fleet_policy.FleetPolicyPlanner`, which this
+    subclasses); only the logits come from ``model.policy`` in torch.
 
     Args:
-        model: a MaskablePPO model or a path to its zip.
-        deterministic: take the most likely action (True) or sample (False, default:
-            the policy as trained; sampling breaks symmetric stand-offs).
-        masked: apply the env's action mask (the safety layer); False runs the bare policy.
-        seed: seeds the sampling.
+        model: a MaskablePPO model (or anything with ``policy.get_distribution`` and
+            ``observation_space``).
+        deterministic, masked, seed: as :class:`FleetPolicyPlanner`.
         window: observation radius used in training.
     """
 
-    name = 'mappo'
-
     def __init__(self, model: Any, deterministic: bool = False, masked: bool = True,
                  seed: int = 0, window: int = 2) -> None:
-        if isinstance(model, (str, Path)):
-            from sb3_contrib import MaskablePPO
-            model = MaskablePPO.load(str(model), device='cpu')
         self.model = model
-        self.deterministic, self.masked = bool(deterministic), bool(masked)
-        self.seed, self.window = int(seed), int(window)
-        self.decisions = 0
-        self.overrides = 0
-
-    def reset(self, twin: FleetTwin) -> None:
-        """Build the observation tables for the twin's store; zero the counters."""
-        self.env = FleetParallelEnv(store=twin.store, n_robots=twin.n, window=self.window)
-        if self.env.observation_space('robot_0').shape != self.model.observation_space.shape:
-            raise ValueError(f'the policy expects observations of shape '
-                             f'{self.model.observation_space.shape}, the env gives '
-                             f'{self.env.observation_space("robot_0").shape}')
-        self.rng = np.random.default_rng(self.seed)
+        self.window = int(window)
+        self.obs_size = int(model.observation_space.shape[0])
+        self.deterministic, self.masked, self.seed = bool(deterministic), bool(masked), int(seed)
+        self.env = None
         self.decisions = 0
         self.overrides = 0
 
@@ -237,17 +230,3 @@ class PolicyPlanner:
             t = torch.as_tensor(obs, dtype=torch.float32)
             dist = self.model.policy.get_distribution(t)
             return dist.distribution.logits.numpy().astype(np.float64)
-
-    def plan(self, twin: FleetTwin) -> np.ndarray:
-        """Return one Direction per robot; count decisions where the mask changed the action."""
-        obs, masks = observe(twin, self.env)
-        logits = self.logits(obs)
-        noise = 0.0 if self.deterministic else self.rng.gumbel(size=logits.shape)
-        bare = np.argmax(logits + noise, axis=1)
-        if not self.masked:
-            return bare.astype(np.int64)
-        act = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
-        free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
-        self.decisions += int(free.sum())
-        self.overrides += int((free & (act != bare)).sum())
-        return act.astype(np.int64)

@@ -3,16 +3,21 @@
 """Train the shared-parameter fleet policy (MaskablePPO over ``FleetVecEnv``).
 
 Config: ``training/configs/mappo_fleet.yaml`` (one top-level key, the env name
-``darkstore/Fleet-v0``; read with ``yaml.safe_load``). Training runs only on
-the 13 × 13 standard store, with one parallel env per entry of ``fleets``
+``darkstore/Fleet-v0``; read with ``yaml.safe_load``). Training runs on the
+``stores`` of the config (:func:`store_pool`: the 13 × 13 standard store and/or
+the procedural family's training stores), with one parallel env per entry of ``fleets``
 (robot count each) and pick-lists of 1–``max_items`` slots drawn uniformly from
-the training seed's own stream (``np.random.default_rng(seed)``); the
-benchmark's evaluation pick-lists come from a generated order history with
-seeds the training never uses (``bench/bench_fleet_rl.py``).
+the training seed's own stream (``np.random.default_rng(seed)``), only lists in
+the ``'train'`` bucket of :mod:`training.splits` (keyed on their slots); the
+benchmark evaluates on the validation or test bucket of a generated order
+history (``bench/bench_fleet_rl.py --split``), so no evaluation list was trained on.
 
 Each run writes ``runs/<name>_<seed>/``: ``config.yaml`` (resolved), ``model.zip``,
-``monitor.csv`` (VecMonitor episodes) and ``card.json`` (timesteps, wall time,
-the command). Run: ``python -m training.fleet_train --config FILE --seed S``.
+``monitor.csv`` (VecMonitor episodes) and the model card ``model.json`` (the
+zip's SHA-256, the config, observation size, timesteps, wall time, the
+command), which :class:`darkstore_picker.fleet_policy.FleetPolicyPlanner` and
+``python -m training.export --fleet RUN`` read.
+Run: ``python -m training.fleet_train --config FILE --seed S``.
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ import json
 from pathlib import Path
 import sys
 import time
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import yaml
@@ -31,9 +36,11 @@ from training import ensure_workspace_path, ROOT
 
 ensure_workspace_path()
 
+from darkstore_picker.policy import write_model_card  # noqa: E402
 from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
 from training.fleet_rl import FleetVecEnv  # noqa: E402
+from training.splits import sample_pick_list  # noqa: E402
 
 ENV_NAME = 'darkstore/Fleet-v0'
 PPO_KEYS = ('learning_rate', 'n_steps', 'batch_size', 'n_epochs', 'gamma', 'gae_lambda',
@@ -41,7 +48,7 @@ PPO_KEYS = ('learning_rate', 'n_steps', 'batch_size', 'n_epochs', 'gamma', 'gae_
 DEFAULTS: dict[str, Any] = {
     'name': 'mappo_fleet', 'seed': 0, 'n_timesteps': 300_000, 'fleets': [4, 8],
     'max_items': 10, 'max_ticks': 500, 'window': 2, 'progress': 0.1, 'blocked': 0.0, 'team': 0.0,
-    'lists_per_env': 4000,
+    'lists_per_env': 4000, 'stores': ['13x13'],
     'net_arch': [128, 128], 'activation_fn': 'relu',
 }
 
@@ -63,25 +70,64 @@ def load_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
     return cfg
 
 
-def training_lists(store: Store, count: int, max_items: int, rng: np.random.Generator
-                   ) -> list[list[int]]:
-    """Return ``count`` pick-lists of 1..``max_items`` distinct slots, drawn with ``rng``."""
-    n = len(store.slots)
-    sizes = rng.integers(1, min(max_items, n) + 1, size=count)
-    return [rng.choice(n, size=int(k), replace=False).tolist() for k in sizes]
+def training_lists(store: Store, count: int, max_items: int, rng: np.random.Generator,
+                   slots: Sequence[int] | None = None) -> list[list[int]]:
+    """Return ``count`` training pick-lists of 1..``max_items`` distinct slots, drawn with ``rng``.
+
+    ``slots`` limits the draw (default: every slot of the store). Every list is
+    in the ``'train'`` bucket of :func:`training.splits.list_split` over its
+    slot indices (what the policy sees), so the benchmark's validation and test
+    lists (``bench_fleet_rl.py --split``) can never occur in training.
+    """
+    pool = list(range(len(store.slots))) if slots is None else [int(s) for s in slots]
+    sizes = rng.integers(1, min(max_items, len(pool)) + 1, size=count)
+    return [sample_pick_list(rng, pool, int(k), 'train') for k in sizes]
+
+
+def store_pool(names: Sequence[str]) -> list[tuple[Store, list[int]]]:
+    """Return the training stores and the slots that hold SKUs in each.
+
+    ``'13x13'``: the standard store; ``'family-train'``: the 96 training stores of
+    :func:`darkstore_sim.store_families.store_set` (never a validation or test
+    store: those are split by their own hash). Raises ``ValueError`` otherwise.
+    """
+    out: list[tuple[Store, list[int]]] = []
+    for name in names:
+        if name == '13x13':
+            store = Store.standard()
+            out.append((store, list(range(len(store.slots)))))
+        elif name == 'family-train':
+            from darkstore_sim.store_families import store_set
+
+            out += [(fs.store, sorted(fs.layout.assignment)) for fs in store_set('train')]
+        else:
+            raise ValueError(f"unknown training store {name!r}: use '13x13' or 'family-train'")
+    if not out:
+        raise ValueError('stores lists no training store')
+    return out
 
 
 def make_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
-    """Build the training VecEnv: one 13 × 13 parallel env per entry of ``fleets``."""
-    store = Store.standard()
+    """Build the training VecEnv: one parallel env per entry of ``fleets``.
+
+    With one training store each env keeps it and cycles ``lists_per_env``
+    lists; with several, every episode of every env starts on a store drawn from
+    the pool (seeded), with ``lists_per_env`` fresh training lists.
+    """
+    pool = store_pool(cfg['stores'])
     rng = np.random.default_rng(seed)
-    envs = [FleetParallelEnv(store=store, n_robots=int(n), max_ticks=int(cfg['max_ticks']),
-                             window=int(cfg['window']),
-                             pick_lists=training_lists(store, int(cfg['lists_per_env']),
-                                                       int(cfg['max_items']), rng))
-            for n in cfg['fleets']]
+    fleets = [int(n) for n in cfg['fleets']]
+
+    def build(e: int) -> FleetParallelEnv:
+        store, slots = pool[int(rng.integers(len(pool)))] if len(pool) > 1 else pool[0]
+        return FleetParallelEnv(store=store, n_robots=fleets[e],
+                                max_ticks=int(cfg['max_ticks']), window=int(cfg['window']),
+                                pick_lists=training_lists(store, int(cfg['lists_per_env']),
+                                                          int(cfg['max_items']), rng, slots))
+
+    envs = [build(e) for e in range(len(fleets))]
     return FleetVecEnv(envs, progress=float(cfg['progress']), blocked=float(cfg['blocked']),
-                       team=float(cfg['team']))
+                       team=float(cfg['team']), remake=build if len(pool) > 1 else None)
 
 
 def train(cfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:
@@ -109,9 +155,12 @@ def train(cfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:
     model.save(str(run / 'model.zip'))
     card = {'seed': seed, 'timesteps': int(model.num_timesteps), 'train_wall_s': wall,
             'agents_per_step': venv.num_envs,
+            'obs_size': int(venv.observation_space.shape[0]),
+            'config': {ENV_NAME: dict(cfg, seed=seed)},
             'command': 'python -m training.fleet_train ' + ' '.join(sys.argv[1:])}
-    (run / 'card.json').write_text(json.dumps(card, indent=1) + '\n')
-    print(json.dumps(card), flush=True)
+    write_model_card(run / 'model.zip', 'maskable_ppo', 'fleet', int(cfg['max_items']),
+                     'fleet', **card)
+    print(json.dumps({k: v for k, v in card.items() if k != 'config'}), flush=True)
     return run
 
 

@@ -30,5 +30,9 @@ setup(
             'picker_node = darkstore_picker.picker_node:main',
             'fleet_dispatcher_node = darkstore_picker.fleet_dispatcher_node:main',
         ],
+        # the learned fleet policy as a fleet planner of darkstore_sim (planner:=mappo)
+        'darkstore.fleet_planners': [
+            'mappo = darkstore_picker.fleet_policy:FleetPolicyPlanner',
+        ],
     },
 )

@@ -12,7 +12,7 @@ actor network is rebuilt from the training config recorded in the model card
 (``net_arch``, ``activation_fn``, observation size) and the weights are loaded
 strictly: a missing, extra or misshapen tensor is an error.
 
-:func:`export_onnx` writes that actor (observation → four action logits) as an
+:func:`export_onnx` writes that actor (observation → the action logits) as an
 ONNX graph, the form the picker runs with ``onnxruntime``. Imports torch; the
 picker at run time does not import this module.
 """
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import io
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 import warnings
 import zipfile
 
@@ -190,8 +190,8 @@ def read_state_dict(zip_path: str | Path) -> dict[str, Any]:
 def load_actor(zip_path: str | Path, config: Mapping[str, Any], obs_size: int) -> Any:
     """Rebuild the actor from ``config`` and load its weights from the zip (strictly)."""
     hidden, activation = actor_spec(config)
-    state = read_state_dict(zip_path)
     if policy_kind(config) == 'PointerPolicy':
+        state = read_state_dict(zip_path)
         actor = build_pointer_actor(max_items_of(config), hidden, activation, obs_size)
         prefix = 'mlp_extractor.actor.'
         own = {k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)}
@@ -202,7 +202,21 @@ def load_actor(zip_path: str | Path, config: Mapping[str, Any], obs_size: int) -
                                   f'{hidden}: {str(exc)[:300]}') from None
         actor.eval()
         return actor
-    actor = build_actor(obs_size, hidden, activation)
+    return load_mlp_actor(zip_path, obs_size, hidden, activation)
+
+
+def load_mlp_actor(zip_path: str | Path, obs_size: int, hidden: Sequence[int], activation: str,
+                   n_actions: int = N_ACTIONS) -> Any:
+    """Rebuild SB3's MLP actor (``policy_net`` then ``action_net``) from a zip's weights.
+
+    The single picker has four actions, the fleet policy five (a WAIT). Strict:
+    a missing, extra or misshapen tensor raises :class:`CheckpointError`.
+    """
+    hidden = tuple(int(h) for h in hidden)
+    if activation not in ACTIVATIONS or not hidden or any(h < 1 for h in hidden):
+        raise CheckpointError(f'unsupported actor: net_arch {hidden!r}, activation {activation!r}')
+    state = read_state_dict(zip_path)
+    actor = mlp(obs_size, hidden, n_actions, activation)
     n = len(hidden)
     mapping = {f'{2 * i}.{p}': f'mlp_extractor.policy_net.{2 * i}.{p}'
                for i in range(n) for p in ('weight', 'bias')}

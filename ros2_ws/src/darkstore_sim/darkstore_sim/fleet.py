@@ -332,6 +332,7 @@ class FleetTwin:
         self.paused = np.zeros(self.n, dtype=bool)
         self.last_blocked = np.zeros(self.n, dtype=bool)
         self.goal = np.full(self.n, -1, dtype=np.int64)
+        self.goal_since = np.zeros(self.n, dtype=np.int64)   # tick the current goal was set
         self.tasks: list[Task | None] = [None] * self.n
         self.task_version = np.zeros(self.n, dtype=np.int64)
         self.steps = np.zeros(self.n, dtype=np.int64)
@@ -424,6 +425,7 @@ class FleetTwin:
         self.task_version[robot] += 1
         self.phase[robot] = Phase.PICK
         self.goal[robot] = task.stops[0][0]
+        self.goal_since[robot] = self.tick_count
         self._arrive(np.array([robot]))
         return task
 
@@ -519,6 +521,7 @@ class FleetTwin:
             forbidden[old_humans] = True
             forbidden[self.human_cells] = True
         frozen = (self.dwell > 0) | self.paused
+        goal_before = self.goal.copy()
         cur = self.pos
         new, blocked, collided = resolve_moves(self.steps_table, cur, want, frozen, forbidden,
                                                self.occ)
@@ -550,6 +553,7 @@ class FleetTwin:
         if any_moved and (self.pick_ticks == 0 or self.drop_ticks == 0):
             self._arrive(np.flatnonzero(moved))
         self.tick_count += 1
+        self.goal_since[self.goal != goal_before] = self.tick_count
         progress = any_moved or any_dwell
         work = bool(has_task.any())
         deadlock = self.detector.update(progress, work)

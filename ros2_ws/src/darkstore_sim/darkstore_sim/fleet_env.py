@@ -17,12 +17,22 @@ Actions
     be collisions), and a robot that is picking or dropping may only WAIT. A move
     into another robot's cell is legal: the twin refuses it as a blocked wait.
 Observations
-    ``Box`` float32 per agent, built for all robots at once in numpy:
-    own cell (row/rows, col/cols); goal offset (drow/rows, dcol/cols) and a
-    has-goal flag; phase flags (picking items, bound for the station) and a
-    dwelling flag; per move direction the change of walking distance to the goal
-    (-1, 0, +1; 0 when illegal or without a goal); then a ``(2r+1)²`` window
-    around the robot in three channels (wall or shelf, another robot, a human).
+    ``Box`` float32 per agent, built for all robots at once in numpy. Scalars
+    (:data:`N_SCALARS`): own cell (row/rows, col/cols); goal offset (drow/rows,
+    dcol/cols) and a has-goal flag; phase flags (picking items, bound for the
+    station) and a dwelling flag; per move direction the change of walking
+    distance to the goal (-1, 0, +1; 0 when illegal or without a goal); whether
+    the last move was refused; the goal's age (ticks since it was set, capped
+    at :data:`AGE_CAP`, scaled to 0..1: PIBT's priority); per move direction
+    whether the robot there wants to come into this robot's cell; per direction,
+    along the straight line of sight until a wall (an aisle), whether a robot is
+    there, 1/its distance and whether it wants to come this way. Then a
+    ``(2r+1)²`` window around the robot in the :data:`CHANNELS`: wall or shelf,
+    another robot, one that cannot move (picking, dropping, paused), one of
+    higher priority (older goal, ties by lower index), how many other robots
+    want to enter the cell (0, ½, 1 for two or more), a human. "Wants" is map
+    knowledge: the moves that shorten a robot's walking distance to its goal;
+    robots broadcast their cell, goal age and goal, no planner's answer.
 Rewards
     +1 per item picked and +1 per pick-list dropped off, -0.01 per tick; each robot
     gets its own.
@@ -42,6 +52,15 @@ from pettingzoo import ParallelEnv
 from darkstore_sim.fleet import FleetTwin, WAIT
 from darkstore_sim.fleet_planners import graph_of
 from darkstore_sim.store import Store
+
+#: per-robot scalars before the window channels (see the module docstring)
+N_SCALARS = 30
+#: the window's channels, in order
+CHANNELS = ('wall or shelf', 'robot', 'robot that cannot move', 'robot of higher priority',
+            'cell another robot wants to enter', 'human')
+#: ticks after which a goal's age (the priority) stops growing in the observation
+AGE_CAP = 50
+OPPOSITE = np.array([2, 3, 0, 1], dtype=np.int64)   # DOWN, LEFT, UP, RIGHT
 
 
 class FleetParallelEnv(ParallelEnv):
@@ -118,7 +137,21 @@ class FleetParallelEnv(ParallelEnv):
         wall[self._pad_of] = (~store.walkable.ravel()).astype(np.float32)
         self._wall_win = wall[self._win]                                   # (size, k)
         self._k = offsets.size
-        self._obs_dim = 12 + 3 * self._k
+        self._nb = nb
+        # rays: the cells straight ahead in each direction until a wall (-1 padded)
+        reach = max(rows, cols)
+        ray = np.full((size, 4, reach), -1, dtype=np.int64)
+        for d in range(4):
+            cur = np.arange(size)
+            for step in range(reach):
+                cur = np.where(cur >= 0, nb[np.maximum(cur, 0), d], -1)
+                ray[:, d, step] = cur
+        self._ray = ray
+        self._reach = reach
+        side = 2 * r + 1
+        self._step_in_window = (side * side // 2
+                                + np.array([-side, 1, side, -1], dtype=np.int64))  # UP..LEFT
+        self._obs_dim = N_SCALARS + len(CHANNELS) * self._k
 
     def _make_twin(self, seed: int) -> FleetTwin:
         return FleetTwin(self.store, self.n, pick_ticks=self.pick_ticks,
@@ -173,6 +206,19 @@ class FleetParallelEnv(ParallelEnv):
         """Legal actions of every robot, shape ``(N, 5)`` (see the module docstring)."""
         return self._observe()[1]
 
+    def observe_twin(self, twin: FleetTwin) -> tuple[np.ndarray, np.ndarray]:
+        """Return every robot's observation ``(N, dim)`` and action mask ``(N, 5)`` for a twin.
+
+        The twin must be on this env's store with this env's robot count (a planner
+        builds the env once per store); the env then observes that twin from now on.
+        """
+        if twin.store is not self.store or twin.n != self.n:
+            raise ValueError("observe_twin() needs an env built for the twin's store and "
+                             'robot count')
+        self.twin = twin
+        obs, masks = self._observe()
+        return np.stack([obs[a] for a in self.possible_agents]), masks.astype(bool)
+
     def render(self) -> str | None:
         """Return the store as text: robots as digits (mod 10), humans as ``H``."""
         if self.render_mode is None:
@@ -202,10 +248,13 @@ class FleetParallelEnv(ParallelEnv):
     def _observe(self) -> tuple[dict[str, np.ndarray], np.ndarray]:
         twin = self.twin
         pos, goal = twin.pos, twin.goal
-        n, k = self.n, self._k
+        n, k, nb = self.n, self._k, self._nb
         has = goal >= 0
         gsafe = np.where(has, goal, pos)
         frozen = (twin.dwell > 0) | twin.paused
+        age = twin.tick_count - twin.goal_since
+        # priority as PIBT orders robots: the longer at a goal unreached, the higher; ties by index
+        key = np.where(has, age, -1) * (n + 1) + (n - np.arange(n))
         obs = np.empty((n, self._obs_dim), dtype=np.float32)
         here = self._rc[pos]
         obs[:, 0:2] = here
@@ -214,19 +263,57 @@ class FleetParallelEnv(ParallelEnv):
         obs[:, 5] = twin.phase == 1
         obs[:, 6] = twin.phase == 2
         obs[:, 7] = frozen
-        obs[:, 8:12] = self._delta[self._widx[pos], self._widx[gsafe]] * has[:, None]
-        obs[:, 12:12 + k] = self._wall_win[pos]
-        occ = np.zeros(self._pad_size, dtype=np.float32)
-        occ[self._pad_of[pos]] = 1.0
-        win = self._win[pos]
-        obs[:, 12 + k:12 + 2 * k] = occ[win]
-        obs[:, 12 + k + k // 2] = 0.0                       # not oneself
+        delta = self._delta[self._widx[pos], self._widx[gsafe]] * has[:, None]   # (n, 4)
+        obs[:, 8:12] = delta
+        obs[:, 12] = twin.last_blocked
+        obs[:, 13] = np.minimum(np.where(has, age, 0), AGE_CAP) / AGE_CAP
+        # the moves each robot would like: those that shorten its way (map knowledge)
+        wants = (delta < 0) & ~frozen[:, None]                                  # (n, 4)
+        who, d = np.nonzero(wants)
+        tgt = nb[pos[who], d]
+        # per move direction: the robot there wants to come into my cell
+        into_me = np.zeros((n, 4), dtype=np.float32)
+        j = twin.occ[tgt]
+        hit = j >= 0
+        into_me[j[hit], OPPOSITE[d[hit]]] = 1.0
+        obs[:, 14:18] = into_me
+        # along each straight line of sight (an aisle): the nearest robot, 1/distance,
+        # and whether it is coming this way (it wants the opposite direction)
+        occ_idx = twin.occ
+        line = self._ray[pos]                                                   # (n, 4, L)
+        there = np.where(line >= 0, occ_idx[np.maximum(line, 0)], -1)
+        seen = there >= 0
+        first = seen.argmax(axis=2)                                             # (n, 4)
+        any_seen = seen.any(axis=2)
+        jsafe = np.maximum(there[np.arange(n)[:, None], np.arange(4)[None, :], first], 0)
+        obs[:, 18:22] = any_seen
+        obs[:, 22:26] = np.where(any_seen, 1.0 / (first + 1), 0.0)
+        oncoming = wants[jsafe, OPPOSITE[None, :]]
+        obs[:, 26:30] = any_seen & oncoming
+        win = self._win[pos]                                                    # (n, k)
+        c0 = N_SCALARS
+        obs[:, c0:c0 + k] = self._wall_win[pos]
+        idx = np.full(self._pad_size, -1, dtype=np.int64)
+        idx[self._pad_of[pos]] = np.arange(n)
+        near = idx[win]                                                         # (n, k)
+        some = near >= 0
+        some[:, k // 2] = False                                                 # not oneself
+        safe = np.where(some, near, 0)
+        obs[:, c0 + k:c0 + 2 * k] = some
+        obs[:, c0 + 2 * k:c0 + 3 * k] = some & frozen[safe]
+        obs[:, c0 + 3 * k:c0 + 4 * k] = some & (key[safe] > key[:, None])
+        want_map = np.zeros(self._pad_size, dtype=np.float32)
+        np.add.at(want_map, self._pad_of[tgt], 1.0)
+        mine = np.zeros((n, k), dtype=np.float32)                               # own wishes out
+        if self.r:
+            np.add.at(mine, (who, self._step_in_window[d]), 1.0)
+        obs[:, c0 + 4 * k:c0 + 5 * k] = np.minimum(want_map[win] - mine, 2.0) / 2.0
         if twin.humans:
             hum = np.zeros(self._pad_size, dtype=np.float32)
             hum[self._pad_of[twin.human_cells]] = 1.0
-            obs[:, 12 + 2 * k:] = hum[win]
+            obs[:, c0 + 5 * k:] = hum[win]
         else:
-            obs[:, 12 + 2 * k:] = 0.0
+            obs[:, c0 + 5 * k:] = 0.0
         masks = np.ones((n, 5), dtype=np.int8)
         masks[:, :4] = self._legal[pos] & ~frozen[:, None]
         out = dict(zip(self.agents or self.possible_agents, obs))

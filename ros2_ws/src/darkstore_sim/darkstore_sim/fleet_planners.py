@@ -33,7 +33,7 @@ from __future__ import annotations
 from functools import lru_cache
 import heapq
 import itertools
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -511,11 +511,40 @@ class PrioritizedPlanner:
 
 PLANNERS = {'independent': IndependentPlanner, 'prioritized': PrioritizedPlanner,
             'pibt': PIBTPlanner}
-"""Every fleet planner by name."""
+"""The built-in fleet planners by name (search-based; plug-ins come on top)."""
+
+PLUGIN_GROUP = 'darkstore.fleet_planners'
+"""Entry-point group of planner plug-ins (like pluginlib): ``name = module:Class``.
+
+``darkstore_picker`` registers ``mappo`` (the learned fleet policy), so the
+sim does not depend on the picker package at build time.
+"""
+
+
+def plugin_planners() -> dict[str, Any]:
+    """Return the installed plug-in planners by name (entry points, not imported yet)."""
+    from importlib.metadata import entry_points
+
+    return {ep.name: ep for ep in entry_points(group=PLUGIN_GROUP) if ep.name not in PLANNERS}
+
+
+def planner_names() -> list[str]:
+    """Return every planner name ``make_planner`` accepts here, built-ins first."""
+    return sorted(PLANNERS) + sorted(plugin_planners())
 
 
 def make_planner(name: str) -> FleetPlanner:
-    """Return a new planner by name; ``ValueError`` names the known ones."""
-    if name not in PLANNERS:
-        raise ValueError(f'unknown fleet planner {name!r}; known: {sorted(PLANNERS)}')
-    return PLANNERS[name]()
+    """Return a new planner by name (a built-in or a plug-in); ``ValueError`` names the known ones.
+
+    A plug-in that fails to load (its model missing or refused) raises
+    ``ValueError`` with its reason.
+    """
+    if name in PLANNERS:
+        return PLANNERS[name]()
+    plugins = plugin_planners()
+    if name not in plugins:
+        raise ValueError(f'unknown fleet planner {name!r}; known: {planner_names()}')
+    try:
+        return plugins[name].load()()
+    except (ImportError, ValueError, OSError) as exc:
+        raise ValueError(f'fleet planner {name!r} could not be loaded: {exc}') from None

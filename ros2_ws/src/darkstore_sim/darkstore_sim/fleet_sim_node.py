@@ -6,7 +6,8 @@ It holds a :class:`~darkstore_sim.fleet.FleetTwin` and resolves every
 ``tick_period`` one synchronous tick of all robots with the one conflict rule
 (:func:`~darkstore_sim.fleet.resolve_moves`). Each robot's intent comes from
 the fleet planner (``planner``: ``pibt``, ``prioritized`` or ``independent``,
-:mod:`darkstore_sim.fleet_planners`), unless a ``Move`` for that robot arrived
+:mod:`darkstore_sim.fleet_planners`, or a plug-in such as ``mappo``, the learned
+fleet policy of ``darkstore_picker``), unless a ``Move`` for that robot arrived
 since the last tick (teleoperation, or a learned fleet policy driving it): then
 that move is the robot's intent. Like Open-RMF's fleet manager, it is told
 *what* to pick (tasks from the fleet dispatcher) and decides *how* robots walk.
@@ -44,7 +45,7 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
 from darkstore_sim.fleet import FleetTwin
-from darkstore_sim.fleet_planners import make_planner, PLANNERS
+from darkstore_sim.fleet_planners import make_planner, planner_names
 from darkstore_sim.layout import Layout, LayoutError, load_layout
 from darkstore_sim.lifetime import declare_autostart, run_node
 from darkstore_sim.messages import diagnostics, layout_from_msg, markers, occupancy_grid, pose_msg
@@ -67,7 +68,7 @@ class FleetSimNode(LifecycleNode):
         p = self.declare_parameter
         p('layout_file', '', read_only("layout.json; '' waits for the latched `layout` topic"))
         p('robot_count', 3, read_only('robots robot_0 ... robot_{N-1}', int_range=(1, 256)))
-        p('planner', 'pibt', live(f'fleet planner: {", ".join(sorted(PLANNERS))}'))
+        p('planner', 'pibt', live(f'fleet planner: {", ".join(planner_names())}'))
         p('tick_period', 0.1, live('seconds (node clock) per synchronous tick of all robots',
                                    float_range=(0.001, 60.0)))
         p('pick_ticks', 1, read_only('ticks per item picked at the face', int_range=(0, 100)))

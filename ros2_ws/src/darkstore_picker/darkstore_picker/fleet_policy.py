@@ -1,0 +1,144 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""The learned fleet policy as a fleet traffic planner (shared parameters, one pass per tick).
+
+One network for every robot (shared-parameter multi-agent PPO, trained in
+``training/fleet_train.py``): each robot acts on its own observation of the
+store, the robots near it and its goal
+(:class:`darkstore_sim.fleet_env.FleetParallelEnv`'s observation, built here
+from any :class:`~darkstore_sim.fleet.FleetTwin`). It plugs into the fleet sim
+as the planner ``mappo`` (entry point group ``darkstore.fleet_planners``, see
+:func:`darkstore_sim.fleet_planners.make_planner`): ``ros2 run darkstore_sim
+fleet_sim_node --ros-args -p planner:=mappo``, ``darkstore launch --robots 4
+--planner mappo``.
+
+Backends: the shipped ``mappo_fleet.onnx`` runs with onnxruntime (no torch, no
+pickle; its SHA-256 pinned in :mod:`darkstore_picker.artefacts`); a training
+run's ``model.zip`` (with its card ``model.json``) runs with torch, its weights
+read with ``torch.load(weights_only=True)``
+(:func:`darkstore_picker.checkpoint.load_mlp_actor`).
+
+Decisions: sampled from the policy (``deterministic=False``, the policy as
+trained; a seeded Gumbel draw, so a run is reproducible) or its most likely
+action. The named safety layer is the env's action mask (moves into a shelf or
+off the grid, and moves of a robot that is picking or dropping); with
+``masked=True`` it is applied and every decision where it changed the action the
+bare policy would have taken with the same draw is counted (``overrides`` of
+``decisions``). ``masked=False`` is the bare policy (a masked move becomes a
+shelf bump in the twin, counted as a collision).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from darkstore_picker.policy import (
+    _OnnxActor,
+    load_model_card,
+    ModelCard,
+    PolicyError,
+    shipped_model_path,
+)
+from darkstore_sim.fleet import FleetTwin
+from darkstore_sim.fleet_env import FleetParallelEnv
+
+FLEET_MODEL_BASENAME = 'mappo_fleet'
+"""Stem of the shipped fleet policy in ``share/darkstore_picker/models``."""
+
+FLEET_CONFIG_KEY = 'darkstore/Fleet-v0'
+N_FLEET_ACTIONS = 5
+
+
+def fleet_settings(card: ModelCard) -> dict[str, Any]:
+    """Return the training config of a fleet model card; :class:`PolicyError` if it is not one."""
+    config = card.meta.get('config')
+    if card.observation != 'fleet' or not isinstance(config, dict) \
+            or not isinstance(config.get(FLEET_CONFIG_KEY), dict):
+        raise PolicyError(f'{card.path.name} is not a fleet policy (observation '
+                          f'{card.observation!r}, no {FLEET_CONFIG_KEY} config)')
+    return config[FLEET_CONFIG_KEY]
+
+
+class _TorchFleetActor:
+    """A training run's zip, rebuilt in torch from its weights only."""
+
+    def __init__(self, card: ModelCard, obs_size: int) -> None:
+        import torch
+
+        from darkstore_picker.checkpoint import CheckpointError, load_mlp_actor
+
+        torch.set_num_threads(1)
+        cfg = fleet_settings(card)
+        try:
+            self._net = load_mlp_actor(card.path, obs_size, cfg['net_arch'],
+                                       str(cfg['activation_fn']), N_FLEET_ACTIONS)
+        except CheckpointError as exc:
+            raise PolicyError(str(exc)) from None
+        self._torch = torch
+
+    def logits(self, obs: np.ndarray) -> np.ndarray:
+        with self._torch.no_grad():
+            return self._net(self._torch.from_numpy(np.asarray(obs, np.float32))).numpy()
+
+
+class FleetPolicyPlanner:
+    """The learned fleet policy as a planner: ``reset(twin)``, ``plan(twin) -> intents``.
+
+    Args:
+        model_path: ``.onnx`` (onnxruntime) or a run's ``model.zip`` (torch); default
+            the shipped ``mappo_fleet.onnx``.
+        deterministic: most likely action instead of a seeded sample.
+        masked: apply the action mask (the safety layer); False is the bare policy.
+        seed: seeds the sampling.
+    """
+
+    name = 'mappo'
+
+    def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
+                 masked: bool = True, seed: int = 0) -> None:
+        self.card = load_model_card(model_path or shipped_model_path(FLEET_MODEL_BASENAME))
+        cfg = fleet_settings(self.card)
+        self.window = int(cfg['window'])
+        self.obs_size = int(self.card.meta['obs_size'])
+        self.backend = self.card.backend
+        self._actor = (_OnnxActor(self.card.path) if self.backend == 'onnx'
+                       else _TorchFleetActor(self.card, self.obs_size))
+        self.deterministic, self.masked, self.seed = bool(deterministic), bool(masked), int(seed)
+        self.env: FleetParallelEnv | None = None
+        self.decisions = 0
+        self.overrides = 0
+
+    def reset(self, twin: FleetTwin) -> None:
+        """Build the observation tables for the twin's store; zero the counters and the draw."""
+        env = FleetParallelEnv(store=twin.store, n_robots=twin.n, window=self.window)
+        got = env.observation_space('robot_0').shape[0]
+        if got != self.obs_size:
+            raise PolicyError(f'the policy expects observations of size {self.obs_size}, '
+                              f'this fleet env (window {self.window}) gives {got}')
+        self.env = env
+        self.rng = np.random.default_rng(self.seed)
+        self.decisions = 0
+        self.overrides = 0
+
+    def logits(self, obs: np.ndarray) -> np.ndarray:
+        """Return the action logits ``(N, 5)`` for observations ``(N, obs_size)``."""
+        return np.asarray(self._actor.logits(obs), dtype=np.float64)
+
+    def plan(self, twin: FleetTwin) -> np.ndarray:
+        """Return one Direction per robot; count decisions where the mask changed the action."""
+        if self.env is None or self.env.store is not twin.store or self.env.n != twin.n:
+            self.reset(twin)
+        obs, masks = self.env.observe_twin(twin)
+        logits = self.logits(obs)
+        noise = 0.0 if self.deterministic else self.rng.gumbel(size=logits.shape)
+        bare = np.argmax(logits + noise, axis=1)
+        if not self.masked:
+            return bare.astype(np.int64)
+        act = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
+        free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
+        self.decisions += int(free.sum())
+        self.overrides += int((free & (act != bare)).sum())
+        return act.astype(np.int64)
