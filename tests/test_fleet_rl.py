@@ -185,3 +185,27 @@ def test_the_benchmark_loop_runs_a_policy_planner_with_the_planners_metrics():
     bare = run_fleet(store, lists, PolicyPlanner(_AlwaysUp(dim), deterministic=True,
                                                  masked=False), 2, 0, 30, 1e9, 0)
     assert bare['collisions'] > 0
+
+
+def test_the_in_way_penalty_falls_on_the_robot_that_blocked_a_higher_priority_one():
+    from darkstore_sim.fleet_env import priority_key
+
+    store = Store.standard()
+    env = FleetParallelEnv(store=store, n_robots=2)
+    twin = FleetTwin(store, 2, starts=[(2, 3), (3, 3)])
+    deep = next(s.index for s in store.slots if (9, 3) in s.faces)
+    front = next(s.index for s in store.slots if (1, 3) in s.faces)
+    twin.assign(0, ['a'], [deep])
+    twin.assign(1, ['b'], [front])
+    env.twin = twin
+    key0 = priority_key(twin)
+    assert key0[0] > key0[1]                      # equal ages: the lower index goes first
+    for act, blamed in (([Direction.DOWN, WAIT], [0.0, 1.0]),    # 1 stood in 0's way
+                        ([WAIT, Direction.UP], [0.0, 0.0])):     # 0 outranks 1: no blame
+        pos0, free0 = twin.pos.copy(), ~twin.frozen()
+        act = np.array(act)
+        twin.tick(act)
+        got = FleetVecEnv._in_way(env, pos0, act, key0, free0)
+        np.testing.assert_array_equal(got, blamed)
+    with pytest.raises(ValueError):
+        FleetVecEnv(_envs(), in_way=-1)

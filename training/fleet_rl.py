@@ -43,7 +43,7 @@ from stable_baselines3.common.vec_env import VecEnv  # noqa: E402
 
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
-from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
+from darkstore_sim.fleet_env import FleetParallelEnv, priority_key  # noqa: E402
 from darkstore_sim.fleet_planners import graph_of  # noqa: E402
 
 
@@ -55,6 +55,8 @@ class FleetVecEnv(VecEnv):
             observation size must not, i.e. the same ``window``).
         progress: weight of the progress reward (0 turns it off).
         blocked: penalty per blocked wait (a move refused because of another robot).
+        in_way: penalty to a robot that stood (free to move) in the cell a robot of
+            higher priority (older goal, as in the observation) was refused.
         team: weight of the fleet's mean reward in each robot's reward, in ``[0, 1]``.
         remake: optional ``remake(e)``, called when env ``e``'s episode ends, returns the
             env of its next episode (e.g. the same robot count on another store); it
@@ -62,15 +64,17 @@ class FleetVecEnv(VecEnv):
     """
 
     def __init__(self, envs: Sequence[FleetParallelEnv], progress: float = 0.0,
-                 blocked: float = 0.0, team: float = 0.0,
+                 blocked: float = 0.0, team: float = 0.0, in_way: float = 0.0,
                  remake: Callable[[int], FleetParallelEnv] | None = None) -> None:
         if not envs:
             raise ValueError('FleetVecEnv needs at least one FleetParallelEnv')
         spaces = {e.observation_space(e.possible_agents[0]).shape for e in envs}
         if len(spaces) != 1:
             raise ValueError(f'the envs must share one observation shape, got {sorted(spaces)}')
-        if progress < 0 or blocked < 0:
-            raise ValueError(f'progress and blocked must be >= 0, got {progress}, {blocked}')
+        if progress < 0 or blocked < 0 or in_way < 0:
+            raise ValueError(f'progress, blocked and in_way must be >= 0, got {progress}, '
+                             f'{blocked}, {in_way}')
+        self.in_way = float(in_way)
         if not 0 <= team <= 1:
             raise ValueError(f'team must be in [0, 1], got {team}')
         self.blocked, self.team = float(blocked), float(team)
@@ -127,6 +131,11 @@ class FleetVecEnv(VecEnv):
                 twin = env.twin
                 g = graph_of(env.store)
                 goal, pos0 = twin.goal.copy(), twin.pos.copy()
+            if self.in_way:
+                twin = env.twin
+                pos0 = twin.pos.copy()
+                free0 = ~twin.frozen()
+                key0 = priority_key(twin)
             obs, rew, _, truncs, inf = env.step(dict(zip(env.possible_agents, act.tolist())))
             r = np.array([rew[a] for a in env.possible_agents], dtype=np.float64)
             if self.progress:
@@ -136,6 +145,8 @@ class FleetVecEnv(VecEnv):
                 after = g.dist[g.widx[twin.pos], gw]
                 r += self.progress * np.where(has, before - after, 0)
             r -= self.blocked * env.twin.last_blocked
+            if self.in_way:
+                r -= self.in_way * self._in_way(env, pos0, act, key0, free0)
             if self.team:
                 r = (1 - self.team) * r + self.team * r.mean()
             rewards[o:o + n] = r
@@ -150,6 +161,22 @@ class FleetVecEnv(VecEnv):
                 dones[o:o + n] = True
             self._put(e, obs, inf)
         return self._obs.copy(), rewards, dones, infos
+
+    @staticmethod
+    def _in_way(env: FleetParallelEnv, pos0: np.ndarray, act: np.ndarray, key0: np.ndarray,
+                free0: np.ndarray) -> np.ndarray:
+        """Return 1 for each robot that blocked a robot of higher priority this tick."""
+        twin = env.twin
+        out = np.zeros(env.n, dtype=np.float64)
+        refused = np.flatnonzero(twin.last_blocked)
+        if refused.size:
+            tgt = twin.steps_table[pos0[refused], act[refused]]
+            j = twin.occ[np.maximum(tgt, 0)]
+            hit = (tgt >= 0) & (j >= 0) & (j != refused)
+            j, i = j[hit], refused[hit]
+            guilty = free0[j] & (key0[i] > key0[j]) & (twin.pos[j] == pos0[j])
+            np.add.at(out, j[guilty], 1.0)
+        return out
 
     def _remade(self, e: int) -> FleetParallelEnv:
         old, new = self.envs[e], self.remake(e)

@@ -47,7 +47,8 @@ PPO_KEYS = ('learning_rate', 'n_steps', 'batch_size', 'n_epochs', 'gamma', 'gae_
             'clip_range', 'ent_coef', 'vf_coef', 'max_grad_norm')
 DEFAULTS: dict[str, Any] = {
     'name': 'mappo_fleet', 'seed': 0, 'n_timesteps': 300_000, 'fleets': [4, 8],
-    'max_items': 10, 'max_ticks': 500, 'window': 2, 'progress': 0.1, 'blocked': 0.0, 'team': 0.0,
+    'max_items': 10, 'max_ticks': 500, 'window': 2, 'progress': 0.1, 'blocked': 0.0,
+    'team': 0.0, 'in_way': 0.0,
     'lists_per_env': 4000, 'stores': ['13x13'],
     'net_arch': [128, 128], 'activation_fn': 'relu',
 }
@@ -127,7 +128,8 @@ def make_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
 
     envs = [build(e) for e in range(len(fleets))]
     return FleetVecEnv(envs, progress=float(cfg['progress']), blocked=float(cfg['blocked']),
-                       team=float(cfg['team']), remake=build if len(pool) > 1 else None)
+                       team=float(cfg['team']), in_way=float(cfg['in_way']),
+                       remake=build if len(pool) > 1 else None)
 
 
 def train(cfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:

@@ -42,7 +42,8 @@ def demo_main(argv: list[str]) -> int:
                         help='robots in the store (> 1: the fleet sim and dispatcher; the '
                              'summary adds per-robot and fleet figures)')
     parser.add_argument('--planner', default='pibt',
-                        help='fleet planner with --robots > 1: pibt, prioritized, independent')
+                        help='fleet planner with --robots > 1: pibt, prioritized, independent, '
+                             'or mappo (the learned fleet policy)')
     parser.add_argument('--time-limit', type=float, default=10.0, help='ILP seconds')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--timeout', type=float, default=300.0,

@@ -236,7 +236,8 @@ def launch_main(argv: list[str]) -> int:
                         help='robots in the store; > 1 runs the fleet sim (robot_0 ... in '
                              'their own namespaces) and the fleet dispatcher')
     parser.add_argument('--planner', default=None,
-                        help='fleet planner with --robots > 1: pibt, prioritized, independent')
+                        help='fleet planner with --robots > 1: pibt, prioritized, independent, '
+                             'or mappo (the learned fleet policy)')
     ns = parser.parse_args(argv)
     overrides: dict[str, dict[str, object]] = {}
     if ns.policy:

@@ -49,7 +49,7 @@
     autostart: false
     layout_file: ""          # "" = the latched `layout` topic
     robot_count: 3           # robots robot_0 ... (darkstore launch --robots N sets it)
-    planner: pibt            # pibt | prioritized | independent
+    planner: pibt            # pibt | prioritized | independent | mappo (learned)
     tick_period: 0.1         # s per synchronous tick of all robots
     pick_ticks: 1
     drop_ticks: 1

@@ -43,7 +43,7 @@ def generate_launch_description() -> LaunchDescription:
                                           'and the fleet dispatcher'),
         DeclareLaunchArgument('planner', default_value='pibt',
                               description='fleet planner (robots > 1): pibt, prioritized, '
-                                          'independent'),
+                                          'independent, or mappo (the learned fleet policy)'),
     ]
     return LaunchDescription(args + [OpaqueFunction(function=_nodes)])
 

@@ -26,7 +26,8 @@ Observations
     at :data:`AGE_CAP`, scaled to 0..1: PIBT's priority); per move direction
     whether the robot there wants to come into this robot's cell; per direction,
     along the straight line of sight until a wall (an aisle), whether a robot is
-    there, 1/its distance and whether it wants to come this way. Then a
+    there, 1/its distance, whether it wants to come this way and whether it has
+    the higher priority. Then a
     ``(2r+1)²`` window around the robot in the :data:`CHANNELS`: wall or shelf,
     another robot, one that cannot move (picking, dropping, paused), one of
     higher priority (older goal, ties by lower index), how many other robots
@@ -54,13 +55,24 @@ from darkstore_sim.fleet_planners import graph_of
 from darkstore_sim.store import Store
 
 #: per-robot scalars before the window channels (see the module docstring)
-N_SCALARS = 30
+N_SCALARS = 34
 #: the window's channels, in order
 CHANNELS = ('wall or shelf', 'robot', 'robot that cannot move', 'robot of higher priority',
             'cell another robot wants to enter', 'human')
 #: ticks after which a goal's age (the priority) stops growing in the observation
 AGE_CAP = 50
 OPPOSITE = np.array([2, 3, 0, 1], dtype=np.int64)   # DOWN, LEFT, UP, RIGHT
+
+
+def priority_key(twin: FleetTwin) -> np.ndarray:
+    """Return each robot's priority as PIBT orders robots (higher goes first).
+
+    The longer a robot has had its goal without reaching it, the higher; a robot
+    without a goal is lowest; ties go to the lower index.
+    """
+    n = twin.n
+    age = twin.tick_count - twin.goal_since
+    return np.where(twin.goal >= 0, age, -1) * (n + 1) + (n - np.arange(n))
 
 
 class FleetParallelEnv(ParallelEnv):
@@ -253,8 +265,7 @@ class FleetParallelEnv(ParallelEnv):
         gsafe = np.where(has, goal, pos)
         frozen = (twin.dwell > 0) | twin.paused
         age = twin.tick_count - twin.goal_since
-        # priority as PIBT orders robots: the longer at a goal unreached, the higher; ties by index
-        key = np.where(has, age, -1) * (n + 1) + (n - np.arange(n))
+        key = priority_key(twin)
         obs = np.empty((n, self._obs_dim), dtype=np.float32)
         here = self._rc[pos]
         obs[:, 0:2] = here
@@ -290,6 +301,7 @@ class FleetParallelEnv(ParallelEnv):
         obs[:, 22:26] = np.where(any_seen, 1.0 / (first + 1), 0.0)
         oncoming = wants[jsafe, OPPOSITE[None, :]]
         obs[:, 26:30] = any_seen & oncoming
+        obs[:, 30:34] = any_seen & (key[jsafe] > key[:, None])
         win = self._win[pos]                                                    # (n, k)
         c0 = N_SCALARS
         obs[:, c0:c0 + k] = self._wall_win[pos]
