@@ -339,17 +339,20 @@ def fleet_rl(d: dict) -> list[str]:
            '`fleet_rl.json`)', '',
            f'Shared-parameter MaskablePPO (`training/configs/mappo_fleet.yaml`, '
            f'{", ".join(f"{x:,}" for x in steps)} agent-steps, training seeds '
-           f'{", ".join(map(str, seeds))}; trained on 13×13 only, with random pick-lists) '
-           f'against the planners in `bench_fleet`\'s loop and metrics: {st["ticks"]:,} ticks '
-           f'per run, dispatcher {st["dispatcher"]}, pick-lists from generated order '
-           f'histories with evaluation seeds {", ".join(map(str, st["eval_seeds"]))} (never '
-           'used in training). Planner rows: mean over evaluation seeds; policy rows: mean ± '
-           'std over training seeds of the mean over evaluation seeds. `mappo` samples its '
-           f'actions through the safety layer, {st["safety_layer"]}; "mask overrides" = '
-           'decisions of a robot free to move where the mask changed the action the bare '
-           'policy would have taken with the same random draw. `mappo (bare)` has no mask: '
-           'its illegal moves are shelf bumps (collisions). Deadlocks and collisions are '
-           'totals over all runs of the row.']
+           f'{", ".join(map(str, seeds))}; trained on 13×13 only, on pick-lists of the train '
+           'bucket of `training.splits`; configuration chosen on the validation bucket, '
+           "`training/EXPERIMENTS.md`) against the planners in `bench_fleet`'s loop and "
+           f'metrics: {st["ticks"]:,} ticks per run, dispatcher {st["dispatcher"]}, '
+           f'pick-lists of the **{st.get("split", "test")}** bucket from generated order '
+           f'histories with seeds {", ".join(map(str, st["eval_seeds"]))}. Planner rows: mean '
+           'over evaluation seeds; policy rows: mean ± std over training seeds of the mean '
+           'over evaluation seeds. `mappo` samples its actions (seeded) through the safety '
+           f'layer, {st["safety_layer"]}; "mask overrides" = decisions of a robot free to move '
+           'where the mask changed the action the bare policy would have taken with the same '
+           'random draw (the policy was trained with the mask, so it never learned to avoid '
+           'masked moves: the share says how often the mask is load-bearing, not how often '
+           'the policy errs). `mappo (bare)` has no mask: its illegal moves are shelf bumps '
+           '(collisions). Deadlocks and collisions are totals over all runs of the row.']
     for name, sec in d['stores'].items():
         su = sec['setup'][0]
         out += ['', f'**{su["store"]}**{" (never seen in training)" if name != "13x13" else ""}'

@@ -105,8 +105,8 @@ def test_render_and_bad_arguments():
         FleetParallelEnv(render_mode='human')
 
 
-def test_neighbour_features_see_an_oncoming_robot_in_the_aisle_and_who_has_priority():
-    """Two robots head for each other in aisle column 3: each sees the other coming."""
+def test_neighbour_features_see_a_robot_that_wants_my_cell_and_who_has_priority():
+    """Two robots head for each other in aisle column 3: each sees the other's wish."""
     from darkstore_sim.fleet import FleetTwin
     from darkstore_sim.fleet_env import CHANNELS, N_SCALARS
 
@@ -119,9 +119,8 @@ def test_neighbour_features_see_an_oncoming_robot_in_the_aisle_and_who_has_prior
     twin.assign(1, ['b'], [front])
     obs, _ = env.observe_twin(twin)
     up, down = Direction.UP, Direction.DOWN
-    assert obs[0, 18 + down] == 1 and obs[0, 22 + down] == 0.25 and obs[0, 26 + down] == 1
-    assert obs[1, 18 + up] == 1 and obs[1, 22 + up] == 0.25 and obs[1, 26 + up] == 1
-    assert obs[0, 18:22].sum() == 1 and obs[0, 14:18].sum() == 0    # not adjacent yet
+    assert obs[:, 14:18].sum() == 0                                 # not adjacent yet
+    assert obs[0, 13] == obs[1, 13] == 0                            # both goals are new
     for _ in range(3):                           # robot 1 walks up until it is adjacent
         twin.tick([Direction.WAIT, up])
     assert twin.cells()[1] == (3, 3)

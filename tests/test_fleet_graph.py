@@ -3,6 +3,7 @@
 """A fleet of three robots through the whole graph over DDS, recorded to a bag."""
 
 import darkstore_msgs.msg as dmsg
+import pytest
 from ros_harness import isolated_env
 
 from darkstore_bag.analysis import load_run, pick_list_table, write_report
@@ -15,13 +16,15 @@ S = dmsg.PickListStatus
 FINAL = (S.STATE_REJECTED, S.STATE_COMPLETED, S.STATE_FAILED, S.STATE_CANCELLED)
 
 
+@pytest.mark.parametrize('planner', ['pibt', 'mappo'])
 def test_three_robots_every_pick_list_one_final_status_no_collision(ros_domain, ros_client,
-                                                                   tmp_path):
+                                                                   tmp_path, planner):
+    """Both a search planner and the learned fleet policy (the ONNX plug-in) serve the graph."""
     layout = default_layout().save(tmp_path / 'layout.json')
     graph = Graph(overrides={'slotting_node': {'layout_file': str(layout)},
                              'recorder_node': {'bag_path': str(tmp_path / 'bag'),
                                                'flush_period': 0.2},
-                             'fleet_sim_node': {'tick_period': 0.02}},
+                             'fleet_sim_node': {'tick_period': 0.02, 'planner': planner}},
                   log_dir=tmp_path / 'logs', env=isolated_env(ros_domain, tmp_path / 'home'),
                   robots=3)
     graph.start()
@@ -73,3 +76,35 @@ def test_three_robots_every_pick_list_one_final_status_no_collision(ros_domain, 
     assert sum(r['pick_lists_completed'] for r in fleet['robots'].values()) == len(lists)
     assert fleet['pick_lists_per_hour'] > 0 and 0 <= fleet['blocked_share'] < 1
     assert (tmp_path / 'report' / 'blocking.png').stat().st_size > 0
+
+
+def test_a_planner_that_cannot_load_fails_configure_with_the_reason_and_the_node_lives(
+        nodes, ros_client, tmp_path):
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState, GetState
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    layout = default_layout().save(tmp_path / 'layout.json')
+    nodes.start_node('darkstore_sim', 'fleet_sim_node', '-p', f'layout_file:={layout}',
+                     '-p', 'planner:=nope', '-p', 'robot_count:=2')
+    state = ros_client.call(GetState, '/fleet_sim_node/get_state', GetState.Request())
+    assert ros_client.spin_until(lambda: 'configure failed' in nodes.log('fleet_sim_node'), 20)
+    log = nodes.log('fleet_sim_node')
+    assert "unknown fleet planner 'nope'" in log and 'mappo' in log, log
+    state = ros_client.call(GetState, '/fleet_sim_node/get_state', GetState.Request())
+    assert state.current_state.label == 'unconfigured'
+    bad = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value='still-nope')
+    res = ros_client.call(SetParameters, '/fleet_sim_node/set_parameters', SetParameters.Request(
+        parameters=[Parameter(name='planner', value=bad)]))
+    assert not res.results[0].successful and 'still-nope' in res.results[0].reason
+    good = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value='mappo')
+    res = ros_client.call(SetParameters, '/fleet_sim_node/set_parameters', SetParameters.Request(
+        parameters=[Parameter(name='planner', value=good)]))
+    assert res.results[0].successful, res.results[0].reason
+    req = ChangeState.Request()
+    req.transition.id = Transition.TRANSITION_CONFIGURE
+    assert ros_client.call(ChangeState, '/fleet_sim_node/change_state', req,
+                           idempotent=False).success
+    assert 'planner mappo' in nodes.log('fleet_sim_node')
+    assert nodes.procs['fleet_sim_node'].poll() is None

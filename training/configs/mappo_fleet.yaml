@@ -3,19 +3,21 @@
 darkstore/Fleet-v0:
   name: mappo_fleet             # run folder stem: runs/mappo_fleet_<seed>
   seed: 0                       # seeds the training pick-lists, the envs and PPO
-  n_timesteps: !!float 6e5      # agent-steps of the whole run (12 agents per env tick)
-  fleets: [4, 8]                # one 13x13 parallel env per entry: 4 + 8 = 12 agents (sub-envs)
+  n_timesteps: !!float 6e5      # agent-steps of the whole run (20 agents per env tick)
+  fleets: [4, 8, 8]             # one 13x13 parallel env per entry: 4 + 8 + 8 = 20 agents (sub-envs)
   max_items: 10                 # training pick-lists: 1..10 slots, uniform
-  lists_per_env: 4000           # pick-lists per parallel env (served in order, cycling)
+  lists_per_env: 4000           # training-split pick-lists per parallel env (in order, cycling)
+  stores: ['13x13']             # training stores: 13x13 and/or family-train (fleet_train.store_pool)
   max_ticks: 500                # ticks per episode (truncation)
-  window: 2                     # local view radius: 5x5 cells of walls, robots, humans
+  window: 2                     # local view radius: 5x5 cells in 6 channels (fleet_env.CHANNELS)
   progress: 0.1                 # reward per cell walked towards the goal (minus per cell away)
   blocked: 0.05                 # penalty per move refused because of another robot
+  in_way: 0.0                   # penalty for blocking a robot of higher priority (off: see EXPERIMENTS.md)
   team: 0.0                     # weight of the fleet's mean reward (0: each robot its own)
   net_arch: [128, 128]          # hidden layers of actor and critic (separate nets)
   activation_fn: relu           # hidden activation
   learning_rate: !!float 1e-3   # Adam step size (3e-4 learned far slower in a 60k-step check)
-  n_steps: 256                  # rollout ticks per sub-env (12 x 256 = 3072 agent-steps)
+  n_steps: 256                  # rollout ticks per sub-env (20 x 256 = 5120 agent-steps)
   batch_size: 512               # minibatch size
   n_epochs: 5                   # passes over each rollout
   gamma: 0.98                   # discount (about 50 ticks of horizon)

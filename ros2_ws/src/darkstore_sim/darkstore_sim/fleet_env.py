@@ -24,10 +24,7 @@ Observations
     distance to the goal (-1, 0, +1; 0 when illegal or without a goal); whether
     the last move was refused; the goal's age (ticks since it was set, capped
     at :data:`AGE_CAP`, scaled to 0..1: PIBT's priority); per move direction
-    whether the robot there wants to come into this robot's cell; per direction,
-    along the straight line of sight until a wall (an aisle), whether a robot is
-    there, 1/its distance, whether it wants to come this way and whether it has
-    the higher priority. Then a
+    whether the robot there wants to come into this robot's cell. Then a
     ``(2r+1)²`` window around the robot in the :data:`CHANNELS`: wall or shelf,
     another robot, one that cannot move (picking, dropping, paused), one of
     higher priority (older goal, ties by lower index), how many other robots
@@ -55,7 +52,7 @@ from darkstore_sim.fleet_planners import graph_of
 from darkstore_sim.store import Store
 
 #: per-robot scalars before the window channels (see the module docstring)
-N_SCALARS = 34
+N_SCALARS = 18
 #: the window's channels, in order
 CHANNELS = ('wall or shelf', 'robot', 'robot that cannot move', 'robot of higher priority',
             'cell another robot wants to enter', 'human')
@@ -150,16 +147,6 @@ class FleetParallelEnv(ParallelEnv):
         self._wall_win = wall[self._win]                                   # (size, k)
         self._k = offsets.size
         self._nb = nb
-        # rays: the cells straight ahead in each direction until a wall (-1 padded)
-        reach = max(rows, cols)
-        ray = np.full((size, 4, reach), -1, dtype=np.int64)
-        for d in range(4):
-            cur = np.arange(size)
-            for step in range(reach):
-                cur = np.where(cur >= 0, nb[np.maximum(cur, 0), d], -1)
-                ray[:, d, step] = cur
-        self._ray = ray
-        self._reach = reach
         side = 2 * r + 1
         self._step_in_window = (side * side // 2
                                 + np.array([-side, 1, side, -1], dtype=np.int64))  # UP..LEFT
@@ -288,20 +275,6 @@ class FleetParallelEnv(ParallelEnv):
         hit = j >= 0
         into_me[j[hit], OPPOSITE[d[hit]]] = 1.0
         obs[:, 14:18] = into_me
-        # along each straight line of sight (an aisle): the nearest robot, 1/distance,
-        # and whether it is coming this way (it wants the opposite direction)
-        occ_idx = twin.occ
-        line = self._ray[pos]                                                   # (n, 4, L)
-        there = np.where(line >= 0, occ_idx[np.maximum(line, 0)], -1)
-        seen = there >= 0
-        first = seen.argmax(axis=2)                                             # (n, 4)
-        any_seen = seen.any(axis=2)
-        jsafe = np.maximum(there[np.arange(n)[:, None], np.arange(4)[None, :], first], 0)
-        obs[:, 18:22] = any_seen
-        obs[:, 22:26] = np.where(any_seen, 1.0 / (first + 1), 0.0)
-        oncoming = wants[jsafe, OPPOSITE[None, :]]
-        obs[:, 26:30] = any_seen & oncoming
-        obs[:, 30:34] = any_seen & (key[jsafe] > key[:, None])
         win = self._win[pos]                                                    # (n, k)
         c0 = N_SCALARS
         obs[:, c0:c0 + k] = self._wall_win[pos]

@@ -31,6 +31,7 @@ the ticks); ``autostart`` for ``ros2 run``.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 from darkstore_msgs.msg import FleetRobotState, FleetState, Move, RobotState
 from darkstore_msgs.msg import Layout as LayoutMsg
@@ -80,7 +81,14 @@ class FleetSimNode(LifecycleNode):
         p('frame_id', 'map', read_only('frame of map, poses and markers'))
         self.n = int(self.get_parameter('robot_count').value)
         self.names = [f'robot_{k}' for k in range(self.n)]
-        self.planner = make_planner(str(self.get_parameter('planner').value))
+        self.planner: Any = None
+        self.planner_error = ''
+        try:
+            self.planner = make_planner(str(self.get_parameter('planner').value))
+        except ValueError as exc:   # e.g. a plug-in whose model is refused: configure says so
+            self.planner_error = str(exc)
+            self.get_logger().error(f'{exc}; configure will fail until `planner` is set to a '
+                                    f'planner that loads ({", ".join(planner_names())})')
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.layout: Layout | None = None
         self.layout_hash = ''
@@ -119,11 +127,11 @@ class FleetSimNode(LifecycleNode):
             if prm.name == 'planner':
                 try:
                     planner = make_planner(str(prm.value))
+                    if self.twin is not None:
+                        planner.reset(self.twin)   # e.g. a policy that does not fit the store
                 except ValueError as exc:
                     return SetParametersResult(successful=False, reason=str(exc))
-                self.planner = planner
-                if self.twin is not None:
-                    self.planner.reset(self.twin)
+                self.planner, self.planner_error = planner, ''
             elif prm.name == 'tick_period':
                 self.destroy_timer(self.tick_timer)
                 self.tick_timer = self.create_timer(float(prm.value), self.tick)
@@ -132,6 +140,9 @@ class FleetSimNode(LifecycleNode):
     # --------------------------------------------------------- lifecycle
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Load ``layout_file`` (FAILURE if it is bad or cannot hold the fleet)."""
+        if self.planner is None:
+            self.get_logger().error(f'configure failed: {self.planner_error}')
+            return TransitionCallbackReturn.FAILURE
         path = self.get_parameter('layout_file').value
         if path:
             try:
@@ -168,12 +179,13 @@ class FleetSimNode(LifecycleNode):
         twin = FleetTwin(layout.store, self.n, pick_ticks=int(g('pick_ticks').value),
                          drop_ticks=int(g('drop_ticks').value), humans=int(g('humans').value),
                          deadlock_ticks=int(g('deadlock_ticks').value))
+        if self.planner is not None:
+            self.planner.reset(twin)   # first: a planner that refuses the store keeps the old one
         self.layout, self.layout_hash, self.twin = layout, layout_hash, twin
-        self.planner.reset(twin)
         self.override.clear()
         self.get_logger().info(f'fleet of {self.n} on layout {layout_hash[:12]} from {source}: '
                                f'{len(layout.store.stations)} station cells, planner '
-                               f'{self.planner.name}')
+                               f'{getattr(self.planner, "name", None)}')
         if self.active:
             self.publish_layout_views()
 
@@ -315,7 +327,7 @@ class FleetSimNode(LifecycleNode):
         self.diag_pub.publish(diagnostics(
             f'{self.get_fully_qualified_name()}: fleet', 'darkstore_fleet',
             self.twin is not None and self.active,
-            f'{self.n} robots, planner {self.planner.name}', values,
+            f'{self.n} robots, planner {getattr(self.planner, "name", None)}', values,
             self.get_clock().now().to_msg()))
 
 

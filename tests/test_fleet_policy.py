@@ -1,0 +1,95 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""The learned fleet policy as a planner: the shipped ONNX file, the plug-in, export parity."""
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from darkstore_picker.fleet_policy import FleetPolicyPlanner
+from darkstore_picker.policy import PolicyError, shipped_model_path
+from darkstore_sim.fleet import FleetTwin
+from darkstore_sim.fleet_planners import make_planner, planner_names
+from darkstore_sim.store import Store
+from training.export import fleet_observations, ship_fleet
+from training.fleet_train import load_config, train, training_lists
+
+
+def test_the_learned_policy_is_a_fleet_planner_plug_in():
+    assert 'mappo' in planner_names()
+    planner = make_planner('mappo')
+    assert isinstance(planner, FleetPolicyPlanner)
+    assert planner.backend == 'onnx' and planner.card.pinned   # the shipped, pinned file
+    with pytest.raises(ValueError, match='mappo'):
+        make_planner('no-such-planner')          # the error lists the plug-in too
+
+
+def test_the_shipped_policy_drives_a_fleet_without_collisions_or_conflicts():
+    store = Store.standard()
+    twin = FleetTwin(store, 4)
+    planner = make_planner('mappo')
+    planner.reset(twin)
+    lists = training_lists(store, 200, 6, np.random.default_rng(5))
+    fed = 0
+    for _ in range(400):
+        for i in twin.idle():
+            twin.assign(i, [f'l{fed}'], lists[fed % len(lists)])
+            fed += 1
+        before = twin.pos.copy()
+        twin.tick(planner.plan(twin))
+        assert twin.conflicts(before) == 0
+    assert twin.collisions.sum() == 0
+    assert len(twin.completed) >= 8              # it delivers, not only stays safe
+    assert 0 <= planner.overrides <= planner.decisions
+
+
+def test_onnx_and_torch_choose_the_same_action_on_10000_recorded_observations():
+    onnx = FleetPolicyPlanner(shipped_model_path('mappo_fleet'), deterministic=True)
+    torch_p = FleetPolicyPlanner(shipped_model_path('mappo_fleet').with_suffix('.zip'),
+                                 deterministic=True)
+    assert torch_p.backend == 'torch'
+    obs = fleet_observations(onnx.window, 10_000, seed=3)
+    assert obs.shape == (10_000, onnx.obs_size)
+    a, b = onnx.logits(obs), torch_p.logits(obs)
+    assert (a.argmax(1) == b.argmax(1)).all()
+    np.testing.assert_allclose(a, b, atol=1e-4)
+
+
+def test_a_tampered_fleet_policy_is_refused(tmp_path):
+    src = shipped_model_path('mappo_fleet')
+    for suffix in ('.onnx', '.json'):
+        shutil.copyfile(src.with_suffix(suffix), tmp_path / f'mine{suffix}')
+    FleetPolicyPlanner(tmp_path / 'mine.onnx')            # an intact copy loads (card digest)
+    raw = bytearray((tmp_path / 'mine.onnx').read_bytes())
+    raw[len(raw) // 2] ^= 0xFF
+    (tmp_path / 'mine.onnx').write_bytes(bytes(raw))
+    with pytest.raises(PolicyError, match='integrity'):
+        FleetPolicyPlanner(tmp_path / 'mine.onnx')
+    card = json.loads((tmp_path / 'mine.json').read_text())
+    card['observation'] = 'ranked'                         # a single-robot card is not a fleet
+    card['onnx_sha256'] = __import__('hashlib').sha256(bytes(raw)).hexdigest()
+    (tmp_path / 'mine.json').write_text(json.dumps(card))
+    with pytest.raises(PolicyError, match='not a fleet policy'):
+        FleetPolicyPlanner(tmp_path / 'mine.onnx')
+
+
+def test_a_training_run_writes_a_card_and_exports_to_an_equal_onnx_policy(tmp_path):
+    cfg = load_config({'darkstore/Fleet-v0': {
+        'fleets': [3], 'lists_per_env': 40, 'max_ticks': 64, 'n_timesteps': 192,
+        'n_steps': 32, 'batch_size': 32, 'n_epochs': 1, 'net_arch': [16]}})
+    run = train(cfg, seed=0, out_root=tmp_path)
+    card = json.loads((run / 'model.json').read_text())
+    assert card['algo'] == 'maskable_ppo' and card['observation'] == 'fleet'
+    assert card['config']['darkstore/Fleet-v0']['net_arch'] == [16]
+    planner = FleetPolicyPlanner(run / 'model.zip', seed=2)
+    twin = FleetTwin(Store.standard(), 3)
+    act = planner.plan(twin)                                  # resets itself on a new twin
+    assert act.shape == (3,) and planner.decisions == 3
+    onnx_path = ship_fleet(run, 'tiny', models=tmp_path / 'models')
+    assert (tmp_path / 'models' / 'tiny.zip').is_file()
+    onnx = FleetPolicyPlanner(onnx_path, deterministic=True)
+    obs = fleet_observations(onnx.window, 2000)
+    np.testing.assert_allclose(onnx.logits(obs), FleetPolicyPlanner(
+        run / 'model.zip', deterministic=True).logits(obs), atol=1e-4)
