@@ -135,6 +135,26 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     return {'stores': stores, 'models': cards}
 
 
+def shipped_backends(args: argparse.Namespace) -> dict[str, Any]:
+    """Time the shipped policy with onnxruntime and with torch on the same run.
+
+    13 x 13, N = 8, the first evaluation seed, 500 ticks each; both backends draw
+    the same seeded samples, so they also make the same decisions.
+    """
+    from darkstore_picker.policy import shipped_model_path
+
+    es = args.eval_seeds[0]
+    layout, lists, _ = slotted_store(13, 13, es, args.orders)
+    lists = [x for x in lists if list_split(x) == args.split]
+    onnx = shipped_model_path('mappo_fleet')
+    out: dict[str, Any] = {'store': '13x13', 'robots': 8, 'ticks': 500, 'eval_seed': es}
+    for backend, path in (('onnx', onnx), ('torch', onnx.with_suffix('.zip'))):
+        pol = FleetPolicyPlanner(path, seed=es)
+        r = run_fleet(layout.store, lists, pol, 8, 0, 500, 1e9, es)
+        out[backend] = {'plan_ms_mean': r['plan_ms_mean'], 'pick_lists': r['pick_lists']}
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the evaluation and write the JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -171,6 +191,7 @@ def main(argv: list[str] | None = None) -> int:
                          str(a) for a in (argv if argv is not None else sys.argv[1:]))},
     }
     result.update(evaluate(args))
+    result['shipped'] = shipped_backends(args)
     result['wall_time_s'] = time.perf_counter() - started
     args.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = args.out.with_suffix('.json.tmp')

@@ -384,6 +384,14 @@ def fleet_rl(d: dict) -> list[str]:
                         f'({mine / theirs:.0%}){aim}')
         if aims:
             out += ['', '; '.join(aims) + '.']
+    sh = d.get('shipped')
+    if sh:
+        out += ['', f'The shipped `mappo_fleet.onnx` as the fleet sim runs it, {sh["store"]}, '
+                    f'N = {sh["robots"]}, {sh["ticks"]} ticks: onnxruntime '
+                    f'{sh["onnx"]["plan_ms_mean"]:.3f} ms per tick (observation and one '
+                    f'forward pass for every robot), torch {sh["torch"]["plan_ms_mean"]:.3f} '
+                    f'ms; {sh["onnx"]["pick_lists"]} and {sh["torch"]["pick_lists"]} '
+                    'pick-lists delivered (the same seeded draws).']
     return out
 
 

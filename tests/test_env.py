@@ -288,6 +288,10 @@ def test_render_files(tmp_path):
     rgb = grid_rgb(store, (0, 6), [0], [False], cell_px=1)
     assert tuple(rgb[store.slots[0].cell]) == env_module_colour('target')
     assert tuple(rgb[0, 6]) == env_module_colour('robot')
+    rgb = grid_rgb(store, cell_px=1)
+    others = [c for c in store.stations if c != store.depot]
+    assert others and all(tuple(rgb[c]) == env_module_colour('station') for c in others)
+    assert tuple(rgb[store.depot]) == env_module_colour('depot')
 
 
 def env_module_colour(name):

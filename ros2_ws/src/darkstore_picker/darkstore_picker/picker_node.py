@@ -65,7 +65,8 @@ class PickerNode(LifecycleNode):
             "'ppo' (the learned policy) or a router: optimal, nearest, sshape, largest_gap, "
             'return; a change applies from the next pick-list'))
         p('model_path', '', live(
-            "PPO checkpoint (.zip with its .json card); '' = the shipped model"))
+            "PPO policy: .onnx (or a training .zip) with its .json card; '' = the shipped "
+            'ppo_picker.onnx'))
         p('max_items', 10, live('most SKUs per pick-list', int_range=(1, 16)))
         p('queue_size', 100, live(
             'most pick-lists waiting; a full queue rejects with QUEUE_FULL',

@@ -22,6 +22,7 @@ COLOURS: dict[str, tuple[int, int, int]] = {
     'floor': (245, 245, 240),
     'shelf': (120, 100, 80),
     'depot': (60, 120, 220),
+    'station': (40, 170, 160),
     'face': (225, 225, 200),
     'target': (220, 50, 50),
     'picked': (60, 170, 80),
@@ -69,7 +70,7 @@ def grid_rgb(store: Store, robot: Cell | None = None, targets: Sequence[Target] 
              cell_px: int = 16) -> np.ndarray:
     """Return an ``(rows * cell_px, cols * cell_px, 3)`` uint8 picture of the store.
 
-    Shelves brown, floor light, pick faces of targets pale yellow, depot blue,
+    Shelves brown, floor light, pick faces of targets pale yellow, stations teal, depot blue,
     unpicked targets red, picked targets green, trail orange, robot a dark
     square. Numpy only; fast enough for every environment step.
     """
@@ -87,6 +88,8 @@ def grid_rgb(store: Store, robot: Cell | None = None, targets: Sequence[Target] 
     if trail is not None and len(trail):
         tr = np.asarray(trail, dtype=np.int64).reshape(-1, 2)
         img[tr[:, 0], tr[:, 1]] = COLOURS['trail']
+    for cell in store.stations:
+        img[cell] = COLOURS['station']
     img[store.depot] = COLOURS['depot']
     for s, done in zip(slots, flags):
         img[store.slots[s].cell] = COLOURS['picked' if done else 'target']
@@ -111,8 +114,9 @@ def render_store_png(store_or_layout: Store | Layout, path: str | Path,
     """Draw the store as in Figure 5 of the paper and save it as a PNG; return the path.
 
     Shelves are brown squares (labelled with their SKU when a :class:`Layout`
-    is given and the grid is at most 30 x 30), pick faces small dots, the depot a
-    blue square; targets red, the trail an orange line, the robot a black dot.
+    is given and the grid is at most 30 x 30), pick faces small dots, drop-off
+    stations teal squares (``S``), the depot a blue square; targets red, the
+    trail an orange line, the robot a black dot.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -143,6 +147,10 @@ def render_store_png(store_or_layout: Store | Layout, path: str | Path,
     if faces:
         fr = np.array(sorted(faces), dtype=float)
         ax.scatter(fr[:, 1] + 0.5, fr[:, 0] + 0.5, s=2, color=rgb('line'), zorder=2)
+    for st in store.stations:
+        ax.add_patch(Rectangle((st[1], st[0]), 1, 1, facecolor=rgb('station'), zorder=3))
+        ax.text(st[1] + 0.5, st[0] + 0.5, 'S', ha='center', va='center', color='white',
+                fontsize=7, zorder=4)
     d = store.depot
     ax.add_patch(Rectangle((d[1], d[0]), 1, 1, facecolor=rgb('depot'), zorder=3))
     ax.text(d[1] + 0.5, d[0] + 0.5, 'D', ha='center', va='center', color='white',
