@@ -10,6 +10,7 @@ import asyncio
 from concurrent.futures import ThreadPoolExecutor
 import json
 from pathlib import Path
+import re
 import struct
 import sys
 
@@ -134,12 +135,29 @@ def test_a_pick_list_submitted_from_the_page_completes(console, page):
     assert page.is_visible('#pick-form') and not page.is_visible('#upload-form')
     page.fill('#pick-skus', ' '.join(str(s) for s in console.skus[3:6]))
     page.fill('#pick-id', 'from-the-page')
+    # Every text the row's goal cell shows (the rows are redrawn at each update).
+    page.evaluate("""() => { window.goalTexts = [];
+        new MutationObserver(() => {
+          const td = document.querySelector('#queue tr[data-id="from-the-page"] td.goal');
+          const seen = window.goalTexts;
+          if (td && seen.at(-1) !== td.textContent) seen.push(td.textContent);
+        }).observe(document.querySelector('#queue tbody'), {childList: true, subtree: true}); }""")
     page.click('#pick-form button[type=submit]')
     page.wait_for_function(
         """() => { const td = document.querySelector(
           '#queue tr[data-id="from-the-page"] td.state');
         return td && td.textContent === 'COMPLETED'; }""", timeout=30000)
-    assert page.text_content('#pick-result').startswith('202')
+    page.wait_for_function("document.getElementById('pick-result').textContent !== ''",
+                           timeout=10000)
+    assert page.text_content('#pick-result') == \
+        '202: goal accepted by the /execute_pick_list action'
+    # The action's feedback, then its result, in the pick-list's row.
+    page.wait_for_selector('#queue tr[data-id="from-the-page"] td.goal:text("result COMPLETED")',
+                           timeout=10000)
+    texts = page.evaluate('window.goalTexts')
+    assert any(re.fullmatch(r'feedback [0-3]/3 picks · \d+ steps · \(\d+, \d+\)', t)
+               for t in texts), texts
+    assert texts[-1].startswith('result COMPLETED'), texts
     page.wait_for_function(
         """() => [...document.querySelectorAll('#audit li')]
         .some((li) => li.textContent.includes('test-operator (operator) submit pick-list'))""",
@@ -183,6 +201,8 @@ def test_pause_and_cancel_from_the_page_go_through_the_picker(console, page):
     page.click(f'{row} button')
     page.wait_for_selector(f'{row} td.state:text("CANCELLED")', timeout=10000)
     assert 'CANCELLED' in page.text_content(f'{row} td.reason')
+    # The goal's result: the picker ended it CANCELLED through the service.
+    page.wait_for_selector(f'{row} td.goal:text("result CANCELLED")', timeout=10000)
     page.click('#robots tr[data-id="robot"] button.pause')
     page.wait_for_selector('#robots tr[data-id="robot"] button.pause:text("pause")')
     status, body = console.request('/api/pick_lists/nope/cancel', 'operator', {})

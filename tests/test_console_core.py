@@ -15,14 +15,11 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / 'ros2_ws' / 'src' / 'darkstore_console'))
 
+from darkstore_console.actions import BackendError, parse_pick_list, Submission  # noqa: E402
 from darkstore_console.auth import AuditLog, AuthError, Principal, TokenStore  # noqa: E402
+from darkstore_console.live import LiveFeed  # noqa: E402
 from darkstore_console.replay import list_bags, replay_frames, resolve_bag  # noqa: E402
-from darkstore_console.server import (  # noqa: E402
-    BackendError,
-    ConsoleServer,
-    parse_pick_list,
-    ServerConfig,
-)
+from darkstore_console.server import ConsoleServer, ServerConfig  # noqa: E402
 from darkstore_console.state import ConsoleState, layout_view  # noqa: E402
 from darkstore_console.uploads import safe_file_name, validate_upload  # noqa: E402
 
@@ -115,6 +112,87 @@ def test_fleet_modes_win_and_namespaced_robots_are_named():
     stopped.e_stop = True
     st.on_robot_state('/robot_state', stopped, 0)
     assert {r['id']: r['mode'] for r in st.snapshot()['robots']}['robot'] == 'E_STOP'
+
+
+def test_a_fleet_robots_lifelong_counters_count_each_move_once():
+    st = ConsoleState(window_s=10, history_s=20)
+    fleet = SimpleNamespace(header=stamp(100), name='', tick=1, robots=[
+        SimpleNamespace(robot_id='robot_0', row=0, col=0, mode=1, task_ids=['a'], steps=40,
+                        blocked_waits=0, picks=0, completed=3)])
+    # 40 moves before the console listened: not counted.
+    st.on_robot_state('/robot_0/robot_state',
+                      robot_state(100.0, 0, 0, 0, 'a', steps=40, robot_id='robot_0'), 0)
+    st.on_fleet_state(fleet, 0)
+    st.on_robot_state('/robot_0/robot_state',
+                      robot_state(100.1, 0, 1, 0, 'a', steps=41, robot_id='robot_0'), 0)
+    # The next pick-list: the counters go on from 41, they do not restart.
+    st.on_robot_state('/robot_0/robot_state',
+                      robot_state(100.2, 0, 1, 0, 'b', steps=41, coll=1, robot_id='robot_0'), 0)
+    st.on_robot_state('/robot_0/robot_state',
+                      robot_state(100.3, 0, 2, 0, 'b', steps=42, coll=1, robot_id='robot_0'), 0)
+    moves = sum(b.moves for b in st._buckets.values())
+    blocked = sum(b.blocked for b in st._buckets.values())
+    assert (moves, blocked) == (3, 1)
+    assert st.charts()['blocked'][-1][1] == pytest.approx(1 / 3, abs=1e-3)
+
+
+def test_live_feed_renders_at_the_cap_and_sends_each_page_the_newest():
+    from aiohttp import web
+    from aiohttp.test_utils import TestClient, TestServer
+
+    counter = {'n': 0}
+    feed = LiveFeed(lambda: json.dumps({'type': 'state', 'n': counter['n']}),
+                    lambda: None, rate=10.0, ack_timeout=5.0)
+
+    async def handler(request):
+        ws = web.WebSocketResponse()
+        await ws.prepare(request)
+        await feed.serve(ws, {'type': 'hello'})
+        return ws
+
+    app = web.Application()
+    app.add_routes([web.get('/ws', handler)])
+
+    async def run():
+        async with TestClient(TestServer(app)) as client:
+            pages = [await client.ws_connect('/ws') for _ in range(10)]
+            silent = await client.ws_connect('/ws')  # never acks
+            got: list[list[int]] = [[] for _ in pages]
+            silent_got: list[int] = []
+
+            async def read(ws, out, ack):
+                async for msg in ws:
+                    doc = json.loads(msg.data)
+                    if doc['type'] == 'state':
+                        out.append(doc['n'])
+                        if ack:
+                            await ws.send_str('ack')
+
+            readers = [asyncio.ensure_future(read(ws, out, True)) for ws, out in zip(pages, got)]
+            readers.append(asyncio.ensure_future(read(silent, silent_got, False)))
+            renders0 = feed.renders
+            t0 = asyncio.get_running_loop().time()
+            while asyncio.get_running_loop().time() - t0 < 1.0:  # ~1,000 changes a second
+                counter['n'] += 1
+                feed.changed()
+                await asyncio.sleep(0.001)
+            final = counter['n']
+            await asyncio.sleep(0.4)
+            renders = feed.renders - renders0
+            for ws in (*pages, silent):
+                await ws.close()
+            for task in readers:
+                task.cancel()
+            await feed.stop()
+            return renders, final, got, silent_got
+
+    renders, final, got, silent_got = asyncio.run(run())
+    assert final > 200
+    assert renders <= 13, renders  # 10/s for ~1.1 s, however many pages: never per change
+    for out in got:
+        assert 5 <= len(out) <= 14 and out[-1] == final  # capped, and the newest at the end
+        assert out == sorted(out)
+    assert len(silent_got) == 1  # no ack: nothing more until ack_timeout
 
 
 def test_a_bad_layout_keeps_the_last_good_one():
@@ -267,9 +345,19 @@ class FakeBackend:
     def __init__(self) -> None:
         self.calls: list[tuple] = []
 
-    async def submit(self, pick_list):
+    async def submit(self, pick_list, feedback):
         self.calls.append(('submit', pick_list['id']))
-        return 'published'
+        if pick_list['robot_id'] == 'fleet':  # a graph without execute_pick_list
+            return Submission('published', 'pick_list')
+        self.release = asyncio.Event()
+
+        async def result():
+            feedback({'robot_id': 'r', 'picks_done': 1, 'picks_total': 2, 'steps': 4,
+                      'row': 2, 'col': 3})
+            await self.release.wait()
+            return {'id': pick_list['id'], 'state': 'COMPLETED', 'error': '', 'reason': 'done'}
+
+        return Submission('goal accepted', 'execute_pick_list', result())
 
     async def cancel(self, pick_list_id):
         raise BackendError(503, 'the picker offers no cancel_pick_list service')
@@ -324,6 +412,26 @@ def test_web_server_roles_limits_and_audit(tmp_path):
             r = await client.post('/api/pick_lists', json={'skus': [1], 'id': 'a'},
                                   headers=auth('operator'))
             assert r.status == 202 and backend.calls[-1] == ('submit', 'a')
+            assert (await r.json())['via'] == 'execute_pick_list'
+            server.ingest('/pick_list_status', status(5.0, 'a', 0), 5.0)  # ACCEPTED
+            await asyncio.sleep(0.05)
+            row = json.loads(server.state_text())['lists'][0]
+            assert row['id'] == 'a' and row['state'] == 'ACCEPTED'
+            assert row['goal']['feedback']['steps'] == 4 and row['goal']['result'] is None
+            backend.release.set()
+            for _ in range(100):
+                if server.ops.goals['a']['result']:
+                    break
+                await asyncio.sleep(0.01)
+            row = json.loads(server.state_text())['lists'][0]
+            assert row['goal']['result']['state'] == 'COMPLETED'
+            r = await client.post('/api/pick_lists', json={'skus': [1], 'id': 'b',
+                                                           'robot_id': 'fleet'},
+                                  headers=auth('operator'))
+            assert r.status == 202 and (await r.json())['via'] == 'pick_list'
+            server.ingest('/pick_list_status', status(6.0, 'b', 0), 6.0)
+            rows = {x['id']: x for x in json.loads(server.state_text())['lists']}
+            assert 'goal' not in rows['b'] and 'b' not in server.ops.goals
             r = await client.post('/api/pick_lists/a/cancel', headers=auth('operator'))
             assert r.status == 503 and 'cancel_pick_list' in (await r.json())['error']
             r = await client.post('/api/robots/pause', json={'robot_id': 'zz', 'paused': True},
@@ -346,12 +454,13 @@ def test_web_server_roles_limits_and_audit(tmp_path):
                                   headers=auth('admin'))
             assert r.status == 202
             for _ in range(100):
-                if server.jobs[-1]['stage'] != 'slotting':
+                if server.ops.jobs[-1]['stage'] != 'slotting':
                     break
                 await asyncio.sleep(0.02)
-            assert server.jobs[-1]['stage'] == 'switched in'
-            assert server.jobs[-1]['progress'] == {'stage': 'solve', 'share': 0.5, 'best': 12.0}
-            assert server.jobs[-1]['result']['gap'] is None
+            assert server.ops.jobs[-1]['stage'] == 'switched in'
+            assert server.ops.jobs[-1]['progress'] == {'stage': 'solve', 'share': 0.5,
+                                                       'best': 12.0}
+            assert server.ops.jobs[-1]['result']['gap'] is None
             json.loads(server.state_text())  # strict JSON, as a browser parses it
             assert backend.calls[-1][0] == 'recompute' and backend.calls[-1][2] == 'csv'
             r = await client.get('/api/audit', headers=auth('viewer'))

@@ -9,8 +9,15 @@ go to the Foxglove server unchanged, and ``layout``, ``robot_state``,
 to the web server's asyncio loop with ``loop.call_soon_threadsafe``. The rclpy
 executor spins in a thread; aiohttp runs on the main thread's loop.
 
-Operator actions go through the graph's interfaces only: ``pick_list``
-(publish), ``cancel_pick_list`` (``darkstore_msgs/srv/CancelPickList``),
+Messages are handed over in batches: the executor thread appends to an inbox
+and schedules one drain on the loop when none is pending, so at 900 messages a
+second the loop wakes once per batch, not once per message.
+
+Operator actions go through the graph's interfaces only: a pick-list is a goal
+of the picker's ``execute_pick_list`` action (``darkstore_msgs/action/ExecutePickList``:
+its feedback and result are shown in the pick-list's row) or, when no action
+server is there (the fleet dispatcher takes pick-lists on the topic only), a
+message on ``pick_list``; ``cancel_pick_list`` (``darkstore_msgs/srv/CancelPickList``),
 ``set_robot_paused`` (``darkstore_msgs/srv/SetRobotPaused``) and the slotting
 node's ``compute_layout`` action (``darkstore_msgs/action/ComputeLayout``, whose
 feedback is the progress shown on the page) or, without it, its ``recompute_layout``
@@ -29,7 +36,7 @@ import time
 from typing import Any, Callable
 
 from aiohttp import web
-from darkstore_msgs.action import ComputeLayout
+from darkstore_msgs.action import ComputeLayout, ExecutePickList
 from darkstore_msgs.msg import PickList
 from darkstore_msgs.srv import CancelPickList, RecomputeLayout, SetRobotPaused
 import rclpy
@@ -40,9 +47,11 @@ from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 
+from darkstore_console.actions import BackendError, Feedback, Submission
 from darkstore_console.auth import default_state_dir
 from darkstore_console.replay import KINDS
-from darkstore_console.server import BackendError, ConsoleServer, ServerConfig
+from darkstore_console.server import ConsoleServer, ServerConfig
+from darkstore_console.state import status_view
 from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import COMMANDS, LATCHED, TOPICS
 
@@ -101,6 +110,8 @@ class ConsoleNode(Node):
             'seconds to wait for cancel_pick_list / set_robot_paused (read at each call)'))
         p('reslot_timeout', 600.0, live(
             'seconds to wait for a re-slot (read at each call)'))
+        p('pick_list_timeout', 3600.0, live(
+            'seconds to wait for the result of an execute_pick_list goal (read at each call)'))
         v = self.get_parameter
         state_dir = Path(v('state_dir').value or default_state_dir())
         self.config = ServerConfig(
@@ -124,6 +135,10 @@ class ConsoleNode(Node):
         self.robot_pause_clients: dict[str, Any] = {}
         self.recompute_client = self.create_client(RecomputeLayout, 'recompute_layout')
         self.compute_action = ActionClient(self, ComputeLayout, 'compute_layout')
+        self.execute_action = ActionClient(self, ExecutePickList, 'execute_pick_list')
+        self._inbox: list[tuple[str, Any, float]] = []
+        self._inbox_lock = threading.Lock()
+        self._drain_pending = False
 
     # ------------------------------------------------------- subscribing
     def start(self, loop: asyncio.AbstractEventLoop, server: ConsoleServer) -> None:
@@ -172,23 +187,65 @@ class ConsoleNode(Node):
         if cls is None or self.loop is None or self.server is None:
             return
         msg = deserialize_message(data, cls)
+        with self._inbox_lock:
+            self._inbox.append((topic, msg, now))
+            if self._drain_pending:
+                return
+            self._drain_pending = True
         try:
-            self.loop.call_soon_threadsafe(self.server.ingest, topic, msg, now)
+            self.loop.call_soon_threadsafe(self._drain)
         except RuntimeError:
             pass  # the loop is closed: shutting down
 
+    def _drain(self) -> None:
+        """On the loop: fold in every message received since the last drain."""
+        with self._inbox_lock:
+            batch, self._inbox = self._inbox, []
+            self._drain_pending = False
+        self.server.ingest_batch(batch)
+
     # --------------------------------------------------- the Backend API
-    async def submit(self, pick_list: dict[str, Any]) -> str:
-        """Publish a pick-list on ``pick_list``."""
-        readers = self.pick_pub.get_subscription_count()
-        if readers == 0:
-            raise BackendError(503, 'nobody subscribes to pick_list (is the picker running?)')
+    async def submit(self, pick_list: dict[str, Any], feedback: Feedback) -> Submission:
+        """Send a pick-list as an ``execute_pick_list`` goal, else publish it on ``pick_list``."""
         msg = PickList(id=pick_list['id'], robot_id=pick_list['robot_id'],
                        skus=pick_list['skus'], quantities=pick_list['quantities'],
                        priority=pick_list['priority'])
         msg.header.stamp = self.get_clock().now().to_msg()
+        action = self.resolve_topic_name('execute_pick_list')
+        if self.execute_action.server_is_ready():
+            loop = asyncio.get_running_loop()
+
+            def on_feedback(m: Any) -> None:
+                fb = m.feedback
+                loop.call_soon_threadsafe(feedback, {
+                    'robot_id': str(fb.robot_id), 'picks_done': int(fb.picks_done),
+                    'picks_total': int(fb.picks_total), 'steps': int(fb.steps),
+                    'row': int(fb.row), 'col': int(fb.col)})
+
+            handle = await self._bridge(self.execute_action.send_goal_async(
+                ExecutePickList.Goal(pick_list=msg), feedback_callback=on_feedback))
+            if not handle.accepted:
+                raise BackendError(409, f'the picker refused the {action} goal')
+            return Submission(f'goal accepted by the {action} action', 'execute_pick_list',
+                              self._goal_result(handle))
+        readers = self.pick_pub.get_subscription_count()
+        if readers == 0:
+            raise BackendError(503, f'nobody offers the {action} action nor subscribes to '
+                                    'pick_list (is the picker or the fleet dispatcher running?)')
         self.pick_pub.publish(msg)
-        return f'published on {self.resolve_topic_name("pick_list")} ({readers} readers)'
+        return Submission(f'published on {self.resolve_topic_name("pick_list")} ({readers} '
+                          f'readers; no {action} action: a fleet takes pick-lists on the topic)',
+                          'pick_list')
+
+    async def _goal_result(self, handle: Any) -> dict[str, Any]:
+        """Wait for a pick-list goal's result; return its final status as the page shows it."""
+        timeout = float(self.get_parameter('pick_list_timeout').value)
+        try:
+            res = await asyncio.wait_for(self._bridge(handle.get_result_async()), timeout)
+        except asyncio.TimeoutError:
+            raise BackendError(504, f'execute_pick_list gave no result in {timeout:.0f} s'
+                               ) from None
+        return status_view(res.result.status)
 
     @staticmethod
     def _bridge(future: Any) -> asyncio.Future:

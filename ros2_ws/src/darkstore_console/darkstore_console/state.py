@@ -66,6 +66,20 @@ def layout_view(layout: Layout, layout_hash: str) -> dict[str, Any]:
             'method': layout.method, 'slots': slots}
 
 
+def status_view(msg: Any) -> dict[str, Any]:
+    """Return a ``darkstore_msgs/PickListStatus`` as the page shows it (names, not codes)."""
+    state = STATE_NAMES[msg.state] if 0 <= int(msg.state) < len(STATE_NAMES) else '?'
+    try:
+        error = ErrorCode(int(msg.error_code)).name
+    except ValueError:
+        error = str(int(msg.error_code))
+    return {'id': str(msg.pick_list_id), 'state': state, 'robot': str(msg.robot_id),
+            'steps': int(msg.steps), 'optimal': int(msg.optimal_steps),
+            'collisions': int(msg.collisions), 'picks_done': int(msg.picks_done),
+            'picks_total': int(msg.picks_total), 'error': error if error != 'NONE' else '',
+            'reason': str(msg.reason)}
+
+
 @dataclass
 class RobotView:
     """One robot as the page shows it."""
@@ -85,6 +99,8 @@ class RobotView:
     last_seq: int = -1
     fleet_mode: str | None = None
     previous: str = ''
+    cumulative: bool = False
+    """Its counters run over the robot's life (a fleet robot), not per pick-list."""
 
     def to_dict(self) -> dict[str, Any]:
         """Return the JSON form."""
@@ -164,6 +180,7 @@ class ConsoleState:
         t = stamp_seconds(msg, received)
         name = self.robot_name(msg, topic)
         robot = self.robots.get(name)
+        first = robot is None
         if robot is None:
             robot = self.robots[name] = RobotView(name, topic, trail=deque(maxlen=self.trail))
         cell = (int(msg.row), int(msg.col))
@@ -172,12 +189,15 @@ class ConsoleState:
         robot.row, robot.col = cell
         active = str(msg.active_pick_list)
         steps, collisions = int(msg.steps), int(msg.collisions)
-        # Counters run per pick-list: the deltas count every move even when the console
-        # skipped a sample (its reader keeps only the newest few).
-        if active != robot.active:
+        # Deltas of the counters count every move even when the console skipped a sample
+        # (its reader keeps only the newest few). The sim's counters run per pick-list;
+        # a fleet robot's over its life. What came before the first sample is not counted.
+        if active != robot.active and robot.active:
+            robot.previous = robot.active
+        if first:
+            d_moves = d_blocked = 0
+        elif active != robot.active and not robot.cumulative:
             d_moves, d_blocked = steps + collisions, collisions
-            if robot.active:
-                robot.previous = robot.active
         else:
             d_moves = max(0, steps + collisions - robot.steps - robot.collisions)
             d_blocked = max(0, collisions - robot.collisions)
@@ -214,18 +234,15 @@ class ConsoleState:
             view = self.robots.get(str(r.robot_id) or 'robot')
             if view is not None:
                 view.fleet_mode = mode
+                view.cumulative = True
         self.fleet = {'name': str(msg.name), 'tick': int(msg.tick), 'robots': robots}
         self._touch(t)
 
     def on_status(self, msg: Any, received: float) -> None:
         """Fold in a ``darkstore_msgs/PickListStatus``."""
         t = stamp_seconds(msg, received)
-        pid = str(msg.pick_list_id)
-        state = STATE_NAMES[msg.state] if 0 <= int(msg.state) < len(STATE_NAMES) else '?'
-        try:
-            error = ErrorCode(int(msg.error_code)).name
-        except ValueError:
-            error = str(int(msg.error_code))
+        view = status_view(msg)
+        pid, state = view.pop('id'), view['state']
         entry = self.lists.get(pid)
         if entry is None:
             entry = self.lists[pid] = {'id': pid, 'first': t}
@@ -235,7 +252,7 @@ class ConsoleState:
         if state != entry.get('state'):
             if entry.get('state'):
                 self.counts[entry['state']] -= 1
-            self.counts[state] += 1
+            self.counts[state] = self.counts.get(state, 0) + 1
         if state == 'ACCEPTED' and pid not in self._accepted_at:
             self._accepted_at[pid] = t
         if state in FINAL_STATES:
@@ -245,11 +262,7 @@ class ConsoleState:
                 self._finished_at.pop(next(iter(self._finished_at)))
             if state == 'COMPLETED':
                 self._bucket(t).completed += 1
-        entry.update({'state': state, 'robot': str(msg.robot_id), 'steps': int(msg.steps),
-                      'optimal': int(msg.optimal_steps), 'collisions': int(msg.collisions),
-                      'picks_done': int(msg.picks_done), 'picks_total': int(msg.picks_total),
-                      'error': error if error != 'NONE' else '', 'reason': str(msg.reason),
-                      'last': t})
+        entry.update(view, last=t)
         self.lists.move_to_end(pid)
         self._touch(t)
 

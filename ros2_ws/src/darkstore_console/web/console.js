@@ -14,6 +14,7 @@
     mode: 'live', token: '', role: '', who: '', layout: null, state: null,
     layouts: {}, robotIndex: {}, cell: 0, ox: 0, oy: 0,
     lag: [], lagServer: [], received: 0, lastStamp: {}, replay: null,
+    background: { key: '', canvas: null }, drawn: {},
   };
   window.darkstore = view;
 
@@ -63,6 +64,21 @@
     view.cell = cell;
     view.ox = Math.floor((canvas.width - cell * layout.cols) / 2);
     view.oy = Math.floor((canvas.height - cell * layout.rows) / 2);
+    const key = `${layout.hash}|${canvas.width}x${canvas.height}`;
+    if (view.background.key !== key) {
+      // The shelves change only with the layout: drawn once, then copied at each update.
+      const bg = document.createElement('canvas');
+      bg.width = canvas.width;
+      bg.height = canvas.height;
+      drawShelves(bg.getContext('2d'), layout, cell);
+      view.background = { key: key, canvas: bg };
+    }
+    ctx.drawImage(view.background.canvas, 0, 0);
+    drawRobots(ctx, state, cell);
+    canvas.dataset.layout = layout.hash;
+  }
+
+  function drawShelves(ctx, layout, cell) {
     const maxF = Math.max(1e-9, ...layout.slots.map((s) => s.f));
     const slotAt = {};
     for (const s of layout.slots) slotAt[s.r + ',' + s.c] = s;
@@ -89,6 +105,9 @@
         ctx.strokeRect(x + 0.5, y + 0.5, cell - 1, cell - 1);
       }
     }
+  }
+
+  function drawRobots(ctx, state, cell) {
     if (!state) return;
     for (const rb of state.robots) {
       const color = robotColor(rb.id);
@@ -123,8 +142,7 @@
       ctx.font = `${Math.max(9, Math.floor(cell * 0.3))}px sans-serif`;
       ctx.fillText(rb.id, x + cell * 0.32, y - cell * 0.3);
     }
-    canvas.dataset.robots = JSON.stringify(state.robots.map((r) => [r.id, r.row, r.col]));
-    canvas.dataset.layout = layout.hash;
+    ctx.canvas.dataset.robots = JSON.stringify(state.robots.map((r) => [r.id, r.row, r.col]));
   }
 
   function drawChart(id, points, color, fmt, tEnd) {
@@ -209,6 +227,18 @@
     }
   }
 
+  function goalText(goal) {
+    // A pick-list this console sent as an execute_pick_list goal: its feedback, then its result.
+    if (!goal) return '–';
+    if (goal.result) {
+      const r = goal.result;
+      return `result ${r.state}${r.error ? ' ' + r.error : ''}${r.reason ? ': ' + r.reason : ''}`;
+    }
+    const f = goal.feedback;
+    if (!f) return 'goal accepted';
+    return `feedback ${f.picks_done}/${f.picks_total} picks · ${f.steps} steps · (${f.row}, ${f.col})`;
+  }
+
   function renderQueue(state) {
     const body = $('queue').querySelector('tbody');
     body.textContent = '';
@@ -221,6 +251,7 @@
       cell(tr, pl.optimal ? `${pl.steps} (opt ${pl.optimal})` : String(pl.steps), 'steps');
       cell(tr, `${pl.picks_done}/${pl.picks_total}`);
       cell(tr, pl.error ? `${pl.error}: ${pl.reason}` : pl.reason, 'reason small');
+      cell(tr, goalText(pl.goal), 'goal small');
       const td = cell(tr, '');
       if (view.role !== 'viewer' && view.mode === 'live' &&
           (pl.state === 'ACCEPTED' || pl.state === 'IN_PROGRESS')) {
@@ -266,13 +297,30 @@
     }
   }
 
+  function fresh(part, value) {
+    // Whether ``part`` must be redrawn: what it shows differs from what it showed last.
+    const text = `${view.mode}|${view.role}|${JSON.stringify(value)}`;
+    if (view.drawn[part] === text) return false;
+    view.drawn[part] = text;
+    return true;
+  }
+
   function render(state, layout, tEnd) {
+    // At full graph speed most updates move robots only: tables and charts are redrawn
+    // only when what they show changed, the shelves only with the layout.
     drawStore(layout, state);
     if (!state) return;
-    renderRobots(state);
-    renderQueue(state);
-    if (view.mode === 'live') renderAudit(state);
-    drawCharts(view.mode === 'live' ? state.charts : view.replay && view.replay.data.charts, tEnd);
+    const robots = state.robots.map((r) => [r.id, r.row, r.col, r.mode, r.active,
+      r.picked.length, r.remaining.length]);
+    if (fresh('robots', [robots, state.paused])) renderRobots(state);
+    if (fresh('queue', [state.lists, state.counts])) renderQueue(state);
+    if (view.mode === 'live' && fresh('audit', [state.audit, state.jobs, state.diagnostics])) {
+      renderAudit(state);
+    }
+    const charts = view.mode === 'live' ? state.charts : view.replay && view.replay.data.charts;
+    if (fresh('charts', view.mode === 'live' ? charts : [view.replay && view.replay.data.bag, tEnd])) {
+      drawCharts(charts, tEnd);
+    }
     $('layout-info').textContent = layout ? `layout ${layout.hash.slice(0, 12)} · ${layout.method} · ${layout.rows}×${layout.cols}` : '';
   }
 
