@@ -107,8 +107,9 @@ def test_the_page_draws_the_robot_where_robot_state_says(console, ros, page):
     color = page.evaluate("window.darkstore.robotColor('robot')")
     assert pixel_at(page, said.row, said.col) == color
     assert pixel_at(page, *depot) != color  # and not where it was before
-    assert page.text_content('#robots tbody tr[data-id="robot"] td.cell') == \
-        f'({said.row}, {said.col})'
+    # The tables are redrawn at most 4 times a second: wait for it.
+    page.wait_for_selector(f'#robots tbody tr[data-id="robot"] td.cell:text-is('
+                           f'"({said.row}, {said.col})")', timeout=5000)
 
 
 def test_a_robot_in_another_namespace_is_found_and_drawn(console, ros, page):
@@ -155,9 +156,9 @@ def test_a_pick_list_submitted_from_the_page_completes(console, page):
     page.wait_for_selector('#queue tr[data-id="from-the-page"] td.goal:text("result COMPLETED")',
                            timeout=10000)
     texts = page.evaluate('window.goalTexts')
-    assert any(re.fullmatch(r'feedback [0-3]/3 picks · \d+ steps · \(\d+, \d+\)', t)
-               for t in texts), texts
-    assert texts[-1].startswith('result COMPLETED'), texts
+    assert re.fullmatch(r'result COMPLETED.* · last feedback [0-3]/3 picks · \d+ steps · '
+                        r'\(\d+, \d+\)', texts[-1]), texts
+    assert all(t == 'goal accepted' or t.startswith(('feedback ', 'result ')) for t in texts)
     page.wait_for_function(
         """() => [...document.querySelectorAll('#audit li')]
         .some((li) => li.textContent.includes('test-operator (operator) submit pick-list'))""",

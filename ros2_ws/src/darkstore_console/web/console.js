@@ -9,12 +9,14 @@
   const MODE_COLORS = { IDLE: '#9ca3af', MOVING: '#10b981', PICKING: '#f59e0b',
     BLOCKED: '#ef4444', DROPPING: '#8b5cf6', PAUSED: '#111827', E_STOP: '#dc2626' };
 
+  const TABLE_PERIOD_MS = 250;
   const $ = (id) => document.getElementById(id);
   const view = {
     mode: 'live', token: '', role: '', who: '', layout: null, state: null,
     layouts: {}, robotIndex: {}, cell: 0, ox: 0, oy: 0,
     lag: [], lagServer: [], received: 0, lastStamp: {}, replay: null,
-    background: { key: '', canvas: null }, drawn: {},
+    background: { key: '', canvas: null }, drawn: {}, tablesAt: 0, tablesTimer: null,
+    busyMs: 0,
   };
   window.darkstore = view;
 
@@ -229,14 +231,16 @@
 
   function goalText(goal) {
     // A pick-list this console sent as an execute_pick_list goal: its feedback, then its result.
+    // The last feedback stays beside the result (a short pick-list is over in a blink).
     if (!goal) return '–';
+    const f = goal.feedback;
+    const fb = f ? `${f.picks_done}/${f.picks_total} picks · ${f.steps} steps · (${f.row}, ${f.col})` : '';
     if (goal.result) {
       const r = goal.result;
-      return `result ${r.state}${r.error ? ' ' + r.error : ''}${r.reason ? ': ' + r.reason : ''}`;
+      return `result ${r.state}${r.error ? ' ' + r.error : ''}${r.reason ? ': ' + r.reason : ''}` +
+        (f ? ` · last feedback ${fb}` : '');
     }
-    const f = goal.feedback;
-    if (!f) return 'goal accepted';
-    return `feedback ${f.picks_done}/${f.picks_total} picks · ${f.steps} steps · (${f.row}, ${f.col})`;
+    return f ? `feedback ${fb}` : 'goal accepted';
   }
 
   function renderQueue(state) {
@@ -306,10 +310,30 @@
   }
 
   function render(state, layout, tEnd) {
-    // At full graph speed most updates move robots only: tables and charts are redrawn
-    // only when what they show changed, the shelves only with the layout.
+    // At full graph speed most updates move robots only: the store is drawn at every
+    // update (the shelves only with the layout); tables and charts only when what they
+    // show changed and, live, at most every TABLE_PERIOD_MS (a table changing 20 times
+    // a second cannot be read, and laying it out costs the browser more than the canvas).
     drawStore(layout, state);
     if (!state) return;
+    if (view.mode !== 'live') {
+      renderTables(state, layout, tEnd);
+      return;
+    }
+    const wait = view.tablesAt + TABLE_PERIOD_MS - performance.now();
+    if (wait <= 0) {
+      view.tablesAt = performance.now();
+      renderTables(state, layout, tEnd);
+    } else if (!view.tablesTimer) {
+      view.tablesTimer = setTimeout(() => {
+        view.tablesTimer = null;
+        view.tablesAt = performance.now();
+        if (view.mode === 'live') renderTables(view.state, view.layout);
+      }, wait);
+    }
+  }
+
+  function renderTables(state, layout, tEnd) {
     const robots = state.robots.map((r) => [r.id, r.row, r.col, r.mode, r.active,
       r.picked.length, r.remaining.length]);
     if (fresh('robots', [robots, state.paused])) renderRobots(state);
@@ -385,6 +409,7 @@
         if (view.mode === 'live') render(view.state, view.layout);
       } else if (msg.type === 'state') {
         const now = Date.now() / 1000;
+        const t0 = performance.now();
         for (const rb of msg.robots) {
           if (rb.stamp && view.lastStamp[rb.id] !== rb.stamp) {
             // Update lag: robot_state stamp -> this page (and -> the server's rendering).
@@ -397,6 +422,7 @@
         view.received++;
         view.state = msg;
         if (view.mode === 'live') render(view.state, view.layout);
+        view.busyMs += performance.now() - t0;  // parse excluded: the script's own cost
         ws.send('ack');  // drawn: the server may send the next (the newest) state
       }
     };
