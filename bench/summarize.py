@@ -396,24 +396,45 @@ def console(d: dict) -> list[str]:
         str(Path(__file__).resolve().parents[1]), '.')
     pl, mem = d['pick_lists'], d['memory']
     out = [f'### The web console (`python {cmd}` → `console.json`)', '',
-           f'{d["seconds"]:.0f} s against the graph at full speed (optimal router, '
-           f'{d["outstanding"]} pick-lists kept open: {pl["sent"]:,} sent, {pl["completed"]:,} '
-           f'completed), the console capped at {d["rate_cap_per_page"]:.0f} updates/s per page; '
-           'the first half with one headless Chromium page open, the second with '
-           f'{d["phases"][-1]["pages"]}. Lag is a `robot_state` header stamp → the page '
-           'receiving the update that carries it.', '',
+           f'A {d["seconds"] / 60:.0f}-minute run ({d["seconds"]:.0f} s: the first half with one '
+           f'headless Chromium page open, the second with {d["phases"][-1]["pages"]}) against '
+           f'{d["driver"]}; {d["outstanding"]} pick-lists kept open ({pl["sent"]:,} sent, '
+           f'{pl["completed"]:,} completed); the console capped at '
+           f'{d["rate_cap_per_page"]:.0f} updates/s per page. Lag is a robot\'s `robot_state` '
+           'header stamp → the page receiving the update that carries it (every robot of '
+           'every update, all pages). Graph speed from the `fleet_state` counters: moves made '
+           '(target ≥ 400/s) and `robot_state` messages into the console. The pages stand for '
+           "operators' browsers and share the 2 cores, so they run at nice "
+           f'{d["browser_nice"]} (CPU columns: share of one core).', '',
            '| pages | lag p50 | lag p95 | lag max | stamp → server render p50 / p95 | '
-           'updates/s per page | graph moves/s | console CPU (share of one core) |',
-           '|---|---|---|---|---|---|---|---|']
+           'updates/s per page | graph moves/s | robot_state/s | console CPU | '
+           'Chromium CPU | graph CPU | load avg (1 min) |',
+           '|---|---|---|---|---|---|---|---|---|---|---|---|']
     for ph in d['phases']:
+        reached = '' if ph['reached_400_moves_per_s'] else ' (below 400)'
         out.append(f'| {ph["pages"]} | {ph["lag_ms_p50"]:.1f} ms | {ph["lag_ms_p95"]:.1f} ms | '
                    f'{ph["lag_ms_max"]:.0f} ms | {ph["to_server_render_ms_p50"]:.1f} / '
                    f'{ph["to_server_render_ms_p95"]:.1f} ms | '
-                   f'{ph["updates_per_s_per_page_mean"]:.1f} | {ph["moves_per_s"]:.0f} | '
-                   f'{100 * ph["server_cpu_share_of_one_core"]:.0f} % |')
-    out += ['', f'Console memory (RSS, every 5 s): {mem["start_mb"]:.0f} MB at the start, '
-                f'{mem["end_mb"]:.0f} MB at the end, {mem["max_mb"]:.0f} MB at most '
-                f'({len(mem["samples"])} samples).']
+                   f'{ph["updates_per_s_per_page_mean"]:.1f} | {ph["moves_per_s"]:.0f}{reached} | '
+                   f'{ph["robot_states_per_s"]:.0f} | '
+                   f'{100 * ph["server_cpu_share_of_one_core"]:.0f} % | '
+                   f'{100 * ph["browser_cpu_share_of_one_core"]:.0f} % | '
+                   f'{100 * ph["graph_cpu_share_of_one_core"]:.0f} % | '
+                   f'{ph["load_average_1m"][0]:.1f} → {ph["load_average_1m"][1]:.1f} |')
+    last = d['phases'][-1]
+    per_update = 1e3 * last['browser_cpu_share_of_one_core'] / max(
+        1e-9, last['pages'] * last['updates_per_s_per_page_mean'])
+    out += ['', f'With {last["pages"]} pages the browsers are what is short of CPU: they got '
+                f'{100 * last["browser_cpu_share_of_one_core"]:.0f} % of one core between them, '
+                f'about {per_update:.0f} ms of CPU per update drawn, so each page acked and drew '
+                f'{last["updates_per_s_per_page_mean"]:.1f} updates/s instead of '
+                f'{d["rate_cap_per_page"]:.0f} — each one the newest state, never a backlog '
+                f'(the part of the lag before the server rendered it: p50 '
+                f'{last["to_server_render_ms_p50"]:.1f} ms, p95 '
+                f'{last["to_server_render_ms_p95"]:.1f} ms).']
+    out += ['', f'Console memory (RSS, every 5 s over the {d["seconds"] / 60:.0f} minutes): '
+                f'{mem["start_mb"]:.0f} MB at the start, {mem["end_mb"]:.0f} MB at the end, '
+                f'{mem["max_mb"]:.0f} MB at most ({len(mem["samples"])} samples).']
     return out
 
 MISSING = {'fleet_rl': 'train with `python -m training.fleet_train --seed S` and run '
