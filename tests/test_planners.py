@@ -168,5 +168,7 @@ def test_next_hop_table_walks_shortest_paths():
 
 
 def test_unknown_planner_names_the_known_ones():
-    with pytest.raises(ValueError, match="known: \\['independent', 'pibt', 'prioritized'\\]"):
+    # the built-ins first, then the installed plug-ins (darkstore_picker's learned policy)
+    with pytest.raises(ValueError,
+                       match="known: \\['independent', 'pibt', 'prioritized', 'mappo'\\]"):
         make_planner('astar')
