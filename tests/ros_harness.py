@@ -26,9 +26,36 @@ ROOT = Path(__file__).resolve().parents[1]
 _DOMAINS = itertools.count()
 
 
+_CLAIMS: list[tuple[int, Any]] = []   # (domain id, open lock file) this process holds
+
+
 def next_domain_id() -> int:
-    """Return a domain id no other test of this run (or a parallel run) is likely to use."""
-    return 1 + (os.getpid() * 7 + next(_DOMAINS)) % 100
+    """Return a domain id that no other test here or in a parallel run on this machine uses.
+
+    Each id is claimed with an exclusive ``flock`` on ``/tmp/darkstore-ros-domain-<id>.lock``
+    (released when the process ends); a process keeps its last two claims (a test may
+    hold a client's domain and a console graph's) and gives the older ones back.
+    Two suites at once once picked the same id from the old pid arithmetic.
+    """
+    import fcntl
+
+    start = os.getpid() * 7 + next(_DOMAINS)
+    for k in range(100):
+        domain = 1 + (start + k) % 100
+        if any(d == domain for d, _ in _CLAIMS):
+            continue
+        f = open(f'/tmp/darkstore-ros-domain-{domain}.lock', 'a')
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _CLAIMS.append((domain, f))
+        while len(_CLAIMS) > 2:
+            _, old = _CLAIMS.pop(0)
+            old.close()
+        return domain
+    raise RuntimeError('every ROS domain id 1..100 is claimed by another test run')
 
 
 def isolated_env(domain_id: int, ros_home: Path | None = None, **extra: str) -> dict[str, str]:
