@@ -5,8 +5,8 @@
 The graph is ``darkstore launch --robots 3``: slotting, fleet_sim_node (PIBT),
 fleet_dispatcher_node, recorder. The page must show every robot of the fleet
 where ``fleet_state`` says it is, with the fleet's modes, and a pick-list sent
-from the page goes on the ``pick_list`` topic (the fleet dispatcher offers no
-``execute_pick_list`` action) and completes on one of the robots.
+from the page goes to the fleet dispatcher's ``execute_pick_list`` action (its
+feedback and result in the row) and completes on one of the robots.
 """
 
 from pathlib import Path
@@ -94,7 +94,7 @@ def test_every_robot_of_the_fleet_is_shown_where_fleet_state_says(fleet_console,
         assert page.text_content(f'{row} td.mode') == 'IDLE'  # the fleet's mode, by name
         assert pixel(page, *said[rid]) == page.evaluate(
             '(id) => window.darkstore.robotColor(id)', rid)
-    # A pick-list from the page: the fleet has no execute_pick_list, so the topic.
+    # A pick-list from the page: a goal of the fleet dispatcher's execute_pick_list.
     page.fill('#pick-skus', ' '.join(str(s) for s in fleet_console.skus[10:14]))
     page.fill('#pick-id', 'fleet-from-the-page')
     page.click('#pick-form button[type=submit]')
@@ -103,11 +103,10 @@ def test_every_robot_of_the_fleet_is_shown_where_fleet_state_says(fleet_console,
           '#queue tr[data-id="fleet-from-the-page"] td.state');
         return td && td.textContent === 'COMPLETED'; }""", timeout=60000)
     result = page.text_content('#pick-result')
-    assert result.startswith('202: published on /pick_list') and \
-        'no /execute_pick_list action' in result, result
+    assert result == '202: goal accepted by the /execute_pick_list action', result
     row = '#queue tr[data-id="fleet-from-the-page"]'
     assert page.text_content(f'{row} td:nth-child(3)') in ROBOTS
-    assert page.text_content(f'{row} td.goal') == '–'
+    page.wait_for_selector(f'{row} td.goal:text("result COMPLETED")', timeout=10000)
     # Moving robots were drawn on the way: the trail of the robot that walked it.
     walked = page.text_content(f'{row} td:nth-child(3)')
     trail = page.evaluate('(id) => window.darkstore.state.robots.find((r) => r.id === id).trail',

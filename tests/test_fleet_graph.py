@@ -108,3 +108,59 @@ def test_a_planner_that_cannot_load_fails_configure_with_the_reason_and_the_node
                            idempotent=False).success
     assert 'planner mappo' in nodes.log('fleet_sim_node')
     assert nodes.procs['fleet_sim_node'].poll() is None
+
+
+def test_the_fleet_dispatcher_runs_execute_pick_list_goals_with_feedback_and_cancel(
+        ros_domain, ros_client, tmp_path):
+    """`ros2 action send_goal execute_pick_list ...` works with robots:=N as with one robot."""
+    import darkstore_msgs.action as dact
+    from action_msgs.msg import GoalStatus
+    from rclpy.action import ActionClient
+
+    layout = default_layout().save(tmp_path / 'layout.json')
+    graph = Graph(overrides={'slotting_node': {'layout_file': str(layout)},
+                             'recorder_node': {'bag_path': str(tmp_path / 'bag')},
+                             'fleet_sim_node': {'tick_period': 0.05}},
+                  log_dir=tmp_path / 'logs', env=isolated_env(ros_domain, tmp_path / 'home'),
+                  robots=2)
+    graph.start()
+    try:
+        assert graph.wait_ready(timeout=60)
+        client = ActionClient(ros_client.node, dact.ExecutePickList, 'execute_pick_list')
+        assert ros_client.spin_until(client.server_is_ready, timeout=30)
+        feedback = []
+        sent = client.send_goal_async(dact.ExecutePickList.Goal(
+            pick_list=dmsg.PickList(id='goal-1', skus=[5, 40, 77])),
+            feedback_callback=lambda m: feedback.append(m.feedback))
+        assert ros_client.spin_until(sent.done, timeout=20) and sent.result().accepted
+        result = sent.result().get_result_async()
+        assert ros_client.spin_until(result.done, timeout=90)
+        assert result.result().status == GoalStatus.STATUS_SUCCEEDED
+        st = result.result().result.status
+        assert st.pick_list_id == 'goal-1' and st.state == S.STATE_COMPLETED
+        assert st.robot_id in ('robot_0', 'robot_1') and st.steps > 0
+        assert feedback and feedback[-1].robot_id == st.robot_id
+        assert feedback[-1].picks_total == 3 and max(f.steps for f in feedback) > 0
+        # A long list, cancelled while it runs: the goal ends CANCELLED.
+        sent = client.send_goal_async(dact.ExecutePickList.Goal(
+            pick_list=dmsg.PickList(id='goal-2', skus=[1, 30, 60, 88])),
+            feedback_callback=lambda m: feedback.append(m.feedback))
+        assert ros_client.spin_until(sent.done, timeout=20) and sent.result().accepted
+        handle = sent.result()
+        result = handle.get_result_async()
+        cancel = handle.cancel_goal_async()
+        assert ros_client.spin_until(cancel.done, timeout=20)
+        assert ros_client.spin_until(result.done, timeout=30)
+        assert result.result().status == GoalStatus.STATUS_CANCELED
+        assert result.result().result.status.state == S.STATE_CANCELLED
+        # A goal the dispatcher refuses ends ABORTED with the reason.
+        sent = client.send_goal_async(dact.ExecutePickList.Goal(
+            pick_list=dmsg.PickList(id='goal-3', skus=[99999])))
+        assert ros_client.spin_until(sent.done, timeout=20)
+        result = sent.result().get_result_async()
+        assert ros_client.spin_until(result.done, timeout=20)
+        assert result.result().status == GoalStatus.STATUS_ABORTED
+        assert result.result().result.status.state == S.STATE_REJECTED
+        assert result.result().result.status.reason
+    finally:
+        graph.stop()

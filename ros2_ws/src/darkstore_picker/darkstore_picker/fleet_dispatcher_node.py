@@ -10,7 +10,9 @@ served over the graph yet: one pick-list per tour). A robot gets its tour
 through ``robot_k/start_task`` of the fleet sim node, which walks it with the
 fleet planner; the dispatcher follows ``fleet_state`` and reports every
 pick-list ACCEPTED or REJECTED, then IN_PROGRESS (with the robot in
-``robot_id``) and exactly one final status: COMPLETED (steps walked by the
+``robot_id``) and exactly one final status (``execute_pick_list``, the
+``ExecutePickList`` action, runs one pick-list to that status with the robot's
+picks, steps and cell as feedback; cancelling the goal cancels it): COMPLETED (steps walked by the
 robot, and the exact tour over its items to the nearest station as
 ``optimal_steps``), CANCELLED (``cancel_pick_list``) or FAILED (``ERROR_TIMEOUT`` when
 the fleet sim stops answering, ``ERROR_SHUTDOWN`` on the way out). A pick-list
@@ -26,12 +28,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from builtin_interfaces.msg import Duration
+from darkstore_msgs.action import ExecutePickList
 from darkstore_msgs.msg import FleetRobotState, FleetState, PickList, PickListStatus
 from darkstore_msgs.msg import Layout as LayoutMsg
 from darkstore_msgs.srv import CancelPickList, StartTask
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
+from rclpy.task import Future
 
 from darkstore_picker.allocation import Allocator
 from darkstore_picker.validation import ErrorCode, shown_id
@@ -56,6 +61,7 @@ class Running:
     steps_at_start: int = 0
     completed_before: int = -1
     optimal: int = 0
+    picks_at_start: int = 0
 
 
 class FleetDispatcherNode(Node):
@@ -103,6 +109,12 @@ class FleetDispatcherNode(Node):
         self.cancel_clients = [self.create_client(CancelPickList, f'{name}/cancel_task')
                                for name in self.names]
         self.create_service(CancelPickList, 'cancel_pick_list', self.on_cancel)
+        self.goals: dict[str, Future] = {}      # pick-list id -> its final status (action goals)
+        self.handles: dict[str, object] = {}    # pick-list id -> its goal handle (feedback)
+        self.action_server = ActionServer(
+            self, ExecutePickList, 'execute_pick_list', execute_callback=self.execute_goal,
+            goal_callback=lambda _goal: GoalResponse.ACCEPT,
+            cancel_callback=self.on_cancel_goal)
         self.create_timer(0.05, self.on_tick)
         self.create_timer(1.0, self.publish_diagnostics)
         path = str(g('layout_file').value)
@@ -179,6 +191,7 @@ class FleetDispatcherNode(Node):
         self.fleet, self.fleet_seen = msg, self.now()
         for run in list(self.running.values()):
             r = msg.robots[run.robot]
+            self.send_feedback(run, r)
             # Completed: the robot no longer carries it and its completed count went up
             # since the tour was handed over (a fleet_state may come before the task shows).
             if run.pick_id not in r.task_ids and int(r.completed) > run.completed_before:
@@ -220,8 +233,9 @@ class FleetDispatcherNode(Node):
                        f'fleet refused: {res.message if res else "no answer"}', len(skus), acc,
                        robot=k)
             return
+        picks = int(self.fleet.robots[k].picks) if self.fleet is not None else 0
         self.running[pid] = Running(pid, k, skus, acc, steps_at_start=int(res.state.steps),
-                                    completed_before=completed_before,
+                                    completed_before=completed_before, picks_at_start=picks,
                                     optimal=self.optimal(skus, (res.state.row, res.state.col)))
         self.publish(S(pick_list_id=pid, robot_id=self.names[k], state=S.STATE_IN_PROGRESS,
                        picks_total=len(skus)))
@@ -239,21 +253,71 @@ class FleetDispatcherNode(Node):
     def on_cancel(self, req: CancelPickList.Request,
                   res: CancelPickList.Response) -> CancelPickList.Response:
         """Service: a queued pick-list leaves the queue; a running one ends where it is."""
-        pid = req.pick_list_id
+        res.success, res.message = self.cancel(req.pick_list_id, 'cancelled by a client')
+        return res
+
+    def cancel(self, pid: str, reason: str) -> tuple[bool, str]:
+        """End an open pick-list CANCELLED (queued: it leaves the queue; running: it stops)."""
         if pid in self.skus and self.alloc is not None and self.alloc.cancel(pid):
             skus, acc = self.skus.pop(pid)
-            self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, 'cancelled by a client',
-                       len(skus), acc)
-            res.success, res.message = True, 'cancelled (was queued)'
-        elif pid in self.running:
+            self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, reason, len(skus), acc)
+            return True, 'cancelled (was queued)'
+        if pid in self.running:
             run = self.running.pop(pid)
             self.cancel_clients[run.robot].call_async(CancelPickList.Request(pick_list_id=pid))
-            self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, 'cancelled by a client',
+            self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, reason,
                        len(run.skus), run.accepted, robot=run.robot)
-            res.success, res.message = True, f'cancelled on {self.names[run.robot]}'
+            return True, f'cancelled on {self.names[run.robot]}'
+        return False, f'no open pick-list {shown_id(pid)!r}'
+
+    # ------------------------------------------------------------- action
+    async def execute_goal(self, goal_handle) -> ExecutePickList.Result:
+        """Run an action goal: submit its pick-list, then wait for its final status."""
+        msg = goal_handle.request.pick_list
+        if msg.id in self.goals:
+            goal_handle.abort()
+            return ExecutePickList.Result(status=S(
+                pick_list_id=shown_id(msg.id), state=S.STATE_REJECTED,
+                error_code=int(ErrorCode.DUPLICATE_ID),
+                reason='a goal with this id is already running'))
+        done = Future()
+        self.goals[msg.id] = done
+        self.handles[msg.id] = goal_handle
+        self.on_pick_list(msg)
+        status = await done
+        if status.state == S.STATE_COMPLETED:
+            goal_handle.succeed()
+        elif status.state == S.STATE_CANCELLED and goal_handle.is_cancel_requested:
+            goal_handle.canceled()
         else:
-            res.success, res.message = False, f'no open pick-list {shown_id(pid)!r}'
-        return res
+            goal_handle.abort()
+        return ExecutePickList.Result(status=status)
+
+    def on_cancel_goal(self, goal_handle) -> CancelResponse:
+        """Accept an action cancel while the pick-list is open; it ends CANCELLED."""
+        pid = goal_handle.request.pick_list.id
+        if pid not in self.skus and pid not in self.running:
+            return CancelResponse.REJECT
+        self.cancel(pid, 'goal cancelled by the action client')
+        return CancelResponse.ACCEPT
+
+    def send_feedback(self, run: Running, r: FleetRobotState) -> None:
+        """Feedback to the action client of a running pick-list, from its robot's state."""
+        handle = self.handles.get(run.pick_id)
+        if handle is None or not handle.is_active:
+            return
+        handle.publish_feedback(ExecutePickList.Feedback(
+            robot_id=self.names[run.robot],
+            picks_done=max(0, min(len(run.skus), int(r.picks) - run.picks_at_start)),
+            picks_total=len(run.skus), steps=max(0, int(r.steps) - run.steps_at_start),
+            row=int(r.row), col=int(r.col)))
+
+    def settle(self, pid: str, msg: PickListStatus) -> None:
+        """Hand a final status to the action goal waiting for it, if any."""
+        self.handles.pop(pid, None)
+        fut = self.goals.pop(pid, None)
+        if fut is not None and not fut.done():
+            fut.set_result(msg)
 
     def on_tick(self) -> None:
         """Fail running pick-lists when the fleet sim went silent."""
@@ -269,18 +333,22 @@ class FleetDispatcherNode(Node):
     # ------------------------------------------------------------ outputs
     def reject(self, pid: str, code: int, reason: str, total: int) -> None:
         """Publish a REJECTED status."""
-        self.publish(S(pick_list_id=shown_id(pid), state=S.STATE_REJECTED, error_code=int(code),
-                       reason=reason, picks_total=total))
+        msg = S(pick_list_id=shown_id(pid), state=S.STATE_REJECTED, error_code=int(code),
+                reason=reason, picks_total=total)
+        self.publish(msg)
+        self.settle(pid, msg)
 
     def final(self, pid: str, state: int, code: int, reason: str, total: int,
               accepted: float, robot: int = -1, steps: int = 0, optimal: int = 0) -> None:
         """Publish a final status."""
         secs = max(0.0, self.now() - accepted)
         picks = total if state == S.STATE_COMPLETED else 0
-        self.publish(S(pick_list_id=pid, robot_id=self.names[robot] if robot >= 0 else '',
-                       state=state, error_code=int(code), reason=reason, steps=steps,
-                       optimal_steps=optimal, picks_done=picks, picks_total=total,
-                       elapsed=Duration(sec=int(secs), nanosec=int((secs % 1) * 1e9))))
+        msg = S(pick_list_id=pid, robot_id=self.names[robot] if robot >= 0 else '',
+                state=state, error_code=int(code), reason=reason, steps=steps,
+                optimal_steps=optimal, picks_done=picks, picks_total=total,
+                elapsed=Duration(sec=int(secs), nanosec=int((secs % 1) * 1e9)))
+        self.publish(msg)
+        self.settle(pid, msg)
 
     def publish(self, msg: PickListStatus) -> None:
         """Stamp, count and publish one status."""
