@@ -132,8 +132,9 @@ def test_neighbour_features_see_a_robot_that_wants_my_cell_and_who_has_priority(
     robot, frozen, higher, wanted = (N_SCALARS + CHANNELS.index(c) * k for c in CHANNELS[1:5])
     assert obs[0, robot + below] == 1 and obs[0, robot + centre] == 0  # not oneself
     assert obs[0, frozen + below] == 0
-    # robot 0's goal is older (robot 1's was just set equally: ties go to the lower index)
+    # equal goal ages: the tie goes to the lower index, robot 0
     assert obs[0, higher + below] == 0 and obs[1, higher + k // 2 - 5] == 1
     assert obs[0, wanted + centre] == 0.5          # one robot wants robot 0's cell
+    assert obs[0, wanted + below] == 0             # robot 0's own wish is not counted
     assert obs[1, wanted + centre] == 0.5          # and robot 0 wants robot 1's
     assert env.observation_space('robot_0').contains(obs[0])

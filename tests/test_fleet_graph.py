@@ -113,8 +113,8 @@ def test_a_planner_that_cannot_load_fails_configure_with_the_reason_and_the_node
 def test_the_fleet_dispatcher_runs_execute_pick_list_goals_with_feedback_and_cancel(
         ros_domain, ros_client, tmp_path):
     """`ros2 action send_goal execute_pick_list ...` works with robots:=N as with one robot."""
-    import darkstore_msgs.action as dact
     from action_msgs.msg import GoalStatus
+    import darkstore_msgs.action as dact
     from rclpy.action import ActionClient
 
     layout = default_layout().save(tmp_path / 'layout.json')

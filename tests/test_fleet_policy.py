@@ -41,7 +41,7 @@ def test_the_shipped_policy_drives_a_fleet_without_collisions_or_conflicts():
         twin.tick(planner.plan(twin))
         assert twin.conflicts(before) == 0
     assert twin.collisions.sum() == 0
-    assert len(twin.completed) >= 8              # it delivers, not only stays safe
+    assert len(twin.completed) >= 15             # it delivers (PIBT: about 23), not only waits
     assert 0 <= planner.overrides <= planner.decisions
 
 

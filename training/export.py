@@ -105,23 +105,31 @@ def ship_fleet(run: Path, name: str = 'mappo_fleet', models: Path = MODELS) -> P
     card = json.loads((run / 'model.json').read_text())
     if card.get('sha256') != sha256_of(zip_path):
         raise PolicyError(f'{zip_path} does not match its card model.json')
+    import tempfile
+
     torch_p = FleetPolicyPlanner(zip_path, deterministic=True)
     cfg = card['config']['darkstore/Fleet-v0']
     actor = load_mlp_actor(zip_path, torch_p.obs_size, cfg['net_arch'],
                            str(cfg['activation_fn']), N_FLEET_ACTIONS)
-    models.mkdir(parents=True, exist_ok=True)
-    onnx_path = export_onnx(actor, torch_p.obs_size, models / f'{name}.onnx')
-    shutil.copyfile(zip_path, models / f'{name}.zip')
-    card['onnx_sha256'] = sha256_of(onnx_path)
-    card['shipped_from'] = str(zip_path)
-    (models / f'{name}.json').write_text(json.dumps(card, indent=2, sort_keys=True) + '\n')
+    with tempfile.TemporaryDirectory(prefix='darkstore-export-') as tmp:
+        # exported and checked in a scratch folder: a mismatch never reaches the package
+        scratch = export_onnx(actor, torch_p.obs_size, Path(tmp) / f'{name}.onnx')
+        card['onnx_sha256'] = sha256_of(scratch)
+        card['shipped_from'] = f'{run.name}/model.zip'
+        (Path(tmp) / f'{name}.json').write_text(json.dumps(card, indent=2, sort_keys=True)
+                                                + '\n')
+        onnx_p = FleetPolicyPlanner(scratch, deterministic=True)
+        obs = fleet_observations(torch_p.window, 2000)
+        same = np.mean(onnx_p.logits(obs).argmax(1) == torch_p.logits(obs).argmax(1))
+        if same < 1.0:
+            raise PolicyError(f'ONNX and torch disagree on {1 - same:.2%} of fleet observations')
+        models.mkdir(parents=True, exist_ok=True)
+        onnx_path = models / f'{name}.onnx'
+        shutil.copyfile(scratch, onnx_path)
+        shutil.copyfile(Path(tmp) / f'{name}.json', models / f'{name}.json')
+        shutil.copyfile(zip_path, models / f'{name}.zip')
     if models == MODELS:
         write_pins(models)
-    onnx_p = FleetPolicyPlanner(onnx_path, deterministic=True)
-    obs = fleet_observations(torch_p.window, 2000)
-    same = np.mean(onnx_p.logits(obs).argmax(1) == torch_p.logits(obs).argmax(1))
-    if same < 1.0:
-        raise PolicyError(f'ONNX and torch disagree on {1 - same:.2%} of fleet observations')
     return onnx_path
 
 
@@ -145,7 +153,8 @@ def export_main(argv: Sequence[str] | None = None) -> int:
     """Command line: ship one zip (or only re-pin) and print the pins."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('zip', nargs='?', help='trained SB3 zip with its card beside it')
-    parser.add_argument('--name', default='ppo_picker', help='shipped file stem')
+    parser.add_argument('--name', default='ppo_picker',
+                        help='shipped file stem (ppo_picker; mappo_fleet with --fleet)')
     parser.add_argument('--out', type=Path, default=MODELS,
                         help='target folder (default: the shipped models; pins only there)')
     parser.add_argument('--no-zip', action='store_true', help='do not copy the zip')
@@ -155,7 +164,8 @@ def export_main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
     try:
         if args.fleet is not None:
-            print(f'wrote {ship_fleet(args.fleet, models=args.out)}')
+            name = 'mappo_fleet' if args.name == 'ppo_picker' else args.name
+            print(f'wrote {ship_fleet(args.fleet, name, models=args.out)}')
         elif not args.pin_only:
             if not args.zip:
                 parser.error('give a zip or --pin-only')

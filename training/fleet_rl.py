@@ -56,7 +56,7 @@ class FleetVecEnv(VecEnv):
         progress: weight of the progress reward (0 turns it off).
         blocked: penalty per blocked wait (a move refused because of another robot).
         in_way: penalty to a robot that stood (free to move) in the cell a robot of
-            higher priority (older goal, as in the observation) was refused.
+            higher priority (:func:`~darkstore_sim.fleet_env.priority_key`) was refused.
         team: weight of the fleet's mean reward in each robot's reward, in ``[0, 1]``.
         remake: optional ``remake(e)``, called when env ``e``'s episode ends, returns the
             env of its next episode (e.g. the same robot count on another store); it

@@ -88,9 +88,13 @@ def training_lists(store: Store, count: int, max_items: int, rng: np.random.Gene
 def store_pool(names: Sequence[str]) -> list[tuple[Store, list[int]]]:
     """Return the training stores and the slots that hold SKUs in each.
 
-    ``'13x13'``: the standard store; ``'family-train'``: the 96 training stores of
-    :func:`darkstore_sim.store_families.store_set` (never a validation or test
-    store: those are split by their own hash). Raises ``ValueError`` otherwise.
+    ``'13x13'``: the standard store (the shipped fleet configuration trains on it:
+    the fleet issue measures the policy on 13 x 13 and on an unseen larger store;
+    note that the single-robot protocol of :mod:`darkstore_sim.store_families`
+    reserves this store for its test set, so a fleet policy trained here must not
+    be scored on that family's test set); ``'family-train'``: the 96 training
+    stores of :func:`darkstore_sim.store_families.store_set` (never a validation
+    or test store of that family). Raises ``ValueError`` otherwise.
     """
     out: list[tuple[Store, list[int]]] = []
     for name in names:

@@ -113,7 +113,7 @@ class FleetPolicyPlanner:
 
     def reset(self, twin: FleetTwin) -> None:
         """Build the observation tables for the twin's store; zero the counters and the draw."""
-        env = FleetParallelEnv(store=twin.store, n_robots=twin.n, window=self.window)
+        env = FleetParallelEnv(store=twin.store, n_robots=twin.n, n_items=1, window=self.window)
         got = env.observation_space('robot_0').shape[0]
         if got != self.obs_size:
             raise PolicyError(f'the policy expects observations of size {self.obs_size}, '

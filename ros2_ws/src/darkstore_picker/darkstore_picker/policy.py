@@ -272,7 +272,7 @@ class _OnnxActor:
         self._input = self._session.get_inputs()[0].name
 
     def logits(self, obs: np.ndarray) -> np.ndarray:
-        """Return the four action logits of one or a batch of observations."""
+        """Return the action logits of one or a batch of observations."""
         batch = np.asarray(obs, dtype=np.float32)
         single = batch.ndim == 1
         out = self._session.run(None, {self._input: batch[None] if single else batch})[0]

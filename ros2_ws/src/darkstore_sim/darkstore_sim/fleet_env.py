@@ -23,7 +23,7 @@ Observations
     station) and a dwelling flag; per move direction the change of walking
     distance to the goal (-1, 0, +1; 0 when illegal or without a goal); whether
     the last move was refused; the goal's age (ticks since it was set, capped
-    at :data:`AGE_CAP`, scaled to 0..1: PIBT's priority); per move direction
+    at :data:`AGE_CAP`, scaled to 0..1: a PIBT-style priority); per move direction
     whether the robot there wants to come into this robot's cell. Then a
     ``(2r+1)²`` window around the robot in the :data:`CHANNELS`: wall or shelf,
     another robot, one that cannot move (picking, dropping, paused), one of
@@ -62,10 +62,11 @@ OPPOSITE = np.array([2, 3, 0, 1], dtype=np.int64)   # DOWN, LEFT, UP, RIGHT
 
 
 def priority_key(twin: FleetTwin) -> np.ndarray:
-    """Return each robot's priority as PIBT orders robots (higher goes first).
+    """Return each robot's PIBT-style goal-age priority (higher goes first).
 
-    The longer a robot has had its goal without reaching it, the higher; a robot
-    without a goal is lowest; ties go to the lower index.
+    The longer a robot has had its current goal, the higher; a robot without a
+    goal is lowest; ties go to the lower index. (PIBT itself resets the age at
+    the goal and breaks ties at random; this key is what the policy observes.)
     """
     n = twin.n
     age = twin.tick_count - twin.goal_since

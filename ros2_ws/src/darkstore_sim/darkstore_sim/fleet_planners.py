@@ -546,5 +546,5 @@ def make_planner(name: str) -> FleetPlanner:
         raise ValueError(f'unknown fleet planner {name!r}; known: {planner_names()}')
     try:
         return plugins[name].load()()
-    except (ImportError, ValueError, OSError) as exc:
-        raise ValueError(f'fleet planner {name!r} could not be loaded: {exc}') from None
+    except Exception as exc:  # noqa: BLE001 - any plug-in failure is a refusal with its reason
+        raise ValueError(f'fleet planner {name!r} could not be loaded: {exc!r}') from None

@@ -45,7 +45,7 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
-from darkstore_sim.fleet import FleetTwin
+from darkstore_sim.fleet import FleetTwin, WAIT
 from darkstore_sim.fleet_planners import make_planner, planner_names
 from darkstore_sim.layout import Layout, LayoutError, load_layout
 from darkstore_sim.lifetime import declare_autostart, run_node
@@ -87,8 +87,10 @@ class FleetSimNode(LifecycleNode):
             self.planner = make_planner(str(self.get_parameter('planner').value))
         except ValueError as exc:   # e.g. a plug-in whose model is refused: configure says so
             self.planner_error = str(exc)
-            self.get_logger().error(f'{exc}; configure will fail until `planner` is set to a '
-                                    f'planner that loads ({", ".join(planner_names())})')
+            self.get_logger().error(
+                f'{exc}; configure fails until `planner` is set to one that loads '
+                f'({", ".join(planner_names())}), then `ros2 lifecycle set /fleet_sim_node '
+                f'configure` and `activate`')
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.layout: Layout | None = None
         self.layout_hash = ''
@@ -266,7 +268,13 @@ class FleetSimNode(LifecycleNode):
         if not self.active or self.twin is None:
             return
         t0 = time.perf_counter()
-        intents = self.planner.plan(self.twin)
+        try:
+            intents = self.planner.plan(self.twin)
+        except Exception as exc:  # noqa: BLE001 - a plug-in's failure holds the fleet, not the node
+            self.get_logger().error(f'planner {getattr(self.planner, "name", "?")} failed: '
+                                    f'{exc!r}; every robot waits this tick',
+                                    throttle_duration_sec=5.0)
+            intents = [WAIT] * self.n
         plan_ms = (time.perf_counter() - t0) * 1e3
         for k, msg in self.override.items():
             intents[k] = int(msg.direction)
