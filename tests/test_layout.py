@@ -49,7 +49,7 @@ def reference_hash(doc):
 def test_to_dict_shape():
     doc = small_layout().to_dict()
     assert doc['schema'] == SCHEMA_TAG == 'darkstore.layout'
-    assert doc['version'] == SCHEMA_VERSION == 2
+    assert doc['version'] == SCHEMA_VERSION == 3
     assert doc['stations'] == [[0, 2]]
     assert doc['grid'] == {'rows': 3, 'cols': 5, 'cells': ['..D..', '.#.#.', '.....']}
     assert doc['depot'] == [0, 2]
@@ -164,7 +164,7 @@ def drop_key(key):
 REJECTIONS = [
     ('schema', set_key('schema', 'other.layout'), 'not a darkstore layout'),
     ('no schema', drop_key('schema'), 'not a darkstore layout'),
-    ('version 3', set_key('version', 3), 'unsupported layout schema version 3'),
+    ('version 4', set_key('version', 4), 'unsupported layout schema version 4'),
     ('version 0', set_key('version', 0), 'unsupported layout schema version 0'),
     ('version str', set_key('version', '1'), "unsupported layout schema version '1'"),
     ('no version', drop_key('version'), 'unsupported layout schema version None'),
@@ -192,7 +192,12 @@ REJECTIONS = [
     ('not shelf', set_slot(1, 'cell', [0, 0]), r'cell \(0, 0\) is not a shelf cell'),
     ('missing entry', lambda d: d['slots'].pop(1), r'1 shelf cells have no slot entry, first '
                                                    r'\(1, 3\)'),
-    ('sku twice', set_slot(1, 'sku', 11), 'sku 11 is stored in two slots'),
+    ('sku twice, facings disagree', set_slot(1, 'sku', 11),
+     'sku 11 is stored in two slots with different name, class or frequency'),
+    ('sku twice in version 2', lambda d: (d['slots'][1].update(d['slots'][0] | {'cell': [1, 3]}),
+                                          d.update(version=2)),
+     r'sku 11 is stored in two slots: \(1, 1\) and \(1, 3\) \(several facings need layout '
+     r'schema version 3, this is version 2\)'),
     ('sku negative', set_slot(1, 'sku', -3), 'sku must be a non-negative integer'),
     ('sku float', set_slot(1, 'sku', 2.0), 'sku must be an integer or null'),
     ('sku str', set_slot(1, 'sku', '22'), 'sku must be an integer or null'),
@@ -290,9 +295,9 @@ def test_layout_validate_direct():
         Layout(store, {0: SkuInfo(1, frequency=float('inf'))})
     with pytest.raises(LayoutError, match='frequency'):
         Layout(store, {0: SkuInfo(1, frequency='0.5')})
-    with pytest.raises(LayoutError, match=r'sku 5 is stored in two slots: \(1, 1\) and '
-                                          r'\(1, 3\)'):
-        Layout(store, {0: SkuInfo(5), 1: SkuInfo(5)})
+    with pytest.raises(LayoutError, match=r'sku 5 is stored in two slots with different name, '
+                                          r'class or frequency: \(1, 1\) and \(1, 3\)'):
+        Layout(store, {0: SkuInfo(5), 1: SkuInfo(5, frequency=0.5)})
     ok = Layout(store, {0: SkuInfo(0, frequency=1), 1: SkuInfo(5, frequency=0.0)})
     assert ok.sku_slot == {0: 0, 5: 1}
     assert issubclass(LayoutError, ValueError)
@@ -338,8 +343,8 @@ def test_layout_from_message_fields_empty_slot_and_default_abc():
 
 def test_layout_from_message_fields_rejections():
     layout = small_layout()
-    with pytest.raises(LayoutError, match='schema version 3'):
-        layout_from_message_fields(message_of(layout, schema_version=3))
+    with pytest.raises(LayoutError, match='schema version 4'):
+        layout_from_message_fields(message_of(layout, schema_version=4))
     with pytest.raises(LayoutError, match='14 cells for a 3x5 grid'):
         layout_from_message_fields(message_of(layout, cells=[0] * 14))
     with pytest.raises(LayoutError, match='on a shelf'):
@@ -354,7 +359,11 @@ def test_layout_from_message_fields_rejections():
         layout_from_message_fields(msg)
     msg = message_of(layout)
     msg.slots[1].sku = 11
-    with pytest.raises(LayoutError, match='stored in two slots'):
+    with pytest.raises(LayoutError, match='stored in two slots with different name'):
+        layout_from_message_fields(msg)
+    msg = message_of(layout, schema_version=2)
+    vars(msg.slots[1]).update(vars(msg.slots[0]) | {'row': 1, 'col': 3})
+    with pytest.raises(LayoutError, match='several facings need layout schema version 3'):
         layout_from_message_fields(msg)
     msg = message_of(layout)
     msg.slots[1].frequency = 3.0
@@ -374,7 +383,7 @@ def test_version_1_file_loads_with_the_depot_as_the_one_station(tmp_path):
     doc['hash'] = content_hash(doc)
     layout = layout_from_dict(doc)
     assert layout.store.stations == ((0, 2),)
-    assert layout.to_dict()['version'] == 2  # saving writes the current version
+    assert layout.to_dict()['version'] == 3  # saving writes the current version
 
 
 def test_version_1_file_with_station_cells_is_refused():
@@ -409,3 +418,56 @@ def test_bad_station_lists_are_refused(stations, match):
     doc['stations'] = stations
     with pytest.raises(LayoutError, match=match):
         layout_from_dict(doc, check_hash=False)
+
+
+# ---------------------------------------------------------------- facings
+def facings_layout():
+    store = Store.standard(7, 7)
+    milk = SkuInfo(11, 'milk', 'A', 0.5)
+    far = max(range(len(store.slots)), key=lambda j: (int(store.slot_depot_distance[j]), j))
+    near = min(range(len(store.slots)), key=lambda j: (int(store.slot_depot_distance[j]), j))
+    return Layout(store, {far: milk, near: milk, 3: SkuInfo(22, 'eggs', 'B', 0.25)},
+                  method='route'), near, far
+
+
+def test_facings_round_trip_through_json_and_message(tmp_path):
+    layout, near, far = facings_layout()
+    assert layout.has_facings and layout.facings(11) == 2 and layout.facings(22) == 1
+    assert layout.facings(99) == 0
+    assert layout.sku_slots[11] == tuple(sorted((near, far)))
+    assert layout.sku_slot[11] == near  # the primary facing: nearest the depot
+    assert layout.skus == sorted({11, 22}, key=lambda s: layout.sku_slots[s][0])
+    faces = layout.faces_of(11)
+    store = layout.store
+    assert faces[:len(store.slots[near].faces)] == store.slots[near].faces
+    assert set(faces) == set(store.slots[near].faces) | set(store.slots[far].faces)
+    back = load_layout(layout.save(tmp_path / 'layout.json'))
+    assert back.to_dict()['version'] == 3
+    assert back.assignment == layout.assignment and back.hash == layout.hash
+    assert layout_from_message_fields(message_of(layout)).sku_slots == layout.sku_slots
+
+
+def test_pick_items_and_slot_of_face():
+    layout, near, far = facings_layout()
+    store = layout.store
+    items = layout.pick_items([22, 11])
+    assert items == [store.slots[3].faces, layout.faces_of(11)]
+    assert layout.slot_of_face(11, store.slots[far].faces[0]) in (far, near)
+    only_far = [f for f in store.slots[far].faces if f not in store.slots[near].faces]
+    assert only_far and layout.slot_of_face(11, only_far[0]) == far
+    assert layout.slot_of_face(11, store.slots[near].faces[0]) == near
+    with pytest.raises(LayoutError, match='sku 99 is not stored'):
+        layout.pick_items([11, 99])
+    with pytest.raises(LayoutError, match=r'is not a pick face of sku 22'):
+        layout.slot_of_face(22, only_far[0] if only_far[0] not in store.slots[3].faces
+                            else store.depot)
+    with pytest.raises(LayoutError, match='sku 5 is not stored'):
+        layout.slot_of_face(5, store.depot)
+
+
+def test_one_slot_layouts_are_unchanged_by_facings():
+    layout = default_layout()
+    assert not layout.has_facings
+    assert layout.sku_slot == {info.sku: idx for idx, info in layout.assignment.items()}
+    for sku, idx in layout.sku_slot.items():
+        assert layout.faces_of(sku) == layout.store.slots[idx].faces

@@ -181,3 +181,45 @@ def test_empty_pick_list():
     for name in ROUTERS:
         route = ROUTERS[name](store, [], (12, 0), store.depot)
         assert route.length == store.distance((12, 0), store.depot)
+
+
+# ------------------------------------------------------------------ facings
+def test_resolve_pick_list_picks_each_sku_at_the_facing_of_the_shortest_walk():
+    import numpy as np
+
+    from darkstore_sim.layout import Layout, LayoutError, SkuInfo
+    from darkstore_sim.routers import resolve_pick_list
+
+    store = Store.standard()
+    rng = np.random.default_rng(4)
+    for trial in range(15):
+        slots = [int(j) for j in rng.choice(len(store.slots), 8, replace=False)]
+        # SKUs 0..3, SKU k in slots[k]; SKUs 0 and 1 get a second facing
+        assignment = {slots[k]: SkuInfo(k) for k in range(4)}
+        assignment[slots[4]] = SkuInfo(0)
+        assignment[slots[5]] = SkuInfo(1)
+        layout = Layout(store, assignment)
+        skus = [0, 1, 2, 3]
+        plan = resolve_pick_list(layout, skus, store.depot, store.depot)
+        # brute force over which facing serves SKUs 0 and 1
+        best = min(optimal_length(store, [store.slots[a].faces, store.slots[b].faces,
+                                          store.slots[slots[2]].faces,
+                                          store.slots[slots[3]].faces], store.depot, store.depot)
+                   for a in (slots[0], slots[4]) for b in (slots[1], slots[5]))
+        assert plan.route.length == best, trial
+        assert plan.slots[2] == slots[2] and plan.slots[3] == slots[3]
+        assert plan.slots[0] in (slots[0], slots[4]) and plan.slots[1] in (slots[1], slots[5])
+        for i, face in zip(plan.route.visit_order, plan.route.faces):
+            assert face in store.slots[plan.slots[i]].faces
+        # the resolved slots, as one facing each, give the same walk length
+        one = optimal_length(store, [store.slots[j].faces for j in plan.slots], store.depot,
+                             store.depot)
+        assert one == best
+    with pytest.raises(ValueError, match='twice'):
+        resolve_pick_list(layout, [0, 0], store.depot)
+    with pytest.raises(LayoutError, match='sku 9 is not stored'):
+        resolve_pick_list(layout, [9], store.depot)
+    with pytest.raises(ValueError, match='unknown router'):
+        resolve_pick_list(layout, [0], store.depot, router='teleport')
+    near = resolve_pick_list(layout, [0, 1], store.depot, router='nearest')
+    assert len(near.slots) == 2 and -1 not in near.slots

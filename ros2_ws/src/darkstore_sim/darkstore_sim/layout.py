@@ -2,11 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """``layout.json``: the versioned contract between slotting and the digital twin.
 
-Schema (version 2)::
+Schema (version 3)::
 
     {
       "schema": "darkstore.layout",   # fixed tag, rejects unrelated JSON
-      "version": 2,                   # SCHEMA_VERSION; 1 is still read, others are refused
+      "version": 3,                   # SCHEMA_VERSION; 1 and 2 are still read, others refused
       "grid": {                       # the store geometry (darkstore_sim.store)
         "rows": 13, "cols": 13,
         "cells": [".....SDS.....", ...]   # one string per row: '.' floor, '#' shelf,
@@ -16,19 +16,33 @@ Schema (version 2)::
                                       # and every 'S' cell (pick-lists end with a drop-off)
       "slots": [                      # one entry per shelf cell, in any order
         {"cell": [1, 1],              # (row, col) of the shelf cell
-         "sku": 24852,                # product id, or null for an empty slot
+         "sku": 24852,                # product id, or null for an empty slot; a SKU may
+                                      # stand in several slots (its facings), every
+                                      # entry with the same name, abc and frequency
          "name": "Banana",            # product name ('' when empty)
          "abc": "A",                  # velocity class 'A' | 'B' | 'C' ('' when empty)
          "frequency": 0.147}          # share of orders containing the SKU (0..1)
       ],
-      "method": "ilp_swap",           # what produced the assignment
+      "method": "route",              # what produced the assignment
       "objective": {...},             # free-form figures of the method (travel, gap, ...)
       "hash": "sha256 hex"            # content hash of everything above (see content_hash)
     }
 
-Version 1 is version 2 without ``stations`` and without ``'S'`` cells: its
-depot is the one station cell. It is read as it is (its hash still checks);
-:meth:`Layout.save` always writes version 2.
+Version 2 is version 3 with one slot per SKU (a SKU listed twice is an
+error). Version 1 is version 2 without ``stations`` and without ``'S'``
+cells: its depot is the one station cell. Both are read as they are (their
+hashes still check); :meth:`Layout.save` always writes version 3.
+
+Facings
+-------
+A fast mover may take several slots. :attr:`Layout.sku_slots` lists every
+slot of a SKU; :meth:`Layout.faces_of` and :meth:`Layout.pick_items` give the
+pick faces of all of them, so a router (:mod:`darkstore_sim.routers`) picks
+the SKU at the nearest face, and :func:`darkstore_sim.routers.resolve_pick_list`
+says which slot each SKU of a pick-list is picked from.
+:attr:`Layout.sku_slot` keeps one slot per SKU, the *primary* facing (the one
+nearest the depot; ties: the lower slot index), for consumers that route to a
+single slot.
 
 Load with :func:`load_layout` (validates and raises :class:`LayoutError` with the
 reason); write with :meth:`Layout.save`.
@@ -42,14 +56,17 @@ import hashlib
 import json
 import math
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 from darkstore_sim.store import Cell, Store, StoreGeometryError
 
 SCHEMA_TAG = 'darkstore.layout'
-SCHEMA_VERSION = 2
-READ_VERSIONS = (1, 2)
-"""Schema versions :func:`layout_from_dict` accepts (version 1: the depot is the one station)."""
+SCHEMA_VERSION = 3
+READ_VERSIONS = (1, 2, 3)
+"""Schema versions :func:`layout_from_dict` accepts (version 1: the depot is the one station;
+versions 1 and 2: one slot per SKU)."""
+FACINGS_VERSION = 3
+"""First schema version in which a SKU may stand in several slots."""
 ABC_CLASSES = ('A', 'B', 'C')
 
 
@@ -81,7 +98,8 @@ class Layout:
     Attributes:
         store: the geometry.
         assignment: slot index (into ``store.slots``) → :class:`SkuInfo`; slots
-            not present are empty.
+            not present are empty. A SKU may fill several slots (facings), each
+            with an equal :class:`SkuInfo`.
         method: what produced the assignment (``'ilp_swap'``, ``'abc'``, ...).
         objective: figures of that method (free-form, JSON-serialisable).
     """
@@ -96,7 +114,11 @@ class Layout:
 
     # ----------------------------------------------------------- checks
     def validate(self) -> None:
-        """Raise :class:`LayoutError` if a slot index is bad or a SKU is stored twice."""
+        """Raise :class:`LayoutError` for a bad slot index or SKU, or facings that disagree.
+
+        A SKU in several slots (facings) must carry the same name, class and
+        frequency in each.
+        """
         seen: dict[int, int] = {}
         n = len(self.store.slots)
         for idx, info in self.assignment.items():
@@ -112,26 +134,86 @@ class Layout:
                     and 0.0 <= info.frequency <= 1.0):
                 raise LayoutError(f'slot {self.store.slots[idx].cell}: frequency must be in '
                                   f'[0, 1], got {info.frequency!r}')
-            if info.sku in seen:
-                raise LayoutError(f'sku {info.sku} is stored in two slots: '
+            if info.sku in seen and self.assignment[seen[info.sku]] != info:
+                raise LayoutError(f'sku {info.sku} is stored in two slots with different '
+                                  f'name, class or frequency: '
                                   f'{self.store.slots[seen[info.sku]].cell} and '
                                   f'{self.store.slots[idx].cell}')
-            seen[info.sku] = idx
+            seen.setdefault(info.sku, idx)
 
     # ---------------------------------------------------------- lookups
     @cached_property
+    def sku_slots(self) -> dict[int, tuple[int, ...]]:
+        """SKU → every slot index holding it (its facings), ascending (computed once)."""
+        out: dict[int, list[int]] = {}
+        for idx in sorted(self.assignment):
+            out.setdefault(self.assignment[idx].sku, []).append(idx)
+        return {sku: tuple(v) for sku, v in out.items()}
+
+    @cached_property
     def sku_slot(self) -> dict[int, int]:
-        """SKU → slot index (computed once: a layout's assignment is not edited in place)."""
-        return {info.sku: idx for idx, info in self.assignment.items()}
+        """SKU → its primary slot: the facing nearest the depot (ties: the lower index).
+
+        With one slot per SKU this is that slot. Computed once: a layout's
+        assignment is not edited in place.
+        """
+        depot = self.store.slot_depot_distance
+        return {sku: min(slots, key=lambda j: (int(depot[j]), j))
+                for sku, slots in self.sku_slots.items()}
 
     @property
     def skus(self) -> list[int]:
-        """Every stored SKU, in slot order."""
-        return [self.assignment[i].sku for i in sorted(self.assignment)]
+        """Every stored SKU once, in the order of its first slot."""
+        return list(self.sku_slots)
+
+    @property
+    def has_facings(self) -> bool:
+        """Whether some SKU stands in more than one slot."""
+        return len(self.sku_slots) < len(self.assignment)
+
+    def facings(self, sku: int) -> int:
+        """Return how many slots hold ``sku`` (0 if it is not stored)."""
+        return len(self.sku_slots.get(sku, ()))
 
     def faces_of(self, sku: int) -> tuple[Cell, ...]:
-        """Return the pick faces of the slot holding ``sku``; ``KeyError`` if not stored."""
-        return self.store.slots[self.sku_slot[sku]].faces
+        """Return the pick faces of every slot holding ``sku``, each face once.
+
+        The primary facing's faces come first, then the other facings' in slot
+        order. The exact and nearest-neighbour routers given these faces pick
+        the SKU at the nearest facing; the aisle heuristics use the first face
+        inside an aisle (the primary facing's). ``KeyError`` if not stored.
+        """
+        first = self.sku_slot[sku]
+        order = (first,) + tuple(j for j in self.sku_slots[sku] if j != first)
+        return tuple(dict.fromkeys(f for j in order for f in self.store.slots[j].faces))
+
+    def pick_items(self, skus: Sequence[int]) -> list[tuple[Cell, ...]]:
+        """Return the router items of a pick-list: per SKU, the faces of all its facings.
+
+        Raises :class:`LayoutError` naming the first SKU that is not stored.
+        """
+        out = []
+        for sku in skus:
+            if sku not in self.sku_slots:
+                raise LayoutError(f'sku {sku} is not stored in this layout')
+            out.append(self.faces_of(sku))
+        return out
+
+    def slot_of_face(self, sku: int, face: Cell) -> int:
+        """Return the slot of ``sku`` picked from ``face``.
+
+        The primary facing if ``face`` serves it, else the lowest-index facing
+        that has the face. Raises :class:`LayoutError` if the SKU is not stored
+        or no facing has the face.
+        """
+        if sku not in self.sku_slots:
+            raise LayoutError(f'sku {sku} is not stored in this layout')
+        face = (int(face[0]), int(face[1]))
+        first = self.sku_slot[sku]
+        for j in (first,) + self.sku_slots[sku]:
+            if face in self.store.slots[j].faces:
+                return j
+        raise LayoutError(f'{face} is not a pick face of sku {sku}')
 
     # ------------------------------------------------------- serialise
     def to_dict(self) -> dict[str, Any]:
@@ -227,13 +309,28 @@ def _assignment(store: Store, entries: list[tuple[str, Cell, SkuInfo | None]]
     return assignment
 
 
+def _one_slot_per_sku(store: Store, assignment: dict[int, SkuInfo], version: int) -> None:
+    """Refuse a SKU in two slots below :data:`FACINGS_VERSION`."""
+    if version >= FACINGS_VERSION:
+        return
+    seen: dict[int, int] = {}
+    for idx in sorted(assignment):
+        sku = assignment[idx].sku
+        if sku in seen:
+            raise LayoutError(f'sku {sku} is stored in two slots: {store.slots[seen[sku]].cell} '
+                              f'and {store.slots[idx].cell} (several facings need layout '
+                              f'schema version {FACINGS_VERSION}, this is version {version})')
+        seen[sku] = idx
+
+
 def layout_from_dict(doc: Any, check_hash: bool = True) -> Layout:
     """Validate a ``layout.json`` document and build the :class:`Layout`.
 
     Raises :class:`LayoutError` naming the first problem found: wrong schema tag
     or version, a grid that is not a store (unreachable shelves or floor), slots
-    off the grid, not on a shelf, listed twice or missing, a SKU stored twice,
-    or a hash that does not match the content.
+    off the grid, not on a shelf, listed twice or missing, a SKU stored twice
+    (version 1 or 2) or with facings that disagree (version 3), or a hash that
+    does not match the content.
     """
     if not isinstance(doc, dict):
         raise LayoutError('layout must be a JSON object')
@@ -289,6 +386,7 @@ def layout_from_dict(doc: Any, check_hash: bool = True) -> Layout:
                                                 frequency=float(freq))
         entries.append((where, cell, info))
     assignment = _assignment(store, entries)
+    _one_slot_per_sku(store, assignment, version)
     if check_hash and 'hash' in doc and doc['hash'] != content_hash(doc):
         raise LayoutError('hash does not match the layout content (file edited or corrupt)')
     objective = doc.get('objective', {})
@@ -323,6 +421,7 @@ def layout_from_message_fields(msg: Any) -> Layout:
                 SkuInfo(int(m.sku), str(m.name), str(m.abc_class) or 'C', float(m.frequency)))
                for k, m in enumerate(msg.slots)]
     assignment = _assignment(store, entries)
+    _one_slot_per_sku(store, assignment, int(msg.schema_version))
     return Layout(store, assignment, method=str(msg.method),
                   objective={'objective': float(msg.objective)})
 

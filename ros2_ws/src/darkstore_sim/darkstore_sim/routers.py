@@ -7,6 +7,10 @@ Every router takes ``(store, items, start, return_to=None)`` and returns a
 visited and the pick face used for each. ``items`` holds, per item, the pick
 face cells of its slot (``store.slots[i].faces``); an item is picked when the
 robot stands on any one of them (the :class:`~darkstore_sim.twin.Twin` rule).
+A SKU with several facings is one item whose faces are those of all its slots
+(:meth:`darkstore_sim.layout.Layout.pick_items`): the exact and nearest-neighbour
+routers pick it at the nearest one, and :func:`resolve_pick_list` says which
+slot each SKU of a pick-list is picked from.
 With ``return_to`` set, the walk ends there after the last pick; otherwise it
 ends on the face of the last item. Walking distances and paths come from
 :class:`~darkstore_sim.store.Store` only.
@@ -65,7 +69,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import itertools
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -509,3 +513,40 @@ ROUTERS: dict[str, Router] = {
     'return': return_route,
 }
 """Router name → function ``(store, items, start, return_to=None) -> Route``."""
+
+
+@dataclass
+class PickPlan:
+    """A pick-list of SKUs resolved on a layout.
+
+    Attributes:
+        route: the walk (:class:`Route`; its ``visit_order`` indexes the pick-list).
+        slots: per SKU of the pick-list (pick-list order), the slot it is picked
+            from: with several facings, the one whose face the route uses.
+    """
+
+    route: Route
+    slots: list[int]
+
+
+def resolve_pick_list(layout: Any, skus: Sequence[int], start: Cell,
+                      return_to: Cell | None = None, router: str = 'optimal') -> PickPlan:
+    """Route a pick-list of SKUs on ``layout`` and say which facing serves each SKU.
+
+    ``layout`` is a :class:`darkstore_sim.layout.Layout`. Every SKU is one item
+    with the faces of all its slots, so the exact router (default) picks it at
+    the facing that makes the whole walk shortest. Raises ``ValueError`` for an
+    unknown router, a SKU listed twice or not stored (``LayoutError``), or a
+    start / end cell that is not walkable.
+    """
+    if router not in ROUTERS:
+        raise ValueError(f'unknown router {router!r}, expected one of {", ".join(ROUTERS)}')
+    skus = [int(s) for s in skus]
+    if len(set(skus)) != len(skus):
+        raise ValueError('a pick-list lists a SKU twice')
+    items = layout.pick_items(skus)
+    route = ROUTERS[router](layout.store, items, start, return_to)
+    slots = [-1] * len(skus)
+    for i, face in zip(route.visit_order, route.faces):
+        slots[i] = layout.slot_of_face(skus[i], face)
+    return PickPlan(route, slots)
