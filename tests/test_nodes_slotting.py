@@ -29,7 +29,7 @@ def test_late_subscriber_gets_the_latched_layout(nodes, ros_client, tmp_path):
     assert ros_client.spin_until(lambda: bool(got), timeout=20), nodes.log('slotting_node')
     layout = layout_from_msg(got[0])
     assert len(layout.store.slots) == 88 and len(layout.assignment) == 88
-    assert layout.method == 'ilp_swap'
+    assert layout.method == 'route'
     from darkstore_sim.layout import load_layout
 
     assert got[0].layout_hash == load_layout(out).hash
@@ -103,7 +103,7 @@ def test_managed_slotting_node_transitions_and_stays_responsive_while_solving(
     assert not res.success and not result.done()  # answered while the solve still runs
     assert ros_client.spin_until(result.done, timeout=120), nodes.log('slotting_node')
     assert result.result().result.success, result.result().result.message
-    assert ros_client.spin_until(lambda: got[-1].method == 'ilp_swap', timeout=20)
+    assert ros_client.spin_until(lambda: got[-1].method == 'route', timeout=20)
     assert change_state(ros_client, 'slotting_node', Transition.TRANSITION_DEACTIVATE)
     assert change_state(ros_client, 'slotting_node', Transition.TRANSITION_CLEANUP)
     assert get_state(ros_client, 'slotting_node') == 'unconfigured'

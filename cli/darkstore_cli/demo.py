@@ -64,7 +64,7 @@ def demo_main(argv: list[str]) -> int:
         print(f'[1/5] using transactions in {data} ({fmt})', flush=True)
     data = Path(data).resolve()
 
-    print('[2/5] slotting (validation, ABC, Apriori, ILP + swap)', flush=True)
+    print('[2/5] slotting (validation, ABC, Apriori, route search)', flush=True)
     from darkstore_slotting.cli import slot_main
 
     code = slot_main(['--data', str(data), '--format', fmt, '--out', str(out / 'layout.json'),

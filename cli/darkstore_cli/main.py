@@ -42,7 +42,7 @@ COMMANDS: dict[str, tuple[str, str, str]] = {
     'run': ('darkstore_cli.ros', 'run_main',
             'start one node as `ros2 run PKG EXECUTABLE [--ros-args ...]` would'),
     'slot': ('darkstore_slotting.cli', 'slot_main',
-             'mine a transaction log and write layout.json (ABC, Apriori, ILP + swap)'),
+             'mine a transaction log and write layout.json (ABC, Apriori, route search)'),
     'test': ('darkstore_cli.ros', 'test_main',
              'run the test suite (pytest) in the ROS environment'),
     'train': ('training.train', 'train_main',

@@ -81,6 +81,13 @@ def build_parser() -> argparse.ArgumentParser:
                         'SKU moves instead of slotting from scratch')
     p.add_argument('--move-budget', type=int, default=10,
                    help='most SKUs that may change slot with --current')
+    p.add_argument('--extra-faces', type=int, default=-1,
+                   help='slots that may hold extra faces of fast movers (route method): -1 = '
+                        'every slot left over by --skus; k = at most k, and without --skus '
+                        'the stock is trimmed to slots - k SKUs')
+    p.add_argument('--max-faces', type=int, default=4, help='most slots one SKU may take')
+    p.add_argument('--facing-moves', type=int, default=0,
+                   help='annealing moves of the facings phase (0 = --moves)')
     p.add_argument('--out', default='layout.json', help='layout.json to write')
     p.add_argument('--report', default=None, help='JSON report to write')
     p.add_argument('--heatmap', default=None, help='PNG heatmap to write')
@@ -104,7 +111,9 @@ def slot_main(argv: list[str] | None = None) -> int:
                             route_moves=args.moves, route_time_limit=args.route_time_limit,
                             route_sample=args.route_sample, warm_start=args.warm_start,
                             pair_weights=args.pair_weights,
-                            current_layout=args.current_layout, move_budget=args.move_budget)
+                            current_layout=args.current_layout, move_budget=args.move_budget,
+                            extra_faces=args.extra_faces, max_faces=args.max_faces,
+                            facing_moves=args.facing_moves)
     try:
         if not args.data:
             print(f'no --data given: generating {args.generate_orders} synthetic '
@@ -124,6 +133,11 @@ def slot_main(argv: list[str] | None = None) -> int:
         print(f'stock: {stock["stocked"]} of {stock["catalogue"]} SKUs fill '
               f'{stock["line_share"]:.1%} of order lines, {stock["whole_order_share"]:.1%} of '
               f'whole orders')
+        fac = report['facings']
+        if fac['extra_faces']:
+            print(f'facings: {fac["extra_faces"]} extra faces for '
+                  f'{len(fac["skus_with_extra_faces"])} SKUs; mean training route '
+                  f'{fac["route_one_face"]:.2f} with one face each -> {fac["route"]:.2f}')
         if layout.method == 'reslot':
             ex = report['result']['extra']
             per = ex['saved_per_move']

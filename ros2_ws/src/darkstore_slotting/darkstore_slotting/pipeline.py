@@ -12,8 +12,13 @@ frequency (N defaults to the number of slots), and returns the
 reports every layout's mean route on the held-out ones.
 
 ``progress(stage, share, best_objective)`` (optional) is called as the stages
-advance: ``'load'``, ``'mine'``, ``'warm_start'``, ``'anneal'`` (``best_objective``
-the best mean training route so far, ``nan`` before there is one), ``'layout'``.
+advance: ``'load'``, ``'mine'``, ``'warm_start'``, ``'anneal'``, ``'facings'`` (when
+spare slots become extra faces; ``best_objective`` the best mean training
+route so far, ``nan`` before there is one), ``'layout'``.
+
+Facings: with fewer SKUs than slots (``n_skus``, or ``extra_faces`` trimming the
+stock) the route method turns the spare slots into extra faces of the SKUs
+whose routes they shorten most; the layout lists a SKU in each of its slots.
 """
 
 from __future__ import annotations
@@ -99,6 +104,12 @@ class SlottingParams:
             their frequencies from the log) within ``move_budget`` SKU moves instead of
             slotting from scratch; the result's method is ``'reslot'``.
         move_budget: most SKUs that may change slot when re-slotting.
+        extra_faces: slots that may hold a second (or further) face of a SKU, method
+            ``'route'`` only: ``-1`` (default) every slot left over when fewer SKUs than
+            slots are stocked; ``k >= 0`` at most ``k``, and with ``n_skus`` unset the
+            stock is trimmed to ``slots - k`` SKUs to make room for them.
+        max_faces: most slots one SKU may take.
+        facing_moves: annealing moves of the facings phase (0 = ``route_moves``).
         seed: seed of the generator and the random / ABC baselines.
         abc_a: cumulative share threshold of class A.
         abc_b: cumulative share threshold of class B.
@@ -130,6 +141,9 @@ class SlottingParams:
     pair_weights: str = 'lift'
     current_layout: str | None = None
     move_budget: int = 10
+    extra_faces: int = -1
+    max_faces: int = 4
+    facing_moves: int = 0
     seed: int = 0
     abc_a: float = 0.80
     abc_b: float = 0.95
@@ -166,6 +180,16 @@ class SlottingParams:
                                 f'{", ".join(PAIR_WEIGHTS)}')
         if self.move_budget < 0:
             raise SlottingError(f'move_budget must be >= 0, got {self.move_budget}')
+        if self.extra_faces < -1:
+            raise SlottingError(f'extra_faces must be -1 (every spare slot) or >= 0, got '
+                                f'{self.extra_faces}')
+        if self.max_faces < 1:
+            raise SlottingError(f'max_faces must be >= 1, got {self.max_faces}')
+        if self.facing_moves < 0:
+            raise SlottingError(f'facing_moves must be >= 0, got {self.facing_moves}')
+        if self.extra_faces > 0 and self.method != 'route':
+            raise SlottingError(f'extra_faces needs method route (got {self.method!r}): only '
+                                f'the route search places facings')
         if self.n_skus is not None and self.n_skus < 0:
             raise SlottingError(f'n_skus must be >= 0, got {self.n_skus}')
         if self.lam < 0 or not np.isfinite(self.lam):
@@ -247,8 +271,11 @@ def run_method(data: SlottingData, ranking: pd.DataFrame, params: SlottingParams
             warm = prepare_data(data.store, data.skus, data.freq,
                                 lift_weighted_matrix(lines, data.skus, params.min_support),
                                 capacity=data.capacity)
+        spare = data.n_slots - data.n_skus
+        extra = spare if params.extra_faces < 0 else min(params.extra_faces, spare)
         return solve_route(data, route, lam=params.lam, warm_start=params.warm_start,
-                           warm_data=warm,
+                           warm_data=warm, extra_faces=extra, max_faces=params.max_faces,
+                           facing_moves=params.facing_moves or None,
                            moves=params.route_moves or None, seed=params.seed,
                            time_limit=params.route_time_limit or None, progress=progress,
                            top_k=params.top_k, ilp_time_limit=params.time_limit,
@@ -366,7 +393,13 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
         data, ranking = slotting_inputs(store, lines, None, thresholds, transactions.names(),
                                         skus=current.skus)
     else:
-        data, ranking = slotting_inputs(store, lines, params.n_skus, thresholds,
+        n_skus = params.n_skus
+        if not n_skus and params.method == 'route' and params.extra_faces > 0:
+            n_skus = len(store.slots) - params.extra_faces  # trim the stock for the facings
+            if n_skus < 1:
+                raise SlottingError(f'extra_faces {params.extra_faces} leaves no slot for '
+                                    f'a SKU: the store has {len(store.slots)} slots')
+        data, ranking = slotting_inputs(store, lines, n_skus, thresholds,
                                         transactions.names())
     times['velocity_affinity_s'] = time.perf_counter() - t0
 
@@ -382,6 +415,10 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
     times['route_objective_s'] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if current is not None:
+        if current.has_facings:
+            raise SlottingError(f'the current layout {params.current_layout} gives some SKUs '
+                                f'several facings; re-slotting with a move budget keeps one '
+                                f'slot per SKU and cannot start from it')
         result = _reslot(data, route, current, params, progress)
     else:
         result = run_method(data, ranking, params, route=route, progress=progress,
@@ -400,6 +437,9 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
     routes = {'sample_orders': route.n_orders,
               'orders_nearest_neighbour': route.n_heuristic,
               'exact_max': route.routes.exact_max,
+              'start': [list(c) for c in route.routes.start],
+              'end': [list(c) for c in route.routes.end],
+              'ends': 'a route starts at a station and ends at the nearest station',
               'train_route_mean': {k: route.mean(_positions(data, r))
                                    for k, r in everyone.items()}}
     if held is not None:
@@ -437,6 +477,13 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
         'stock': {'catalogue': int(lines['sku'].nunique()), 'stocked': data.n_skus,
                   'line_share': line_share, 'whole_order_share': order_share,
                   'scope': 'training orders'},
+        'facings': {'extra_faces': (sum(len(v) - 1 for v in result.facings.values())
+                                    if result.facings else 0),
+                    'skus_with_extra_faces': (sorted(k for k, v in result.facings.items()
+                                                     if len(v) > 1)
+                                              if result.facings else []),
+                    'route_one_face': result.extra.get('route_one_face'),
+                    'route': result.route_objective},
         'abc': {'thresholds': {'A': thresholds.a, 'B': thresholds.b},
                 'scope': 'slotted SKUs', 'counts': class_counts(ranking),
                 'ranking': [{k: (v.item() if hasattr(v, 'item') else v) for k, v in row.items()}
@@ -466,7 +513,15 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
 
 
 def _positions(data: SlottingData, result: SlottingResult) -> np.ndarray:
-    return np.array([result.sku_slot[s] for s in data.skus], dtype=np.int64)
+    """SKU index → slot (1-D), or → every facing (2-D, ``-1`` padding) with facings."""
+    if not result.facings:
+        return np.array([result.sku_slot[s] for s in data.skus], dtype=np.int64)
+    depth = max(len(v) for v in result.facings.values())
+    out = np.full((data.n_skus, depth), -1, dtype=np.int64)
+    for i, s in enumerate(data.skus):
+        slots = result.facings[s]
+        out[i, :len(slots)] = slots
+    return out
 
 
 def _reslot(data: SlottingData, route: RouteObjective, current: Layout,

@@ -199,6 +199,9 @@ class SlottingResult:
         time_swap_s: seconds in the swap search.
         time_total_s: seconds for the whole method.
         route_objective: mean training route (steps) the ``'route'`` search reached.
+        facings: SKU id → every slot it takes (ascending) when some SKU has
+            several facings; ``None`` for one slot per SKU (``sku_slot``). With
+            facings, ``sku_slot`` holds each SKU's primary facing (nearest the depot).
         extra: method-specific figures (solver details, the route search's work).
     """
 
@@ -227,13 +230,16 @@ class SlottingResult:
     time_swap_s: float = 0.0
     time_total_s: float = 0.0
     route_objective: float | None = None
+    facings: dict[int, list[int]] | None = None
     extra: dict = field(default_factory=dict)
 
     @property
     def assignment(self) -> dict[int, int]:
-        """Slot index → SKU id; :class:`SlottingError` if a slot holds several SKUs."""
+        """Slot index → SKU id (every facing); :class:`SlottingError` if a slot holds two SKUs."""
         out: dict[int, int] = {}
-        for sku, slot in self.sku_slot.items():
+        pairs = ([(sku, j) for sku, slots in self.facings.items() for j in slots]
+                 if self.facings else list(self.sku_slot.items()))
+        for sku, slot in pairs:
             if slot in out:
                 raise SlottingError(f'slot {slot} holds more than one SKU '
                                     f'({out[slot]}, {sku}); capacity > 1 has no slot → SKU map')
@@ -244,6 +250,7 @@ class SlottingResult:
         """Return the figures as JSON-serialisable data (no assignment)."""
         out = asdict(self)
         out.pop('sku_slot')
+        out.pop('facings')
         return out
 
 

@@ -26,11 +26,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 import time
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 import pandas as pd
 
+from darkstore_sim.store import Cell
 from darkstore_slotting.problem import (
     check_assignment,
     make_result,
@@ -38,7 +39,7 @@ from darkstore_slotting.problem import (
     SlottingError,
     SlottingResult,
 )
-from darkstore_slotting.routes import csr_orders, DEFAULT_EXACT_MAX, RouteLengths
+from darkstore_slotting.routes import as_facings, csr_orders, DEFAULT_EXACT_MAX, RouteLengths
 
 Progress = Callable[[str, float, float], None]
 """``progress(stage, share, best_objective)``: stage name, share done in [0, 1], best so far."""
@@ -54,19 +55,32 @@ DEFAULT_MOVES = 20_000
 class RouteObjective:
     """Mean route length over a fixed set of orders (SKU indices of one :class:`SlottingData`).
 
+    The route is the one the store's robots walk: it starts at a packing station
+    (``Store.stations``, where the fleet's robots drop the previous pick-list) and
+    ends at the nearest station (the drop-off, as the fleet twin chooses it). A
+    store whose only station is the depot gets the depot → items → depot route.
+
     Args:
         data: the slotting problem (its store and SKU list).
         orders: each order as the indices (into ``data.skus``) of its slotted SKUs.
         exact_max: orders with more slots are routed by nearest neighbour.
+        start: start cell(s) of every route (default: the store's stations).
+        end: end cell(s), the nearest is used (default: the store's stations).
     """
 
     def __init__(self, data: SlottingData, orders: list[np.ndarray],
-                 exact_max: int = DEFAULT_EXACT_MAX) -> None:
+                 exact_max: int = DEFAULT_EXACT_MAX, start: Sequence[Cell] | None = None,
+                 end: Sequence[Cell] | None = None) -> None:
         if not orders:
             raise SlottingError('the route objective needs at least one order holding a '
                                 'slotted SKU')
         self.data = data
-        self.routes = RouteLengths(data.store, exact_max=exact_max)
+        try:
+            self.routes = RouteLengths(
+                data.store, start=data.store.stations if start is None else start,
+                end=data.store.stations if end is None else end, exact_max=exact_max)
+        except ValueError as exc:
+            raise SlottingError(str(exc)) from None
         self.ptr, self.items = csr_orders(orders)
         if len(self.items) and (self.items.min() < 0 or self.items.max() >= data.n_skus):
             raise SlottingError('order holds a SKU index outside the slotting problem')
@@ -84,12 +98,15 @@ class RouteObjective:
         return int((self.sizes > self.routes.exact_max).sum())
 
     def lengths(self, slot_of: np.ndarray) -> np.ndarray:
-        """Return the route length of every order for SKU → slot ``slot_of``."""
-        return self.routes.batch(np.arange(self.n_orders), self.ptr, self.items,
-                                 np.asarray(slot_of, dtype=np.int64))
+        """Return the route length of every order for SKU → slot ``slot_of``.
+
+        ``slot_of`` is 1-D (one slot per SKU) or 2-D (each SKU's facings, ``-1``
+        padding): the route picks every SKU at its nearest face.
+        """
+        return self.routes.batch(np.arange(self.n_orders), self.ptr, self.items, slot_of)
 
     def mean(self, slot_of: np.ndarray) -> float:
-        """Return the objective: the mean route length (steps) over the orders."""
+        """Return the objective: the mean route length (steps) over the orders (1-D or 2-D)."""
         return float(self.lengths(slot_of).mean())
 
     def orders_of(self, skus: np.ndarray, changed_only: bool = False) -> np.ndarray:
@@ -310,6 +327,245 @@ def anneal(objective: RouteObjective, slot_of: np.ndarray, moves: int | None = D
                          improvements, stopped_by, time.perf_counter() - t_start, t0)
 
 
+# --------------------------------------------------------------------- facings
+DEFAULT_MAX_FACES = 4
+"""Most slots (facings) one SKU may take."""
+
+
+def primary_slots(data: SlottingData, facings: np.ndarray) -> np.ndarray:
+    """Return each SKU's *primary* facing: the one nearest the depot (ties: lower slot).
+
+    ``facings`` is SKU → slots (2-D, ``-1`` padding). This is the one slot a
+    consumer that routes to a single slot per SKU uses
+    (:attr:`darkstore_sim.layout.Layout.sku_slot` follows the same rule).
+    """
+    f = as_facings(facings)
+    key = np.where(f >= 0, data.depot_dist[np.maximum(f, 0)] * (data.n_slots + 1) + f,
+                   np.inf)
+    return f[np.arange(len(f)), np.argmin(key, axis=1)].astype(np.int64)
+
+
+@dataclass
+class FacingsOutcome:
+    """Result of :func:`anneal_facings`.
+
+    Attributes:
+        facings: SKU index → its slots, shape ``(n_skus, max_faces)``, each row
+            ascending with ``-1`` padding after the slots.
+        slot_of: each SKU's primary facing (:func:`primary_slots`).
+        objective: mean route of ``facings`` (re-scored from scratch).
+        start_objective: mean route of the starting layout (one face per SKU).
+        extra_faces: slots holding a second or further face of a SKU.
+        moves, accepted, improvements, stopped_by, time_s, t0: as :class:`AnnealOutcome`.
+    """
+
+    facings: np.ndarray
+    slot_of: np.ndarray
+    objective: float
+    start_objective: float
+    extra_faces: int
+    moves: int
+    accepted: int
+    improvements: int
+    stopped_by: str
+    time_s: float
+    t0: float
+
+    def faces_of(self, data: SlottingData) -> dict[int, list[int]]:
+        """Return SKU id → its slots (ascending)."""
+        return {data.skus[s]: [int(j) for j in row if j >= 0]
+                for s, row in enumerate(self.facings)}
+
+
+def anneal_facings(objective: RouteObjective, slot_of: np.ndarray, extra_faces: int,
+                   moves: int | None = DEFAULT_MOVES, seed: int = 0,
+                   time_limit: float | None = None, max_faces: int = DEFAULT_MAX_FACES,
+                   near: int = 12, near_share: float = 0.7, face_share: float = 0.4,
+                   cycle_share: float = 0.2, progress: Progress | None = None
+                   ) -> FacingsOutcome:
+    """Run simulated annealing on the route objective where a SKU may take several slots.
+
+    From ``slot_of`` (one slot per SKU, capacity 1), at most ``extra_faces``
+    empty slots become extra faces of SKUs (at most ``max_faces`` slots per
+    SKU); the route picks every SKU at its nearest face. Moves: a *face move*
+    gives a slot to a SKU drawn by its order lines in the sample (busy SKUs
+    more often), taking an empty slot (while the budget lasts; half of these
+    moves draw one of the empty slots) or a slot that holds another SKU's
+    extra face; a *swap* exchanges two slots' contents
+    (a face and another SKU's face, or a face and an empty slot); a *3-cycle*
+    rotates three SKUs' faces. The same temperature schedule, limits and
+    determinism as :func:`anneal`; the best layout seen is returned.
+    """
+    t_start = time.perf_counter()
+    data = objective.data
+    if data.capacity != 1:
+        raise SlottingError('several facings per SKU need slot capacity 1')
+    if extra_faces < 0:
+        raise SlottingError(f'extra_faces must be >= 0, got {extra_faces}')
+    if max_faces < 1:
+        raise SlottingError(f'max_faces must be >= 1, got {max_faces}')
+    if moves is None and time_limit is None:
+        raise SlottingError('anneal needs a move limit or a time limit')
+    if moves is not None and moves < 0:
+        raise SlottingError(f'moves must be >= 0, got {moves}')
+    if time_limit is not None and time_limit <= 0:
+        raise SlottingError(f'time limit must be positive, got {time_limit}')
+    if not (0 <= near_share <= 1 and 0 <= face_share <= 1 and 0 <= cycle_share <= 1):
+        raise SlottingError('near_share, face_share and cycle_share must be in [0, 1]')
+    base = np.asarray(slot_of, dtype=np.int64)
+    check_assignment(data, base)
+    rng = np.random.default_rng(seed)
+    n, n_slots = data.n_skus, data.n_slots
+    budget = min(int(extra_faces), n_slots - n)
+    limit_faces = n + budget
+    holder = np.full(n_slots, -1, dtype=np.int64)
+    holder[base] = np.arange(n)
+    faces: list[list[int]] = [[int(j)] for j in base]
+    pos = np.full((n, max_faces), -1, dtype=np.int64)
+    pos[:, 0] = base
+    used = n
+    k = max(1, min(near, n_slots - 1))
+    d = data.slot_dist.astype(np.float64) + np.arange(n_slots)[None, :] * 1e-9
+    np.fill_diagonal(d, np.inf)
+    near_slots = np.argsort(d, axis=1, kind='stable')[:, :k]
+    lines = objective.items                       # SKU of every sampled line
+    cur = objective.lengths(pos)
+    total = int(cur.sum())
+    start_total = total
+    best_total, best_pos = total, pos.copy()
+    n_orders = objective.n_orders
+    limit = moves if moves is not None else 1 << 62
+
+    def row(s: int) -> None:
+        f = sorted(faces[s])
+        pos[s, :] = -1
+        pos[s, :len(f)] = f
+
+    def near_or_any(j: int) -> int:
+        if rng.random() < near_share:
+            return int(near_slots[j, rng.integers(k)])
+        return int(rng.integers(n_slots))
+
+    def propose() -> list[tuple[int, int, int]] | None:
+        """Return the changes ``(sku, slot it leaves or -1, slot it takes or -1)`` or None."""
+        if budget > 0 and rng.random() < face_share and len(lines):
+            b = int(lines[rng.integers(len(lines))])
+            if len(faces[b]) >= max_faces:
+                return None
+            if used < limit_faces and rng.random() < 0.5:
+                empty = np.flatnonzero(holder < 0)
+                v = int(empty[rng.integers(len(empty))])
+            else:
+                v = near_or_any(faces[b][int(rng.integers(len(faces[b])))])
+            h = int(holder[v])
+            if h < 0:
+                return [(b, -1, v)] if used < limit_faces else None
+            if h != b and len(faces[h]) >= 2:
+                return [(h, v, -1), (b, -1, v)]
+            return None
+        a = int(rng.integers(n))
+        ua = faces[a][int(rng.integers(len(faces[a])))]
+        if n >= 3 and rng.random() < cycle_share:
+            ub = int(near_slots[ua, rng.integers(k)])
+            b = int(holder[ub])
+            if b < 0 or b == a:
+                return None
+            uc = int(near_slots[ub, rng.integers(k)])
+            c = int(holder[uc])
+            if c < 0 or c == a or c == b:
+                return None
+            return [(a, ua, ub), (b, ub, uc), (c, uc, ua)]
+        v = near_or_any(ua)
+        b = int(holder[v])
+        if v == ua or b == a:
+            return None
+        if b < 0:
+            return [(a, ua, v)]
+        return [(a, ua, v), (b, v, ua)]
+
+    def apply(changes: list[tuple[int, int, int]]) -> None:
+        nonlocal used
+        for s, old, new in changes:
+            if old >= 0:
+                faces[s].remove(old)
+                used -= 1
+            if new >= 0:
+                faces[s].append(new)
+                used += 1
+        for s, old, _ in changes:
+            if old >= 0 and holder[old] == s:
+                holder[old] = -1
+        for s, _, new in changes:
+            if new >= 0:
+                holder[new] = s
+        for s in {c[0] for c in changes}:
+            row(s)
+
+    def undo(changes: list[tuple[int, int, int]]) -> None:
+        apply([(s, new, old) for s, old, new in reversed(changes)])
+
+    def delta_of(changes: list[tuple[int, int, int]]) -> tuple[int, np.ndarray, np.ndarray]:
+        skus = sorted({c[0] for c in changes})
+        single = all(len(faces[s]) == 1 for s in skus) and all(
+            o >= 0 and w >= 0 for _, o, w in changes)
+        apply(changes)
+        single = single and all(len(faces[s]) == 1 for s in skus)
+        aff = objective.orders_of(np.asarray(skus, dtype=np.int64), changed_only=single)
+        new = objective.routes.batch(aff, objective.ptr, objective.items, pos)
+        undo(changes)
+        return int(new.sum() - cur[aff].sum()), aff, new
+
+    ups = []
+    for _ in range(min(200, max(limit, 1))):
+        prop = propose()
+        if prop is None:
+            continue
+        dd, _, _ = delta_of(prop)
+        if dd > 0:
+            ups.append(dd)
+    t0 = float(np.mean(ups)) / math.log(5.0) if ups else 1.0
+    t_end = t0 / 200.0
+    done, accepted, improvements = 0, 0, 0
+    stopped_by = 'moves'
+    step = max(1, limit // 50) if moves is not None else 500
+    while done < limit:
+        elapsed = time.perf_counter() - t_start
+        if time_limit is not None and elapsed > time_limit:
+            stopped_by = 'time'
+            break
+        share = done / limit if moves is not None else min(1.0, elapsed / time_limit)
+        if time_limit is not None and moves is not None:
+            share = max(share, min(1.0, elapsed / time_limit))
+        temp = t0 * (t_end / t0) ** share
+        done += 1
+        prop = propose()
+        if progress is not None and done % step == 0:
+            progress('facings', share, best_total / n_orders)
+        if prop is None:
+            continue
+        dd, aff, new = delta_of(prop)
+        if dd <= 0 or rng.random() < math.exp(-dd / temp):
+            apply(prop)
+            cur[aff] = new
+            total += dd
+            accepted += 1
+            if total < best_total:
+                best_total, best_pos = total, pos.copy()
+                improvements += 1
+    final = objective.mean(best_pos)
+    if abs(final * n_orders - best_total) > 1e-6:
+        raise SlottingError('route objective bookkeeping drifted: '
+                            f'{final * n_orders} != {best_total}')
+    if progress is not None:
+        progress('facings', 1.0, final)
+    width = max(1, int((best_pos >= 0).sum(axis=1).max()))
+    best_pos = np.ascontiguousarray(best_pos[:, :width])
+    return FacingsOutcome(best_pos, primary_slots(data, best_pos), final,
+                          start_total / n_orders, int((best_pos >= 0).sum()) - n, done,
+                          accepted, improvements, stopped_by, time.perf_counter() - t_start,
+                          t0)
+
+
 # ----------------------------------------------------------------------- chain
 WARM_STARTS = ('swap', 'ilp', 'frequency')
 """Starting layouts of :func:`solve_route`: pair-model swap search from the frequency
@@ -320,7 +576,8 @@ def solve_route(data: SlottingData, objective: RouteObjective, lam: float = 1.0,
                 warm_start: str = 'swap', moves: int | None = DEFAULT_MOVES, seed: int = 0,
                 time_limit: float | None = None, progress: Progress | None = None,
                 ilp_time_limit: float | None = 30.0, warm_data: SlottingData | None = None,
-                **ilp: object) -> SlottingResult:
+                extra_faces: int = 0, max_faces: int = DEFAULT_MAX_FACES,
+                facing_moves: int | None = None, **ilp: object) -> SlottingResult:
     """Warm start on the linear + pair model, then :func:`anneal` on the route objective.
 
     The warm start is a fast approximation only: the pair model's objective
@@ -331,6 +588,12 @@ def solve_route(data: SlottingData, objective: RouteObjective, lam: float = 1.0,
     :func:`~darkstore_slotting.optimizer.solve_ilp` (with ``ilp_time_limit`` as its
     HiGHS time limit) when ``warm_start='ilp'``. ``warm_data`` (same SKUs and store)
     gives the warm start other pair weights, e.g. the lift-weighted Apriori rules.
+
+    With ``extra_faces > 0`` and slots left empty (fewer SKUs than slots), a
+    second phase, :func:`anneal_facings` (``facing_moves`` moves, default
+    ``moves``), turns up to ``extra_faces`` empty slots into extra faces of the
+    SKUs whose routes they shorten most; the result's ``facings`` lists them
+    and ``route_objective`` is the route with them.
     """
     from darkstore_slotting.baselines import frequency_positions
     from darkstore_slotting.optimizer import solve_ilp
@@ -373,7 +636,21 @@ def solve_route(data: SlottingData, objective: RouteObjective, lam: float = 1.0,
                   bound=ilp_res.bound, gap=ilp_res.gap, solver_status=ilp_res.solver_status,
                   n_pairs=ilp_res.n_pairs, n_variables=ilp_res.n_variables,
                   n_constraints=ilp_res.n_constraints, time_solve_s=ilp_res.time_solve_s)
-    res = make_result(data, 'route', out.slot_of, lam, route_objective=out.objective,
+    slot_of, route_value, facings = out.slot_of, out.objective, None
+    spare = data.n_slots - data.n_skus
+    extra['extra_faces_allowed'] = min(int(extra_faces), max(spare, 0))
+    if extra_faces > 0 and spare > 0 and data.capacity == 1:
+        fm = moves if facing_moves is None else facing_moves
+        fo = anneal_facings(objective, out.slot_of, extra_faces, moves=fm, seed=seed,
+                            time_limit=time_limit, max_faces=max_faces, progress=progress)
+        slot_of, route_value, facings = fo.slot_of, fo.objective, fo.faces_of(data)
+        extra.update({'route_one_face': out.objective, 'extra_faces': fo.extra_faces,
+                      'facing_moves': fo.moves, 'facing_accepted': fo.accepted,
+                      'time_facings_s': fo.time_s,
+                      'skus_with_extra_faces': int(sum(len(v) > 1
+                                                       for v in facings.values()))})
+    res = make_result(data, 'route', slot_of, lam, route_objective=route_value,
                       extra=extra, **kw)
+    res.facings = facings
     res.time_total_s = time.perf_counter() - t0
     return res

@@ -59,7 +59,12 @@ PARAMS: dict[str, tuple[Any, str]] = {
     'rows': (13, 'store rows (standard aisle layout)'),
     'cols': (13, 'store columns'),
     'cross_aisle_every': (0, 'a cross aisle after every N shelf rows; 0 = none'),
-    'method': ('ilp_swap', 'ilp_swap, ilp, frequency, abc or random'),
+    'method': ('route', 'route (pair-model warm start, then annealing on the mean pick route '
+                        'station -> items -> station), ilp_swap, ilp, frequency, abc or random'),
+    'route_moves': (5000, 'annealing moves of the route method (the deterministic work limit)'),
+    'route_sample': (2000, 'training orders in the route objective'),
+    'extra_faces': (-1, 'slots for extra faces of fast movers: -1 = every slot left over by '
+                        'n_skus, k = at most k (the stock trimmed to slots - k when n_skus is 0)'),
     'lam': (1.0, 'weight of the pair-affinity travel term (lambda)'),
     'top_k': (30, 'affine pairs linearised in the ILP (the swap search uses all)'),
     'time_limit': (30.0, 'HiGHS time limit, seconds'),
