@@ -146,9 +146,11 @@ def test_pipeline_holdout_progress_and_determinism(tx):
 
 def test_pair_weights_choice(tx):
     kw = dict(transactions=tx, rows=7, cols=7, route_moves=200)
-    _, lift = run_pipeline(**kw)
-    _, exact = run_pipeline(pair_weights='support', **kw)
-    assert lift['params']['pair_weights'] == 'lift'
+    _, exact = run_pipeline(**kw)
+    _, lift = run_pipeline(pair_weights='lift', **kw)
+    assert exact['params']['pair_weights'] == 'support'
+    assert exact['rules_role'].startswith("the analysts' view")
+    assert lift['rules_role'].startswith("the warm start's pair term")
     assert lift['result']['extra']['route_start'] != exact['result']['extra']['route_start']
     with pytest.raises(SlottingError, match='pair weights'):
         run_pipeline(pair_weights='cosine', **kw)

@@ -69,9 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help='training orders in the route objective')
     p.add_argument('--warm-start', choices=WARM_STARTS, default='swap',
                    help='starting layout of the route search')
-    p.add_argument('--pair-weights', choices=PAIR_WEIGHTS, default='lift',
-                   help='pair term of the warm start: lift-weighted Apriori rules (measured '
-                        'better on held-out routes) or the exact supports')
+    p.add_argument('--pair-weights', choices=PAIR_WEIGHTS, default='support',
+                   help='pair term of the warm start: the exact pair supports (measured '
+                        'better on held-out routes) or the lift-weighted Apriori rules')
     p.add_argument('--no-swap', action='store_true', help='skip the swap local search')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--orders', dest='generate_orders', type=int, default=5000,

@@ -96,10 +96,12 @@ class SlottingParams:
         route_exact_max: orders up to this many slots are routed exactly (Held-Karp),
             larger ones by nearest neighbour.
         warm_start: starting layout of ``'route'``: one of ``swap``, ``ilp``, ``frequency``.
-        pair_weights: pair term of the route method's warm start: ``'lift'`` (the Apriori
-            rules' support x lift, :func:`~darkstore_slotting.affinity.lift_weighted_matrix`;
-            the default because it measured the shorter held-out routes in
-            ``bench/bench_slotting.py``) or ``'support'`` (the exact pair supports).
+        pair_weights: pair term of the route method's warm start: ``'support'`` (the
+            exact pair supports; the default: with the station → station route
+            ``bench/bench_slotting.py`` measured shorter held-out routes with them, for
+            the warm start and after the route search) or ``'lift'`` (the Apriori
+            rules' support x lift, :func:`~darkstore_slotting.affinity.lift_weighted_matrix`).
+            With ``'support'`` the mined rules are the analysts' view in the report.
         current_layout: ``layout.json`` of the store as it stands: re-slot it (same SKUs,
             their frequencies from the log) within ``move_budget`` SKU moves instead of
             slotting from scratch; the result's method is ``'reslot'``.
@@ -138,7 +140,7 @@ class SlottingParams:
     route_time_limit: float = 0.0
     route_exact_max: int = 10
     warm_start: str = 'swap'
-    pair_weights: str = 'lift'
+    pair_weights: str = 'support'
     current_layout: str | None = None
     move_budget: int = 10
     extra_faces: int = -1
@@ -489,6 +491,10 @@ def run_pipeline(params: SlottingParams | None = None, *, transactions: Transact
                 'ranking': [{k: (v.item() if hasattr(v, 'item') else v) for k, v in row.items()}
                             for row in ranking.to_dict(orient='records')]},
         'top_pairs': top_pairs,
+        'rules_role': ("the analysts' view: the optimiser uses the exact pair supports"
+                       if params.pair_weights == 'support' or params.method != 'route' else
+                       "the warm start's pair term (support x lift); the route search "
+                       "then minimises the route itself"),
         'rules': [{'antecedents': sorted(int(i) for i in r.antecedents),
                    'consequents': sorted(int(i) for i in r.consequents),
                    'support': float(r.support), 'confidence': float(r.confidence),
