@@ -7,7 +7,8 @@ Writes ``bench/results/slotting.json``.
 Quality: Instacart-format data (``--data DIR``, or generated orders with
 co-purchase bundles) is split by each user's last order (held out); every
 method slots the top-N SKUs of the training orders (N = the store's slots) and
-is scored by the mean optimal route depot → items → depot over the held-out
+is scored by the mean optimal route station → items → nearest station (the
+store's packing stations, as the fleet sim drops pick-lists there) over the held-out
 orders with at least two slotted items (exact Held-Karp,
 :mod:`darkstore_slotting.routes`, equal to ``darkstore_sim.routers.optimal_length``;
 orders above 12 slotted items by nearest neighbour, counted). The
@@ -17,6 +18,17 @@ annealing, the same work) and is scored on them: what a layout could reach
 had it known the future. Every method is reported as a ratio to it. The
 Apriori comparison runs the same route search from a warm start whose pair
 term is the lift-weighted Apriori rules instead of the exact pair supports.
+*Reachability* of the "15 % shorter than ABC" aim: the ABC baseline over
+several seeds (it is random within a class) and the clairvoyant bound with
+three times the work, i.e. how far below ABC any layout of these SKUs got.
+
+Facings: the stock trimmed to ``slots - k`` SKUs (k = ``--facing-spares``);
+the route search (``moves`` moves) is followed either by ``facing_moves``
+more moves with one face per SKU or by ``facing_moves`` moves of the facings
+phase (the k spare slots become extra faces), the same work; both are scored
+on the same held-out orders (with the trimmed stock), beside the share of
+held-out order lines and whole orders the trimmed stock fills (the full stock
+with one face each is the quality table's route search).
 
 Speed: the route method (warm start + annealing with a move limit) for 300
 and 1,000 SKUs on 30 x 30 and 42 x 42 stores; with ``--full-scale`` the mining
@@ -61,8 +73,13 @@ from darkstore_slotting.generator import generate_instacart, GeneratorConfig  # 
 from darkstore_slotting.optimizer import build_model, extract_assignment, solve_ilp, solve_model  # noqa: E402
 from darkstore_slotting.pipeline import slotting_inputs, split_last_order  # noqa: E402
 from darkstore_slotting.problem import evaluate, prepare_data, SlottingData  # noqa: E402
-from darkstore_slotting.reslot import reslot  # noqa: E402
-from darkstore_slotting.route_search import anneal, orders_for, RouteObjective  # noqa: E402
+from darkstore_slotting.reslot import reslot, stock_shares  # noqa: E402
+from darkstore_slotting.route_search import (  # noqa: E402
+    anneal,
+    anneal_facings,
+    orders_for,
+    RouteObjective,
+)
 from darkstore_slotting.swap import swap_local_search  # noqa: E402
 from darkstore_slotting.transactions import load_instacart, load_transactions, Transactions  # noqa: E402
 from darkstore_slotting.velocity import (  # noqa: E402
@@ -148,6 +165,14 @@ def quality(args: argparse.Namespace) -> dict:
     layouts['clairvoyant'], info['clairvoyant'] = _route(clair_data, clair_obj, clair_start,
                                                          args)
     bound = score.mean(layouts['clairvoyant'])
+    # reachability of "15 % shorter than ABC": ABC over seeds, the bound with 3x the work
+    abc_seeds = [score.mean(_positions(data, abc_slotting(data, abc_classes(ranking),
+                                                          seed=k, lam=lam).sku_slot))
+                 for k in range(args.abc_seeds)]
+    long_bound = anneal(clair_obj, layouts['clairvoyant'], moves=2 * args.moves,
+                        seed=args.seed + 1)
+    bound_3x = min(bound, score.mean(long_bound.slot_of))
+    line_share, order_share = stock_shares(held.lines, data.skus)
     out: dict = {
         'setup': {'data': args.data or 'generated', 'orders': tx.n_orders,
                   'products': args.products if not args.data else None, 'seed': args.seed,
@@ -159,8 +184,10 @@ def quality(args: argparse.Namespace) -> dict:
                   'moves': args.moves, 'train_sample': train_obj.n_orders,
                   'train_sample_nearest_neighbour': train_obj.n_heuristic,
                   'objective_exact_max': args.exact_max, 'min_support': args.min_support,
-                  'route': f'exact Held-Karp depot->depot for <= {EXACT_MAX} slotted items, '
-                           f'nearest neighbour above; orders with >= 2 slotted items'},
+                  'stations': [list(c) for c in store.stations],
+                  'route': f'exact Held-Karp station->nearest station for <= {EXACT_MAX} '
+                           f'slotted items, nearest neighbour above; orders with >= 2 '
+                           f'slotted items'},
         'clairvoyant_bound': bound,
     }
     for name, pos in layouts.items():
@@ -173,6 +200,20 @@ def quality(args: argparse.Namespace) -> dict:
         for b in ('random', 'abc', 'frequency', 'ilp', 'ilp_swap', 'swap')}
     out['relative_improvement']['clairvoyant_vs_abc'] = (
         (out['abc']['held_out_route_mean'] - bound) / out['abc']['held_out_route_mean'])
+    main = 'route_lift' if out['route_lift']['held_out_route_mean'] < best else 'route'
+    best_main = out[main]['held_out_route_mean']
+    abc_mean = float(np.mean(abc_seeds))
+    out['reachability'] = {
+        'aim': '>= 15 % shorter than ABC', 'default_method': main,
+        'abc_seeds': abc_seeds, 'abc_mean': abc_mean, 'abc_std': float(np.std(abc_seeds)),
+        'bound_3x_work': bound_3x,
+        'default_vs_abc_mean': (abc_mean - best_main) / abc_mean,
+        'bound_vs_abc_mean': (abc_mean - bound) / abc_mean,
+        'bound_3x_vs_abc_mean': (abc_mean - bound_3x) / abc_mean,
+        'route_for_15pct_vs_abc_mean': 0.85 * abc_mean,
+        'reachable_by_the_bound': bool(bound_3x <= 0.85 * abc_mean)}
+    out['stock'] = {'stocked': data.n_skus, 'catalogue_train': int(train.lines['sku'].nunique()),
+                    'held_out_line_share': line_share, 'held_out_whole_order_share': order_share}
     out['apriori'] = {
         'lift_weighted_route': out['route_lift']['held_out_route_mean'],
         'exact_support_route': out['route']['held_out_route_mean'],
@@ -191,6 +232,55 @@ def quality(args: argparse.Namespace) -> dict:
             'held_out_saved_per_move': ((out['abc']['held_out_route_mean'] - held_k) / r.moves
                                         if r.moves else None),
             'moves_target': r.moves_target})
+    out['time_s'] = time.perf_counter() - t0
+    return out
+
+
+def facings(args: argparse.Namespace) -> dict:
+    """Trimmed stock with extra faces against the same stock with one face per SKU."""
+    t0 = time.perf_counter()
+    tx = _load(args, args.orders, args.products)
+    train, held = split_last_order(tx)
+    store = Store.standard(args.rows, args.cols)
+    n_slots = len(store.slots)
+    out: dict = {'setup': {'store': f'{args.rows}x{args.cols} standard, {n_slots} slots',
+                           'moves': args.moves, 'facing_moves': args.facing_moves,
+                           'max_faces': args.max_faces, 'train_sample': args.sample,
+                           'pair_weights': 'support'}, 'cases': []}
+    for k in args.facing_spares:
+        n = n_slots - k
+        data, _ = slotting_inputs(store, train.lines, n, AbcThresholds(), train.names())
+        score = RouteObjective(data, [o for o in orders_for(data, held.lines, None)
+                                      if len(o) >= 2], exact_max=EXACT_MAX)
+        obj = RouteObjective(data, orders_for(data, train.lines, args.sample, args.seed),
+                             exact_max=args.exact_max)
+        warm = swap_local_search(data, frequency_positions(data), args.lam).slot_of
+        line_share, order_share = stock_shares(held.lines, data.skus)
+        case = {'skus': n, 'spare_slots': k, 'held_out_orders_scored': score.n_orders,
+                'held_out_line_share': line_share, 'held_out_whole_order_share': order_share}
+        t1 = time.perf_counter()
+        first = anneal(obj, warm, moves=args.moves, seed=args.seed)     # shared by both arms
+        t_first = time.perf_counter() - t1
+        t1 = time.perf_counter()
+        flat = anneal(obj, first.slot_of, moves=args.facing_moves, seed=args.seed + 1)
+        case['one_face'] = {'held_out_route': score.mean(flat.slot_of),
+                            'train_route': flat.objective, 'moves': first.moves + flat.moves,
+                            'time_s': t_first + time.perf_counter() - t1}
+        t1 = time.perf_counter()
+        fo = anneal_facings(obj, first.slot_of, k, moves=args.facing_moves, seed=args.seed + 1,
+                            max_faces=args.max_faces)
+        faces = (fo.facings >= 0).sum(axis=1)
+        top = np.argsort(-data.freq, kind='stable')[:10]
+        case['facings'] = {
+            'held_out_route': score.mean(fo.facings), 'train_route': fo.objective,
+            'held_out_route_primary_only': score.mean(fo.slot_of),
+            'extra_faces': fo.extra_faces, 'skus_with_extra_faces': int((faces > 1).sum()),
+            'extra_faces_on_top10_skus': int((faces[top] - 1).sum()),
+            'moves': first.moves + fo.moves, 'time_s': t_first + time.perf_counter() - t1}
+        a, b = case['one_face']['held_out_route'], case['facings']['held_out_route']
+        case['facings_shorter_by'] = (a - b) / a
+        out['cases'].append(case)
+        print(f'facings k={k}: {json.dumps(case)}', flush=True)
     out['time_s'] = time.perf_counter() - t0
     return out
 
@@ -327,6 +417,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--speed-sample', type=int, default=0,
                    help='training orders in the objective at scale (0 = all)')
     p.add_argument('--speed-exact-max', type=int, default=8)
+    p.add_argument('--abc-seeds', type=int, default=5, help='ABC baselines in reachability')
+    p.add_argument('--facing-spares', type=lambda s: [int(v) for v in s.split(',')],
+                   default=[8, 18], help='spare slots (extra faces) of the facings cases')
+    p.add_argument('--facing-moves', type=int, default=10_000,
+                   help='moves of the facings phase')
+    p.add_argument('--max-faces', type=int, default=4, help='most slots one SKU may take')
+    p.add_argument('--skip-facings', action='store_true')
     p.add_argument('--skip-quality', action='store_true')
     p.add_argument('--skip-speed', action='store_true')
     p.add_argument('--full-scale', action='store_true', help='Instacart-scale mining (heavy)')
@@ -348,6 +445,8 @@ def main(argv: list[str] | None = None) -> int:
     if not args.skip_quality:
         result['quality'] = quality(args)
         print('quality:', json.dumps(result['quality'], indent=1), flush=True)
+    if not args.skip_facings:
+        result['facings'] = facings(args)
     if not args.skip_speed:
         result['speed'] = speed(args)
     if args.full_scale:

@@ -36,9 +36,16 @@ _SLOT_LABELS = {
     'swap': 'pair-model swaps from the frequency sort, exact pair supports',
     'swap_lift': 'pair-model swaps, lift-weighted Apriori pairs',
     'route': 'route search (annealing on the route) from the exact-support swaps',
-    'route_lift': '**route search from the lift-weighted swaps (the default method)**',
+    'route_lift': 'route search from the lift-weighted swaps',
     'clairvoyant': 'clairvoyant bound (slotted with the held-out orders)',
 }
+
+
+def _ends(setup: dict) -> str:
+    """Return the route's ends as the benchmark ran it (older results: depot both ways)."""
+    if len(setup.get('stations', [])) > 1:
+        return 'station → picks → nearest station'
+    return 'depot → picks → depot'
 
 
 def slotting(d: dict) -> list[str]:
@@ -51,21 +58,23 @@ def slotting(d: dict) -> list[str]:
            f'Held-out quality: {st["orders"]:,} {st["data"]} orders, split by each user\'s '
            f'last order; every method slots the top {st["skus"]} SKUs of the '
            f'{st["train_orders"]:,} training orders ({st["store"]}); score: the mean optimal '
-           f'route depot → picks → depot over the {st["scored_orders"]:,} held-out orders '
+           f'route {_ends(st)} over the {st["scored_orders"]:,} held-out orders '
            f'with at least 2 slotted items ({st["scored_orders_nearest_neighbour"]} of them '
            f'above 12 items, routed by nearest neighbour). The route search minimises the '
            f'same route over a sample of {st["train_sample"]:,} training orders '
            f'({st["moves"]:,} moves, exact up to {st["objective_exact_max"]} items).', '',
            '| layout | mean held-out route (steps) | ratio to the clairvoyant bound |',
            '|---|---|---|']
+    ap = q['apriori']
+    main = 'route_lift' if ap['kept'] == 'lift-weighted' else 'route'
     for k in ('random', 'abc', 'frequency', 'ilp', 'ilp_swap', 'swap', 'route',
               'swap_lift', 'route_lift', 'clairvoyant'):
         if k in q:
-            out.append(f'| {_SLOT_LABELS[k]} | {q[k]["held_out_route_mean"]:.2f} | '
+            label = (f'**{_SLOT_LABELS[k]} (the default method)**' if k == main
+                     else _SLOT_LABELS[k])
+            out.append(f'| {label} | {q[k]["held_out_route_mean"]:.2f} | '
                        f'{q[k]["ratio_to_bound"]:.3f} |')
     ilp = q['ilp']
-    ap = q['apriori']
-    main = 'route_lift' if ap['kept'] == 'lift-weighted' else 'route'
     best = q[main]['held_out_route_mean']
 
     def shorter(base: str) -> str:
@@ -84,7 +93,87 @@ def slotting(d: dict) -> list[str]:
                 f'the exact pair supports (the warm start alone: '
                 f'{ap["lift_weighted_warm_start"]:.2f} against '
                 f'{ap["exact_support_warm_start"]:.2f}); kept as the default: {ap["kept"]} '
+                f'(one data set, one seed); with the exact supports the mined rules are the '
+                f"analysts' view in the report." if ap['kept'] == 'exact supports' else
+                f'{ap["exact_support_warm_start"]:.2f}); kept as the default: {ap["kept"]} '
                 f'(one data set, one seed).', '']
+    if q['ilp_swap']['held_out_route_mean'] < best:
+        gap = (best - q['ilp_swap']['held_out_route_mean']) / best
+        out += [f'ILP + pair-model swaps measured {_pct(gap)} shorter than the default here. '
+                'The default stays the route search: its work limit is a number of moves, so '
+                'it gives the same layout hash on any machine, while the ILP stops on '
+                "HiGHS's clock; and it is the method that places facings.", '']
+    rc = q.get('reachability')
+    if rc:
+        table = q['abc']['held_out_route_mean']
+        seeds = rc['abc_seeds']
+        better = sum(v < table - 1e-9 for v in seeds)
+        vs_table = (table - best) / table
+        bound_table = rel['clairvoyant_vs_abc']
+        if vs_table >= 0.15:
+            verdict = 'the aim is met.'
+        elif rc['default_vs_abc_mean'] >= 0.15:
+            verdict = ('met against the ABC mean, not against the one ABC layout of the table'
+                       + (', the best of the seeds' if better == 0 else '')
+                       + ': the 15 % aim lies inside the spread of the baseline itself.')
+        elif rc['reachable_by_the_bound'] or bound_table >= 0.15:
+            verdict = ('only a layout that knew the held-out orders gets there; from training '
+                       'orders the default method stops short of it.')
+        else:
+            verdict = ('not even the clairvoyant bound gets there: with these baskets no '
+                       'layout of these SKUs measured 15 % shorter than ABC.')
+        out += [f'Is "≥ 15 % shorter than ABC" reachable? ABC is random within a class: over '
+                f'{len(seeds)} seeds its held-out route is {rc["abc_mean"]:.2f} ± '
+                f'{rc["abc_std"]:.2f} (the table\'s ABC layout, seed 0: {table:.2f}; '
+                f'{better} of the {len(seeds)} are shorter). Against the ABC mean the default '
+                f'method is {_pct(rc["default_vs_abc_mean"])} shorter and the clairvoyant bound '
+                f'{_pct(rc["bound_vs_abc_mean"])} (with three times the annealing work '
+                f'{_pct(rc["bound_3x_vs_abc_mean"])}); against the table\'s layout '
+                f'{_pct(vs_table)} and {_pct(bound_table)}. So the aim is ' + verdict, '']
+    sk = q.get('stock')
+    if sk:
+        out += [f'Stock: the top {sk["stocked"]} SKUs by lines (of {sk["catalogue_train"]:,} '
+                f'in the training orders) fill {_pct(sk["held_out_line_share"])} of the held-out '
+                f'order lines and {_pct(sk["held_out_whole_order_share"])} of the held-out '
+                f'orders entirely.', '']
+    fc = d.get('facings')
+    if fc:
+        fs = fc['setup']
+        out += [f'Facings ({fs["store"]}): the stock trimmed to leave k slots spare; the route '
+                f'search ({fs["moves"]:,} moves) followed either by {fs["facing_moves"]:,} more '
+                f'moves with one face per SKU or by {fs["facing_moves"]:,} moves that turn the '
+                f'spare slots into extra faces (at most {fs["max_faces"]} slots per SKU); both '
+                f'scored on the same held-out orders, each SKU picked at its nearest face. The '
+                f'full stock with one face each is the route search of the first table.', '',
+                '| spare slots k | SKUs stocked | held-out lines / whole orders filled | '
+                'held-out route, one face | with extra faces | shorter by | extra faces '
+                '(SKUs; on the top 10) |', '|---|---|---|---|---|---|---|']
+        for c in fc['cases']:
+            f = c.get('facings')
+            out.append(f'| {c["spare_slots"]} | {c["skus"]} | '
+                       f'{_pct(c["held_out_line_share"])} / '
+                       f'{_pct(c["held_out_whole_order_share"])} | '
+                       f'{c["one_face"]["held_out_route"]:.2f} | '
+                       + (f'{f["held_out_route"]:.2f} | {_pct(c["facings_shorter_by"])} | '
+                          f'{f["extra_faces"]} ({f["skus_with_extra_faces"]}; '
+                          f'{f["extra_faces_on_top10_skus"]}) |' if f else '– | – | – |'))
+        full = (q.get('stock') or {}).get('held_out_line_share')
+        parts = []
+        for c in fc['cases']:
+            f = c.get('facings')
+            if not f:
+                continue
+            gain = (c['one_face']['train_route'] - f['train_route']) / c['one_face']['train_route']
+            parts.append(f'k = {c["spare_slots"]}: {_pct(c["facings_shorter_by"])} shorter '
+                         f'held-out routes (training sample {_pct(gain)})'
+                         + (f' for {100 * (full - c["held_out_line_share"]):.1f} points fewer '
+                            f'held-out lines filled than the full stock'
+                            if full is not None else ''))
+        if parts:
+            out += ['', 'A spare slot is a SKU not stocked, so facings trade fill for walking: '
+                    + '; '.join(parts) + ' (one data set, one seed). With more slots than the '
+                    'catalogue has SKUs the spare slots cost nothing.']
+        out.append('')
     rs = q.get('reslot')
     if rs:
         out += ['Weekly re-slot from the ABC layout towards the route layout (which is '
