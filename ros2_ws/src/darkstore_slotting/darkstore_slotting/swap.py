@@ -32,7 +32,7 @@ def swap_local_search(data: SlottingData, slot_of: np.ndarray, lam: float,
     Storage units (``capacity`` per slot) hold the SKUs; empty units hold
     dummies, so moving a SKU to an empty slot is a swap too. Each step applies
     the swap of largest decrease; it stops at a local optimum (no swap improves
-    by more than a relative ``1e-12``), at ``time_limit`` seconds or after
+    by more than ``1e-12`` of the current objective), at ``time_limit`` seconds or after
     ``max_iterations`` swaps. The returned objective is recomputed from
     scratch and is never above the starting one.
     """
@@ -56,7 +56,6 @@ def swap_local_search(data: SlottingData, slot_of: np.ndarray, lam: float,
     p = data.support
     start_obj = evaluate(data, slot_of, lam)[0]
     obj = start_obj
-    tol = 1e-12 * max(1.0, abs(start_obj))
 
     def rebuild() -> np.ndarray:
         return p @ dist_u[unit_of[:n], :]
@@ -82,6 +81,9 @@ def swap_local_search(data: SlottingData, slot_of: np.ndarray, lam: float,
         delta[np.arange(n), np.arange(n)] = 0.0
         k = int(np.argmin(delta))
         u, v = divmod(k, n_units)
+        # relative to the objective now, not at the start: a search restarted from
+        # this layout must see the same local optimum
+        tol = 1e-12 * max(1.0, abs(obj))
         if not delta[u, v] < -tol:
             converged = True
             break
