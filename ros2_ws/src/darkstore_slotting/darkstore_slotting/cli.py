@@ -122,7 +122,8 @@ def slot_main(argv: list[str] | None = None) -> int:
         print(_validation_text(report))
         print(_abc_text(report))
         out = layout.save(args.out)
-        print(f'layout: {out} ({len(layout.assignment)} SKUs, method {layout.method}, '
+        print(f'layout: {out} ({len(layout.sku_slots)} SKUs in {len(layout.assignment)} slots, '
+              f'method {layout.method}, '
               f'hash {layout.hash[:12]})')
         solver = report['solver']
         obj = report['objective']

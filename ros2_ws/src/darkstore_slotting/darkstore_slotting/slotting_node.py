@@ -179,7 +179,8 @@ class SlottingNode(LifecycleNode):
         self.layout_hash = msg.layout_hash
         self.pub.publish(msg)
         self.get_logger().info(f'published layout {msg.layout_hash[:12]} from {source}: '
-                               f'{len(layout.assignment)} SKUs, method {layout.method}')
+                               f'{len(layout.sku_slots)} SKUs in {len(layout.assignment)} slots, '
+                               f'method {layout.method}')
 
     def _recompute(self, data_dir: str, fmt: str, n_skus: int, progress=None
                    ) -> tuple[bool, str, float, float]:
@@ -191,7 +192,8 @@ class SlottingNode(LifecycleNode):
             return False, str(exc), 0.0, 0.0
         solver = report.get('solver', {})
         objective = float(report.get('objective', {}).get('total') or 0.0)
-        message = f'{len(self.layout.assignment)} SKUs slotted; solver {solver}'[:500]
+        message = (f'{len(self.layout.sku_slots)} SKUs slotted in {len(self.layout.assignment)} '
+                   f'slots; solver {solver}')[:500]
         return True, message, objective, float(solver.get('gap') or 0.0)
 
     def on_recompute(self, req: RecomputeLayout.Request,
@@ -230,7 +232,7 @@ class SlottingNode(LifecycleNode):
             res.success, res.message, res.layout_hash = False, str(exc), self.layout_hash
             return res
         res.success, res.layout_hash = True, self.layout_hash
-        res.message = f'{len(self.layout.assignment)} SKUs'
+        res.message = f'{len(self.layout.sku_slots)} SKUs in {len(self.layout.assignment)} slots'
         return res
 
 
