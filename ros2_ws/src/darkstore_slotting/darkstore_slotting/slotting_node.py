@@ -59,7 +59,12 @@ PARAMS: dict[str, tuple[Any, str]] = {
     'rows': (13, 'store rows (standard aisle layout)'),
     'cols': (13, 'store columns'),
     'cross_aisle_every': (0, 'a cross aisle after every N shelf rows; 0 = none'),
-    'method': ('ilp_swap', 'ilp_swap, ilp, frequency, abc or random'),
+    'method': ('route', 'route (pair-model warm start, then annealing on the mean pick route '
+                        'station -> items -> station), ilp_swap, ilp, frequency, abc or random'),
+    'route_moves': (5000, 'annealing moves of the route method (the deterministic work limit)'),
+    'route_sample': (2000, 'training orders in the route objective'),
+    'extra_faces': (-1, 'slots for extra faces of fast movers: -1 = every slot left over by '
+                        'n_skus, k = at most k (the stock trimmed to slots - k when n_skus is 0)'),
     'lam': (1.0, 'weight of the pair-affinity travel term (lambda)'),
     'top_k': (30, 'affine pairs linearised in the ILP (the swap search uses all)'),
     'time_limit': (30.0, 'HiGHS time limit, seconds'),
@@ -174,7 +179,8 @@ class SlottingNode(LifecycleNode):
         self.layout_hash = msg.layout_hash
         self.pub.publish(msg)
         self.get_logger().info(f'published layout {msg.layout_hash[:12]} from {source}: '
-                               f'{len(layout.assignment)} SKUs, method {layout.method}')
+                               f'{len(layout.sku_slots)} SKUs in {len(layout.assignment)} slots, '
+                               f'method {layout.method}')
 
     def _recompute(self, data_dir: str, fmt: str, n_skus: int, progress=None
                    ) -> tuple[bool, str, float, float]:
@@ -186,7 +192,8 @@ class SlottingNode(LifecycleNode):
             return False, str(exc), 0.0, 0.0
         solver = report.get('solver', {})
         objective = float(report.get('objective', {}).get('total') or 0.0)
-        message = f'{len(self.layout.assignment)} SKUs slotted; solver {solver}'[:500]
+        message = (f'{len(self.layout.sku_slots)} SKUs slotted in {len(self.layout.assignment)} '
+                   f'slots; solver {solver}')[:500]
         return True, message, objective, float(solver.get('gap') or 0.0)
 
     def on_recompute(self, req: RecomputeLayout.Request,
@@ -225,7 +232,7 @@ class SlottingNode(LifecycleNode):
             res.success, res.message, res.layout_hash = False, str(exc), self.layout_hash
             return res
         res.success, res.layout_hash = True, self.layout_hash
-        res.message = f'{len(self.layout.assignment)} SKUs'
+        res.message = f'{len(self.layout.sku_slots)} SKUs in {len(self.layout.assignment)} slots'
         return res
 
 
