@@ -17,10 +17,13 @@
     rows: 13                 # standard store size
     cols: 13
     cross_aisle_every: 0
-    method: ilp_swap         # ilp_swap | ilp | frequency | abc | random
+    method: route            # route | ilp_swap | ilp | frequency | abc | random
+    route_moves: 5000        # route: annealing moves (deterministic: same data, same layout)
+    route_sample: 2000       # route: training orders in the mean-route objective
+    extra_faces: -1          # slots left over by n_skus become extra faces of fast movers
     lam: 1.0                 # weight of the pair-affinity term
     top_k: 30                # pairs linearised in the ILP
-    time_limit: 20.0         # HiGHS seconds
+    time_limit: 20.0         # HiGHS seconds (ilp, ilp_swap)
     seed: 0
     generate_orders: 5000
 
