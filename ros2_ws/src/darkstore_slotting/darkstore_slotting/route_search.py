@@ -125,6 +125,35 @@ class RouteObjective:
         return orders[counts < len(parts)]
 
 
+
+def start_temperature(trial: Callable[[], float | None], limit: int) -> float:
+    """Return the annealing's starting temperature from up to 200 trial moves (not applied).
+
+    ``trial()`` proposes a move and returns its change of the objective (``None``
+    when there is none to propose). The mean uphill change is accepted with
+    probability 1/5 at the start.
+    """
+    ups = []
+    for _ in range(min(200, max(limit, 1))):
+        d = trial()
+        if d is not None and d > 0:
+            ups.append(d)
+    return float(np.mean(ups)) / math.log(5.0) if ups else 1.0
+
+
+def cooling(t0: float, done: int, limit: int, elapsed: float, moves: int | None,
+            time_limit: float | None) -> tuple[float, float]:
+    """Return ``(share of the budget used, temperature)``: geometric from t0 to t0 / 200.
+
+    The budget is ``moves`` (then ``done / limit``) or ``time_limit`` seconds; with
+    both, whichever is used up faster.
+    """
+    share = done / limit if moves is not None else min(1.0, elapsed / time_limit)
+    if time_limit is not None and moves is not None:
+        share = max(share, min(1.0, elapsed / time_limit))
+    t_end = t0 / 200.0
+    return share, t0 * (t_end / t0) ** share
+
 def orders_for(data: SlottingData, lines: pd.DataFrame, sample: int | None = DEFAULT_SAMPLE,
                seed: int = 0) -> list[np.ndarray]:
     """Return the orders of ``lines`` that hold a slotted SKU, as SKU indices of ``data``.
@@ -271,17 +300,11 @@ def anneal(objective: RouteObjective, slot_of: np.ndarray, moves: int | None = D
             pos[s] = j
         return int(new.sum() - cur[aff].sum()), aff, new
 
-    # calibrate the starting temperature on proposals that are not applied
-    ups = []
-    for _ in range(min(200, max(limit, 1))):
+    def trial() -> int | None:
         prop = propose()
-        if prop is None:
-            continue
-        d, _, _ = delta_of(prop[0], prop[1])
-        if d > 0:
-            ups.append(d)
-    t0 = float(np.mean(ups)) / math.log(5.0) if ups else 1.0
-    t_end = t0 / 200.0
+        return None if prop is None else delta_of(prop[0], prop[1])[0]
+
+    t0 = start_temperature(trial, limit)   # on proposals that are not applied
     done, accepted, improvements = 0, 0, 0
     stopped_by = 'moves'
     step = max(1, limit // 50) if moves is not None else 500
@@ -290,13 +313,7 @@ def anneal(objective: RouteObjective, slot_of: np.ndarray, moves: int | None = D
         if time_limit is not None and elapsed > time_limit:
             stopped_by = 'time'
             break
-        if moves is not None:
-            share = done / limit
-        else:
-            share = min(1.0, elapsed / time_limit)
-        if time_limit is not None and moves is not None:
-            share = max(share, min(1.0, elapsed / time_limit))
-        temp = t0 * (t_end / t0) ** share
+        share, temp = cooling(t0, done, limit, elapsed, moves, time_limit)
         done += 1
         prop = propose()
         if progress is not None and done % step == 0:
@@ -515,16 +532,11 @@ def anneal_facings(objective: RouteObjective, slot_of: np.ndarray, extra_faces: 
         undo(changes)
         return int(new.sum() - cur[aff].sum()), aff, new
 
-    ups = []
-    for _ in range(min(200, max(limit, 1))):
+    def trial() -> int | None:
         prop = propose()
-        if prop is None:
-            continue
-        dd, _, _ = delta_of(prop)
-        if dd > 0:
-            ups.append(dd)
-    t0 = float(np.mean(ups)) / math.log(5.0) if ups else 1.0
-    t_end = t0 / 200.0
+        return None if prop is None else delta_of(prop)[0]
+
+    t0 = start_temperature(trial, limit)
     done, accepted, improvements = 0, 0, 0
     stopped_by = 'moves'
     step = max(1, limit // 50) if moves is not None else 500
@@ -533,10 +545,7 @@ def anneal_facings(objective: RouteObjective, slot_of: np.ndarray, extra_faces: 
         if time_limit is not None and elapsed > time_limit:
             stopped_by = 'time'
             break
-        share = done / limit if moves is not None else min(1.0, elapsed / time_limit)
-        if time_limit is not None and moves is not None:
-            share = max(share, min(1.0, elapsed / time_limit))
-        temp = t0 * (t_end / t0) ** share
+        share, temp = cooling(t0, done, limit, elapsed, moves, time_limit)
         done += 1
         prop = propose()
         if progress is not None and done % step == 0:
