@@ -53,7 +53,8 @@ class Submission:
     """How the graph took a pick-list.
 
     ``via`` is ``execute_pick_list`` (an action goal: ``result`` awaits its final
-    status as a dict) or ``pick_list`` (published on the topic: ``result`` is None).
+    status as a dict; None when the goal's answer never came and the row follows
+    ``pick_list_status``) or ``pick_list`` (published on the topic: ``result`` is None).
     """
 
     note: str

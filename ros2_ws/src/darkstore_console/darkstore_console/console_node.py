@@ -88,6 +88,10 @@ def web_dir() -> Path:
     return (path / 'index.html').resolve().parent
 
 
+GOAL_ANSWER_S = 5.0
+"""Seconds to wait for the action server to accept or refuse a pick-list goal."""
+
+
 class ConsoleNode(Node):
     """Subscriptions, service clients and the bridge to the web server's loop."""
 
@@ -222,8 +226,19 @@ class ConsoleNode(Node):
                     'picks_total': int(fb.picks_total), 'steps': int(fb.steps),
                     'row': int(fb.row), 'col': int(fb.col)})
 
-            handle = await self._bridge(self.execute_action.send_goal_async(
-                ExecutePickList.Goal(pick_list=msg), feedback_callback=on_feedback))
+            try:
+                handle = await asyncio.wait_for(self._bridge(self.execute_action.send_goal_async(
+                    ExecutePickList.Goal(pick_list=msg), feedback_callback=on_feedback)),
+                    GOAL_ANSWER_S)
+            except asyncio.TimeoutError:
+                # DDS can deliver the goal while its answer is lost (the server's reply
+                # writer not yet matched to this client); the pick-list runs all the same
+                # and its row follows pick_list_status. Re-sending would duplicate it.
+                self.get_logger().warning(f'no answer to the {action} goal {msg.id!r} in '
+                                          f'{GOAL_ANSWER_S:.0f} s; following its status topic')
+                return Submission(f'goal sent to the {action} action, no answer in '
+                                  f'{GOAL_ANSWER_S:.0f} s: the row follows pick_list_status',
+                                  'execute_pick_list', None)
             if not handle.accepted:
                 raise BackendError(409, f'the picker refused the {action} goal')
             return Submission(f'goal accepted by the {action} action', 'execute_pick_list',
