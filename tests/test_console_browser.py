@@ -310,3 +310,36 @@ def test_replay_of_the_bag_reaches_its_last_frame(console, page):
     page.evaluate("""() => { const t = document.getElementById('timeline'); t.value = '0';
         t.dispatchEvent(new Event('input')); }""")
     assert page.evaluate('window.darkstore.replay.index') == 0
+
+
+def test_a_goal_whose_answer_never_comes_does_not_hang_the_request(console):
+    """The picker's action server is discovered but frozen (SIGSTOP): 202 after 5 s, no hang.
+
+    DDS can deliver a goal and lose its answer; the pick-list then runs all the same and
+    its row follows ``pick_list_status``.
+    """
+    import os
+    import signal
+    import time
+
+    picker = console.graph.procs['picker_node']
+    os.kill(picker.pid, signal.SIGSTOP)
+    try:
+        t0 = time.monotonic()
+        status, body = console.request('/api/pick_lists', 'operator',
+                                       {'id': 'frozen-picker', 'skus': console.skus[3:5]})
+        waited = time.monotonic() - t0
+    finally:
+        os.kill(picker.pid, signal.SIGCONT)
+    assert status == 202 and body['via'] == 'execute_pick_list', body
+    assert 'no answer in 5 s' in body['message'], body
+    assert 4.5 < waited < 20
+    deadline = time.monotonic() + 60   # the picker, running again, has the goal it received
+
+    def state_of():
+        rows = [r for r in console.get('/api/state')['lists'] if r['id'] == 'frozen-picker']
+        return rows[0]['state'] if rows else None
+
+    while time.monotonic() < deadline and state_of() != 'COMPLETED':
+        time.sleep(0.3)
+    assert state_of() == 'COMPLETED', console.log()[-2000:]
