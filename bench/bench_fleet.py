@@ -50,6 +50,7 @@ from training import ensure_workspace_path  # noqa: E402
 ensure_workspace_path()
 
 import numpy as np  # noqa: E402
+from results_io import write_result  # noqa: E402
 
 from darkstore_picker.allocation import Allocator, batching_saving  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
@@ -264,10 +265,7 @@ def main(argv: list[str] | None = None) -> int:
     print(json.dumps(result['env_speed'], indent=1), flush=True)
     result['stores'] = {name: fleet_section(name, STORES[name], args) for name in args.stores}
     result['wall_time_s'] = time.perf_counter() - started
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix('.json.tmp')
-    tmp.write_text(json.dumps(result, indent=1) + '\n')
-    tmp.replace(args.out)
+    write_result(args.out, result)
     print(f'wrote {args.out}')
     return 0
 

@@ -46,6 +46,7 @@ ensure_workspace_path()
 
 from bench_fleet import run_fleet, slotted_store, STORES  # noqa: E402
 import numpy as np  # noqa: E402
+from results_io import write_result  # noqa: E402
 
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_sim.fleet_planners import PLANNERS  # noqa: E402
@@ -193,10 +194,7 @@ def main(argv: list[str] | None = None) -> int:
     result.update(evaluate(args))
     result['shipped'] = shipped_backends(args)
     result['wall_time_s'] = time.perf_counter() - started
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix('.json.tmp')
-    tmp.write_text(json.dumps(result, indent=1) + '\n')
-    tmp.replace(args.out)
+    write_result(args.out, result)
     print(f'wrote {args.out}')
     return 0
 

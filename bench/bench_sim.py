@@ -31,6 +31,7 @@ if str(SRC) not in sys.path:
     sys.path.insert(0, str(SRC))
 
 import numpy as np  # noqa: E402
+from results_io import write_result  # noqa: E402
 
 from darkstore_sim.env import DarkStoreEnv  # noqa: E402
 from darkstore_sim.routers import optimal_length, optimal_route, ROUTERS  # noqa: E402
@@ -141,10 +142,7 @@ def main() -> None:
                                'lists': args.lists, 'pick_lists': 'uniform distinct slots'},
     }
     result['wall_time_s'] = time.perf_counter() - started
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.out.with_suffix('.json.tmp')
-    tmp.write_text(json.dumps(result, indent=1) + '\n')
-    tmp.replace(args.out)
+    write_result(args.out, result)
     print(json.dumps(result, indent=1))
 
 
