@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from rosbags.highlevel import AnyReader
 
 from darkstore_bag import bag as bagmod
 from darkstore_bag.analysis import (
@@ -24,6 +25,7 @@ from darkstore_bag.bag import (
     bag_info,
     BagWriter,
     iter_raw,
+    offered_qos,
     read_messages,
     read_with_rosbags,
     repair_bag,
@@ -427,6 +429,42 @@ def test_cut_bag_at_any_byte_never_raises(tmp_path):
         assert got == full[:len(got)]
         if size >= s1:
             assert len(got) >= 10
+
+
+def test_repair_keeps_each_topics_offered_qos_so_a_latched_topic_replays_latched(tmp_path):
+    from rosbags.interfaces import QosDurability, QosReliability
+    import yaml
+
+    latched = offered_qos(reliable=True, transient_local=True, depth=1)
+    stream = offered_qos(reliable=False, transient_local=False, depth=50)
+    evs = events()
+    writer = BagWriter(tmp_path / 'live')
+    try:
+        for topic, msgtype in TOPICS.items():
+            writer.add_topic(topic, PKG + msgtype, latched if topic == '/layout' else stream)
+        for topic, ns, msg in evs:
+            writer.write(topic, ns, serialize(msg, PKG + TOPICS[topic]))
+        writer.flush()
+        cut = cut_copy(writer, tmp_path / 'cut')
+    finally:
+        writer.close()
+    repair_bag(cut.parent)
+    meta = yaml.safe_load((cut.parent / 'metadata.yaml').read_text())
+    files = meta['rosbag2_bagfile_information']['topics_with_message_count']
+    profiles = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']
+                for t in files}
+    assert set(profiles) == set(TOPICS)
+    for topic, text in profiles.items():
+        (got,) = yaml.safe_load(text) if isinstance(text, str) else text
+        if topic == '/layout':
+            assert got['durability'] in (QosDurability.TRANSIENT_LOCAL.value, 'transient_local')
+            assert got['depth'] == 1
+        else:
+            assert got['reliability'] in (QosReliability.BEST_EFFORT.value, 'best_effort')
+            assert got['depth'] == 50
+    with AnyReader([cut.parent], default_typestore=typestore()) as reader:
+        qos = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
+    assert qos['/layout'][0].durability == QosDurability.TRANSIENT_LOCAL
 
 
 def test_repair_bag_missing_mcap(tmp_path):

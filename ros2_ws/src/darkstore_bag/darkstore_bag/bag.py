@@ -20,7 +20,7 @@ from functools import lru_cache
 from pathlib import Path
 import shutil
 import struct
-from typing import Any, Iterator
+from typing import Any, Iterator, Sequence
 
 from rosbags.highlevel import AnyReader
 from rosbags.interfaces import (
@@ -32,6 +32,7 @@ from rosbags.interfaces import (
     QosTime,
 )
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.metadata import parse_qos
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
 BAG_VERSION = 9
@@ -94,15 +95,17 @@ class BagWriter:
         self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
 
-    def add_topic(self, topic: str, msgtype: str, qos: Qos | None = None) -> None:
+    def add_topic(self, topic: str, msgtype: str,
+                  qos: Qos | Sequence[Qos] | None = None) -> None:
         """Declare a topic (type like ``darkstore_msgs/msg/PickList``) before writing to it.
 
-        ``qos`` is the publishers' profile, written to ``metadata.yaml`` for replay.
+        ``qos`` is the publishers' profile (or one per publisher), written to
+        ``metadata.yaml`` and the MCAP channel for replay.
         """
         if topic not in self.connections:
+            profiles = [] if qos is None else [qos] if isinstance(qos, Qos) else list(qos)
             self.connections[topic] = self._writer.add_connection(
-                topic, msgtype, typestore=typestore(),
-                offered_qos_profiles=[qos] if qos is not None else ())
+                topic, msgtype, typestore=typestore(), offered_qos_profiles=profiles)
             self.counts[topic] = 0
 
     def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
@@ -144,6 +147,12 @@ def iter_raw(path: str | Path) -> Iterator[tuple[str, str, int, bytes]]:
     Reads with the non-seeking MCAP reader, which needs no summary; a torn
     last chunk ends the iteration instead of raising.
     """
+    for topic, msgtype, stamp, data, _ in _iter_records(path):
+        yield topic, msgtype, stamp, data
+
+
+def _iter_records(path: str | Path) -> Iterator[tuple[str, str, int, bytes, list[Qos]]]:
+    """:func:`iter_raw` plus each message's channel QoS profiles (what rosbag2 recorded)."""
     from mcap.exceptions import McapError
     from mcap.reader import NonSeekingReader
 
@@ -157,7 +166,8 @@ def iter_raw(path: str | Path) -> Iterator[tuple[str, str, int, bytes]]:
                 return
             except (McapError, EOFError, ValueError, OSError, AssertionError, struct.error):
                 return  # the rest of the file is an incomplete chunk
-            yield channel.topic, schema.name, message.log_time, bytes(message.data)
+            qos = parse_qos(channel.metadata.get('offered_qos_profiles', ''))
+            yield channel.topic, schema.name, message.log_time, bytes(message.data), qos
 
 
 def read_messages(path: str | Path, topics: set[str] | None = None
@@ -197,7 +207,9 @@ def read_with_rosbags(path: str | Path) -> list[tuple[str, int, Any]]:
 def repair_bag(path: str | Path) -> dict[str, int]:
     """Rewrite a bag cut short (no summary, no metadata.yaml) into a complete one.
 
-    Every message up to the last complete chunk is kept; the original MCAP file
+    Every message up to the last complete chunk is kept, and so are the
+    publishers' QoS profiles of each topic (from the MCAP channels), so
+    ``ros2 bag play`` replays a latched topic latched; the original MCAP file
     is kept beside it as ``<name>.mcap.broken``. Returns the messages per topic.
     """
     path = Path(path)
@@ -208,8 +220,8 @@ def repair_bag(path: str | Path) -> dict[str, int]:
     if tmp.exists():
         shutil.rmtree(tmp)
     writer = BagWriter(tmp)
-    for topic, msgtype, stamp, data in iter_raw(broken):
-        writer.add_topic(topic, msgtype)
+    for topic, msgtype, stamp, data, qos in _iter_records(broken):
+        writer.add_topic(topic, msgtype, qos)
         writer.write(topic, stamp, data)
     writer.close()
     for item in tmp.iterdir():
