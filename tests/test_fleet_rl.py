@@ -209,3 +209,69 @@ def test_the_in_way_penalty_falls_on_the_robot_that_blocked_a_higher_priority_on
         np.testing.assert_array_equal(got, blamed)
     with pytest.raises(ValueError):
         FleetVecEnv(_envs(), in_way=-1)
+
+
+def test_the_critic_state_maps_every_robot_goal_and_this_robot():
+    from training.fleet_rl import CRITIC_MAPS, critic_state, critic_state_size
+
+    store = Store.standard()
+    twin = FleetTwin(store, 3)
+    lists = training_lists(store, 3, 3, np.random.default_rng(5))
+    for i in range(2):                       # robot 2 stays without a goal
+        twin.assign(i, [f'l{i}'], lists[i])
+    state = critic_state(twin)
+    size = store.rows * store.cols
+    assert state.shape == (3, critic_state_size(store)) == (3, len(CRITIC_MAPS) * size)
+    maps = state.reshape(3, len(CRITIC_MAPS), size)
+    for i in range(3):
+        np.testing.assert_array_equal(np.flatnonzero(maps[i, 0]), np.sort(twin.pos))
+        assert np.flatnonzero(maps[i, 3]).tolist() == [twin.pos[i]]
+        want_goal = [twin.goal[i]] if twin.goal[i] >= 0 else []
+        assert np.flatnonzero(maps[i, 4]).tolist() == want_goal
+    goals = twin.goal[twin.goal >= 0]
+    assert set(np.flatnonzero(maps[0, 1]).tolist()) == set(goals.tolist())
+    assert (maps[:, 2] == 0).all()            # nobody is picking or dropping yet
+
+
+def test_a_central_critic_sees_the_store_and_the_actor_only_its_own_view(tmp_path):
+    from sb3_contrib import MaskablePPO
+    import torch
+
+    from darkstore_picker.checkpoint import load_mlp_actor
+    from training.fleet_rl import CentralCriticPolicy, critic_state
+
+    cfg = load_config({'darkstore/Fleet-v0': {'fleets': [3], 'lists_per_env': 50,
+                                              'max_ticks': 40, 'critic': 'central'}})
+    venv = make_vec_env(cfg, seed=0)
+    local = venv.envs[0].observation_space('robot_0').shape[0]
+    assert venv.actor_obs_size == local
+    obs = venv.reset()
+    assert obs.shape == (3, local + critic_state(venv.envs[0].twin).shape[1])
+    np.testing.assert_array_equal(obs[:, local:], critic_state(venv.envs[0].twin))
+    for _ in range(40):                      # to the truncation: the terminal obs is full size
+        obs, _, done, infos = venv.step(np.full(3, WAIT))
+    assert done.all() and infos[0]['terminal_observation'].shape == (obs.shape[1],)
+    model = MaskablePPO(CentralCriticPolicy, venv, n_steps=40, batch_size=40, n_epochs=1,
+                        seed=0, device='cpu',
+                        policy_kwargs={'net_arch': [16], 'actor_obs': local,
+                                       'critic_arch': [32]})
+    model.learn(120)
+    pol = model.policy
+    t = torch.as_tensor(obs)
+    other = t.clone()
+    other[:, local:] = torch.rand_like(other[:, local:])
+    with torch.no_grad():
+        same = pol.get_distribution(t).distribution.logits
+        np.testing.assert_allclose(pol.get_distribution(other).distribution.logits, same)
+        assert not torch.allclose(pol.predict_values(t), pol.predict_values(other))
+    # the actor rebuilds from the weights alone at the actor's own input size (export, ONNX)
+    model.save(str(tmp_path / 'central.zip'))
+    actor = load_mlp_actor(tmp_path / 'central.zip', local, [16], 'tanh', 5)
+    with torch.no_grad():
+        np.testing.assert_allclose(torch.log_softmax(actor(t[:, :local]), 1), same, atol=1e-5)
+    with pytest.raises(ValueError, match='one store size'):
+        FleetVecEnv([FleetParallelEnv(n_robots=2),
+                     FleetParallelEnv(store=Store.standard(22, 31), n_robots=2)],
+                    critic='central')
+    with pytest.raises(ValueError, match='critic must be'):
+        FleetVecEnv(_envs(), critic='global')

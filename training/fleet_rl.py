@@ -21,6 +21,16 @@ blocked wait). Optional ``team``: each robot's reward becomes
 ``(1 - team) * own + team * mean over its fleet`` (cooperation: a robot that
 yields gains when the fleet gains).
 
+Critic: ``critic='local'`` (the default) is parameter-shared PPO, actor and
+critic both on the robot's own observation. ``critic='central'`` is MAPPO
+(Yu et al. 2022): each sub-env's observation is the robot's own observation
+followed by a *critic state* (:func:`critic_state`: maps of the whole store
+with every robot, every goal, the robots that cannot move, and this robot's
+cell and goal), and :class:`CentralCriticPolicy` feeds the actor only the
+first :attr:`FleetVecEnv.actor_obs_size` numbers (the robot's own view, as at
+run time) and the critic all of them. The critic exists in training only; the
+shipped actor and its ONNX file are the same shape either way.
+
 :class:`PolicyPlanner` runs an in-memory SB3 model as a fleet planner with
 the decisions of :class:`darkstore_picker.fleet_policy.FleetPolicyPlanner`
 (which runs a saved run's weights or the shipped ONNX file): the same
@@ -39,7 +49,12 @@ from training import ensure_workspace_path
 
 ensure_workspace_path()
 
+from gymnasium.spaces import Box  # noqa: E402
+from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy  # noqa: E402
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, FlattenExtractor  # noqa
 from stable_baselines3.common.vec_env import VecEnv  # noqa: E402
+import torch  # noqa: E402
+from torch import nn  # noqa: E402
 
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
@@ -61,11 +76,14 @@ class FleetVecEnv(VecEnv):
         remake: optional ``remake(e)``, called when env ``e``'s episode ends, returns the
             env of its next episode (e.g. the same robot count on another store); it
             must keep the robot count and the observation shape.
+        critic: ``'local'`` or ``'central'`` (append :func:`critic_state` to every
+            observation; every env must then be on a store of the same size).
     """
 
     def __init__(self, envs: Sequence[FleetParallelEnv], progress: float = 0.0,
                  blocked: float = 0.0, team: float = 0.0, in_way: float = 0.0,
-                 remake: Callable[[int], FleetParallelEnv] | None = None) -> None:
+                 remake: Callable[[int], FleetParallelEnv] | None = None,
+                 critic: str = 'local') -> None:
         if not envs:
             raise ValueError('FleetVecEnv needs at least one FleetParallelEnv')
         spaces = {e.observation_space(e.possible_agents[0]).shape for e in envs}
@@ -84,8 +102,21 @@ class FleetVecEnv(VecEnv):
         self.sizes = [e.n for e in self.envs]
         self.offsets = np.concatenate([[0], np.cumsum(self.sizes)]).astype(np.int64)
         first = self.envs[0]
-        super().__init__(int(self.offsets[-1]), first.observation_space(first.possible_agents[0]),
-                         first.action_space(first.possible_agents[0]))
+        if critic not in CRITICS:
+            raise ValueError(f'critic must be one of {CRITICS}, got {critic!r}')
+        self.critic = critic
+        local = first.observation_space(first.possible_agents[0])
+        self.actor_obs_size = int(local.shape[0])
+        space = local
+        if critic == 'central':
+            dims = {(e.store.rows, e.store.cols) for e in self.envs}
+            if len(dims) != 1:
+                raise ValueError(f'a central critic needs one store size, got {sorted(dims)}')
+            self._store_dims = dims.pop()
+            extra = critic_state_size(first.store)
+            space = Box(-1.0, 1.0, (self.actor_obs_size + extra,), np.float32)
+        act_space = first.action_space(first.possible_agents[0])
+        super().__init__(int(self.offsets[-1]), space, act_space)
         self._obs = np.zeros((self.num_envs,) + self.observation_space.shape, dtype=np.float32)
         self._masks = np.ones((self.num_envs, 5), dtype=bool)
         self._actions = np.full(self.num_envs, 4, dtype=np.int64)
@@ -97,10 +128,19 @@ class FleetVecEnv(VecEnv):
         e = int(np.searchsorted(self.offsets, i, side='right') - 1)
         return e, self.envs[e].possible_agents[i - int(self.offsets[e])]
 
+    def _full(self, env: FleetParallelEnv, obs: dict) -> np.ndarray:
+        """Return the sub-env observations ``(N, dim)`` of one parallel env."""
+        local = np.stack([obs[a] for a in env.possible_agents])
+        if self.critic == 'local':
+            return local
+        if (env.store.rows, env.store.cols) != self._store_dims:
+            raise ValueError('a central critic needs one store size; remake() changed it')
+        return np.concatenate([local, critic_state(env.twin)], axis=1)
+
     def _put(self, e: int, obs: dict, infos: dict) -> None:
         env, o = self.envs[e], int(self.offsets[e])
+        self._obs[o:o + env.n] = self._full(env, obs)
         for k, a in enumerate(env.possible_agents):
-            self._obs[o + k] = obs[a]
             self._masks[o + k] = infos[a]['action_mask'].astype(bool)
 
     def reset(self) -> np.ndarray:
@@ -152,8 +192,9 @@ class FleetVecEnv(VecEnv):
             rewards[o:o + n] = r
             done = any(truncs.values())
             if done:
-                for k, a in enumerate(env.possible_agents):
-                    infos[o + k] = {'terminal_observation': obs[a].copy(),
+                last = self._full(env, obs)
+                for k in range(n):
+                    infos[o + k] = {'terminal_observation': last[k].copy(),
                                     'TimeLimit.truncated': True}
                 if self.remake is not None:
                     env = self.envs[e] = self._remade(e)
@@ -220,6 +261,114 @@ class FleetVecEnv(VecEnv):
         return [False for _ in self._get_indices(indices)]
 
 
+CRITICS = ('local', 'central')
+#: maps of the critic state, in order (each rows x cols)
+CRITIC_MAPS = ('robot', 'goal of some robot (1/2 each, capped at 1)', 'robot that cannot move',
+               'this robot', "this robot's goal")
+
+
+def critic_state_size(store: Any) -> int:
+    """Return the length of :func:`critic_state` for a store."""
+    return len(CRITIC_MAPS) * store.rows * store.cols
+
+
+def critic_state(twin: FleetTwin) -> np.ndarray:
+    """Return each robot's critic state ``(N, len(CRITIC_MAPS) * cells)`` (training only).
+
+    The whole store as the central critic sees it (:data:`CRITIC_MAPS`): where
+    every robot stands, which cells are goals, which robots cannot move, and
+    this robot's own cell and goal. The actor never sees it.
+    """
+    n, size = twin.n, twin.store.rows * twin.store.cols
+    shared = np.zeros((3, size), dtype=np.float32)
+    shared[0, twin.pos] = 1.0
+    has = twin.goal >= 0
+    np.add.at(shared[1], twin.goal[has], 0.5)
+    np.minimum(shared[1], 1.0, out=shared[1])
+    shared[2, twin.pos[twin.frozen()]] = 1.0
+    own = np.zeros((n, 2, size), dtype=np.float32)
+    own[np.arange(n), 0, twin.pos] = 1.0
+    own[np.flatnonzero(has), 1, twin.goal[has]] = 1.0
+    return np.concatenate([np.broadcast_to(shared.ravel(), (n, 3 * size)),
+                           own.reshape(n, 2 * size)], axis=1)
+
+
+class ActorSlice(BaseFeaturesExtractor):
+    """The actor's features: the first ``stop`` numbers of the observation (its own view)."""
+
+    def __init__(self, observation_space: Box, stop: int) -> None:
+        super().__init__(observation_space, features_dim=int(stop))
+        self.stop = int(stop)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """Return the actor's part of a batch of observations."""
+        return obs[:, :self.stop]
+
+
+class _SplitMlp(nn.Module):
+    """``policy_net`` on the actor's features, ``value_net`` on the critic's (SB3's layout)."""
+
+    def __init__(self, pi_dim: int, vf_dim: int, pi_arch: Sequence[int], vf_arch: Sequence[int],
+                 activation_fn: type[nn.Module]) -> None:
+        super().__init__()
+
+        def stack(dim: int, arch: Sequence[int]) -> nn.Sequential:
+            layers: list[nn.Module] = []
+            for h in arch:
+                layers += [nn.Linear(dim, int(h)), activation_fn()]
+                dim = int(h)
+            return nn.Sequential(*layers)
+
+        self.policy_net, self.value_net = stack(pi_dim, pi_arch), stack(vf_dim, vf_arch)
+        self.latent_dim_pi = int(pi_arch[-1]) if pi_arch else pi_dim
+        self.latent_dim_vf = int(vf_arch[-1]) if vf_arch else vf_dim
+
+    def forward(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Not used: the features are not shared."""
+        raise TypeError('the central-critic policy has separate actor and critic features')
+
+    def forward_actor(self, features: torch.Tensor) -> torch.Tensor:
+        """Return the actor's latent."""
+        return self.policy_net(features)
+
+    def forward_critic(self, features: torch.Tensor) -> torch.Tensor:
+        """Return the critic's latent."""
+        return self.value_net(features)
+
+
+class CentralCriticPolicy(MaskableActorCriticPolicy):
+    """MaskablePPO's policy with the actor on the robot's view and the critic on everything.
+
+    Args:
+        actor_obs: how many leading observation numbers the actor sees
+            (:attr:`FleetVecEnv.actor_obs_size`).
+        critic_arch: hidden layers of the critic.
+        Everything else as ``MaskableActorCriticPolicy`` (``net_arch``: the actor's layers).
+    """
+
+    def __init__(self, *args: Any, actor_obs: int, critic_arch: Sequence[int] = (256, 256),
+                 **kwargs: Any) -> None:
+        self.actor_obs = int(actor_obs)
+        self.critic_arch = [int(h) for h in critic_arch]
+        kwargs.update(share_features_extractor=False, features_extractor_class=ActorSlice,
+                      features_extractor_kwargs={'stop': self.actor_obs})
+        super().__init__(*args, **kwargs)
+
+    def _build_mlp_extractor(self) -> None:
+        self.vf_features_extractor = FlattenExtractor(self.observation_space)
+        arch = self.net_arch['pi'] if isinstance(self.net_arch, dict) else self.net_arch
+        self.mlp_extractor = _SplitMlp(self.actor_obs, int(self.observation_space.shape[0]),
+                                       arch, self.critic_arch, self.activation_fn)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        for k in ('share_features_extractor', 'features_extractor_class',
+                  'features_extractor_kwargs'):
+            data.pop(k, None)
+        data.update(actor_obs=self.actor_obs, critic_arch=self.critic_arch)
+        return data
+
+
 def observe(twin: FleetTwin, env: FleetParallelEnv) -> tuple[np.ndarray, np.ndarray]:
     """Return every robot's observation and action mask for a twin (the env's own code)."""
     return env.observe_twin(twin)
@@ -243,7 +392,7 @@ class PolicyPlanner(FleetPolicyPlanner):
                  seed: int = 0, window: int = 2) -> None:
         self.model = model
         self.window = int(window)
-        self.obs_size = int(model.observation_space.shape[0])
+        self.obs_size = int(getattr(model.policy, 'actor_obs', model.observation_space.shape[0]))
         self.deterministic, self.masked, self.seed = bool(deterministic), bool(masked), int(seed)
         self.env = None
         self.decisions = 0
@@ -251,9 +400,10 @@ class PolicyPlanner(FleetPolicyPlanner):
 
     def logits(self, obs: np.ndarray) -> np.ndarray:
         """Return the policy's action logits ``(N, 5)`` for observations ``(N, dim)``."""
-        import torch
-
         with torch.no_grad():
             t = torch.as_tensor(obs, dtype=torch.float32)
+            full = int(self.model.observation_space.shape[0])
+            if full > t.shape[1]:     # a central critic's state: the actor never reads it
+                t = torch.nn.functional.pad(t, (0, full - t.shape[1]))
             dist = self.model.policy.get_distribution(t)
             return dist.distribution.logits.numpy().astype(np.float64)

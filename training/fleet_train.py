@@ -39,7 +39,7 @@ ensure_workspace_path()
 from darkstore_picker.policy import write_model_card  # noqa: E402
 from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
-from training.fleet_rl import FleetVecEnv  # noqa: E402
+from training.fleet_rl import CentralCriticPolicy, CRITICS, FleetVecEnv  # noqa: E402
 from training.splits import sample_pick_list  # noqa: E402
 
 ENV_NAME = 'darkstore/Fleet-v0'
@@ -51,6 +51,7 @@ DEFAULTS: dict[str, Any] = {
     'team': 0.0, 'in_way': 0.0,
     'lists_per_env': 4000, 'stores': ['13x13'],
     'net_arch': [128, 128], 'activation_fn': 'relu',
+    'critic': 'local', 'critic_arch': [256, 256],
 }
 
 
@@ -68,6 +69,8 @@ def load_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         raise ValueError(f'fleets must list robot counts >= 1, got {cfg["fleets"]}')
     if int(cfg['max_items']) < 1:
         raise ValueError('max_items must be >= 1')
+    if cfg['critic'] not in CRITICS:
+        raise ValueError(f"critic must be one of {CRITICS}, got {cfg['critic']!r}")
     return cfg
 
 
@@ -133,7 +136,7 @@ def make_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
     envs = [build(e) for e in range(len(fleets))]
     return FleetVecEnv(envs, progress=float(cfg['progress']), blocked=float(cfg['blocked']),
                        team=float(cfg['team']), in_way=float(cfg['in_way']),
-                       remake=build if len(pool) > 1 else None)
+                       remake=build if len(pool) > 1 else None, critic=str(cfg['critic']))
 
 
 def train(cfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:
@@ -151,9 +154,15 @@ def train(cfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:
     acts = {'relu': nn.ReLU, 'tanh': nn.Tanh}
     if cfg['activation_fn'] not in acts:
         raise ValueError(f'activation_fn must be one of {sorted(acts)}')
-    model = MaskablePPO('MlpPolicy', venv, seed=seed, device='cpu', verbose=0,
-                        policy_kwargs={'net_arch': list(cfg['net_arch']),
-                                       'activation_fn': acts[cfg['activation_fn']]},
+    policy_kwargs: dict[str, Any] = {'net_arch': list(cfg['net_arch']),
+                                     'activation_fn': acts[cfg['activation_fn']]}
+    policy: Any = 'MlpPolicy'
+    if cfg['critic'] == 'central':
+        policy = CentralCriticPolicy
+        policy_kwargs.update(actor_obs=venv.unwrapped.actor_obs_size,
+                             critic_arch=list(cfg['critic_arch']))
+    model = MaskablePPO(policy, venv, seed=seed, device='cpu', verbose=0,
+                        policy_kwargs=policy_kwargs,
                         **{k: cfg[k] for k in PPO_KEYS if k in cfg})
     t0 = time.perf_counter()
     model.learn(total_timesteps=int(cfg['n_timesteps']))
@@ -161,7 +170,7 @@ def train(cfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:
     model.save(str(run / 'model.zip'))
     card = {'seed': seed, 'timesteps': int(model.num_timesteps), 'train_wall_s': wall,
             'agents_per_step': venv.num_envs,
-            'obs_size': int(venv.observation_space.shape[0]),
+            'obs_size': int(venv.unwrapped.actor_obs_size),
             'config': {ENV_NAME: dict(cfg, seed=seed)},
             'command': 'python -m training.fleet_train ' + ' '.join(sys.argv[1:])}
     write_model_card(run / 'model.zip', 'maskable_ppo', 'fleet', int(cfg['max_items']),

@@ -14,7 +14,9 @@ darkstore/Fleet-v0:
   blocked: 0.05                 # penalty per move refused because of another robot
   in_way: 0.0                   # penalty for blocking a robot of higher priority (off: see EXPERIMENTS.md)
   team: 0.0                     # weight of the fleet's mean reward (0: each robot its own)
-  net_arch: [128, 128]          # hidden layers of actor and critic (separate nets)
+  net_arch: [128, 128]          # hidden layers of the actor (and of a local critic)
+  critic: local                 # local: critic on the robot's own view; central: MAPPO (see fleet_rl)
+  critic_arch: [256, 256]       # hidden layers of a central critic
   activation_fn: relu           # hidden activation
   learning_rate: !!float 1e-3   # Adam step size (3e-4 learned far slower in a 60k-step check)
   n_steps: 256                  # rollout ticks per sub-env (20 x 256 = 5120 agent-steps)
