@@ -54,3 +54,20 @@ def test_bundles_have_top_lift(data):
         items = set(r.antecedents) | set(r.consequents)
         assert any(items <= b for b in bundle_sets)
         assert r.lift > 2
+
+
+def test_importing_the_miner_leaves_the_process_warning_filters_alone():
+    # mlxtend sets simplefilter('always', DeprecationWarning) at import; a node that slots
+    # then printed third-party deprecation noise (lark's sre_parse) in every log.
+    import os
+    import subprocess
+    import sys
+
+    code = ('import warnings; before = list(warnings.filters); '
+            'import darkstore_slotting.affinity; '
+            'new = [f for f in warnings.filters if f not in before]; '
+            "loud = [f for f in new if f[0] in ('always', 'default', 'error') "
+            'and issubclass(DeprecationWarning, f[2])]; '
+            'assert not loud, loud')
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    subprocess.run([sys.executable, '-c', code], check=True, timeout=120, env=env)

@@ -21,11 +21,17 @@ supports are identical floats.
 from __future__ import annotations
 
 from typing import Sequence
+import warnings
 
-from mlxtend.frequent_patterns import apriori, association_rules
 import numpy as np
 import pandas as pd
 from scipy import sparse
+
+# mlxtend's fpcommon calls warnings.simplefilter('always', DeprecationWarning) at import,
+# for the whole process: every node that slots then printed lark's sre_parse warnings.
+# catch_warnings() puts the process's filters back after the import.
+with warnings.catch_warnings():
+    from mlxtend.frequent_patterns import apriori, association_rules
 
 _DENSE_APRIORI_LIMIT = 50_000_000
 """Orders x candidate pairs above which Apriori runs in mlxtend's low-memory mode."""
