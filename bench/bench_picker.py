@@ -15,6 +15,8 @@ Rows:
   (:data:`GROUPS`, ``bench/models/<stem>_s<seed>.onnx``) and their mean ± std; seed 2
   (best on validation) is the shipped ``models/ppo_picker.onnx``; it is trained for the
   paper's 200k steps, so it is also the paper-budget row;
+* ``ppo_sampled``: the same seed networks, bare, each move drawn from the policy at
+  the temperature chosen on validation (``python -m training.sweep_temperature``);
 * ``ppo_masked``: the shipped network with the shelf and revisit masks (a named
   variant), with the share of decisions the masks changed;
 * ``paper`` (3 items; it was trained for 3), ``distance_rule`` (the one-line
@@ -55,7 +57,7 @@ from training import ensure_workspace_path  # noqa: E402
 
 ensure_workspace_path()
 
-from darkstore_picker.policy import make_policy, ROUTER_POLICIES  # noqa: E402
+from darkstore_picker.policy import make_policy, ROUTER_POLICIES, SAMPLING_TEMPERATURE  # noqa: E402
 from darkstore_sim.store_families import store_set  # noqa: E402
 from training.evaluate import DEFAULT_SEED, evaluate_stores, format_table  # noqa: E402
 
@@ -67,12 +69,14 @@ FIGURES = ('success_rate', 'steps_over_optimal_mean', 'steps_over_optimal_p95',
            'collisions_per_episode')
 
 
-GROUPS = {'ppo': 'v3_200k'}
-"""Row → file stem of its seed models in ``bench/models`` (``<stem>_s<seed>.onnx``):
-``ppo`` is the shipped configuration (v3 of ``training/EXPERIMENTS.md``, trained for the
-paper's 200k steps). The v2 models in ``bench/models`` are not benchmarked on test: they
-were trained before the station cells changed the store hashes, so their training stores
-are not the current training set."""
+GROUPS = {'ppo': 'v3_200k', 'ppo_sampled': 'v3_200k'}
+"""Row (and policy name) → file stem of its seed models in ``bench/models``
+(``<stem>_s<seed>.onnx``): ``ppo`` is the shipped configuration (v3 of
+``training/EXPERIMENTS.md``, trained for the paper's 200k steps), run bare;
+``ppo_sampled`` the same three networks sampled at the temperature chosen on validation
+(:data:`darkstore_picker.policy.SAMPLING_TEMPERATURE`). The v2 models in ``bench/models``
+are not benchmarked on test: they were trained before the station cells changed the store
+hashes, so their training stores are not the current training set."""
 
 
 def seed_models(stem: str) -> dict[int, Path]:
@@ -164,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     tasks: list[tuple[str, int, str, str, Path | None]] = []
     for cond, items in CONDITIONS.items():
         for tag, models in groups.items():
-            tasks += [(cond, items, f'{tag}_s{s}', 'ppo', m) for s, m in models.items()]
+            tasks += [(cond, items, f'{tag}_s{s}', tag, m) for s, m in models.items()]
         tasks.append((cond, items, 'ppo_masked', 'ppo_masked', None))
         if items <= 3:
             tasks.append((cond, items, 'paper', 'paper', None))
@@ -208,6 +212,7 @@ def main(argv: list[str] | None = None) -> int:
         'stores': [{'name': fs.name, 'shape': list(fs.store.shape), 'depot': list(fs.store.depot),
                     'slots': len(fs.layout.skus)} for fs in stores],
         'groups': GROUPS,
+        'sampling_temperature': SAMPLING_TEMPERATURE,
         'models': {f'{tag}_s{s}': str(p.relative_to(ROOT)) for tag, models in groups.items()
                    for s, p in models.items()},
         'wall_time_s': round(time.perf_counter() - t0, 1),

@@ -243,6 +243,7 @@ def _pm(spread: dict, key: str, fmt: str, scale: float = 1.0) -> str:
 
 
 PICKER_ROWS = (('ppo', 'ppo (bare; shipped config, 200k steps = paper budget)'),
+               ('ppo_sampled', 'ppo_sampled (bare, sampled at T = {T})'),
                ('ppo_v2_500k', 'ppo v2 (bare; no previous move, 500k steps)'),
                ('ppo_masked', 'ppo_masked (variant: shelf + revisit masks)'),
                ('paper', 'paper'), ('distance_rule', 'distance rule (no learning)'),
@@ -273,6 +274,7 @@ def picker(d: dict) -> list[str]:
             r = rows.get(key)
             if not r:
                 continue
+            name = name.format(T=d.get('sampling_temperature', '?'))
             if 'seeds' in r:
                 lat = statistics.median([rows[f'{key}_s{i}']['decision_latency_ms_median']
                                  for i in range(3) if f'{key}_s{i}' in rows])

@@ -169,3 +169,42 @@ def test_the_masked_variant_counts_every_override():
     assert masked['collisions_per_episode'] == 0.0  # the shelf mask never lets one through
     card = load_model_card(MODELS / 'ppo_picker.onnx')
     assert card.observation in ('ranked', 'ranked_prev') and card.max_items == 10
+
+
+def _moves(policy, fs, slots, n=40):
+    """Drive ``policy`` from the depot for ``n`` moves (picking when on a target); the moves."""
+    policy.start(fs.store, fs.store.depot, slots)
+    cell, left, out = fs.store.depot, list(slots), []
+    for _ in range(n):
+        if not left:
+            break
+        d = policy.act(cell, left)
+        out.append(int(d))
+        cell, _ = fs.store.step(cell, d)
+        left = [s for s in left if cell not in fs.store.slots[s].faces]
+    return out
+
+
+def test_the_sampled_policy_is_the_bare_network_with_a_seeded_draw():
+    from darkstore_picker.policy import SAMPLING_TEMPERATURE
+
+    fs = store_set('validation')[2]
+    slots = [fs.layout.sku_slot[s] for s in pick_lists(fs.layout, 6, 1, 9, split='validation')[0]]
+    sampled = make_policy('ppo_sampled')
+    assert sampled.temperature == SAMPLING_TEMPERATURE > 0 and not sampled.masked
+    a = _moves(make_policy('ppo_sampled', seed=4), fs, slots)
+    assert a == _moves(make_policy('ppo_sampled', seed=4), fs, slots)   # reproducible
+    runs = {tuple(_moves(make_policy('ppo_sampled', temperature=5.0, seed=s), fs, slots))
+            for s in range(6)}
+    assert len(runs) > 1                                                  # and it does draw
+    # a vanishing temperature is the most probable move: the bare policy
+    assert _moves(make_policy('ppo_sampled', temperature=1e-9), fs, slots) == \
+        _moves(make_policy('ppo'), fs, slots)
+    for bad in (-0.1, float('nan'), float('inf')):
+        with pytest.raises(PolicyError, match='temperature'):
+            make_policy('ppo_sampled', temperature=bad)
+    with pytest.raises(PolicyError, match='ppo_sampled only'):
+        make_policy('ppo', temperature=0.5)
+    from training.evaluate import eval_main
+
+    assert eval_main(['--policy', 'ppo', '--temperature', '0.5', '--episodes', '1']) == 2

@@ -409,6 +409,11 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
                              'masks')
     parser.add_argument('--model', help='.onnx (onnxruntime) or SB3 .zip (torch) for a learned '
                                         'policy (default: its shipped file)')
+    parser.add_argument('--temperature', type=float,
+                        help='sampling temperature of ppo_sampled (default: the validated one, '
+                             'darkstore_picker.policy.SAMPLING_TEMPERATURE)')
+    parser.add_argument('--sample-seed', type=int, default=0,
+                        help='seed of the draw of ppo_sampled')
     parser.add_argument('--items', type=int, default=3, help='items per pick-list (max)')
     parser.add_argument('--episodes', type=int, default=1000,
                         help='pick-lists per store')
@@ -437,7 +442,11 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
                 return 2
             if n not in names:
                 names.append(n)
-    if args.model and 'paper' in names and len(set(names) & {'ppo', 'ppo_masked'}):
+    if args.temperature is not None and 'ppo_sampled' not in names:
+        sys.stderr.write('darkstore eval: --temperature applies to ppo_sampled\n')
+        return 2
+    if args.model and 'paper' in names and len(set(names) & {'ppo', 'ppo_sampled',
+                                                             'ppo_masked'}):
         sys.stderr.write('darkstore eval: --model applies to one network (ppo and ppo_masked '
                          'share it; paper is another)\n')
         return 2
@@ -453,6 +462,9 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
                       if args.orders else None)
         results = []
         for n in names:
+            policy = None
+            if n == 'ppo_sampled':
+                policy = make_policy(n, args.model, args.temperature, args.sample_seed)
             if args.max_steps is not None:
                 raise_cap = int(args.max_steps)
                 per = [evaluate(n, model_path=args.model if n in LEARNED_POLICIES else None,
@@ -460,7 +472,8 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
                                 seed=args.seed + 7919 * k, mode=args.mode,
                                 orders=orders_for(fs.layout) if orders_for else None,
                                 layout=fs.layout, max_steps=raise_cap, split=args.split,
-                                keep_ratios=True) for k, fs in enumerate(stores)]
+                                keep_ratios=True, policy=policy)
+                       for k, fs in enumerate(stores)]
                 for r, fs in zip(per, stores):
                     r['store'] = fs.name
                 results.append(pool(per))
@@ -468,7 +481,7 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
                 results.append(evaluate_stores(
                     n, stores, args.items, args.episodes, seed=args.seed, split=args.split,
                     model_path=args.model if n in LEARNED_POLICIES else None,
-                    orders_for=orders_for, mode=args.mode))
+                    orders_for=orders_for, mode=args.mode, policy=policy))
     except (ValueError, OSError) as exc:  # PolicyError is a ValueError
         sys.stderr.write(f'darkstore eval: {exc}\n')
         return 2

@@ -31,7 +31,8 @@ def generate_launch_description() -> LaunchDescription:
                               default_value=os.path.join(share, 'config', 'darkstore.yaml'),
                               description='parameter file of every node'),
         DeclareLaunchArgument('policy', default_value='ppo',
-                              description='picker policy: ppo or a router name'),
+                              description='picker policy: ppo, ppo_sampled, ppo_masked, '
+                                          'distance_rule or a router name'),
         DeclareLaunchArgument('layout_file', default_value='',
                               description="ready layout.json for the slotting node ('' = slot)"),
         DeclareLaunchArgument('record', default_value='true',

@@ -62,8 +62,10 @@ class PickerNode(LifecycleNode):
         super().__init__('picker_node')
         p = self.declare_parameter
         p('policy', 'ppo', live(
-            "'ppo' (the learned policy) or a router: optimal, nearest, sshape, largest_gap, "
-            'return; a change applies from the next pick-list'))
+            "'ppo' (the learned policy, most probable move), 'ppo_sampled' (the same network "
+            "sampled at its validated temperature, seeded), 'ppo_masked' (with shelf and "
+            "revisit masks), 'distance_rule', or a router: optimal, nearest, sshape, "
+            'largest_gap, return; a change applies from the next pick-list'))
         p('model_path', '', live(
             "PPO policy: .onnx (or a training .zip) with its .json card; '' = the shipped "
             'ppo_picker.onnx'))

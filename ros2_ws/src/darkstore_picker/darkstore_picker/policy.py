@@ -10,10 +10,14 @@ all drive policies through this interface. ROS-free.
 Learned policies (:data:`LEARNED_POLICIES`)
 --------------------------------------------
 ``'ppo'`` is the **bare** policy: the network's most probable move, nothing
-else. ``'ppo_masked'`` is a named variant with two inference-time rules: moves
-into shelves are masked, and so are moves back into a cell visited since the
-last pick; :attr:`LearnedPolicy.shelf_overrides` and
-:attr:`LearnedPolicy.revisit_overrides` count the decisions each rule changed.
+else. ``'ppo_sampled'`` is the same bare network *sampled* (softmax of the logits
+at :data:`SAMPLING_TEMPERATURE`, chosen on validation, with a seeded draw): no
+rule, only the policy's own randomness, which is how PPO trained it; it breaks
+the 2-cycles a deterministic memoryless policy can fall into. ``'ppo_masked'``
+is a named variant with two inference-time rules: moves into shelves are masked,
+and so are moves back into a cell visited since the last pick;
+:attr:`LearnedPolicy.shelf_overrides` and :attr:`LearnedPolicy.revisit_overrides`
+count the decisions each rule changed.
 ``'paper'`` is the reference paper's configuration, run bare.
 
 Baselines
@@ -55,10 +59,16 @@ from darkstore_sim.store import Cell, Direction, MOVE_DIRECTIONS, Store
 ROUTER_POLICIES = tuple(sorted(ROUTERS))
 """Names of the router baselines a picker can run instead of the learned policy."""
 
-LEARNED_POLICIES = ('ppo', 'ppo_masked', 'paper')
-"""Learned policies: ``'ppo'`` (the bare shipped policy), ``'ppo_masked'`` (the same
-network with the shelf and revisit masks, a named variant) and ``'paper'`` (the
-reference paper's observation and hyperparameters, run bare)."""
+LEARNED_POLICIES = ('ppo', 'ppo_sampled', 'ppo_masked', 'paper')
+"""Learned policies: ``'ppo'`` (the bare shipped policy, most probable move),
+``'ppo_sampled'`` (the bare policy sampled at :data:`SAMPLING_TEMPERATURE`),
+``'ppo_masked'`` (the same network with the shelf and revisit masks, a named variant)
+and ``'paper'`` (the reference paper's observation and hyperparameters, run bare)."""
+
+SAMPLING_TEMPERATURE = 0.5
+"""Temperature of ``'ppo_sampled'`` (logits / T): chosen on the validation stores and
+lists over the three shipped-configuration seeds (training/EXPERIMENTS.md,
+"Sampling the single-robot policy"); never on test."""
 
 BASELINE_POLICIES = ('distance_rule',)
 """Rule baselines that use the ranked observation but no learning."""
@@ -317,10 +327,19 @@ class LearnedPolicy:
         masked: apply the shelf and revisit masks (the ``'ppo_masked'`` variant);
             ``False`` is the bare policy.
         name: the policy's name in tables and logs.
+        temperature: 0 takes the most probable move; above 0 the move is drawn from
+            ``softmax(logits / temperature)`` (a Gumbel draw from a generator seeded
+            with ``seed``, one stream over every pick-list of this object).
+        seed: seeds the draw.
     """
 
     def __init__(self, model_path: str | Path | None = None, masked: bool = False,
-                 name: str = 'ppo') -> None:
+                 name: str = 'ppo', temperature: float = 0.0, seed: int = 0) -> None:
+        if not np.isfinite(temperature) or temperature < 0:
+            raise PolicyError(f'temperature must be a finite number >= 0, got {temperature}')
+        self.temperature = float(temperature)
+        self.seed = int(seed)
+        self._rng = np.random.default_rng(self.seed)
         self.card = load_model_card(model_path or shipped_model_path())
         self.backend = self.card.backend
         self._actor = (_OnnxActor(self.card.path) if self.backend == 'onnx'
@@ -368,7 +387,10 @@ class LearnedPolicy:
         return self._actor.logits(obs)
 
     def act(self, cell: Cell, remaining_slots: Sequence[int]) -> Direction:
-        """Return the network's most probable move; with ``masked``, the best allowed one."""
+        """Return the network's move (most probable, or drawn at ``temperature``).
+
+        With ``masked``, the best allowed one.
+        """
         if self.store is None:
             raise PolicyError('call start() before act()')
         remaining = set(remaining_slots)
@@ -376,7 +398,10 @@ class LearnedPolicy:
             self._visited = {cell}
             self._remaining_count = len(remaining)
         self._visited.add(cell)
-        logits = self.logits(self.observe(cell, remaining_slots))
+        logits = np.asarray(self.logits(self.observe(cell, remaining_slots)),
+                            dtype=np.float64).reshape(-1)
+        if self.temperature > 0:
+            logits = logits / self.temperature + self._rng.gumbel(size=logits.shape)
         best = int(np.argmax(logits))
         self.decisions += 1
         if not self.masked:
@@ -424,14 +449,22 @@ class DistanceRulePolicy:
         return MOVE_DIRECTIONS[int(np.argmax(obs[6:10]))]
 
 
-def make_policy(name: str, model_path: str | Path | None = None) -> Policy:
-    """Build a policy by name: learned (``ppo``, ``ppo_masked``, ``paper``), rule or router.
+def make_policy(name: str, model_path: str | Path | None = None,
+                temperature: float | None = None, seed: int = 0) -> Policy:
+    """Build a policy by name: learned (:data:`LEARNED_POLICIES`), rule or router.
 
     ``model_path`` (learned policies only): an ``.onnx`` file (onnxruntime) or
-    an SB3 ``.zip`` (torch); default the shipped ONNX file.
+    an SB3 ``.zip`` (torch); default the shipped ONNX file. ``temperature`` and
+    ``seed`` (``ppo_sampled`` only): default :data:`SAMPLING_TEMPERATURE` and 0.
     """
+    if temperature is not None and name != 'ppo_sampled':
+        raise PolicyError(f'a temperature applies to ppo_sampled only, not {name!r}')
     if name == 'paper':
         return LearnedPolicy(model_path or shipped_model_path(PAPER_BASENAME), name=name)
+    if name == 'ppo_sampled':
+        return LearnedPolicy(model_path or None, name=name, seed=seed,
+                             temperature=SAMPLING_TEMPERATURE if temperature is None
+                             else temperature)
     if name in LEARNED_POLICIES:
         return LearnedPolicy(model_path or None, masked=name == 'ppo_masked', name=name)
     if name in BASELINE_POLICIES:

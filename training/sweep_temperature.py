@@ -1,0 +1,82 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Choose the sampling temperature of ``ppo_sampled`` on validation (never on test).
+
+Every seed model of the shipped configuration (``bench/models/v3_200k_s<seed>.onnx``) is
+sampled at each temperature on the validation stores and validation pick-lists, 3 and
+10 items; the figures go to a JSON file and a table. The rule that picks the
+temperature: no collision on any seed, then the lowest mean steps / optimal at 10 items.
+Run: ``python -m training.sweep_temperature [--temperatures 0.2 0.3 0.5 0.7] [--episodes 50]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+import sys
+
+import numpy as np
+
+from training import ensure_workspace_path, ROOT
+
+ensure_workspace_path()
+
+from darkstore_picker.policy import make_policy  # noqa: E402
+from training.evaluate import evaluate_stores, resolve_stores  # noqa: E402
+
+MODELS = ROOT / 'bench' / 'models'
+
+
+def sweep(temperatures: list[float], episodes: int, seeds: list[int]) -> dict:
+    """Return ``{T: {items: [per-seed figures]}}`` and the chosen temperature."""
+    stores = resolve_stores('validation')
+    out: dict = {}
+    for t in temperatures:
+        for items in (3, 10):
+            for s in seeds:
+                pol = make_policy('ppo_sampled', MODELS / f'v3_200k_s{s}.onnx', t, 0)
+                r = evaluate_stores('ppo_sampled', stores, items, episodes, split='validation',
+                                    policy=pol)
+                row = {k: r[k] for k in ('success_rate', 'steps_over_optimal_mean',
+                                         'collisions_per_episode')}
+                out.setdefault(str(t), {}).setdefault(str(items), []).append(dict(row, seed=s))
+                print(t, items, s, row, flush=True)
+    ok = [t for t in out if all(r['collisions_per_episode'] == 0
+                                for rows in out[t].values() for r in rows)]
+    pick = min(ok or out, key=lambda t: np.mean([r['steps_over_optimal_mean']
+                                                 for r in out[t]['10']]))
+    return {'figures': out, 'chosen': float(pick), 'rule': __doc__.split('The rule')[1].split(
+        '.\n')[0].strip()}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the sweep; print the table; write the JSON."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument('--temperatures', type=float, nargs='+', default=[0.2, 0.3, 0.5, 0.7])
+    p.add_argument('--episodes', type=int, default=50, help='validation lists per store')
+    p.add_argument('--seeds', type=int, nargs='+', default=[0, 1, 2])
+    p.add_argument('--out', type=Path, default=ROOT / 'runs' / 'temperature_sweep.json')
+    args = p.parse_args(argv)
+    res = sweep(args.temperatures, args.episodes, args.seeds)
+    print('| T | 3 items: success, steps/opt, coll/ep | 10 items: success, steps/opt, coll/ep |')
+    print('|---|---|---|')
+    for t, by in res['figures'].items():
+        cells = []
+        for items in ('3', '10'):
+            rows = by[items]
+            m = {k: (np.mean([r[k] for r in rows]), np.std([r[k] for r in rows]))
+                 for k in ('success_rate', 'steps_over_optimal_mean', 'collisions_per_episode')}
+            cells.append(f'{100 * m["success_rate"][0]:.2f} ± {100 * m["success_rate"][1]:.2f} %, '
+                         f'{m["steps_over_optimal_mean"][0]:.4f} ± '
+                         f'{m["steps_over_optimal_mean"][1]:.4f}, '
+                         f'{m["collisions_per_episode"][0]:.4f}')
+        print(f'| {t} | {cells[0]} | {cells[1]} |')
+    print(f'chosen: {res["chosen"]}')
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(res, indent=2) + '\n')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
