@@ -93,3 +93,74 @@ def test_a_training_run_writes_a_card_and_exports_to_an_equal_onnx_policy(tmp_pa
     obs = fleet_observations(onnx.window, 2000)
     np.testing.assert_allclose(onnx.logits(obs), FleetPolicyPlanner(
         run / 'model.zip', deterministic=True).logits(obs), atol=1e-4)
+
+
+def _fleet_copy(tmp_path, stem='mine'):
+    src = shipped_model_path('mappo_fleet')
+    for suffix in ('.onnx', '.json'):
+        shutil.copyfile(src.with_suffix(suffix), tmp_path / f'{stem}{suffix}')
+    return tmp_path / f'{stem}.onnx'
+
+
+def _drive(planner, ticks=60, n=4):
+    """Run a busy fleet; return every tick's intents."""
+    twin = FleetTwin(Store.standard(), n)
+    planner.reset(twin)
+    lists = training_lists(twin.store, 50, 3, np.random.default_rng(1))
+    fed, seen = 0, []
+    for _ in range(ticks):
+        for i in twin.idle():
+            twin.assign(i, [f'l{fed}'], lists[fed % len(lists)])
+            fed += 1
+        act = planner.plan(twin)
+        seen.append(act.copy())
+        twin.tick(act)
+    return np.array(seen)
+
+
+def test_the_plug_in_takes_model_path_seed_and_deterministic_as_options(tmp_path):
+    from darkstore_sim.fleet_planners import planner_counters
+
+    mine = _fleet_copy(tmp_path)
+    planner = make_planner('mappo', {'model_path': str(mine), 'seed': 4, 'deterministic': True})
+    assert planner.card.path == mine and not planner.card.pinned   # checked by its card
+    assert planner.seed == 4 and planner.deterministic
+    shipped = make_planner('mappo', {'model_path': '', 'seed': 0, 'deterministic': False})
+    assert shipped.card.pinned and not shipped.deterministic       # '' = the shipped model
+    a = _drive(make_planner('mappo', {'seed': 1}))
+    assert (a == _drive(make_planner('mappo', {'seed': 1}))).all()  # a seed replays
+    assert not (a == _drive(make_planner('mappo', {'seed': 2}))).all()
+    det = [_drive(make_planner('mappo', {'seed': s, 'deterministic': True})) for s in (1, 2)]
+    assert (det[0] == det[1]).all()                                 # argmax: no draw at all
+    counted = make_planner('mappo')
+    _drive(counted, ticks=30)
+    c = planner_counters(counted)
+    assert c['decisions'] > 0 and 0 <= c['overrides'] <= c['decisions']
+    assert c['override_share'] == round(c['overrides'] / c['decisions'], 4)
+
+
+def test_the_plug_in_refuses_a_model_that_cannot_apply_with_the_reason(tmp_path):
+    with pytest.raises(ValueError, match='checkpoint not found'):
+        make_planner('mappo', {'model_path': str(tmp_path / 'absent.onnx')})
+    mine = _fleet_copy(tmp_path)
+    raw = bytearray(mine.read_bytes())
+    raw[len(raw) // 2] ^= 0xFF
+    mine.write_bytes(bytes(raw))
+    with pytest.raises(ValueError, match='integrity'):
+        make_planner('mappo', {'model_path': str(mine)})
+    picker = shipped_model_path('ppo_picker')                       # a single-robot card
+    for suffix in ('.onnx', '.json'):
+        shutil.copyfile(picker.with_suffix(suffix), tmp_path / f'picker{suffix}')
+    with pytest.raises(ValueError, match='not a fleet policy'):
+        make_planner('mappo', {'model_path': str(tmp_path / 'picker.onnx')})
+    wide = _fleet_copy(tmp_path, 'wide')                            # card says window 3
+    card = json.loads(wide.with_suffix('.json').read_text())
+    card['config']['darkstore/Fleet-v0']['window'] = 3
+    wide.with_suffix('.json').write_text(json.dumps(card))
+    with pytest.raises(ValueError, match='observations of size 168.*window 3 has 312'):
+        make_planner('mappo', {'model_path': str(wide)})
+    card['config']['darkstore/Fleet-v0']['window'] = 3
+    card['obs_size'] = 312                                          # card agrees, graph not
+    wide.with_suffix('.json').write_text(json.dumps(card))
+    with pytest.raises(ValueError, match='takes observations of size 168'):
+        make_planner('mappo', {'model_path': str(wide)})

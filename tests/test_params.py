@@ -1,13 +1,13 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Every parameter of every node says whether it is live or read-only (`ros2 param set`)."""
+"""Every parameter of every node says whether it is live, inactive-only or read-only."""
 
 import ast
 from pathlib import Path
 
 import pytest
 
-from darkstore_sim.params import live, read_only
+from darkstore_sim.params import inactive_only, live, read_only
 
 ROOT = Path(__file__).resolve().parents[1]
 NODES = sorted((ROOT / 'ros2_ws' / 'src').glob('*/*/*_node.py')) + sorted(
@@ -36,8 +36,8 @@ def test_every_parameter_is_live_or_read_only(path):
     for name, desc in params:
         assert isinstance(desc, ast.Call), f'{path.name}: {name} has no descriptor'
         fn = desc.func.id if isinstance(desc.func, ast.Name) else ''
-        assert fn in ('live', 'read_only'), (
-            f'{path.name}: parameter {name} must use live() or read_only() '
+        assert fn in ('live', 'inactive_only', 'read_only'), (
+            f'{path.name}: parameter {name} must use live(), inactive_only() or read_only() '
             '(a plain descriptor lets `ros2 param set` report a change that never happens)')
 
 
@@ -46,3 +46,5 @@ def test_descriptors_carry_the_flag_and_the_range():
     assert ro.read_only and ro.integer_range[0].from_value == 1
     lv = live('y', float_range=(0.0, 2.0))
     assert not lv.read_only and lv.floating_point_range[0].to_value == 2.0
+    ia = inactive_only('z')
+    assert not ia.read_only and 'set while not active' in ia.description

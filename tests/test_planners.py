@@ -172,3 +172,76 @@ def test_unknown_planner_names_the_known_ones():
     with pytest.raises(ValueError,
                        match="known: \\['independent', 'pibt', 'prioritized', 'mappo'\\]"):
         make_planner('astar')
+
+
+# ------------------------------------------------------- options and counters
+def test_options_reach_only_the_planners_whose_constructor_names_them():
+    from darkstore_sim.fleet_planners import ignored_options
+
+    opts = {'model_path': '/nowhere.onnx', 'seed': 7, 'deterministic': True}
+    assert make_planner('pibt', opts).seed == 7                # pibt takes the seed
+    assert make_planner('prioritized', opts).seed == 7
+    make_planner('independent', opts)                          # takes none, ignores all
+    assert ignored_options('independent', opts) == ['deterministic', 'model_path', 'seed']
+    assert ignored_options('pibt', opts) == ['deterministic', 'model_path']
+    # defaults are not reported as ignored: nothing was asked of the planner
+    assert ignored_options('pibt', {'model_path': '', 'seed': 0, 'deterministic': False}) == []
+
+
+def test_the_seed_option_changes_pibt_priorities_and_the_default_changes_nothing():
+    twin = FleetTwin(Store.standard(), 4)
+    base = [make_planner(name, opts) for name, opts in
+            (('pibt', None), ('pibt', {'seed': 0}), ('pibt', {'seed': 5}))]
+    for p in base:
+        p.reset(twin)
+    assert (base[0].base == base[1].base).all()
+    assert not (base[0].base == base[2].base).all()
+
+
+def test_a_planner_that_refuses_its_options_is_a_value_error_with_the_reason():
+    class Picky:
+        name = 'picky'
+
+        def __init__(self, seed: int = 0) -> None:
+            if seed < 0:
+                raise RuntimeError('seed must be >= 0')
+
+    PLANNERS['picky'] = Picky
+    try:
+        with pytest.raises(ValueError, match="'picky'.*seed must be >= 0"):
+            make_planner('picky', {'seed': -1})
+    finally:
+        del PLANNERS['picky']
+
+
+def test_planner_parameters_type_launch_texts_and_leave_empty_ones_to_the_params_file():
+    from darkstore_sim.fleet_planners import planner_parameters
+
+    assert planner_parameters({'model_path': '', 'seed': '', 'deterministic': ''}) == {}
+    assert planner_parameters({'model_path': 'a.onnx', 'seed': '3', 'deterministic': 'True'}) \
+        == {'planner_model_path': 'a.onnx', 'planner_seed': 3, 'planner_deterministic': True}
+    assert planner_parameters({'deterministic': 'false'}) == {'planner_deterministic': False}
+    with pytest.raises(ValueError, match='planner_seed must be an integer'):
+        planner_parameters({'seed': 'three'})
+    with pytest.raises(ValueError, match='planner_deterministic must be true or false'):
+        planner_parameters({'deterministic': 'maybe'})
+    with pytest.raises(ValueError, match='unknown planner option'):
+        planner_parameters({'temperature': '0.5'})
+
+
+def test_planner_counters_for_any_planner_that_keeps_them():
+    from darkstore_sim.fleet_planners import planner_counters
+
+    class Shielded:
+        decisions, overrides = 40, 3
+
+    assert planner_counters(Shielded()) == {'decisions': 40, 'overrides': 3,
+                                            'override_share': 0.075}
+    fresh = Shielded()
+    fresh.decisions, fresh.overrides = 0, 0
+    assert planner_counters(fresh)['override_share'] == 0.0
+    assert planner_counters(make_planner('pibt')) == {}       # no safety layer, no counters
+    assert planner_counters(None) == {}
+    odd = Shielded()
+    odd.overrides = 'many'                                      # not a count: not reported
+    assert planner_counters(odd) == {}

@@ -238,7 +238,19 @@ def launch_main(argv: list[str]) -> int:
     parser.add_argument('--planner', default=None,
                         help='fleet planner with --robots > 1: pibt, prioritized, independent, '
                              'or mappo (the learned fleet policy)')
+    from darkstore_sim.fleet_planners import PLANNER_OPTIONS, planner_parameters
+
+    for opt in PLANNER_OPTIONS:
+        parser.add_argument(f'--{opt.parameter.replace("_", "-")}', default=None,
+                            dest=opt.parameter, metavar=type(opt.default).__name__.upper(),
+                            help=f'with --robots > 1, {opt.description} (default: the '
+                                 'parameter file)')
     ns = parser.parse_args(argv)
+    try:
+        planner_options = planner_parameters({opt.name: getattr(ns, opt.parameter)
+                                              for opt in PLANNER_OPTIONS})
+    except ValueError as exc:
+        parser.error(str(exc))
     overrides: dict[str, dict[str, object]] = {}
     if ns.policy:
         overrides['picker_node'] = {'policy': ns.policy}
@@ -248,6 +260,10 @@ def launch_main(argv: list[str]) -> int:
         overrides['recorder_node'] = {'bag_path': ns.bag_path}
     if ns.planner:
         overrides['fleet_sim_node'] = {'planner': ns.planner}
+    if planner_options.get('planner_model_path'):
+        planner_options['planner_model_path'] = str(
+            Path(planner_options['planner_model_path']).resolve())
+    overrides.setdefault('fleet_sim_node', {}).update(planner_options)
     try:
         graph = Graph(ns.params_file, ns.namespace, overrides, record=not ns.no_record,
                       robots=ns.robots)

@@ -4,9 +4,12 @@
 
 ``ros2 launch darkstore_bringup darkstore.launch.py [namespace:=store1] [policy:=optimal]
 [layout_file:=/path/layout.json] [record:=true] [bag_path:=bags/run1] [robots:=4]
-[planner:=pibt]``. With ``robots`` above 1 the fleet sim (robots ``robot_0`` … in
-their own namespaces, the fleet planner) and the fleet dispatcher replace the sim
-and the picker.
+[planner:=pibt] [planner_model_path:=run/model.onnx] [planner_seed:=3]
+[planner_deterministic:=false]``. With ``robots`` above 1 the fleet sim (robots
+``robot_0`` … in their own namespaces, the fleet planner) and the fleet
+dispatcher replace the sim and the picker. The ``planner_*`` arguments are the
+fleet sim's planner options (``mappo`` takes all three); left empty, the
+parameter file's values stand.
 (``darkstore launch`` does the same from the same parameter file where
 ``ros2 launch`` is not installed.)
 """
@@ -19,6 +22,8 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import LifecycleNode, Node
+
+from darkstore_sim.fleet_planners import PLANNER_OPTIONS, planner_parameters
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -45,6 +50,10 @@ def generate_launch_description() -> LaunchDescription:
                               description='fleet planner (robots > 1): pibt, prioritized, '
                                           'independent, or mappo (the learned fleet policy)'),
     ]
+    args += [DeclareLaunchArgument(opt.parameter, default_value='',
+                                   description=f"fleet sim (robots > 1): {opt.description}; "
+                                               "'' = the params_file value")
+             for opt in PLANNER_OPTIONS]
     return LaunchDescription(args + [OpaqueFunction(function=_nodes)])
 
 
@@ -78,11 +87,13 @@ def _nodes(context, *_args, **_kwargs) -> list:
     else:
         managed = ['slotting_node', 'fleet_sim_node']
         fleet = {'robot_count': robots}
+        options = planner_parameters({opt.name: LaunchConfiguration(opt.parameter)
+                                      .perform(context) for opt in PLANNER_OPTIONS})
         nodes += [
             LifecycleNode(package='darkstore_sim', executable='fleet_sim_node',
                           name='fleet_sim_node', namespace=ns,
                           parameters=[params, fleet,
-                                      {'planner': LaunchConfiguration('planner')}],
+                                      {'planner': LaunchConfiguration('planner'), **options}],
                           output='screen'),
             Node(package='darkstore_picker', executable='fleet_dispatcher_node', namespace=ns,
                  parameters=[params, fleet], output='screen'),

@@ -43,7 +43,7 @@ from darkstore_picker.policy import (
     shipped_model_path,
 )
 from darkstore_sim.fleet import FleetTwin
-from darkstore_sim.fleet_env import FleetParallelEnv
+from darkstore_sim.fleet_env import fleet_observation_size, FleetParallelEnv
 
 FLEET_MODEL_BASENAME = 'mappo_fleet'
 """Stem of the shipped fleet policy in ``share/darkstore_picker/models``."""
@@ -87,9 +87,14 @@ class _TorchFleetActor:
 class FleetPolicyPlanner:
     """The learned fleet policy as a planner: ``reset(twin)``, ``plan(twin) -> intents``.
 
+    The fleet sim builds it with its ``planner_model_path``, ``planner_seed`` and
+    ``planner_deterministic`` parameters (:data:`darkstore_sim.fleet_planners.PLANNER_OPTIONS`).
+    A model is refused (:class:`PolicyError`) when its file fails its digest, its card
+    is not a fleet card, or the observation size of card, window and graph disagree.
+
     Args:
         model_path: ``.onnx`` (onnxruntime) or a run's ``model.zip`` (torch); default
-            the shipped ``mappo_fleet.onnx``.
+            (``None`` or ``''``) the shipped ``mappo_fleet.onnx``.
         deterministic: most likely action instead of a seeded sample.
         masked: apply the action mask (the safety layer); False is the bare policy.
         seed: seeds the sampling.
@@ -101,11 +106,24 @@ class FleetPolicyPlanner:
                  masked: bool = True, seed: int = 0) -> None:
         self.card = load_model_card(model_path or shipped_model_path(FLEET_MODEL_BASENAME))
         cfg = fleet_settings(self.card)
-        self.window = int(cfg['window'])
-        self.obs_size = int(self.card.meta['obs_size'])
+        try:
+            self.window = int(cfg['window'])
+            self.obs_size = int(self.card.meta['obs_size'])
+            expected = fleet_observation_size(self.window)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise PolicyError(f'model card of {self.card.path.name} lacks a valid window or '
+                              f'obs_size: {exc!r}') from None
+        if self.obs_size != expected:
+            raise PolicyError(f'{self.card.path.name}: its card records observations of size '
+                              f'{self.obs_size}, but the fleet observation with window '
+                              f'{self.window} has {expected}')
         self.backend = self.card.backend
         self._actor = (_OnnxActor(self.card.path) if self.backend == 'onnx'
                        else _TorchFleetActor(self.card, self.obs_size))
+        width = getattr(self._actor, 'input_size', None)
+        if width is not None and width != self.obs_size:
+            raise PolicyError(f'{self.card.path.name} takes observations of size {width}, '
+                              f'its card and window {self.window} give {self.obs_size}')
         self.deterministic, self.masked, self.seed = bool(deterministic), bool(masked), int(seed)
         self.env: FleetParallelEnv | None = None
         self.decisions = 0
@@ -113,12 +131,8 @@ class FleetPolicyPlanner:
 
     def reset(self, twin: FleetTwin) -> None:
         """Build the observation tables for the twin's store; zero the counters and the draw."""
-        env = FleetParallelEnv(store=twin.store, n_robots=twin.n, n_items=1, window=self.window)
-        got = env.observation_space('robot_0').shape[0]
-        if got != self.obs_size:
-            raise PolicyError(f'the policy expects observations of size {self.obs_size}, '
-                              f'this fleet env (window {self.window}) gives {got}')
-        self.env = env
+        self.env = FleetParallelEnv(store=twin.store, n_robots=twin.n, n_items=1,
+                                    window=self.window)
         self.rng = np.random.default_rng(self.seed)
         self.decisions = 0
         self.overrides = 0

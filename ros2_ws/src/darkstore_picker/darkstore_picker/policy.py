@@ -271,6 +271,12 @@ class _OnnxActor:
             raise PolicyError(f'{path}: not a loadable ONNX policy ({exc})') from None
         self._input = self._session.get_inputs()[0].name
 
+    @property
+    def input_size(self) -> int | None:
+        """Return the graph's observation width, or ``None`` if the graph leaves it open."""
+        shape = self._session.get_inputs()[0].shape
+        return shape[-1] if shape and isinstance(shape[-1], int) else None
+
     def logits(self, obs: np.ndarray) -> np.ndarray:
         """Return the action logits of one or a batch of observations."""
         batch = np.asarray(obs, dtype=np.float32)

@@ -61,6 +61,17 @@ AGE_CAP = 50
 OPPOSITE = np.array([2, 3, 0, 1], dtype=np.int64)   # DOWN, LEFT, UP, RIGHT
 
 
+def fleet_observation_size(window: int) -> int:
+    """Return the length of one robot's observation for a view of radius ``window``.
+
+    :data:`N_SCALARS` plus one ``(2r+1)²`` window per channel; it does not depend
+    on the store or the number of robots, so a policy's input size fixes its window.
+    """
+    if int(window) < 0:
+        raise ValueError(f'window must be >= 0, got {window}')
+    return N_SCALARS + len(CHANNELS) * (2 * int(window) + 1) ** 2
+
+
 def priority_key(twin: FleetTwin) -> np.ndarray:
     """Return each robot's PIBT-style goal-age priority (higher goes first).
 
@@ -151,7 +162,7 @@ class FleetParallelEnv(ParallelEnv):
         side = 2 * r + 1
         self._step_in_window = (side * side // 2
                                 + np.array([-side, 1, side, -1], dtype=np.int64))  # UP..LEFT
-        self._obs_dim = N_SCALARS + len(CHANNELS) * self._k
+        self._obs_dim = fleet_observation_size(r)
 
     def _make_twin(self, seed: int) -> FleetTwin:
         return FleetTwin(self.store, self.n, pick_ticks=self.pick_ticks,

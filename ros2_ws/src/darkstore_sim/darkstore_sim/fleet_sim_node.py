@@ -12,6 +12,17 @@ since the last tick (teleoperation, or a learned fleet policy driving it): then
 that move is the robot's intent. Like Open-RMF's fleet manager, it is told
 *what* to pick (tasks from the fleet dispatcher) and decides *how* robots walk.
 
+The planner is built at configure from ``planner`` and its options, the
+``planner_*`` parameters (:data:`~darkstore_sim.fleet_planners.PLANNER_OPTIONS`:
+``planner_model_path``, ``planner_seed``, ``planner_deterministic``); each
+planner takes the options its constructor names and ignores the others.
+``planner`` is live (a new planner takes over at the next tick); the options
+apply while the node is not active (set while unconfigured or inactive, or read
+at the next configure). A planner or option that cannot apply (unknown name, a
+model file that is missing, tampered with, not a fleet policy, or of the wrong
+observation size) is refused with the reason, and a configure with it fails: the
+node stays up and takes a better value.
+
 Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names):
 
 * subscribes ``layout`` (latched) unless ``layout_file`` is set, and
@@ -19,7 +30,9 @@ Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names
 * publishes ``fleet_state`` (``darkstore_msgs/FleetState``: every robot's cell,
   mode, tasks, counters) and ``robot_k/robot_state`` every tick, ``robot_k/pose``,
   ``map`` and ``markers`` (latched), ``/diagnostics`` (1 Hz: ticks, blocked
-  waits, collisions, deadlocks);
+  waits, collisions, deadlocks, ``overrides`` by ``Move`` messages, and for a
+  planner with a safety layer ``planner_decisions``, ``planner_overrides`` and
+  ``planner_override_share``, :func:`~darkstore_sim.fleet_planners.planner_counters`);
 * services ``robot_k/start_task`` (``StartTask``: the robot's next tour; refused
   while it has one), ``robot_k/cancel_task`` (``CancelPickList``: end the
   robot's tour where it stands) and ``set_robot_paused`` (``SetRobotPaused``).
@@ -46,11 +59,17 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
 from darkstore_sim.fleet import FleetTwin, WAIT
-from darkstore_sim.fleet_planners import make_planner, planner_names
+from darkstore_sim.fleet_planners import (
+    ignored_options,
+    make_planner,
+    planner_counters,
+    planner_names,
+    PLANNER_OPTIONS,
+)
 from darkstore_sim.layout import Layout, LayoutError, load_layout
 from darkstore_sim.lifetime import declare_autostart, run_node
 from darkstore_sim.messages import diagnostics, layout_from_msg, markers, occupancy_grid, pose_msg
-from darkstore_sim.params import live, read_only
+from darkstore_sim.params import inactive_only, live, read_only
 from darkstore_sim.qos import (
     COMMANDS,
     DIAGNOSTICS,
@@ -64,12 +83,15 @@ from darkstore_sim.qos import (
 class FleetSimNode(LifecycleNode):
     """The fleet twin of one store, its traffic planner and one namespace per robot."""
 
-    def __init__(self) -> None:
-        super().__init__('fleet_sim_node')
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare the parameters and interfaces; ``kwargs`` go to ``LifecycleNode`` (tests)."""
+        super().__init__('fleet_sim_node', **kwargs)
         p = self.declare_parameter
         p('layout_file', '', read_only("layout.json; '' waits for the latched `layout` topic"))
         p('robot_count', 3, read_only('robots robot_0 ... robot_{N-1}', int_range=(1, 256)))
         p('planner', 'pibt', live(f'fleet planner: {", ".join(planner_names())}'))
+        for opt in PLANNER_OPTIONS:
+            p(opt.parameter, opt.default, inactive_only(opt.description))
         p('tick_period', 0.1, live('seconds (node clock) per synchronous tick of all robots',
                                    float_range=(0.001, 60.0)))
         p('pick_ticks', 1, read_only('ticks per item picked at the face', int_range=(0, 100)))
@@ -81,16 +103,7 @@ class FleetSimNode(LifecycleNode):
         p('frame_id', 'map', read_only('frame of map, poses and markers'))
         self.n = int(self.get_parameter('robot_count').value)
         self.names = [f'robot_{k}' for k in range(self.n)]
-        self.planner: Any = None
-        self.planner_error = ''
-        try:
-            self.planner = make_planner(str(self.get_parameter('planner').value))
-        except ValueError as exc:   # e.g. a plug-in whose model is refused: configure says so
-            self.planner_error = str(exc)
-            self.get_logger().error(
-                f'{exc}; configure fails until `planner` is set to one that loads '
-                f'({", ".join(planner_names())}), then `ros2 lifecycle set /fleet_sim_node '
-                f'configure` and `activate`')
+        self.planner: Any = None   # built at configure (or by a parameter set)
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.layout: Layout | None = None
         self.layout_hash = ''
@@ -123,27 +136,58 @@ class FleetSimNode(LifecycleNode):
         self.create_timer(1.0, self.publish_diagnostics)
         declare_autostart(self)
 
+    def planner_settings(self, changes: dict[str, Any] | None = None
+                         ) -> tuple[str, dict[str, Any]]:
+        """Return the planner name and its options from the parameters, with ``changes``."""
+        changes = changes or {}
+        value = lambda name: changes.get(name, self.get_parameter(name).value)  # noqa: E731
+        return str(value('planner')), {o.name: value(o.parameter) for o in PLANNER_OPTIONS}
+
+    def build_planner(self, name: str, options: dict[str, Any]) -> Any:
+        """Return a planner reset on the twin (if any); ``ValueError`` with the reason."""
+        planner = make_planner(name, options)
+        if self.twin is not None:
+            planner.reset(self.twin)   # e.g. a policy that does not fit the store
+        ignored = ignored_options(name, options)
+        if ignored:
+            self.get_logger().info(f'planner {name} ignores '
+                                   f'{", ".join("planner_" + k for k in ignored)}')
+        return planner
+
     def on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
-        """Apply ``planner`` (refused if unknown) and ``tick_period`` at once."""
-        for prm in params:
-            if prm.name == 'planner':
-                try:
-                    planner = make_planner(str(prm.value))
-                    if self.twin is not None:
-                        planner.reset(self.twin)   # e.g. a policy that does not fit the store
-                except ValueError as exc:
-                    return SetParametersResult(successful=False, reason=str(exc))
-                self.planner, self.planner_error = planner, ''
-            elif prm.name == 'tick_period':
-                self.destroy_timer(self.tick_timer)
-                self.tick_timer = self.create_timer(float(prm.value), self.tick)
+        """Apply ``planner`` and ``tick_period`` at once; the options only while not active.
+
+        A planner or option that cannot apply is refused with the reason.
+        """
+        changes = {prm.name: prm.value for prm in params}
+        options = sorted(o.parameter for o in PLANNER_OPTIONS if o.parameter in changes)
+        if options and self.active:
+            return SetParametersResult(successful=False, reason=(
+                f'{", ".join(options)} apply only while the node is not active: '
+                f'`ros2 lifecycle set {self.get_fully_qualified_name()} deactivate`, set '
+                f'them, then activate (or set them in the parameter file, read at configure)'))
+        if options or 'planner' in changes:
+            try:
+                self.planner = self.build_planner(*self.planner_settings(changes))
+            except ValueError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        if 'tick_period' in changes:
+            self.destroy_timer(self.tick_timer)
+            self.tick_timer = self.create_timer(float(changes['tick_period']), self.tick)
         return SetParametersResult(successful=True)
 
     # --------------------------------------------------------- lifecycle
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Load ``layout_file`` (FAILURE if it is bad or cannot hold the fleet)."""
-        if self.planner is None:
-            self.get_logger().error(f'configure failed: {self.planner_error}')
+        """Build the planner, load ``layout_file`` (FAILURE with the reason if either is bad)."""
+        name, options = self.planner_settings()
+        try:
+            self.planner = self.build_planner(name, options)
+        except ValueError as exc:   # e.g. a plug-in whose model is refused
+            self.planner = None
+            self.get_logger().error(
+                f'configure failed: {exc}; set `planner` ({", ".join(planner_names())}) or '
+                f'its planner_* options to values that load, then `ros2 lifecycle set '
+                f'{self.get_fully_qualified_name()} configure` and `activate`')
             return TransitionCallbackReturn.FAILURE
         path = self.get_parameter('layout_file').value
         if path:
@@ -168,8 +212,9 @@ class FleetSimNode(LifecycleNode):
         return super().on_deactivate(state)
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Forget the twin."""
+        """Forget the twin and the planner (configure builds both again)."""
         self.layout, self.layout_hash, self.twin = None, '', None
+        self.planner = None
         return TransitionCallbackReturn.SUCCESS
 
     # ------------------------------------------------------------ layout
@@ -265,7 +310,7 @@ class FleetSimNode(LifecycleNode):
     # -------------------------------------------------------------- tick
     def tick(self) -> None:
         """Plan, resolve one synchronous tick, publish every robot and the fleet."""
-        if not self.active or self.twin is None:
+        if not self.active or self.twin is None or self.planner is None:
             return
         t0 = time.perf_counter()
         try:
@@ -325,17 +370,28 @@ class FleetSimNode(LifecycleNode):
             r.blocked_waits = int(self.twin.waits[k])  # refused or held back (waits ⊇ refusals)
         return msg
 
-    def publish_diagnostics(self) -> None:
-        """Publish ticks, blocking, collisions, deadlocks and planner time."""
-        values = dict(self.counts)
+    def diagnostic_values(self) -> dict[str, Any]:
+        """Return the key/values of the fleet's diagnostics status."""
+        values: dict[str, Any] = dict(self.counts)
         if self.twin is not None:
             values.update(blocked_waits=int(self.twin.blocked_waits.sum()),
                           collisions=int(self.twin.collisions.sum()),
                           completed=len(self.twin.completed))
+        values.update({f'planner_{k}': v for k, v in planner_counters(self.planner).items()})
+        return values
+
+    def publish_diagnostics(self) -> None:
+        """Publish ticks, blocking, collisions, deadlocks, planner time and safety-layer counts.
+
+        ``overrides`` counts ``Move`` messages that replaced a planned intent;
+        ``planner_overrides`` counts decisions where the planner's own safety layer
+        changed its action (only for a planner that keeps such counters).
+        """
         self.diag_pub.publish(diagnostics(
             f'{self.get_fully_qualified_name()}: fleet', 'darkstore_fleet',
             self.twin is not None and self.active,
-            f'{self.n} robots, planner {getattr(self.planner, "name", None)}', values,
+            f'{self.n} robots, planner {getattr(self.planner, "name", None)}',
+            self.diagnostic_values(),
             self.get_clock().now().to_msg()))
 
 

@@ -3,9 +3,11 @@
 """Parameter descriptors of the darkstore nodes: one way to say live, read-only and range.
 
 ``ros2 param set`` answers success for any declared parameter unless the node
-refuses. Every darkstore parameter is therefore either *live* (a validating
-set-parameters callback applies it at once, or refuses with a reason) or
-*read-only* (a change needs a restart; rcl refuses it with "parameter is read
+refuses. Every darkstore parameter is therefore *live* (a validating
+set-parameters callback applies it at once, or refuses with a reason),
+*inactive-only* (a managed node reads it at configure; its callback validates
+and applies a change while the node is not active and refuses one while it is),
+or *read-only* (a change needs a restart; rcl refuses it with "parameter is read
 only"), and numbers carry their range, which ``ros2 param describe`` shows and
 rcl enforces.
 """
@@ -19,6 +21,13 @@ def live(description: str, *, int_range: tuple[int, int] | None = None,
          float_range: tuple[float, float] | None = None) -> ParameterDescriptor:
     """Descriptor of a parameter the node applies while running."""
     return _descriptor(description + ' [live]', False, int_range, float_range)
+
+
+def inactive_only(description: str, *, int_range: tuple[int, int] | None = None,
+                  float_range: tuple[float, float] | None = None) -> ParameterDescriptor:
+    """Descriptor of a managed node's parameter read at configure, settable while not active."""
+    return _descriptor(description + ' [read at configure; set while not active]', False,
+                       int_range, float_range)
 
 
 def read_only(description: str, *, int_range: tuple[int, int] | None = None,

@@ -1,0 +1,113 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""The fleet sim's planner options: read at configure, set while not active, refused with a reason.
+
+The node runs in this process (its own context, nothing spun): transitions and
+parameter sets are called directly, so no DDS discovery is waited for.
+"""
+
+import json
+import shutil
+
+import pytest
+
+from darkstore_sim.env import default_layout
+
+
+@pytest.fixture
+def make_node(ros_domain, tmp_path):
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from darkstore_sim.fleet_sim_node import FleetSimNode
+
+    layout = default_layout().save(tmp_path / 'layout.json')
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    made = []
+
+    def make(**params):
+        params = {'autostart': False, 'layout_file': str(layout), 'robot_count': 3, **params}
+        node = FleetSimNode(context=context, parameter_overrides=[
+            Parameter(k, value=v) for k, v in params.items()])
+        made.append(node)
+        return node
+
+    try:
+        yield make
+    finally:
+        for node in made:
+            node.destroy_node()
+        context.try_shutdown()
+
+
+def set_param(node, name, value):
+    from rclpy.parameter import Parameter
+
+    return node.set_parameters([Parameter(name, value=value)])[0]
+
+
+def test_configure_builds_mappo_with_the_options(make_node):
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    node = make_node(planner='mappo', planner_seed=9, planner_deterministic=True)
+    assert node.planner is None                                  # nothing before configure
+    assert node.trigger_configure() == R.SUCCESS
+    assert node.planner.name == 'mappo' and node.planner.seed == 9
+    assert node.planner.deterministic and node.planner.card.pinned
+    assert node.trigger_activate() == R.SUCCESS
+    for _ in range(3):
+        node.tick()
+    values = node.diagnostic_values()
+    assert values['ticks'] == 3 and values['planner_decisions'] > 0
+    assert values['planner_overrides'] <= values['planner_decisions']
+    assert 0.0 <= values['planner_override_share'] <= 1.0
+    assert values['overrides'] == 0                              # no Move message came
+
+
+def test_a_planner_without_counters_reports_none(make_node):
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    node = make_node(planner='pibt', planner_seed=3, planner_model_path='/ignored.onnx')
+    assert node.trigger_configure() == R.SUCCESS                 # pibt ignores the model path
+    assert node.planner.seed == 3
+    assert not any(k.startswith('planner_') for k in node.diagnostic_values())
+
+
+def test_options_are_refused_while_active_and_applied_while_inactive(make_node, tmp_path):
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    node = make_node(planner='mappo')
+    assert node.trigger_configure() == R.SUCCESS
+    assert node.trigger_activate() == R.SUCCESS
+    res = set_param(node, 'planner_seed', 5)
+    assert not res.successful and 'not active' in res.reason and 'deactivate' in res.reason
+    assert node.get_parameter('planner_seed').value == 0 and node.planner.seed == 0
+    assert set_param(node, 'planner', 'pibt').successful          # planner stays live
+    assert set_param(node, 'planner', 'mappo').successful
+    assert node.trigger_deactivate() == R.SUCCESS
+    assert set_param(node, 'planner_seed', 5).successful
+    assert node.planner.seed == 5 and node.planner.env is not None  # reset on the twin
+
+
+def test_a_model_that_cannot_apply_is_refused_and_fails_configure(make_node, tmp_path):
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    src = tmp_path / 'mine.onnx'
+    shipped = __import__('darkstore_picker.policy', fromlist=['x']).shipped_model_path(
+        'mappo_fleet')
+    for suffix in ('.onnx', '.json'):
+        shutil.copyfile(shipped.with_suffix(suffix), src.with_suffix(suffix))
+    card = json.loads(src.with_suffix('.json').read_text())
+    card['observation'] = 'ranked'
+    src.with_suffix('.json').write_text(json.dumps(card))
+    node = make_node(planner='mappo', planner_model_path=str(tmp_path / 'absent.onnx'))
+    assert node.trigger_configure() == R.FAILURE                 # the node lives, unconfigured
+    assert node.planner is None
+    res = set_param(node, 'planner_model_path', str(src))
+    assert not res.successful and 'not a fleet policy' in res.reason
+    card['observation'] = 'fleet'
+    src.with_suffix('.json').write_text(json.dumps(card))
+    assert set_param(node, 'planner_model_path', str(src)).successful
+    assert node.trigger_configure() == R.SUCCESS
+    assert node.planner.card.path == src and not node.planner.card.pinned
