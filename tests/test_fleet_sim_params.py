@@ -111,3 +111,22 @@ def test_a_model_that_cannot_apply_is_refused_and_fails_configure(make_node, tmp
     assert set_param(node, 'planner_model_path', str(src)).successful
     assert node.trigger_configure() == R.SUCCESS
     assert node.planner.card.path == src and not node.planner.card.pinned
+
+
+def test_darkstore_launch_passes_only_the_options_given(tmp_path):
+    from darkstore_cli.graph import Graph, launch_args
+
+    _, none = launch_args(['--robots', '4'])
+    assert 'fleet_sim_node' not in none                           # the parameter file stands
+    model = tmp_path / 'm.onnx'
+    _, over = launch_args(['--robots', '4', '--planner', 'mappo', '--planner-seed', '3',
+                           '--planner-deterministic', 'true', '--planner-model-path', str(model)])
+    assert over['fleet_sim_node'] == {'planner': 'mappo', 'planner_seed': 3,
+                                      'planner_deterministic': True,
+                                      'planner_model_path': str(model)}
+    cmd = Graph(overrides=over, robots=4).command('darkstore_sim', 'fleet_sim_node')
+    assert {'planner_seed:=3', 'planner_deterministic:=true',
+            f'planner_model_path:={model}'} <= set(cmd)
+    with pytest.raises(SystemExit) as exc:
+        launch_args(['--planner-seed', 'three'])
+    assert exc.value.code == 2

@@ -87,9 +87,19 @@ def test_launch_file_declares_documented_arguments_and_every_node():
     calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call)
              and getattr(n.func, 'id', '') in ('DeclareLaunchArgument', 'Node', 'LifecycleNode')]
     args = [c for c in calls if c.func.id == 'DeclareLaunchArgument']
-    assert {a.args[0].value for a in args} >= {'namespace', 'params_file', 'policy'}
+    names = {ast.unparse(a.args[0]).strip("'") for a in args}
+    assert names >= {'namespace', 'params_file', 'policy', 'planner'}
+    # the fleet sim's planner options: one argument per option, named as its parameter
+    assert 'opt.parameter' in names and 'for opt in PLANNER_OPTIONS' in path.read_text()
+
+    def documented(expr: ast.AST) -> bool:
+        if isinstance(expr, ast.JoinedStr):   # an f-string: its own words and the option's
+            return any(isinstance(v, ast.Constant) and v.value.strip() for v in expr.values)
+        return isinstance(expr, ast.Constant) and bool(expr.value)
+
     for a in args:
-        assert any(k.arg == 'description' and k.value.value for k in a.keywords), a.args[0].value
+        assert any(k.arg == 'description' and documented(k.value) for k in a.keywords), \
+            ast.unparse(a.args[0])
     nodes = {next(k.value.value for k in c.keywords if k.arg == 'executable')
              for c in calls if c.func.id in ('Node', 'LifecycleNode')}
     assert nodes == {'slotting_node', 'sim_node', 'picker_node', 'recorder_node',

@@ -217,8 +217,13 @@ class Graph:
             pass
 
 
-def launch_main(argv: list[str]) -> int:
-    """``darkstore launch``: the graph of darkstore.launch.py, until Ctrl-C."""
+def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str, object]]]:
+    """Parse ``darkstore launch`` arguments; return them and the per-node parameter overrides.
+
+    Only what is given overrides the parameter file (exit 2 with the reason for a bad value).
+    """
+    from darkstore_sim.fleet_planners import PLANNER_OPTIONS, planner_parameters
+
     parser = argparse.ArgumentParser(
         prog='darkstore launch',
         description='Start slotting, sim, picker and recorder nodes as `ros2 launch '
@@ -238,8 +243,6 @@ def launch_main(argv: list[str]) -> int:
     parser.add_argument('--planner', default=None,
                         help='fleet planner with --robots > 1: pibt, prioritized, independent, '
                              'or mappo (the learned fleet policy)')
-    from darkstore_sim.fleet_planners import PLANNER_OPTIONS, planner_parameters
-
     for opt in PLANNER_OPTIONS:
         parser.add_argument(f'--{opt.parameter.replace("_", "-")}', default=None,
                             dest=opt.parameter, metavar=type(opt.default).__name__.upper(),
@@ -247,10 +250,14 @@ def launch_main(argv: list[str]) -> int:
                                  'parameter file)')
     ns = parser.parse_args(argv)
     try:
-        planner_options = planner_parameters({opt.name: getattr(ns, opt.parameter)
-                                              for opt in PLANNER_OPTIONS})
+        fleet = planner_parameters({opt.name: getattr(ns, opt.parameter)
+                                    for opt in PLANNER_OPTIONS})
     except ValueError as exc:
         parser.error(str(exc))
+    if fleet.get('planner_model_path'):   # the node runs elsewhere: an absolute path
+        fleet['planner_model_path'] = str(Path(str(fleet['planner_model_path'])).resolve())
+    if ns.planner:
+        fleet['planner'] = ns.planner
     overrides: dict[str, dict[str, object]] = {}
     if ns.policy:
         overrides['picker_node'] = {'policy': ns.policy}
@@ -258,12 +265,14 @@ def launch_main(argv: list[str]) -> int:
         overrides['slotting_node'] = {'layout_file': str(Path(ns.layout_file).resolve())}
     if ns.bag_path:
         overrides['recorder_node'] = {'bag_path': ns.bag_path}
-    if ns.planner:
-        overrides['fleet_sim_node'] = {'planner': ns.planner}
-    if planner_options.get('planner_model_path'):
-        planner_options['planner_model_path'] = str(
-            Path(planner_options['planner_model_path']).resolve())
-    overrides.setdefault('fleet_sim_node', {}).update(planner_options)
+    if fleet:
+        overrides['fleet_sim_node'] = fleet
+    return ns, overrides
+
+
+def launch_main(argv: list[str]) -> int:
+    """``darkstore launch``: the graph of darkstore.launch.py, until Ctrl-C."""
+    ns, overrides = launch_args(argv)
     try:
         graph = Graph(ns.params_file, ns.namespace, overrides, record=not ns.no_record,
                       robots=ns.robots)

@@ -53,6 +53,9 @@
     layout_file: ""          # "" = the latched `layout` topic
     robot_count: 3           # robots robot_0 ... (darkstore launch --robots N sets it)
     planner: pibt            # pibt | prioritized | independent | mappo (learned)
+    planner_model_path: ""   # mappo: .onnx with its .json card; "" = the shipped mappo_fleet.onnx
+    planner_seed: 0          # mappo's sampling, pibt's priorities, prioritized's restarts
+    planner_deterministic: false  # mappo: most likely action (deadlocks in practice: keep false)
     tick_period: 0.1         # s per synchronous tick of all robots
     pick_ticks: 1
     drop_ticks: 1
