@@ -19,12 +19,21 @@ FINAL = (S.STATE_REJECTED, S.STATE_COMPLETED, S.STATE_FAILED, S.STATE_CANCELLED)
 @pytest.mark.parametrize('planner', ['pibt', 'mappo'])
 def test_three_robots_every_pick_list_one_final_status_no_collision(ros_domain, ros_client,
                                                                    tmp_path, planner):
-    """Both a search planner and the learned fleet policy (the ONNX plug-in) serve the graph."""
+    """Both a search planner and the learned fleet policy (the ONNX plug-in) serve the graph.
+
+    ``mappo`` runs with a planner option (``planner_seed``) and reports its safety
+    layer's counters on /diagnostics; ``pibt`` has none to report.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from darkstore_sim.qos import DIAGNOSTICS, DIAGNOSTICS_TOPIC
+
     layout = default_layout().save(tmp_path / 'layout.json')
+    sim = {'tick_period': 0.02, 'planner': planner, 'planner_seed': 7}
     graph = Graph(overrides={'slotting_node': {'layout_file': str(layout)},
                              'recorder_node': {'bag_path': str(tmp_path / 'bag'),
                                                'flush_period': 0.2},
-                             'fleet_sim_node': {'tick_period': 0.02, 'planner': planner}},
+                             'fleet_sim_node': sim},
                   log_dir=tmp_path / 'logs', env=isolated_env(ros_domain, tmp_path / 'home'),
                   robots=3)
     graph.start()
@@ -33,6 +42,7 @@ def test_three_robots_every_pick_list_one_final_status_no_collision(ros_domain, 
             (p.name, p.read_text()[-1500:]) for p in (tmp_path / 'logs').glob('*.log')]
         statuses = ros_client.collect(S, 'pick_list_status', STATUS)
         fleet = ros_client.collect(dmsg.FleetState, 'fleet_state', FLEET)
+        diags = ros_client.collect(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
         pub = ros_client.node.create_publisher(dmsg.PickList, 'pick_list', COMMANDS)
         assert ros_client.spin_until(lambda: readers_ready(ros_client.node, pub, 'pick_list',
                                                            'fleet_dispatcher_node'), 30)
@@ -49,8 +59,20 @@ def test_three_robots_every_pick_list_one_final_status_no_collision(ros_domain, 
         assert ros_client.spin_until(done, timeout=120), [
             (s.pick_list_id, s.state, s.reason) for s in statuses]
         ros_client.spin_until(lambda: False, timeout=0.5)
+        ros_client.spin_until(lambda: any(st.name.endswith('fleet_sim_node: fleet')
+                                          for d in diags for st in d.status), timeout=3)
     finally:
         graph.stop()
+    fleet_diag = [{kv.key: kv.value for kv in st.values} for d in diags for st in d.status
+                  if st.name.endswith('fleet_sim_node: fleet')]
+    assert fleet_diag, 'no fleet diagnostics heard'
+    last = fleet_diag[-1]
+    if planner == 'mappo':
+        assert int(last['planner_decisions']) > 0
+        assert 0 <= int(last['planner_overrides']) <= int(last['planner_decisions'])
+        assert 0.0 <= float(last['planner_override_share']) <= 1.0
+    else:
+        assert not any(k.startswith('planner_') for k in last), last
     finals = {s.pick_list_id: s for s in statuses if s.state in FINAL}
     assert finals['nobody'].error_code == S.ERROR_UNKNOWN_ROBOT
     done = [finals[p] for p in lists]
