@@ -55,8 +55,9 @@ from results_io import write_result  # noqa: E402
 from darkstore_picker.allocation import Allocator, batching_saving  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
 from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
-from darkstore_sim.fleet_planners import FleetPlanner, make_planner, PLANNERS  # noqa: E402
+from darkstore_sim.fleet_planners import FleetPlanner, PLANNERS  # noqa: E402
 from darkstore_sim.layout import Layout  # noqa: E402
+from darkstore_sim.planner_plugins import make_planner  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig  # noqa: E402
 from darkstore_slotting.pipeline import run_pipeline  # noqa: E402

@@ -8,8 +8,8 @@ import pytest
 from darkstore_picker.allocation import Allocator, batching_saving
 from darkstore_picker.validation import ErrorCode
 from darkstore_sim.fleet import FleetTwin
-from darkstore_sim.fleet_planners import make_planner
 from darkstore_sim.layout import Layout, SkuInfo
+from darkstore_sim.planner_plugins import make_planner
 from darkstore_sim.store import Store
 
 STORE = Store.standard()

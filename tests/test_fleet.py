@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from darkstore_sim.fleet import DeadlockDetector, FleetTwin, Mode, resolve_moves, step_table
-from darkstore_sim.fleet_planners import make_planner
+from darkstore_sim.planner_plugins import make_planner
 from darkstore_sim.routers import optimal_route
 from darkstore_sim.store import Direction, Store
 from darkstore_sim.twin import Twin

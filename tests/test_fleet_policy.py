@@ -11,7 +11,7 @@ import pytest
 from darkstore_picker.fleet_policy import FleetPolicyPlanner
 from darkstore_picker.policy import PolicyError, shipped_model_path
 from darkstore_sim.fleet import FleetTwin
-from darkstore_sim.fleet_planners import make_planner, planner_names
+from darkstore_sim.planner_plugins import make_planner, planner_names
 from darkstore_sim.store import Store
 from training.export import fleet_observations, ship_fleet
 from training.fleet_train import load_config, train, training_lists
@@ -119,7 +119,7 @@ def _drive(planner, ticks=60, n=4):
 
 
 def test_the_plug_in_takes_model_path_seed_and_deterministic_as_options(tmp_path):
-    from darkstore_sim.fleet_planners import planner_counters
+    from darkstore_sim.planner_plugins import planner_counters
 
     mine = _fleet_copy(tmp_path)
     planner = make_planner('mappo', {'model_path': str(mine), 'seed': 4, 'deterministic': True})

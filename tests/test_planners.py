@@ -10,11 +10,11 @@ import pytest
 from darkstore_sim.fleet import FleetTwin
 from darkstore_sim.fleet_planners import (
     graph_of,
-    make_planner,
     PLANNERS,
     PrioritizedPlanner,
     ReservationTable,
 )
+from darkstore_sim.planner_plugins import make_planner
 from darkstore_sim.routers import optimal_length
 from darkstore_sim.store import Direction, Store
 
@@ -176,7 +176,7 @@ def test_unknown_planner_names_the_known_ones():
 
 # ------------------------------------------------------- options and counters
 def test_options_reach_only_the_planners_whose_constructor_names_them():
-    from darkstore_sim.fleet_planners import ignored_options
+    from darkstore_sim.planner_plugins import ignored_options
 
     opts = {'model_path': '/nowhere.onnx', 'seed': 7, 'deterministic': True}
     assert make_planner('pibt', opts).seed == 7                # pibt takes the seed
@@ -215,7 +215,7 @@ def test_a_planner_that_refuses_its_options_is_a_value_error_with_the_reason():
 
 
 def test_planner_parameters_type_launch_texts_and_leave_empty_ones_to_the_params_file():
-    from darkstore_sim.fleet_planners import planner_parameters
+    from darkstore_sim.planner_plugins import planner_parameters
 
     assert planner_parameters({'model_path': '', 'seed': '', 'deterministic': ''}) == {}
     assert planner_parameters({'model_path': 'a.onnx', 'seed': '3', 'deterministic': 'True'}) \
@@ -230,7 +230,7 @@ def test_planner_parameters_type_launch_texts_and_leave_empty_ones_to_the_params
 
 
 def test_planner_counters_for_any_planner_that_keeps_them():
-    from darkstore_sim.fleet_planners import planner_counters
+    from darkstore_sim.planner_plugins import planner_counters
 
     class Shielded:
         decisions, overrides = 40, 3

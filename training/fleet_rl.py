@@ -42,8 +42,13 @@ ensure_workspace_path()
 from stable_baselines3.common.vec_env import VecEnv  # noqa: E402
 
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
+from darkstore_picker.policy import PolicyError  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
-from darkstore_sim.fleet_env import FleetParallelEnv, priority_key  # noqa: E402
+from darkstore_sim.fleet_env import (  # noqa: E402
+    fleet_observation_size,
+    FleetParallelEnv,
+    priority_key,
+)
 from darkstore_sim.fleet_planners import graph_of  # noqa: E402
 
 
@@ -244,6 +249,10 @@ class PolicyPlanner(FleetPolicyPlanner):
         self.model = model
         self.window = int(window)
         self.obs_size = int(model.observation_space.shape[0])
+        if self.obs_size != fleet_observation_size(self.window):
+            raise PolicyError(f'the model observes {self.obs_size} features; the fleet '
+                              f'observation with window {self.window} has '
+                              f'{fleet_observation_size(self.window)}')
         self.deterministic, self.masked, self.seed = bool(deterministic), bool(masked), int(seed)
         self.env = None
         self.decisions = 0

@@ -222,7 +222,7 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
 
     Only what is given overrides the parameter file (exit 2 with the reason for a bad value).
     """
-    from darkstore_sim.fleet_planners import PLANNER_OPTIONS, planner_parameters
+    from darkstore_sim.planner_plugins import PLANNER_OPTIONS, planner_parameters
 
     parser = argparse.ArgumentParser(
         prog='darkstore launch',

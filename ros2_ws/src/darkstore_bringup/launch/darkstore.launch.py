@@ -23,7 +23,7 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import LifecycleNode, Node
 
-from darkstore_sim.fleet_planners import PLANNER_OPTIONS, planner_parameters
+from darkstore_sim.planner_plugins import PLANNER_OPTIONS, planner_parameters
 
 
 def generate_launch_description() -> LaunchDescription:

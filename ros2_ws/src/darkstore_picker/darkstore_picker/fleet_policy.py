@@ -8,7 +8,7 @@ store, the robots near it and its goal
 (:class:`darkstore_sim.fleet_env.FleetParallelEnv`'s observation, built here
 from any :class:`~darkstore_sim.fleet.FleetTwin`). It plugs into the fleet sim
 as the planner ``mappo`` (entry point group ``darkstore.fleet_planners``, see
-:func:`darkstore_sim.fleet_planners.make_planner`): ``ros2 run darkstore_sim
+:func:`darkstore_sim.planner_plugins.make_planner`): ``ros2 run darkstore_sim
 fleet_sim_node --ros-args -p planner:=mappo``, ``darkstore launch --robots 4
 --planner mappo``.
 
@@ -88,7 +88,7 @@ class FleetPolicyPlanner:
     """The learned fleet policy as a planner: ``reset(twin)``, ``plan(twin) -> intents``.
 
     The fleet sim builds it with its ``planner_model_path``, ``planner_seed`` and
-    ``planner_deterministic`` parameters (:data:`darkstore_sim.fleet_planners.PLANNER_OPTIONS`).
+    ``planner_deterministic`` parameters (:data:`darkstore_sim.planner_plugins.PLANNER_OPTIONS`).
     A model is refused (:class:`PolicyError`) when its file fails its digest, its card
     is not a fleet card, or the observation size of card, window and graph disagree.
 

@@ -7,13 +7,14 @@ It holds a :class:`~darkstore_sim.fleet.FleetTwin` and resolves every
 (:func:`~darkstore_sim.fleet.resolve_moves`). Each robot's intent comes from
 the fleet planner (``planner``: ``pibt``, ``prioritized`` or ``independent``,
 :mod:`darkstore_sim.fleet_planners`, or a plug-in such as ``mappo``, the learned
-fleet policy of ``darkstore_picker``), unless a ``Move`` for that robot arrived
-since the last tick (teleoperation, or a learned fleet policy driving it): then
-that move is the robot's intent. Like Open-RMF's fleet manager, it is told
-*what* to pick (tasks from the fleet dispatcher) and decides *how* robots walk.
+fleet policy of ``darkstore_picker``, :mod:`darkstore_sim.planner_plugins`), unless a
+``Move`` for that robot arrived since the last tick (teleoperation, or a learned
+fleet policy driving it): then that move is the robot's intent. Like Open-RMF's
+fleet manager, it is told *what* to pick (tasks from the fleet dispatcher) and
+decides *how* robots walk.
 
 The planner is built at configure from ``planner`` and its options, the
-``planner_*`` parameters (:data:`~darkstore_sim.fleet_planners.PLANNER_OPTIONS`:
+``planner_*`` parameters (:data:`~darkstore_sim.planner_plugins.PLANNER_OPTIONS`:
 ``planner_model_path``, ``planner_seed``, ``planner_deterministic``); each
 planner takes the options its constructor names and ignores the others.
 ``planner`` is live (a new planner takes over at the next tick); the options
@@ -32,7 +33,7 @@ Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names
   ``map`` and ``markers`` (latched), ``/diagnostics`` (1 Hz: ticks, blocked
   waits, collisions, deadlocks, ``overrides`` by ``Move`` messages, and for a
   planner with a safety layer ``planner_decisions``, ``planner_overrides`` and
-  ``planner_override_share``, :func:`~darkstore_sim.fleet_planners.planner_counters`);
+  ``planner_override_share``, :func:`~darkstore_sim.planner_plugins.planner_counters`);
 * services ``robot_k/start_task`` (``StartTask``: the robot's next tour; refused
   while it has one), ``robot_k/cancel_task`` (``CancelPickList``: end the
   robot's tour where it stands) and ``set_robot_paused`` (``SetRobotPaused``).
@@ -59,17 +60,17 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
 from darkstore_sim.fleet import FleetTwin, WAIT
-from darkstore_sim.fleet_planners import (
+from darkstore_sim.layout import Layout, LayoutError, load_layout
+from darkstore_sim.lifetime import declare_autostart, run_node
+from darkstore_sim.messages import diagnostics, layout_from_msg, markers, occupancy_grid, pose_msg
+from darkstore_sim.params import inactive_only, live, read_only
+from darkstore_sim.planner_plugins import (
     ignored_options,
     make_planner,
     planner_counters,
     planner_names,
     PLANNER_OPTIONS,
 )
-from darkstore_sim.layout import Layout, LayoutError, load_layout
-from darkstore_sim.lifetime import declare_autostart, run_node
-from darkstore_sim.messages import diagnostics, layout_from_msg, markers, occupancy_grid, pose_msg
-from darkstore_sim.params import inactive_only, live, read_only
 from darkstore_sim.qos import (
     COMMANDS,
     DIAGNOSTICS,

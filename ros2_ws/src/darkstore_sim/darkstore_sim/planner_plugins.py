@@ -1,0 +1,182 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Fleet planners by name: the built-ins, entry-point plug-ins, their options and counters.
+
+Like pluginlib, a package registers a planner class in the entry-point group
+:data:`PLUGIN_GROUP` (``darkstore_picker`` registers ``mappo``, the learned
+fleet policy), so the sim finds it without depending on that package.
+
+Options are the same for built-ins and plug-ins: :func:`make_planner` takes
+``options`` (:data:`PLANNER_OPTIONS`, the fleet sim's ``planner_*``
+parameters) and passes each one the planner's constructor names as a keyword
+argument; a planner ignores the options it has no use for. A planner with a
+safety layer keeps ``decisions`` and ``overrides`` (:func:`planner_counters`),
+which the fleet sim reports on ``/diagnostics``. ROS-free.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import inspect
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from darkstore_sim.fleet_planners import FleetPlanner, PLANNERS
+
+PLUGIN_GROUP = 'darkstore.fleet_planners'
+"""Entry-point group of planner plug-ins (like pluginlib): ``name = module:Class``.
+
+``darkstore_picker`` registers ``mappo`` (the learned fleet policy), so the
+sim does not depend on the picker package at build time.
+"""
+
+
+def plugin_planners() -> dict[str, Any]:
+    """Return the installed plug-in planners by name (entry points, not imported yet)."""
+    from importlib.metadata import entry_points
+
+    return {ep.name: ep for ep in entry_points(group=PLUGIN_GROUP) if ep.name not in PLANNERS}
+
+
+def planner_names() -> list[str]:
+    """Return every planner name ``make_planner`` accepts here, built-ins first."""
+    return sorted(PLANNERS) + sorted(plugin_planners())
+
+
+@dataclass(frozen=True)
+class PlannerOption:
+    """One option a planner may take; the fleet sim's parameter ``planner_<name>``.
+
+    Attributes:
+        name: the keyword argument of the planner's constructor.
+        default: the value that changes nothing (its type is the option's type).
+        description: what it does and which planners use it (the parameter's description).
+    """
+
+    name: str
+    default: str | int | bool
+    description: str
+
+    @property
+    def parameter(self) -> str:
+        """Return the fleet sim parameter that sets this option."""
+        return f'planner_{self.name}'
+
+    def parse(self, text: str) -> str | int | bool:
+        """Return ``text`` (a launch argument, a command-line value) as the option's type."""
+        kind = type(self.default)
+        if kind is bool:
+            low = text.strip().lower()
+            if low in ('true', '1', 'yes', 'on'):
+                return True
+            if low in ('false', '0', 'no', 'off'):
+                return False
+            raise ValueError(f'{self.parameter} must be true or false, got {text!r}')
+        if kind is int:
+            try:
+                return int(text)
+            except ValueError:
+                raise ValueError(f'{self.parameter} must be an integer, got {text!r}') from None
+        return text
+
+
+PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
+    PlannerOption('model_path', '', (
+        "mappo: the fleet policy, .onnx (or a training run's .zip) with its model card "
+        ".json beside it, checked as the picker's model_path (digest, a fleet card, an "
+        "observation size that fits its window); '' = the shipped mappo_fleet.onnx; "
+        'other planners ignore it')),
+    PlannerOption('seed', 0, (
+        "seeds the planner's random draws: mappo's sampled actions, pibt's tie-break "
+        "priorities, prioritized's restart orders; independent ignores it")),
+    PlannerOption('deterministic', False, (
+        'mappo: the most likely action instead of a seeded sample; it deadlocks in practice '
+        '(5.5 / 6.0 pick-lists per 1,000 ticks at N = 4 / 8 in training/EXPERIMENTS.md, '
+        'against about 58 sampled at N = 4); other planners ignore it')),
+)
+"""The options of :func:`make_planner` and the fleet sim's ``planner_*`` parameters."""
+
+
+def planner_parameters(texts: Mapping[str, str]) -> dict[str, str | int | bool]:
+    """Return fleet sim parameters from option texts; ``''`` or ``None`` means not given.
+
+    ``texts`` maps option names (``'seed'``) to text (launch arguments, command-line
+    values); the result maps parameter names (``'planner_seed'``) to typed values,
+    only for the options given, so a parameter file's values stand otherwise.
+    ``ValueError`` for an unknown option or a value of the wrong type.
+    """
+    known = {o.name: o for o in PLANNER_OPTIONS}
+    out: dict[str, str | int | bool] = {}
+    for name, text in texts.items():
+        if name not in known:
+            raise ValueError(f'unknown planner option {name!r}; known: {sorted(known)}')
+        if text is not None and str(text) != '':
+            out[known[name].parameter] = known[name].parse(str(text))
+    return out
+
+
+def _factory(name: str) -> Callable[..., FleetPlanner]:
+    if name in PLANNERS:
+        return PLANNERS[name]
+    plugins = plugin_planners()
+    if name not in plugins:
+        raise ValueError(f'unknown fleet planner {name!r}; known: {planner_names()}')
+    try:
+        return plugins[name].load()
+    except Exception as exc:  # noqa: BLE001 - any plug-in failure is a refusal with its reason
+        raise ValueError(f'fleet planner {name!r} could not be loaded: {exc!r}') from None
+
+
+def _accepted(factory: Callable[..., FleetPlanner], options: Mapping[str, Any]) -> dict[str, Any]:
+    """Return the options ``factory`` names as keyword arguments (all of them for ``**kw``)."""
+    try:
+        params = inspect.signature(factory).parameters.values()
+    except (TypeError, ValueError):   # no signature to read: pass nothing
+        return {}
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params):
+        return dict(options)
+    named = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    names = {p.name for p in params if p.kind in named}
+    return {k: v for k, v in options.items() if k in names}
+
+
+def ignored_options(name: str, options: Mapping[str, Any]) -> list[str]:
+    """Return the options given a non-default value that the planner ``name`` does not take."""
+    defaults = {o.name: o.default for o in PLANNER_OPTIONS}
+    taken = _accepted(_factory(name), options)
+    return sorted(k for k, v in options.items() if k not in taken and v != defaults.get(k))
+
+
+def make_planner(name: str, options: Mapping[str, Any] | None = None) -> FleetPlanner:
+    """Return a new planner by name (a built-in or a plug-in); ``ValueError`` names the known ones.
+
+    ``options`` (e.g. :data:`PLANNER_OPTIONS` by name): each one the planner's
+    constructor names is passed to it as a keyword argument, the others are
+    ignored, so one set of options serves every planner. A plug-in that fails
+    to load or refuses its options (its model missing, tampered or of the wrong
+    kind) raises ``ValueError`` with its reason.
+    """
+    factory = _factory(name)
+    kwargs = _accepted(factory, options or {})
+    try:
+        return factory(**kwargs)
+    except Exception as exc:  # noqa: BLE001 - any plug-in failure is a refusal with its reason
+        raise ValueError(f'fleet planner {name!r} could not be loaded: {exc}') from None
+
+
+def planner_counters(planner: Any) -> dict[str, int | float]:
+    """Return a planner's safety-layer counters, or ``{}`` if it keeps none.
+
+    For a planner with integer ``decisions`` and ``overrides`` (any plug-in may keep
+    them, see :class:`FleetPlanner`): ``decisions``, ``overrides`` and
+    ``override_share`` (overrides per decision, 0.0 before the first decision).
+    """
+    decisions = getattr(planner, 'decisions', None)
+    overrides = getattr(planner, 'overrides', None)
+    if not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+               for v in (decisions, overrides)):
+        return {}
+    decisions, overrides = int(decisions), int(overrides)
+    return {'decisions': decisions, 'overrides': overrides,
+            'override_share': round(overrides / decisions, 4) if decisions else 0.0}
