@@ -57,8 +57,13 @@ import torch  # noqa: E402
 from torch import nn  # noqa: E402
 
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
+from darkstore_picker.policy import PolicyError  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
-from darkstore_sim.fleet_env import FleetParallelEnv, priority_key  # noqa: E402
+from darkstore_sim.fleet_env import (  # noqa: E402
+    fleet_observation_size,
+    FleetParallelEnv,
+    priority_key,
+)
 from darkstore_sim.fleet_planners import graph_of  # noqa: E402
 
 
@@ -393,6 +398,10 @@ class PolicyPlanner(FleetPolicyPlanner):
         self.model = model
         self.window = int(window)
         self.obs_size = int(getattr(model.policy, 'actor_obs', model.observation_space.shape[0]))
+        if self.obs_size != fleet_observation_size(self.window):
+            raise PolicyError(f'the model observes {self.obs_size} features; the fleet '
+                              f'observation with window {self.window} has '
+                              f'{fleet_observation_size(self.window)}')
         self.deterministic, self.masked, self.seed = bool(deterministic), bool(masked), int(seed)
         self.env = None
         self.decisions = 0

@@ -26,6 +26,9 @@ order, then a station); planners decide only *how* to walk between stops.
 
 Humans are seen only as they move: their cells and the cell each is stepping into
 are avoided, and a robot standing in that cell moves away if it can.
+
+Planners are found and built by name, with their options, in
+:mod:`darkstore_sim.planner_plugins` (built-ins and entry-point plug-ins alike).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from __future__ import annotations
 from functools import lru_cache
 import heapq
 import itertools
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -50,7 +53,14 @@ class FleetPlanner(Protocol):
         """Forget everything about a previous twin."""
 
     def plan(self, twin: FleetTwin) -> np.ndarray:
-        """Return one :class:`Direction` value per robot for the next tick."""
+        """Return one :class:`Direction` value per robot for the next tick.
+
+        A planner with a safety layer (``mappo``: the action mask) also keeps
+        two integer attributes, zeroed by ``reset``: ``decisions`` (robot
+        decisions it made) and ``overrides`` (those where the safety layer
+        replaced the action the planner proper chose); see
+        :func:`darkstore_sim.planner_plugins.planner_counters`.
+        """
 
 
 class Graph:
@@ -511,40 +521,5 @@ class PrioritizedPlanner:
 
 PLANNERS = {'independent': IndependentPlanner, 'prioritized': PrioritizedPlanner,
             'pibt': PIBTPlanner}
-"""The built-in fleet planners by name (search-based; plug-ins come on top)."""
-
-PLUGIN_GROUP = 'darkstore.fleet_planners'
-"""Entry-point group of planner plug-ins (like pluginlib): ``name = module:Class``.
-
-``darkstore_picker`` registers ``mappo`` (the learned fleet policy), so the
-sim does not depend on the picker package at build time.
-"""
-
-
-def plugin_planners() -> dict[str, Any]:
-    """Return the installed plug-in planners by name (entry points, not imported yet)."""
-    from importlib.metadata import entry_points
-
-    return {ep.name: ep for ep in entry_points(group=PLUGIN_GROUP) if ep.name not in PLANNERS}
-
-
-def planner_names() -> list[str]:
-    """Return every planner name ``make_planner`` accepts here, built-ins first."""
-    return sorted(PLANNERS) + sorted(plugin_planners())
-
-
-def make_planner(name: str) -> FleetPlanner:
-    """Return a new planner by name (a built-in or a plug-in); ``ValueError`` names the known ones.
-
-    A plug-in that fails to load (its model missing or refused) raises
-    ``ValueError`` with its reason.
-    """
-    if name in PLANNERS:
-        return PLANNERS[name]()
-    plugins = plugin_planners()
-    if name not in plugins:
-        raise ValueError(f'unknown fleet planner {name!r}; known: {planner_names()}')
-    try:
-        return plugins[name].load()()
-    except Exception as exc:  # noqa: BLE001 - any plug-in failure is a refusal with its reason
-        raise ValueError(f'fleet planner {name!r} could not be loaded: {exc!r}') from None
+"""The built-in fleet planners by name (search-based; plug-ins come on top,
+:mod:`darkstore_sim.planner_plugins`)."""
