@@ -130,3 +130,25 @@ def test_darkstore_launch_passes_only_the_options_given(tmp_path):
     with pytest.raises(SystemExit) as exc:
         launch_args(['--planner-seed', 'three'])
     assert exc.value.code == 2
+
+
+def test_policy_ppo_with_several_robots_is_the_learned_fleet_policy():
+    from darkstore_cli.graph import launch_args
+    from darkstore_sim.planner_plugins import fleet_planner_for
+
+    assert fleet_planner_for(None, None) is None and fleet_planner_for('', 'pibt') == 'pibt'
+    assert fleet_planner_for('ppo', '') == fleet_planner_for('ppo_sampled', None) == 'mappo'
+    assert fleet_planner_for('ppo', 'mappo') == 'mappo'
+    with pytest.raises(ValueError, match='drives one robot'):
+        fleet_planner_for('optimal', None)
+    with pytest.raises(ValueError, match='give one of the two'):
+        fleet_planner_for('ppo', 'pibt')
+    _, over = launch_args(['--robots', '4', '--policy', 'ppo'])
+    assert over['fleet_sim_node'] == {'planner': 'mappo'} and 'picker_node' not in over
+    _, one = launch_args(['--policy', 'nearest'])
+    assert one == {'picker_node': {'policy': 'nearest'}}
+    for bad in (['--robots', '4', '--policy', 'nearest'],
+                ['--robots', '4', '--policy', 'ppo', '--planner', 'pibt']):
+        with pytest.raises(SystemExit) as exc:
+            launch_args(bad)
+        assert exc.value.code == 2

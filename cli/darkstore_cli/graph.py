@@ -222,7 +222,11 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
 
     Only what is given overrides the parameter file (exit 2 with the reason for a bad value).
     """
-    from darkstore_sim.planner_plugins import PLANNER_OPTIONS, planner_parameters
+    from darkstore_sim.planner_plugins import (
+        fleet_planner_for,
+        PLANNER_OPTIONS,
+        planner_parameters,
+    )
 
     parser = argparse.ArgumentParser(
         prog='darkstore launch',
@@ -232,7 +236,10 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
                         help='parameter file (default: share/darkstore_bringup/config/'
                              'darkstore.yaml)')
     parser.add_argument('--namespace', default='', help='namespace of every node')
-    parser.add_argument('--policy', default=None, help='picker policy (ppo or a router name)')
+    parser.add_argument('--policy', default=None,
+                        help='picker policy (ppo, ppo_sampled, ppo_masked, distance_rule or a '
+                             'router name); with --robots > 1, ppo is the learned fleet policy '
+                             '(planner mappo)')
     parser.add_argument('--layout-file', default=None,
                         help='ready layout.json for the slotting node')
     parser.add_argument('--bag-path', default=None, help='bag folder for the recorder')
@@ -256,10 +263,15 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
         parser.error(str(exc))
     if fleet.get('planner_model_path'):   # the node runs elsewhere: an absolute path
         fleet['planner_model_path'] = str(Path(str(fleet['planner_model_path'])).resolve())
-    if ns.planner:
-        fleet['planner'] = ns.planner
     overrides: dict[str, dict[str, object]] = {}
-    if ns.policy:
+    if ns.robots > 1:
+        try:
+            planner = fleet_planner_for(ns.policy, ns.planner)
+        except ValueError as exc:
+            parser.error(str(exc))
+        if planner:
+            fleet['planner'] = planner
+    elif ns.policy:
         overrides['picker_node'] = {'policy': ns.policy}
     if ns.layout_file:
         overrides['slotting_node'] = {'layout_file': str(Path(ns.layout_file).resolve())}

@@ -7,7 +7,10 @@
 [planner:=pibt] [planner_model_path:=run/model.onnx] [planner_seed:=3]
 [planner_deterministic:=false]``. With ``robots`` above 1 the fleet sim (robots
 ``robot_0`` … in their own namespaces, the fleet planner) and the fleet
-dispatcher replace the sim and the picker. The ``planner_*`` arguments are the
+dispatcher replace the sim and the picker; ``policy:=ppo`` then means the
+learned fleet policy (``planner:=mappo``), and a single-robot policy such as a
+router is refused with the reason
+(:func:`darkstore_sim.planner_plugins.fleet_planner_for`). The ``planner_*`` arguments are the
 fleet sim's planner options (``mappo`` takes all three); left empty, the
 parameter file's values stand.
 (``darkstore launch`` does the same from the same parameter file where
@@ -23,7 +26,11 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import LifecycleNode, Node
 
-from darkstore_sim.planner_plugins import PLANNER_OPTIONS, planner_parameters
+from darkstore_sim.planner_plugins import (
+    fleet_planner_for,
+    PLANNER_OPTIONS,
+    planner_parameters,
+)
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -35,9 +42,11 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('params_file',
                               default_value=os.path.join(share, 'config', 'darkstore.yaml'),
                               description='parameter file of every node'),
-        DeclareLaunchArgument('policy', default_value='ppo',
-                              description='picker policy: ppo, ppo_sampled, ppo_masked, '
-                                          'distance_rule or a router name'),
+        DeclareLaunchArgument('policy', default_value='',
+                              description="picker policy: ppo, ppo_sampled, ppo_masked, "
+                                          "distance_rule or a router name ('' = the "
+                                          'params_file value, ppo); with robots > 1, ppo '
+                                          'is the learned fleet policy (planner mappo)'),
         DeclareLaunchArgument('layout_file', default_value='',
                               description="ready layout.json for the slotting node ('' = slot)"),
         DeclareLaunchArgument('record', default_value='true',
@@ -47,9 +56,10 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('robots', default_value='1',
                               description='robots in the store; above 1 runs the fleet sim '
                                           'and the fleet dispatcher'),
-        DeclareLaunchArgument('planner', default_value='pibt',
+        DeclareLaunchArgument('planner', default_value='',
                               description='fleet planner (robots > 1): pibt, prioritized, '
-                                          'independent, or mappo (the learned fleet policy)'),
+                                          "independent, or mappo (the learned fleet policy); "
+                                          "'' = the params_file value (pibt)"),
     ]
     args += [DeclareLaunchArgument(opt.parameter, default_value='',
                                    description=f"fleet sim (robots > 1): {opt.description}; "
@@ -75,14 +85,16 @@ def _nodes(context, *_args, **_kwargs) -> list:
                       parameters=[params, {'layout_file': LaunchConfiguration('layout_file')}],
                       output='screen'),
     ]
+    policy = LaunchConfiguration('policy').perform(context)
     if robots == 1:
         managed = ['slotting_node', 'sim_node', 'picker_node']
+        picker = {'policy': policy} if policy else {}
         nodes += [
             LifecycleNode(package='darkstore_sim', executable='sim_node', name='sim_node',
                           namespace=ns, parameters=[params], output='screen'),
             LifecycleNode(package='darkstore_picker', executable='picker_node',
                           name='picker_node', namespace=ns,
-                          parameters=[params, {'policy': LaunchConfiguration('policy')}],
+                          parameters=[params, picker],
                           output='screen'),
         ]
     else:
@@ -90,11 +102,14 @@ def _nodes(context, *_args, **_kwargs) -> list:
         fleet = {'robot_count': robots}
         options = planner_parameters({opt.name: LaunchConfiguration(opt.parameter)
                                       .perform(context) for opt in PLANNER_OPTIONS})
+        planner = fleet_planner_for(policy, LaunchConfiguration('planner').perform(context))
+        if planner:
+            options['planner'] = planner
         nodes += [
             LifecycleNode(package='darkstore_sim', executable='fleet_sim_node',
                           name='fleet_sim_node', namespace=ns,
                           parameters=[params, fleet,
-                                      {'planner': LaunchConfiguration('planner'), **options}],
+                                      options],
                           output='screen'),
             Node(package='darkstore_picker', executable='fleet_dispatcher_node', namespace=ns,
                  parameters=[params, fleet], output='screen'),

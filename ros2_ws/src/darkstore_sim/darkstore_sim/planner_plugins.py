@@ -116,6 +116,35 @@ def planner_parameters(texts: Mapping[str, str]) -> dict[str, str | int | bool]:
     return out
 
 
+LEARNED_POLICY_PLANNER = 'mappo'
+"""The fleet planner that is the learned policy (what ``policy:=ppo`` means for a fleet)."""
+LEARNED_PICKER_POLICIES = ('ppo', 'ppo_sampled')
+"""Single-robot policy names that, with several robots, ask for the learned fleet policy."""
+
+
+def fleet_planner_for(policy: str | None, planner: str | None) -> str | None:
+    """Return the fleet planner that launch arguments ask for (robots > 1), or ``None``.
+
+    ``None`` (neither given) leaves the parameter file's ``planner``. ``planner``
+    given: that planner. ``policy`` ``ppo`` or ``ppo_sampled`` (the learned picker):
+    the learned fleet policy, :data:`LEARNED_POLICY_PLANNER` (it samples, as trained).
+    ``ValueError`` with the reason for a policy no fleet runs (a router, a masked
+    variant) or a policy and a planner that contradict each other.
+    """
+    policy, planner = (policy or '').strip(), (planner or '').strip()
+    if not policy:
+        return planner or None
+    if policy not in LEARNED_PICKER_POLICIES:
+        raise ValueError(f'policy {policy!r} drives one robot; with several robots the fleet '
+                         f'walks with planner:=<{"|".join(planner_names())}> (or policy:=ppo '
+                         f'for the learned fleet policy, {LEARNED_POLICY_PLANNER})')
+    if planner and planner != LEARNED_POLICY_PLANNER:
+        raise ValueError(f'policy {policy!r} asks for the learned fleet policy '
+                         f'({LEARNED_POLICY_PLANNER}) but planner is {planner!r}: give one of '
+                         'the two')
+    return LEARNED_POLICY_PLANNER
+
+
 def _factory(name: str) -> Callable[..., FleetPlanner]:
     if name in PLANNERS:
         return PLANNERS[name]
