@@ -78,13 +78,12 @@ def slotted_store(rows: int, cols: int, seed: int, orders: int
                                                 seed=seed))
         tx = load_transactions(tmp, 'instacart')
     layout, _ = run_pipeline(transactions=tx, store=store, method='frequency', seed=seed)
-    sku_slot = layout.sku_slot
+    stocked = layout.sku_slots
     lists = []
     for _, group in tx.lines.groupby('order_id', sort=True)['sku']:
-        slots = list(dict.fromkeys(sku_slot[int(s)] for s in group.tolist()
-                                   if int(s) in sku_slot))[:MAX_ITEMS]
-        if slots:
-            lists.append(slots)
+        skus = list(dict.fromkeys(int(s) for s in group.tolist() if int(s) in stocked))
+        if skus:  # the facing of each SKU as the fleet sim resolves it, from the depot
+            lists.append(layout.pick_slots(skus[:MAX_ITEMS], store.depot))
     info = {'store': f'{rows}x{cols} standard', 'slots': len(store.slots),
             'aisles': int(sum(1 for c in range(cols) if store.walkable[1:-1, c].all())),
             'stations': [list(c) for c in store.stations], 'orders_generated': orders,

@@ -107,3 +107,31 @@ def test_allocator_drives_a_fleet_to_run_every_list_exactly_once():
             break
     done = [p for c in twin.completed for p in c.task_ids]
     assert sorted(done) == sorted(f'p{k}' for k in range(30))
+
+
+def _fleet_tour_steps(store, slots):
+    twin = FleetTwin(store, 1, pick_ticks=0, drop_ticks=0)
+    twin.assign(0, ['f'], slots)
+    planner = make_planner('pibt')
+    planner.reset(twin)
+    for _ in range(200):
+        if twin.tick(planner.plan(twin))['completed']:
+            return int(twin.steps[0]), int(twin.picks[0])
+    raise AssertionError('the tour did not complete')
+
+
+def test_a_fleet_robot_picks_a_sku_with_facings_at_the_nearer_extra_face():
+    """Queued from the depot and resolved again from the robot's cell, as the fleet nodes do."""
+    from facings_fixture import EXTRA, facings_layout, PICK
+
+    layout = facings_layout()
+    store = layout.store
+    alloc = Allocator(store, ['robot_0'])
+    assert alloc.submit_skus(layout, 'f', PICK).ok
+    assert alloc.queue['f'].slots == (EXTRA, layout.sku_slot[PICK[1]])
+    start = FleetTwin(store, 1).cell(FleetTwin(store, 1).pos[0])
+    slots = layout.pick_slots(PICK, start)  # what fleet_sim_node.on_start_task targets
+    assert slots[0] == EXTRA
+    steps, picks = _fleet_tour_steps(store, slots)
+    primary_steps, _ = _fleet_tour_steps(store, [layout.sku_slot[s] for s in PICK])
+    assert picks == 2 and steps < primary_steps

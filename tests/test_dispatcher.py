@@ -71,8 +71,10 @@ class Sim:
                          self.last_seq if seq is None else seq)
 
     def start_task(self, job):
-        slots = [self.layout.sku_slot[s] for s in job.skus]
+        # as the sim node: resolve the facings from the robot's cell, answer the slots
+        slots = self.layout.pick_slots(job.skus, self.robot.cell)
         self.twin.start_task(ROBOT, job.pick_id, slots)
+        job.slots = slots  # what picker_node.on_started takes from the answer
         return self.view()
 
     def apply(self, cmd):
@@ -783,3 +785,37 @@ def test_cancel_queued_and_running_and_pause_resume():
     assert moves(d.set_paused(False, 101.0))
     (c,) = d.cancel('hw', 101.5)
     assert c.state == State.CANCELLED and d.active is None
+
+
+# --------------------------------------------------------------- facings
+@pytest.mark.parametrize('answered', [True, False])
+def test_a_pick_list_completes_at_the_nearer_extra_facing(answered):
+    """The twin's chosen facings reach the policy; without an answer the same ones are resolved."""
+    from facings_fixture import EXTRA, facings_layout, PICK, SKU
+
+    layout = facings_layout()
+    d = Dispatcher(make_policy=lambda layout: RouterPolicy('optimal'))
+    d.set_layout(layout, 'hash-f', 0.0)
+    sim = Sim(layout)
+    assert d.submit('f', PICK, [], 1, None, 0.5).state == State.ACCEPTED
+    job = d.next_job()
+    view = sim.start_task(job)
+    if not answered:
+        job.slots = None
+    events = d.start(job, view, 1.0)
+    assert job.slots[0] == EXTRA and d.slots_of('f')[SKU] == EXTRA
+    out = list(events)
+    for _ in range(200):
+        mv = moves(events)
+        if not mv:
+            break
+        sim.apply(mv[0])
+        remaining = [d.slots_of('f')[s] for s in
+                     [layout.assignment[t].sku for t in sim.robot.remaining]]
+        assert remaining == list(sim.robot.remaining)
+        events = d.on_state(sim.view(), 1.0)
+        out += events
+    done = final_statuses(out)[-1]
+    assert done.state == State.COMPLETED and done.picks_done == 2
+    assert done.steps == done.optimal_steps == 16 == sim.robot.steps
+    assert EXTRA in sim.robot.picked and layout.sku_slot[SKU] not in sim.robot.picked

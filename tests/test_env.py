@@ -325,3 +325,25 @@ def test_distance_observation_pair_and_depot_blocks_match_the_store():
                 for t, p in zip(targets, picked)] + [0.0] * 6
     assert np.allclose(depot, expected)
     assert obs[-1] == 1.0 and obs[-6] == 0.0  # return flag; UP at the depot stays put
+
+
+@pytest.mark.parametrize('mode', ['no_depot', 'return'])
+def test_a_sku_with_facings_is_targeted_and_picked_at_the_facing_of_the_shortest_route(mode):
+    from facings_fixture import EXTRA, facings_layout, PICK
+
+    layout = facings_layout()
+    store = layout.store
+    home = store.depot if mode == 'return' else None
+    env = DarkStoreEnv(layout=layout, n_items=2, mode=mode, max_steps=200)
+    _, info = env.reset(seed=0, options={'pick_list': PICK})
+    assert env.targets == layout.pick_slots(PICK, store.depot, home) and EXTRA in env.targets
+    at_primary = optimal_route(store, [store.slots[layout.sku_slot[s]].faces for s in PICK],
+                               store.depot, home).length
+    assert info['optimal_length'] == optimal_route(store, layout.pick_items(PICK), store.depot,
+                                                   home).length < at_primary
+    route = optimal_route(store, [store.slots[j].faces for j in env.targets], store.depot, home)
+    for move in route.moves:
+        _, _, terminated, _, info = env.step(int(move))
+    assert terminated and info['is_success'] and info['picks'] == 2
+    assert info['steps'] == info['optimal_length']
+    assert env.targets[0] == EXTRA

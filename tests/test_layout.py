@@ -471,3 +471,39 @@ def test_one_slot_layouts_are_unchanged_by_facings():
     assert layout.sku_slot == {info.sku: idx for idx, info in layout.assignment.items()}
     for sku, idx in layout.sku_slot.items():
         assert layout.faces_of(sku) == layout.store.slots[idx].faces
+
+
+# ------------------------------------------------------- facings at intake
+def test_pick_slots_takes_the_facing_of_the_shortest_route():
+    from facings_fixture import EXTRA, facings_layout, PICK, SKU
+
+    from darkstore_sim.routers import optimal_length, resolve_pick_list
+
+    layout = facings_layout()
+    store = layout.store
+    primary = layout.sku_slot[SKU]
+    assert layout.sku_slots[SKU] == tuple(sorted((primary, EXTRA))) and primary != EXTRA
+    slots = layout.pick_slots(PICK, store.depot)
+    assert slots == [EXTRA, layout.sku_slot[PICK[1]]]
+    assert slots == resolve_pick_list(layout, PICK, store.depot).slots
+    at_primary = optimal_length(store, [store.slots[layout.sku_slot[s]].faces for s in PICK],
+                                store.depot)
+    chosen = optimal_length(store, [store.slots[j].faces for j in slots], store.depot)
+    assert chosen == optimal_length(store, layout.pick_items(PICK), store.depot) == 16
+    assert at_primary == 32
+    # alone and from the depot, the primary facing is the nearer one
+    assert layout.pick_slots([SKU], store.depot) == [primary]
+    # from a cell beside the extra facing, that one
+    assert layout.pick_slots([SKU], store.slots[EXTRA].faces[0]) == [EXTRA]
+
+
+def test_pick_slots_without_facings_is_the_sku_slot_and_checks_its_input():
+    from darkstore_sim.env import default_layout
+
+    layout = default_layout()
+    skus = [5, 40, 77, 1]
+    assert layout.pick_slots(skus, layout.store.depot) == [layout.sku_slot[s] for s in skus]
+    with pytest.raises(LayoutError, match='sku 999 is not stored'):
+        layout.pick_slots([5, 999], layout.store.depot)
+    with pytest.raises(ValueError, match='twice'):
+        layout.pick_slots([5, 5], layout.store.depot)

@@ -115,3 +115,30 @@ def test_sim_latches_map_and_rejects_idle_moves(nodes, ros_client, layout_file):
     assert ros_client.spin_until(lambda: bool(maps), timeout=20)
     assert maps[0].info.width == 13 and sum(v == 100 for v in maps[0].data) == 88
     assert nodes.procs['sim_node'].poll() is None
+
+
+def test_the_running_graph_picks_a_sku_at_its_nearer_extra_facing(nodes, ros_client, tmp_path):
+    """sim_node resolves the facings at intake; the picker steers to the slots it answers."""
+    from facings_fixture import facings_layout, PICK
+
+    from darkstore_sim.qos import COMMANDS, STATUS
+    from darkstore_sim.routers import optimal_length
+
+    layout = facings_layout()
+    store = layout.store
+    path = layout.save(tmp_path / 'facings.json')
+    start_graph(nodes, path)
+    statuses = ros_client.collect(S, 'pick_list_status', STATUS)
+    states = ros_client.collect(dmsg.RobotState, 'robot_state', COMMANDS)
+    by_id = send_until_final(ros_client, statuses, [pick_list('f', PICK)])
+    final = by_id['f'][-1]
+    assert final.state == S.STATE_COMPLETED, nodes.log('picker_node')
+    at_primary = optimal_length(store, [store.slots[layout.sku_slot[s]].faces for s in PICK],
+                                store.depot)
+    best = optimal_length(store, layout.pick_items(PICK), store.depot)
+    assert final.steps == final.optimal_steps == best < at_primary
+    assert ros_client.spin_until(
+        lambda: any(s.active_pick_list == 'f' and not s.remaining_skus for s in states),
+        timeout=10)
+    done = [s for s in states if s.active_pick_list == 'f' and not s.remaining_skus][-1]
+    assert sorted(done.picked_skus) == sorted(PICK)

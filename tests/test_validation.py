@@ -168,7 +168,7 @@ class _StubStore:
 
 
 def test_unreachable_with_a_stub_store():
-    layout = SimpleNamespace(sku_slot={7: 0, 8: 1}, store=_StubStore())
+    layout = SimpleNamespace(sku_slots={7: (0,), 8: (1,)}, store=_StubStore())
     v = validate_pick_list('p', [8, 7], None, layout, 10)
     assert v.code == ErrorCode.UNREACHABLE
     assert v.reason == 'SKUs with no reachable pick face: 7'

@@ -145,8 +145,8 @@ def pick_lists(layout: Layout, items: int, episodes: int, seed: int,
         if items > len(stored):
             raise ValueError(f'items={items} exceeds the {len(stored)} stored SKUs')
         return [sample_pick_list(rng, stored, items, split) for _ in range(episodes)]
-    sku_slot = layout.sku_slot
-    usable = [list(dict.fromkeys(int(s) for s in b if int(s) in sku_slot)) for b in orders]
+    stocked = layout.sku_slots
+    usable = [list(dict.fromkeys(int(s) for s in b if int(s) in stocked)) for b in orders]
     usable = [b for b in usable if b]
     if not usable:
         raise ValueError('no basket in orders holds a SKU stored in the layout')
@@ -222,7 +222,6 @@ def evaluate(policy_name: str, model_path: str | Path | None = None, items: int 
     episodes = len(lists)
     env = DarkStoreEnv(layout=layout, n_items=1, max_items=max(items, 10), mode=mode,
                        max_steps=10**9, observation='paper', reward='sparse')
-    sku_slot = layout.sku_slot
     ratios, ratios_ok, steps_all, optimal_all = [], [], [], []
     successes = collisions = shelf = revisit = refused = 0
     refusal = ''
@@ -235,7 +234,8 @@ def evaluate(policy_name: str, model_path: str | Path | None = None, items: int 
         env.max_steps = (int(max_steps) if max_steps is not None
                          else default_step_cap(items, info['optimal_length']))
         caps.append(env.max_steps)
-        targets = [sku_slot[s] for s in pick_list]
+        targets = env.targets  # resolved once by the env (the nearest facing's slot)
+        sku_slot = dict(zip(pick_list, targets))
         t0 = time.perf_counter()
         try:
             policy.start(env.store, info['cell'], targets)

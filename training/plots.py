@@ -95,12 +95,13 @@ def policy_gif(out: str | Path, policy_name: str = 'ppo', model_path: str | Path
                        observation='paper', reward='sparse')
     _, info = env.reset(options={'pick_list': pick})
     env.max_steps = default_step_cap(items, info['optimal_length'])
-    slots = [layout.sku_slot[s] for s in pick]
+    slots = env.targets  # resolved once by the env (the nearest facing's slot)
+    slot_of = dict(zip(pick, slots))
     policy.start(env.store, info['cell'], slots)
     cells = [info['cell']]
     done = bool(info['is_success'])
     while not done:
-        remaining = [layout.sku_slot[s] for s in pick if s not in set(info['picked'])]
+        remaining = [slot_of[s] for s in pick if s not in set(info['picked'])]
         _, _, term, trunc, info = env.step(int(policy.act(info['cell'], remaining)))
         cells.append(info['cell'])
         done = term or trunc

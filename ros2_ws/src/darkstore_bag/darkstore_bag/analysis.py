@@ -269,9 +269,10 @@ def write_report(bag: str | Path, out_dir: str | Path) -> dict[str, Any]:
             if len(cells) > 1:
                 from darkstore_sim.render import trajectory_gif
 
-                sku_slot = run.layout.sku_slot
-                targets = [sku_slot[s] for s in run.pick_lists.get(pid, {}).get('skus', [])
-                           if s in sku_slot]
+                skus = [s for s in run.pick_lists.get(pid, {}).get('skus', [])
+                        if s in run.layout.sku_slots]
+                # the twin resolved the facings from where the robot started: the same here
+                targets = run.layout.pick_slots(list(dict.fromkeys(skus)), cells[0])
                 trajectory_gif(run.layout.store, cells, out / 'trajectory.gif', targets=targets)
                 images.append('trajectory.gif')
     fleet = fleet_summary(run, table)

@@ -20,6 +20,12 @@ Policies
     (Held–Karp, :func:`darkstore_sim.routers.optimal_length`); candidates are the
     ``window`` oldest queued lists.
 
+A pick-list of SKUs is queued as slots resolved from the depot station
+(:meth:`~darkstore_sim.layout.Layout.pick_slots`, start and end at the depot as
+the batch tours are): with several facings, the ones of the shortest closed
+tour. That is the allocator's estimate only; the fleet sim resolves the
+pick-list again from the robot's own cell when the tour starts.
+
 A pick-list may name the robot that must run it (``PickList.robot_id``); a name
 the fleet does not have is refused (``UNKNOWN_ROBOT``), nothing else disturbed.
 """
@@ -130,7 +136,7 @@ class Allocator:
                                      set(open_ids) | set(self.queue))
         if not verdict.ok:
             return verdict
-        return self.submit(pick_id, [layout.sku_slot[s] for s in skus], robot_id)
+        return self.submit(pick_id, queue_slots(layout, skus), robot_id)
 
     def cancel(self, pick_id: str) -> bool:
         """Drop a queued pick-list; return whether it was queued."""
@@ -194,6 +200,12 @@ class Allocator:
     def tour(self, slots: Sequence[int]) -> int:
         """Exact closed tour length depot → items → depot (cached)."""
         return _tour(self.store, tuple(sorted(set(int(s) for s in slots))))
+
+
+def queue_slots(layout: Layout, skus: Sequence[int]) -> list[int]:
+    """Return the slots a pick-list of SKUs is queued with: resolved from the depot, back to it."""
+    depot = layout.store.depot
+    return layout.pick_slots(skus, depot, depot)
 
 
 @lru_cache(maxsize=65536)

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from enum import IntEnum
 import heapq
 import itertools
-from typing import Callable, Sequence
+from typing import Callable, Mapping, Sequence
 
 from darkstore_picker.policy import Policy
 from darkstore_picker.validation import ErrorCode, shown_id, validate_pick_list, Verdict
@@ -52,7 +52,12 @@ FINAL = (State.REJECTED, State.COMPLETED, State.FAILED, State.CANCELLED)
 
 @dataclass
 class Job:
-    """One accepted pick-list and its progress."""
+    """One accepted pick-list and its progress.
+
+    ``slots`` (per SKU, in pick-list order) are the slots the twin targets, set
+    when the task starts: the twin's answer, or :meth:`Layout.pick_slots` from
+    the robot's cell (with several facings, the one of the shortest route).
+    """
 
     pick_id: str
     skus: list[int]
@@ -64,6 +69,7 @@ class Job:
     collisions: int = 0
     picks_done: int = 0
     optimal_steps: int = 0
+    slots: list[int] | None = None
 
 
 @dataclass(frozen=True)
@@ -169,9 +175,8 @@ class Dispatcher:
                                        'a different layout arrived while running', now))
         self.layout, self.layout_hash = layout, layout_hash
         self.policy = self.make_policy(layout)
-        sku_slot = layout.sku_slot
         for job in list(self._queued.values()):
-            missing = [s for s in job.skus if s not in sku_slot]
+            missing = [s for s in job.skus if s not in layout.sku_slots]
             if missing:
                 self._drop(job.pick_id)
                 out.append(self._final(job, State.FAILED, ErrorCode.LAYOUT_CHANGED,
@@ -252,6 +257,7 @@ class Dispatcher:
         if self.pending is not job:
             return  # it ended meanwhile (layout change, cancel_all): its final is out
         self.pending = None
+        job.slots = None  # the twin resolves it again when it takes it
         self._queued[job.pick_id] = job
         heapq.heappush(self._queue, (-job.priority, -next(self._order), job.pick_id))
 
@@ -299,7 +305,9 @@ class Dispatcher:
         self.seq = max(self.seq, view.last_seq)  # continue the twin's sequence (restarts)
         job.started_at = now
         store = self.layout.store
-        slots = [self.layout.sku_slot[s] for s in job.skus]
+        if job.slots is None or len(job.slots) != len(job.skus):
+            job.slots = self.layout.pick_slots(job.skus, view.cell)
+        slots = job.slots
         try:
             job.optimal_steps = optimal_length(store, [store.slots[t].faces for t in slots],
                                                view.cell)
@@ -312,6 +320,18 @@ class Dispatcher:
                                 f'policy error: {exc}', now)]
         out: list[Status | MoveCommand] = [self._status(job, State.IN_PROGRESS, now)]
         return out + self.on_state(view, now, fresh=True)
+
+    def slots_of(self, task_id: str) -> Mapping[int, int]:
+        """Return SKU → slot for reading the twin's state of task ``task_id``.
+
+        The running (or starting) pick-list's resolved slots when it has them,
+        else each SKU's primary slot (:attr:`Layout.sku_slot`; the same on a
+        layout without facings). Empty without a layout.
+        """
+        for job in (self.active, self.pending):
+            if job is not None and job.pick_id == task_id and job.slots is not None:
+                return dict(zip(job.skus, job.slots))
+        return {} if self.layout is None else self.layout.sku_slot
 
     def fail_start(self, job: Job, reason: str, now: float) -> list[Status]:
         """Fail a pick-list whose task the twin refused (nothing if it ended meanwhile)."""

@@ -38,7 +38,7 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 
-from darkstore_picker.allocation import Allocator
+from darkstore_picker.allocation import Allocator, queue_slots
 from darkstore_picker.validation import ErrorCode, shown_id
 from darkstore_sim.layout import LayoutError, load_layout
 from darkstore_sim.lifetime import run_node, spin_for
@@ -134,8 +134,8 @@ class FleetDispatcherNode(Node):
         self.layout, self.layout_hash = layout, layout_hash or layout.hash
         self.alloc = Allocator(layout.store, self.names)
         for pid, (skus, acc) in list(self.skus.items()):
-            if all(s in layout.sku_slot for s in skus):
-                self.alloc.submit(pid, [layout.sku_slot[s] for s in skus])
+            if all(s in layout.sku_slots for s in skus):
+                self.alloc.submit(pid, queue_slots(layout, skus))
             else:
                 self.skus.pop(pid)
                 self.final(pid, S.STATE_FAILED, ErrorCode.LAYOUT_CHANGED,
@@ -241,9 +241,12 @@ class FleetDispatcherNode(Node):
                        picks_total=len(skus)))
 
     def optimal(self, skus: list[int], start: tuple[int, int]) -> int:
-        """Exact shortest tour from ``start`` over the items to the nearest station cell."""
+        """Exact shortest tour from ``start`` over the items to the nearest station cell.
+
+        Over every facing of each SKU (:meth:`Layout.pick_items`): the best any robot could do.
+        """
         store = self.layout.store
-        items = [store.slots[self.layout.sku_slot[s]].faces for s in skus]
+        items = self.layout.pick_items(skus)
         try:
             return min(optimal_length(store, items, start, station)
                        for station in store.stations)

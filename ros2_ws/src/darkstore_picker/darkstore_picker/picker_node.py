@@ -253,7 +253,8 @@ class PickerNode(LifecycleNode):
             self.get_logger().error(f'layout rejected: {exc}')
             return
         self.emit(self.core.set_layout(layout, msg.layout_hash, self.now()))
-        self.get_logger().info(f'layout {msg.layout_hash[:12]}: {len(layout.assignment)} SKUs')
+        self.get_logger().info(f'layout {msg.layout_hash[:12]}: {len(layout.sku_slots)} SKUs in '
+                               f'{len(layout.assignment)} slots')
         self.resume_open()
         self.try_start()
 
@@ -317,10 +318,10 @@ class PickerNode(LifecycleNode):
         """Return the dispatcher's view of a RobotState; None if it is not about our layout."""
         if self.core.layout is None or msg.layout_hash != self.core.layout_hash:
             return None
-        sku_slot = self.core.layout.sku_slot
+        slot_of = self.core.slots_of(msg.active_pick_list)
         try:
-            remaining = tuple(sku_slot[s] for s in msg.remaining_skus)
-            picked = tuple(sku_slot[s] for s in msg.picked_skus)
+            remaining = tuple(slot_of[s] for s in msg.remaining_skus)
+            picked = tuple(slot_of[s] for s in msg.picked_skus)
         except KeyError:
             return None
         return RobotView((msg.row, msg.col), msg.steps, msg.collisions, msg.active_pick_list,
@@ -354,6 +355,8 @@ class PickerNode(LifecycleNode):
             self.emit(self.core.fail_start(job, res.message if res else 'no response', now))
             self.try_start()
             return
+        if len(res.slots) == len(job.skus):
+            job.slots = [int(j) for j in res.slots]  # the facings the twin chose at intake
         view = self.view(res.state)
         if view is None:
             self.emit(self.core.fail_start(job, 'twin holds a different layout', now))

@@ -117,16 +117,16 @@ def validate_pick_list(pick_id: Any, skus: Any, quantities: Any, layout: Layout 
                        f'{len(qty)} quantities for {len(items)} SKUs')
     if any(isinstance(q, bool) or not isinstance(q, int) or q < 1 for q in qty):
         return Verdict(ErrorCode.BAD_QUANTITIES, 'every quantity must be an integer >= 1')
-    sku_slot = layout.sku_slot
-    unknown = [s for s in items if s not in sku_slot]
+    sku_slots = layout.sku_slots
+    unknown = [s for s in items if s not in sku_slots]
     if unknown:
         return Verdict(ErrorCode.UNKNOWN_SKU,
                        f'SKUs not stored in layout: {_shown(unknown)}')
     store = layout.store
     from_depot = store.distances_from(store.depot)
-    unreachable = [s for s in items
+    unreachable = [s for s in items  # reachable at any of its facings is enough
                    if all(from_depot[store.cell_index(f)] == UNREACHABLE
-                          for f in store.slots[sku_slot[s]].faces)]
+                          for j in sku_slots[s] for f in store.slots[j].faces)]
     if unreachable:
         return Verdict(ErrorCode.UNREACHABLE,
                        f'SKUs with no reachable pick face: {_shown(unreachable)}')

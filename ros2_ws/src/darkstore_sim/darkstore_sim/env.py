@@ -47,7 +47,11 @@ class DarkStoreEnv(gymnasium.Env):
     picked as soon as the robot stands on one of the pick faces (walkable
     4-neighbours) of the item's slot. The robot's cell, steps, collisions and
     picks are kept by a :class:`~darkstore_sim.twin.Twin`, the same authority
-    the ROS sim node uses, so both apply one collision and pick rule.
+    the ROS sim node uses, so both apply one collision and pick rule. A SKU
+    with several facings (several slots) is targeted at one of them, chosen
+    when the episode starts for the shortest route from the start cell
+    (:meth:`~darkstore_sim.layout.Layout.pick_slots`, as the sim node does);
+    without facings that is the SKU's one slot.
 
     ## Action Space
 
@@ -209,8 +213,8 @@ class DarkStoreEnv(gymnasium.Env):
                              'needs at least that many')
         usable = None
         if self.orders is not None:
-            sku_slot = layout.sku_slot
-            usable = [tuple(dict.fromkeys(s for s in basket if s in sku_slot))
+            stored_set = layout.sku_slots
+            usable = [tuple(dict.fromkeys(s for s in basket if s in stored_set))
                       for basket in self.orders]
             usable = [b for b in usable if b]
             if not usable:
@@ -239,8 +243,7 @@ class DarkStoreEnv(gymnasium.Env):
                              f'got {len(skus)}')
         if len(set(skus)) != len(skus):
             raise ValueError(f'pick_list holds a SKU twice: {skus}')
-        sku_slot = self.layout.sku_slot
-        missing = [s for s in skus if s not in sku_slot]
+        missing = [s for s in skus if s not in self.layout.sku_slots]
         if missing:
             raise ValueError(f'pick_list SKUs {missing} are not stored in the layout')
         return skus
@@ -265,14 +268,14 @@ class DarkStoreEnv(gymnasium.Env):
         start = self.store.depot if start is None else (int(start[0]), int(start[1]))
         if not self.store.is_walkable(start):
             raise ValueError(f'start {start} is not a walkable cell')
-        sku_slot = self.layout.sku_slot
-        self._targets = [sku_slot[s] for s in self._pick_list]
+        home = self.store.depot if self.mode == 'return' else None
+        # one slot per SKU, resolved once from the start (the nearest facing's, with facings)
+        self._targets = self.layout.pick_slots(self._pick_list, start, home)
         self._twin = Twin(self.store)
         self._twin.add_robot(self.ROBOT, start)
         self._episode += 1
         self._twin.start_task(self.ROBOT, f'episode-{self._episode}', self._targets)
         items = [self.store.slots[t].faces for t in self._targets]
-        home = self.store.depot if self.mode == 'return' else None
         self._to_go = DistanceToGo(self.store, items, home)
         self._optimal = optimal_length(self.store, items, start, home)
         self._to_go_now = None
@@ -347,6 +350,11 @@ class DarkStoreEnv(gymnasium.Env):
             'cell': robot.cell,
             'is_success': self._terminated(),
         }
+
+    @property
+    def targets(self) -> list[int]:
+        """The slot each SKU of this episode's pick-list is picked from (pick-list order)."""
+        return list(self._targets)
 
     def action_masks(self) -> np.ndarray:
         """Return ``bool[4]``: True where the move (UP, RIGHT, DOWN, LEFT) does not collide."""

@@ -21,7 +21,9 @@ Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names
   ``map`` and ``markers`` (latched), ``/diagnostics`` (1 Hz: ticks, blocked
   waits, collisions, deadlocks);
 * services ``robot_k/start_task`` (``StartTask``: the robot's next tour; refused
-  while it has one), ``robot_k/cancel_task`` (``CancelPickList``: end the
+  while it has one; each SKU with several facings is targeted at the slot of the
+  shortest route from the robot's cell, :meth:`~darkstore_sim.layout.Layout.pick_slots`,
+  and the answer's ``slots`` say which), ``robot_k/cancel_task`` (``CancelPickList``: end the
   robot's tour where it stands) and ``set_robot_paused`` (``SetRobotPaused``).
 
 A managed node like the sim node (configure loads the layout, activate starts
@@ -186,7 +188,8 @@ class FleetSimNode(LifecycleNode):
         self.layout, self.layout_hash, self.twin = layout, layout_hash, twin
         self.override.clear()
         self.get_logger().info(f'fleet of {self.n} on layout {layout_hash[:12]} from {source}: '
-                               f'{len(layout.store.stations)} station cells, planner '
+                               f'{len(layout.sku_slots)} SKUs in {len(layout.assignment)} '
+                               f'slots, {len(layout.store.stations)} station cells, planner '
                                f'{getattr(self.planner, "name", None)}')
         if self.active:
             self.publish_layout_views()
@@ -217,19 +220,19 @@ class FleetSimNode(LifecycleNode):
         if req.layout_hash and req.layout_hash != self.layout_hash:
             res.success, res.message = False, 'layout mismatch'
             return res
-        sku_slot = self.layout.sku_slot
-        unknown = [s for s in req.skus if s not in sku_slot]
+        sku_slots = self.layout.sku_slots
+        unknown = [s for s in req.skus if s not in sku_slots]
         if unknown or not req.skus or not req.pick_list_id:
             res.success = False
             res.message = f'unknown skus {unknown[:5]}' if unknown else 'empty pick-list or id'
             return res
-        try:
-            self.twin.assign(k, [req.pick_list_id], [sku_slot[s] for s in req.skus],
-                             [len(req.skus)])
+        try:  # the facing of each SKU, chosen once here from where the robot stands
+            slots = self.layout.pick_slots(req.skus, self.twin.cell(self.twin.pos[k]))
+            self.twin.assign(k, [req.pick_list_id], slots, [len(req.skus)])
         except ValueError as exc:
             res.success, res.message = False, str(exc)
             return res
-        res.success, res.message = True, 'started'
+        res.success, res.message, res.slots = True, 'started', slots
         res.state = self.robot_state(k)
         return res
 

@@ -41,8 +41,16 @@ pick faces of all of them, so a router (:mod:`darkstore_sim.routers`) picks
 the SKU at the nearest face, and :func:`darkstore_sim.routers.resolve_pick_list`
 says which slot each SKU of a pick-list is picked from.
 :attr:`Layout.sku_slot` keeps one slot per SKU, the *primary* facing (the one
-nearest the depot; ties: the lower slot index), for consumers that route to a
-single slot.
+nearest the depot; ties: the lower slot index).
+
+The running system (the twin, the sim and fleet sim nodes, the picker, the
+dispatcher, the Gymnasium environment) targets one slot per SKU of a
+pick-list. :meth:`Layout.pick_slots` is the one place that chooses it: it
+resolves the pick-list once, at intake, from the robot's cell, picking each SKU
+at the facing of the shortest route (exact Held-Karp over visit order and
+facings up to :data:`~darkstore_sim.routers.MAX_EXACT_ITEMS` items, nearest
+face greedy above). On a layout without facings every SKU has one slot and the
+answer is :attr:`Layout.sku_slot`, so nothing routes.
 
 Load with :func:`load_layout` (validates and raises :class:`LayoutError` with the
 reason); write with :meth:`Layout.save`.
@@ -58,6 +66,7 @@ import math
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from darkstore_sim.routers import MAX_EXACT_ITEMS, resolve_pick_list
 from darkstore_sim.store import Cell, Store, StoreGeometryError
 
 SCHEMA_TAG = 'darkstore.layout'
@@ -198,6 +207,32 @@ class Layout:
                 raise LayoutError(f'sku {sku} is not stored in this layout')
             out.append(self.faces_of(sku))
         return out
+
+    def pick_slots(self, skus: Sequence[int], start: Cell,
+                   return_to: Cell | None = None) -> list[int]:
+        """Return, per SKU of a pick-list (in its order), the slot it is picked from.
+
+        The one resolution of a pick-list for everything that runs it: each SKU
+        is picked at the facing that makes the route ``start`` → every SKU (→
+        ``return_to``) shortest, exact up to
+        :data:`~darkstore_sim.routers.MAX_EXACT_ITEMS` SKUs and nearest face
+        greedy above (:func:`darkstore_sim.routers.resolve_pick_list`). A SKU
+        with one slot gets that slot; a pick-list without a SKU of several
+        facings is answered from :attr:`sku_slot` without routing. The same
+        inputs give the same slots. Raises :class:`LayoutError` for a SKU that is
+        not stored and ``ValueError`` for a SKU listed twice or a start / end
+        cell that is not walkable.
+        """
+        skus = [int(s) for s in skus]
+        missing = [s for s in skus if s not in self.sku_slots]
+        if missing:
+            raise LayoutError(f'sku {missing[0]} is not stored in this layout')
+        if len(set(skus)) != len(skus):
+            raise ValueError('a pick-list lists a SKU twice')
+        if all(len(self.sku_slots[s]) == 1 for s in skus):
+            return [self.sku_slots[s][0] for s in skus]
+        router = 'optimal' if len(skus) <= MAX_EXACT_ITEMS else 'nearest'
+        return resolve_pick_list(self, skus, start, return_to, router).slots
 
     def slot_of_face(self, sku: int, face: Cell) -> int:
         """Return the slot of ``sku`` picked from ``face``.

@@ -16,6 +16,11 @@ robot prefix, empty for the single default robot):
 * services ``R/start_task`` (``StartTask``), ``R/reset_robot``
   (``ResetRobot``) and ``load_layout`` (``LoadLayout``).
 
+``start_task`` resolves the pick-list once, from the robot's cell: each SKU
+with several facings is targeted at the slot of the shortest route
+(:meth:`~darkstore_sim.layout.Layout.pick_slots`); the answer's ``slots`` say
+which, so the picker steers to the same ones.
+
 A malformed or out-of-range move is rejected (logged, counted, echoed as
 ``RESULT_REJECTED``); the node keeps running.
 
@@ -245,7 +250,7 @@ class SimNode(LifecycleNode):
             self.publish_layout_views()
         self.get_logger().info(
             f'layout {layout_hash[:12]} from {source}: {layout.store.rows}x{layout.store.cols}, '
-            f'{len(layout.store.slots)} slots, {len(layout.assignment)} SKUs ({layout.method})')
+            f'{len(layout.store.slots)} slots, {len(layout.sku_slots)} SKUs ({layout.method})')
         self.publish_all_states()
 
     def publish_layout_views(self) -> None:
@@ -277,7 +282,8 @@ class SimNode(LifecycleNode):
             return res
         self.use_layout(layout, layout.hash, source=req.path)
         res.success, res.layout_hash = True, self.layout_hash
-        res.message = f'{len(layout.assignment)} SKUs on {len(layout.store.slots)} slots'
+        res.message = (f'{len(layout.sku_slots)} SKUs in {len(layout.assignment)} of '
+                       f'{len(layout.store.slots)} slots')
         return res
 
     # ------------------------------------------------------------ tasks
@@ -295,16 +301,21 @@ class SimNode(LifecycleNode):
             res.message = (f'layout mismatch: caller has {req.layout_hash[:12]}, '
                            f'twin has {self.layout_hash[:12]}')
             return res
-        sku_slot = self.layout.sku_slot
-        unknown = [s for s in req.skus if s not in sku_slot]
+        sku_slots = self.layout.sku_slots
+        unknown = [s for s in req.skus if s not in sku_slots]
         if unknown or not req.skus or not req.pick_list_id:
             res.success = False
             res.message = (f'unknown skus {unknown[:5]}' if unknown
                            else 'empty pick-list or id')
             return res
+        try:  # the facing of each SKU, chosen once here from where the robot stands
+            slots = self.layout.pick_slots(req.skus, self.twin.robots[name].cell)
+        except ValueError as exc:
+            res.success, res.message = False, str(exc)
+            return res
         self.pending.pop(name, None)  # moves of a previous task must not land on this one
-        self.twin.start_task(name, req.pick_list_id, [sku_slot[s] for s in req.skus])
-        res.success, res.message = True, 'started'
+        self.twin.start_task(name, req.pick_list_id, slots)
+        res.success, res.message, res.slots = True, 'started', slots
         res.state = self.publish_state(name)
         self.publish_markers()
         return res
