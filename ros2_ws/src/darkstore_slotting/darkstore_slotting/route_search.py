@@ -13,8 +13,11 @@ swap of two storage units (SKU ↔ SKU or SKU ↔ empty unit) or a 3-cycle of
 three SKUs (a → b's unit, b → c's, c → a's); the second unit of a move is,
 with probability ``near_share``, one of the ``near`` units closest to the
 first SKU's slot, else any unit. The temperature falls geometrically from a
-calibrated start (the mean uphill delta of the first proposals is accepted with
-probability 0.2) to 1/200 of it. The default work limit is a number of
+calibrated start (the median uphill delta of the first proposals is accepted
+with probability 0.2) to 1/200 of it. The median, not the mean: uphill deltas
+are heavy-tailed (a fast mover sent to a far slot lengthens hundreds of
+routes), and at 1,000 SKUs on 42 x 42 the mean was ten times the median, so the
+search walked at random far above its warm start and never returned below it. The default work limit is a number of
 moves, so the same inputs and seed give the same layout on any machine
 (lengths are integers, so every accept decision depends only on them and on
 the seeded generator); a wall-clock limit can be given instead or as well.
@@ -130,15 +133,16 @@ def start_temperature(trial: Callable[[], float | None], limit: int) -> float:
     """Return the annealing's starting temperature from up to 200 trial moves (not applied).
 
     ``trial()`` proposes a move and returns its change of the objective (``None``
-    when there is none to propose). The mean uphill change is accepted with
-    probability 1/5 at the start.
+    when there is none to propose). The median uphill change is accepted with
+    probability 1/5 at the start (the median: a few far moves of fast movers
+    make the mean many times larger than a typical uphill step).
     """
     ups = []
     for _ in range(min(200, max(limit, 1))):
         d = trial()
         if d is not None and d > 0:
             ups.append(d)
-    return float(np.mean(ups)) / math.log(5.0) if ups else 1.0
+    return float(np.median(ups)) / math.log(5.0) if ups else 1.0
 
 
 def cooling(t0: float, done: int, limit: int, elapsed: float, moves: int | None,
