@@ -13,7 +13,13 @@ from darkstore_slotting.baselines import frequency_positions
 from darkstore_slotting.generator import generate_instacart
 from darkstore_slotting.pipeline import run_pipeline
 from darkstore_slotting.problem import prepare_data, SlottingError
-from darkstore_slotting.route_search import anneal, orders_for, RouteObjective, solve_route
+from darkstore_slotting.route_search import (
+    anneal,
+    orders_for,
+    RouteObjective,
+    solve_route,
+    start_temperature,
+)
 from darkstore_slotting.routes import csr_orders, RouteLengths
 from darkstore_slotting.transactions import load_instacart
 
@@ -154,3 +160,13 @@ def test_pair_weights_choice(tx):
     assert lift['result']['extra']['route_start'] != exact['result']['extra']['route_start']
     with pytest.raises(SlottingError, match='pair weights'):
         run_pipeline(pair_weights='cosine', **kw)
+
+
+def test_start_temperature_follows_the_typical_uphill_step_not_the_far_tail():
+    """A few huge uphill deltas (far moves of fast movers) must not make the start hot."""
+    import math
+
+    deltas = iter([5, -3, 5, None, 5, 5, 4000, 6, 5, 0] * 20)
+    t0 = start_temperature(lambda: next(deltas), 200)
+    assert t0 == pytest.approx(5 / math.log(5.0))
+    assert start_temperature(lambda: -1, 10) == 1.0  # nothing uphill: a neutral start
