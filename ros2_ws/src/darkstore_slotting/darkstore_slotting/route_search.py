@@ -19,8 +19,8 @@ are heavy-tailed (a fast mover sent to a far slot lengthens hundreds of
 routes), and at 1,000 SKUs on 42 x 42 the mean was ten times the median, so the
 search walked at random far above its warm start and never returned below it.
 The default work limit is a number of moves, so the same inputs and seed
-give the same layout on any machine (lengths are integers, so every accept decision depends only on them and on
-the seeded generator); a wall-clock limit can be given instead or as well.
+give the same layout on any machine (lengths are integers, so every accept
+decision depends only on them and on the seeded generator); a wall-clock limit can be given instead or as well.
 The best layout seen is returned, re-scored from scratch.
 """
 
