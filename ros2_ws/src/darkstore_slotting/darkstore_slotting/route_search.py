@@ -20,8 +20,8 @@ routes), and at 1,000 SKUs on 42 x 42 the mean was ten times the median, so the
 search walked at random far above its warm start and never returned below it.
 The default work limit is a number of moves, so the same inputs and seed
 give the same layout on any machine (lengths are integers, so every accept
-decision depends only on them and on the seeded generator); a wall-clock limit can be given instead or as well.
-The best layout seen is returned, re-scored from scratch.
+decision depends only on them and on the seeded generator); a wall-clock
+limit can be given instead or as well. The best layout seen is returned, re-scored from scratch.
 """
 
 from __future__ import annotations
