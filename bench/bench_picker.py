@@ -42,6 +42,7 @@ from multiprocessing import get_context
 import os
 from pathlib import Path
 import platform
+import re
 import sys
 import tempfile
 import time
@@ -183,7 +184,8 @@ def main(argv: list[str] | None = None) -> int:
         table[cond][row] = res
     for cond, rows in table.items():
         for tag in GROUPS:
-            per = [rows[k] for k in sorted(rows) if k.startswith(f'{tag}_s')]
+            # exactly <tag>_s<seed>: 'ppo_s0' is a ppo seed, 'ppo_sampled_s0' is not
+            per = [rows[k] for k in sorted(rows) if re.fullmatch(rf'{tag}_s\d+', k)]
             if per:
                 rows[tag] = spread(per)
         print(f'\n== {cond} ==')
