@@ -99,7 +99,8 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                     if name in args.bare_stores:
                         variants.append(('mappo (bare)', False))
                     for variant, masked in variants:
-                        pol = FleetPolicyPlanner(model, masked=masked, seed=es)
+                        pol = FleetPolicyPlanner(model, masked=masked, seed=es,
+                                                 temperature=args.temperature)
                         r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
                         r.update(eval_seed=es, model=mname, variant=variant,
                                  decisions=pol.decisions, mask_overrides=pol.overrides,
@@ -170,6 +171,8 @@ def main(argv: list[str] | None = None) -> int:
                         help='which bucket of training.splits the pick-lists come from '
                              '(model selection: validation; the README: test)')
     parser.add_argument('--stores', nargs='+', default=list(STORES), choices=list(STORES))
+    parser.add_argument('--temperature', type=float, default=1.0,
+                        help='sampling temperature of the learned policy (1: as trained)')
     parser.add_argument('--bare-stores', nargs='*', default=['13x13'], choices=list(STORES),
                         help='stores on which the bare (unmasked) policy is measured too')
     args = parser.parse_args(argv)
@@ -183,6 +186,7 @@ def main(argv: list[str] | None = None) -> int:
         'python': platform.python_version(),
         'settings': {'ticks': args.ticks, 'orders': args.orders, 'robots': args.robots,
                      'eval_seeds': args.eval_seeds, 'split': args.split,
+                     'temperature': args.temperature,
                      'pick_ticks': 1, 'drop_ticks': 1,
                      'deadlock_ticks': 50,
                      'dispatcher': 'nearest (first come, nearest idle robot)',

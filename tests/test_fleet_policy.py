@@ -164,3 +164,12 @@ def test_the_plug_in_refuses_a_model_that_cannot_apply_with_the_reason(tmp_path)
     wide.with_suffix('.json').write_text(json.dumps(card))
     with pytest.raises(ValueError, match='takes observations of size 168'):
         make_planner('mappo', {'model_path': str(wide)})
+
+
+def test_a_cold_draw_tends_to_the_most_likely_action_and_a_bad_temperature_is_refused():
+    cold = _drive(FleetPolicyPlanner(seed=3, temperature=1e-6))
+    assert (cold == _drive(FleetPolicyPlanner(seed=5, deterministic=True))).all()
+    assert not (_drive(FleetPolicyPlanner(seed=3)) == cold).all()   # T = 1 does draw
+    for bad in (0.0, -1.0, float('nan')):
+        with pytest.raises(PolicyError, match='temperature'):
+            FleetPolicyPlanner(temperature=bad)

@@ -403,6 +403,7 @@ class PolicyPlanner(FleetPolicyPlanner):
                               f'observation with window {self.window} has '
                               f'{fleet_observation_size(self.window)}')
         self.deterministic, self.masked, self.seed = bool(deterministic), bool(masked), int(seed)
+        self.temperature = 1.0     # as trained
         self.env = None
         self.decisions = 0
         self.overrides = 0

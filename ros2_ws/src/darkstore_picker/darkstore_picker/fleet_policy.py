@@ -98,12 +98,17 @@ class FleetPolicyPlanner:
         deterministic: most likely action instead of a seeded sample.
         masked: apply the action mask (the safety layer); False is the bare policy.
         seed: seeds the sampling.
+        temperature: the sample is drawn from ``softmax(logits / temperature)``; 1 is the
+            policy as trained (colder draws jam N = 8 sooner: training/EXPERIMENTS.md).
     """
 
     name = 'mappo'
 
     def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
-                 masked: bool = True, seed: int = 0) -> None:
+                 masked: bool = True, seed: int = 0, temperature: float = 1.0) -> None:
+        if not np.isfinite(temperature) or temperature <= 0:
+            raise PolicyError(f'temperature must be a finite number > 0, got {temperature}')
+        self.temperature = float(temperature)
         self.card = load_model_card(model_path or shipped_model_path(FLEET_MODEL_BASENAME))
         cfg = fleet_settings(self.card)
         try:
@@ -146,7 +151,7 @@ class FleetPolicyPlanner:
         if self.env is None or self.env.store is not twin.store or self.env.n != twin.n:
             self.reset(twin)
         obs, masks = self.env.observe_twin(twin)
-        logits = self.logits(obs)
+        logits = self.logits(obs) / self.temperature
         noise = 0.0 if self.deterministic else self.rng.gumbel(size=logits.shape)
         bare = np.argmax(logits + noise, axis=1)
         if not self.masked:
