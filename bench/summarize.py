@@ -261,8 +261,10 @@ def picker(d: dict) -> list[str]:
            'never samples one). Every policy is driven through `darkstore_picker.policy` as '
            'the picker node runs it; steps / optimal is per episode over all episodes '
            '(a failure counts the steps to its cap, max(100 or 200, 3 × optimal)). Learned '
-           'rows run from ONNX with onnxruntime. The `ppo` row is mean ± std over '
-           f'{d["conditions"]["test_3"].get("ppo", {}).get("seeds", 0)} training seeds. '
+           'rows run from ONNX with onnxruntime. The `ppo` and `ppo_sampled` rows are mean '
+           f'± std over {d["conditions"]["test_3"].get("ppo", {}).get("seeds", 0)} training '
+           'seeds (the same networks; `ppo_sampled` draws each move at the temperature '
+           'chosen on validation). '
            'The aisle heuristics refuse lists on stores whose geometry they cannot serve '
            '(an item with no pick face inside an aisle); a refused list counts as a failure.',
            '',
