@@ -476,3 +476,13 @@ def test_repair_bag_missing_mcap(tmp_path):
 def test_module_constants():
     assert bagmod.BAG_VERSION == 9
     assert bagmod.MSG_PACKAGE == 'darkstore_msgs'
+
+
+def test_a_bag_read_parses_each_channels_qos_once_and_survives_a_damaged_record(bag, monkeypatch):
+    calls = []
+    real = bagmod.parse_qos
+    monkeypatch.setattr(bagmod, 'parse_qos', lambda text: calls.append(text) or real(text))
+    n = sum(1 for _ in iter_raw(bag))
+    assert n > len(TOPICS) and len(calls) == len(TOPICS)      # per channel, not per message
+    assert bagmod._channel_qos({'offered_qos_profiles': '- {history: [unclosed'}) == []
+    assert bagmod._channel_qos({}) == []

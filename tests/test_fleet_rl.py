@@ -275,3 +275,6 @@ def test_a_central_critic_sees_the_store_and_the_actor_only_its_own_view(tmp_pat
                     critic='central')
     with pytest.raises(ValueError, match='critic must be'):
         FleetVecEnv(_envs(), critic='global')
+    mixed = load_config({'darkstore/Fleet-v0': {'critic': 'central', 'stores': ['family-train']}})
+    with pytest.raises(ValueError, match='one size'):
+        make_vec_env(mixed, seed=0)

@@ -132,23 +132,32 @@ def test_darkstore_launch_passes_only_the_options_given(tmp_path):
     assert exc.value.code == 2
 
 
-def test_policy_ppo_with_several_robots_is_the_learned_fleet_policy():
+def test_one_rule_for_launch_arguments_policy_ppo_with_several_robots_is_mappo():
     from darkstore_cli.graph import launch_args
-    from darkstore_sim.planner_plugins import fleet_planner_for
+    from darkstore_picker.fleet_policy import launch_overrides
 
-    assert fleet_planner_for(None, None) is None and fleet_planner_for('', 'pibt') == 'pibt'
-    assert fleet_planner_for('ppo', '') == fleet_planner_for('ppo_sampled', None) == 'mappo'
-    assert fleet_planner_for('ppo', 'mappo') == 'mappo'
+    assert launch_overrides(1) == {} and launch_overrides(4) == {}   # the parameter file stands
+    assert launch_overrides(1, 'nearest') == {'picker_node': {'policy': 'nearest'}}
+    assert launch_overrides(4, '', 'pibt') == {'fleet_sim_node': {'planner': 'pibt'}}
+    for policy in ('ppo', 'ppo_sampled'):
+        assert launch_overrides(4, policy) == {'fleet_sim_node': {'planner': 'mappo'}}
+    assert launch_overrides(4, 'ppo', 'mappo', {'seed': '3'}) == {
+        'fleet_sim_node': {'planner': 'mappo', 'planner_seed': 3}}
     with pytest.raises(ValueError, match='drives one robot'):
-        fleet_planner_for('optimal', None)
+        launch_overrides(4, 'optimal')
     with pytest.raises(ValueError, match='give one of the two'):
-        fleet_planner_for('ppo', 'pibt')
+        launch_overrides(4, 'ppo', 'pibt')
+    with pytest.raises(ValueError, match='robots > 1'):       # the mirror case: one robot
+        launch_overrides(1, None, 'mappo')
+    with pytest.raises(ValueError, match='planner_seed'):
+        launch_overrides(1, None, None, {'seed': '2'})
+    with pytest.raises(ValueError, match=r'planner_seed must be in 0\.\.'):
+        launch_overrides(4, None, None, {'seed': '-1'})
     _, over = launch_args(['--robots', '4', '--policy', 'ppo'])
-    assert over['fleet_sim_node'] == {'planner': 'mappo'} and 'picker_node' not in over
-    _, one = launch_args(['--policy', 'nearest'])
-    assert one == {'picker_node': {'policy': 'nearest'}}
-    for bad in (['--robots', '4', '--policy', 'nearest'],
-                ['--robots', '4', '--policy', 'ppo', '--planner', 'pibt']):
+    assert over == {'fleet_sim_node': {'planner': 'mappo'}}
+    for bad in (['--robots', '4', '--policy', 'nearest'], ['--planner', 'pibt'],
+                ['--robots', '4', '--policy', 'ppo', '--planner', 'pibt'],
+                ['--robots', '4', '--planner-seed', '-1']):
         with pytest.raises(SystemExit) as exc:
             launch_args(bad)
         assert exc.value.code == 2

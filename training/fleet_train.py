@@ -123,6 +123,10 @@ def make_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
     the pool (seeded), with ``lists_per_env`` fresh training lists.
     """
     pool = store_pool(cfg['stores'])
+    sizes = sorted({(store.rows, store.cols) for store, _ in pool})
+    if cfg['critic'] == 'central' and len(sizes) > 1:   # refuse now, not hours into learn()
+        raise ValueError(f'critic: central needs training stores of one size; {cfg["stores"]} '
+                         f'has {len(sizes)} sizes ({sizes[:3]}...)')
     rng = np.random.default_rng(seed)
     fleets = [int(n) for n in cfg['fleets']]
 

@@ -37,18 +37,27 @@ def demo_main(argv: list[str]) -> int:
                         help='orders to generate when --data is not given')
     parser.add_argument('--pick-lists', type=int, default=30, help='pick-lists to stream')
     parser.add_argument('--rate', type=float, default=3.0, help='pick-lists per second')
-    parser.add_argument('--policy', default='ppo', help='picker policy: ppo or a router name')
+    parser.add_argument('--policy', default=None,
+                        help='picker policy (default ppo): ppo, ppo_sampled, ppo_masked, '
+                             'distance_rule or a router name; with --robots > 1, ppo is the '
+                             'learned fleet policy (planner mappo)')
     parser.add_argument('--robots', type=int, default=1,
                         help='robots in the store (> 1: the fleet sim and dispatcher; the '
                              'summary adds per-robot and fleet figures)')
-    parser.add_argument('--planner', default='pibt',
-                        help='fleet planner with --robots > 1: pibt, prioritized, independent, '
-                             'or mappo (the learned fleet policy)')
+    parser.add_argument('--planner', default=None,
+                        help='fleet planner with --robots > 1 (default pibt): pibt, '
+                             'prioritized, independent, or mappo (the learned fleet policy)')
     parser.add_argument('--time-limit', type=float, default=10.0, help='ILP seconds')
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--timeout', type=float, default=300.0,
                         help='seconds to wait for the stream to finish')
     ns = parser.parse_args(argv)
+    from darkstore_picker.fleet_policy import launch_overrides
+
+    try:   # the launch file's rule: a single-robot policy for a fleet is refused, not ignored
+        walking = launch_overrides(ns.robots, ns.policy, ns.planner)
+    except ValueError as exc:
+        parser.error(str(exc))
     out = ns.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
     for stale in ('bag', 'report', 'logs'):
@@ -79,12 +88,12 @@ def demo_main(argv: list[str]) -> int:
 
     render_store_png(load_layout(out / 'layout.json'), out / 'store.png')
 
-    print(f'[3/5] bringing up the graph (policy {ns.policy}); logs in {out / "logs"}',
-          flush=True)
+    walks = ('policy ' + str(walking.get('picker_node', {}).get('policy', 'ppo'))
+             if ns.robots == 1 else
+             'planner ' + str(walking.get('fleet_sim_node', {}).get('planner', 'pibt')))
+    print(f'[3/5] bringing up the graph ({walks}); logs in {out / "logs"}', flush=True)
     graph = Graph(overrides={'slotting_node': {'layout_file': str(out / 'layout.json')},
-                             'recorder_node': {'bag_path': str(out / 'bag')},
-                             'picker_node': {'policy': ns.policy},
-                             'fleet_sim_node': {'planner': ns.planner}},
+                             'recorder_node': {'bag_path': str(out / 'bag')}, **walking},
                   log_dir=out / 'logs', robots=ns.robots)
     graph.start()
     try:

@@ -222,11 +222,8 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
 
     Only what is given overrides the parameter file (exit 2 with the reason for a bad value).
     """
-    from darkstore_sim.planner_plugins import (
-        fleet_planner_for,
-        PLANNER_OPTIONS,
-        planner_parameters,
-    )
+    from darkstore_picker.fleet_policy import launch_overrides
+    from darkstore_sim.planner_plugins import PLANNER_OPTIONS
 
     parser = argparse.ArgumentParser(
         prog='darkstore launch',
@@ -256,29 +253,19 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
                             help=f'with --robots > 1, {opt.description} (default: the '
                                  'parameter file)')
     ns = parser.parse_args(argv)
-    try:
-        fleet = planner_parameters({opt.name: getattr(ns, opt.parameter)
-                                    for opt in PLANNER_OPTIONS})
+    try:   # the launch file's rule (one home: darkstore_picker.fleet_policy.launch_overrides)
+        overrides = launch_overrides(ns.robots, ns.policy, ns.planner,
+                                     {opt.name: getattr(ns, opt.parameter)
+                                      for opt in PLANNER_OPTIONS})
     except ValueError as exc:
         parser.error(str(exc))
+    fleet = overrides.get('fleet_sim_node', {})
     if fleet.get('planner_model_path'):   # the node runs elsewhere: an absolute path
         fleet['planner_model_path'] = str(Path(str(fleet['planner_model_path'])).resolve())
-    overrides: dict[str, dict[str, object]] = {}
-    if ns.robots > 1:
-        try:
-            planner = fleet_planner_for(ns.policy, ns.planner)
-        except ValueError as exc:
-            parser.error(str(exc))
-        if planner:
-            fleet['planner'] = planner
-    elif ns.policy:
-        overrides['picker_node'] = {'policy': ns.policy}
     if ns.layout_file:
         overrides['slotting_node'] = {'layout_file': str(Path(ns.layout_file).resolve())}
     if ns.bag_path:
         overrides['recorder_node'] = {'bag_path': ns.bag_path}
-    if fleet:
-        overrides['fleet_sim_node'] = fleet
     return ns, overrides
 
 

@@ -151,11 +151,22 @@ def iter_raw(path: str | Path) -> Iterator[tuple[str, str, int, bytes]]:
         yield topic, msgtype, stamp, data
 
 
+def _channel_qos(metadata: dict[str, str]) -> list[Qos]:
+    """Return a channel's recorded QoS profiles; none for a missing or unreadable record."""
+    from rosbags.rosbag2.errors import ReaderError
+
+    try:
+        return parse_qos(metadata.get('offered_qos_profiles', ''))
+    except (ReaderError, ValueError, TypeError, KeyError):
+        return []
+
+
 def _iter_records(path: str | Path) -> Iterator[tuple[str, str, int, bytes, list[Qos]]]:
     """:func:`iter_raw` plus each message's channel QoS profiles (what rosbag2 recorded)."""
     from mcap.exceptions import McapError
     from mcap.reader import NonSeekingReader
 
+    qos_of: dict[int, list[Qos]] = {}
     with open(_mcap_file(Path(path)), 'rb') as f:
         reader = NonSeekingReader(f)
         it = reader.iter_messages(log_time_order=False)
@@ -166,8 +177,10 @@ def _iter_records(path: str | Path) -> Iterator[tuple[str, str, int, bytes, list
                 return
             except (McapError, EOFError, ValueError, OSError, AssertionError, struct.error):
                 return  # the rest of the file is an incomplete chunk
-            qos = parse_qos(channel.metadata.get('offered_qos_profiles', ''))
-            yield channel.topic, schema.name, message.log_time, bytes(message.data), qos
+            if channel.id not in qos_of:    # parsed once per channel, not per message
+                qos_of[channel.id] = _channel_qos(channel.metadata)
+            yield (channel.topic, schema.name, message.log_time, bytes(message.data),
+                   qos_of[channel.id])
 
 
 def read_messages(path: str | Path, topics: set[str] | None = None

@@ -39,7 +39,8 @@
 /**/picker_node:
   ros__parameters:
     autostart: false
-    policy: ppo              # ppo | optimal | nearest | sshape | largest_gap | return
+    policy: ppo              # ppo | ppo_sampled | ppo_masked | distance_rule | optimal | nearest | sshape | largest_gap | return
+    sample_seed: 0           # ppo_sampled: seed of its draw (give each robot its own)
     model_path: ""           # "" = the shipped checkpoint
     max_items: 10
     queue_size: 100

@@ -10,7 +10,7 @@
 dispatcher replace the sim and the picker; ``policy:=ppo`` then means the
 learned fleet policy (``planner:=mappo``), and a single-robot policy such as a
 router is refused with the reason
-(:func:`darkstore_sim.planner_plugins.fleet_planner_for`). The ``planner_*`` arguments are the
+(:func:`darkstore_picker.fleet_policy.launch_overrides`). The ``planner_*`` arguments are the
 fleet sim's planner options (``mappo`` takes all three); left empty, the
 parameter file's values stand.
 (``darkstore launch`` does the same from the same parameter file where
@@ -26,11 +26,8 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import LifecycleNode, Node
 
-from darkstore_sim.planner_plugins import (
-    fleet_planner_for,
-    PLANNER_OPTIONS,
-    planner_parameters,
-)
+from darkstore_picker.fleet_policy import launch_overrides
+from darkstore_sim.planner_plugins import PLANNER_OPTIONS
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -73,8 +70,12 @@ def _nodes(context, *_args, **_kwargs) -> list:
     ns = LaunchConfiguration('namespace')
     params = LaunchConfiguration('params_file')
     robots = int(LaunchConfiguration('robots').perform(context))
-    if robots < 1:
-        raise ValueError(f'robots must be >= 1, got {robots}')
+    # one rule with `darkstore launch` and `darkstore demo` (ValueError with the reason)
+    over = launch_overrides(
+        robots, LaunchConfiguration('policy').perform(context),
+        LaunchConfiguration('planner').perform(context),
+        {opt.name: LaunchConfiguration(opt.parameter).perform(context)
+         for opt in PLANNER_OPTIONS})
     nodes = [
         # The recorder first, so it hears everything; it outlives the others on Ctrl-C.
         Node(package='darkstore_bag', executable='recorder_node', namespace=ns,
@@ -85,31 +86,23 @@ def _nodes(context, *_args, **_kwargs) -> list:
                       parameters=[params, {'layout_file': LaunchConfiguration('layout_file')}],
                       output='screen'),
     ]
-    policy = LaunchConfiguration('policy').perform(context)
     if robots == 1:
         managed = ['slotting_node', 'sim_node', 'picker_node']
-        picker = {'policy': policy} if policy else {}
         nodes += [
             LifecycleNode(package='darkstore_sim', executable='sim_node', name='sim_node',
                           namespace=ns, parameters=[params], output='screen'),
             LifecycleNode(package='darkstore_picker', executable='picker_node',
                           name='picker_node', namespace=ns,
-                          parameters=[params, picker],
+                          parameters=[params, over.get('picker_node', {})],
                           output='screen'),
         ]
     else:
         managed = ['slotting_node', 'fleet_sim_node']
         fleet = {'robot_count': robots}
-        options = planner_parameters({opt.name: LaunchConfiguration(opt.parameter)
-                                      .perform(context) for opt in PLANNER_OPTIONS})
-        planner = fleet_planner_for(policy, LaunchConfiguration('planner').perform(context))
-        if planner:
-            options['planner'] = planner
         nodes += [
             LifecycleNode(package='darkstore_sim', executable='fleet_sim_node',
                           name='fleet_sim_node', namespace=ns,
-                          parameters=[params, fleet,
-                                      options],
+                          parameters=[params, fleet, over.get('fleet_sim_node', {})],
                           output='screen'),
             Node(package='darkstore_picker', executable='fleet_dispatcher_node', namespace=ns,
                  parameters=[params, fleet], output='screen'),

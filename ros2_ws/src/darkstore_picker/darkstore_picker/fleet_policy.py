@@ -31,12 +31,13 @@ shelf bump in the twin, counted as a collision).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 
 from darkstore_picker.policy import (
     _OnnxActor,
+    LEARNED_POLICIES,
     load_model_card,
     ModelCard,
     PolicyError,
@@ -49,6 +50,8 @@ FLEET_MODEL_BASENAME = 'mappo_fleet'
 """Stem of the shipped fleet policy in ``share/darkstore_picker/models``."""
 
 FLEET_CONFIG_KEY = 'darkstore/Fleet-v0'
+LEARNED_FLEET_PLANNER = 'mappo'
+"""The fleet planner name of this policy (entry point group ``darkstore.fleet_planners``)."""
 N_FLEET_ACTIONS = 5
 
 
@@ -102,7 +105,7 @@ class FleetPolicyPlanner:
             policy as trained (colder draws jam N = 8 sooner: training/EXPERIMENTS.md).
     """
 
-    name = 'mappo'
+    name = LEARNED_FLEET_PLANNER
 
     def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
                  masked: bool = True, seed: int = 0, temperature: float = 1.0) -> None:
@@ -161,3 +164,54 @@ class FleetPolicyPlanner:
         self.decisions += int(free.sum())
         self.overrides += int((free & (act != bare)).sum())
         return act.astype(np.int64)
+
+
+#: single-robot policies that, with several robots, mean the learned fleet policy: the
+#: bare network and its sampled draw (the fleet planner always samples, at T = 1)
+LEARNED_PICKER_POLICIES = tuple(p for p in LEARNED_POLICIES if p in ('ppo', 'ppo_sampled'))
+
+
+def launch_overrides(robots: int, policy: str | None = None, planner: str | None = None,
+                     options: Mapping[str, str | None] | None = None
+                     ) -> dict[str, dict[str, Any]]:
+    """Return the per-node parameter overrides that launch arguments ask for.
+
+    The one rule behind ``ros2 launch darkstore_bringup darkstore.launch.py``,
+    ``darkstore launch`` and ``darkstore demo``; ``None`` or ``''`` means not
+    given (the parameter file's value stands).
+
+    * One robot: ``policy`` goes to the picker; a fleet planner or a ``planner_*``
+      option is refused (there is no fleet sim to take it).
+    * Several robots: ``planner`` and the ``planner_*`` options
+      (``options``: option name → text, :data:`~darkstore_sim.planner_plugins.PLANNER_OPTIONS`)
+      go to the fleet sim; ``policy`` ``ppo`` or ``ppo_sampled`` means the learned fleet
+      policy, ``planner`` ``mappo``; any other policy (a router, a masked variant)
+      drives one robot and is refused, and so is ``policy:=ppo`` with another planner.
+
+    Raises ``ValueError`` with the reason.
+    """
+    from darkstore_sim.planner_plugins import planner_names, planner_parameters
+
+    if int(robots) < 1:
+        raise ValueError(f'robots must be >= 1, got {robots}')
+    policy, planner = (policy or '').strip(), (planner or '').strip()
+    fleet: dict[str, Any] = planner_parameters(dict(options or {}))
+    if int(robots) == 1:
+        given = ([f'planner {planner!r}'] if planner else []) + sorted(fleet)
+        if given:
+            raise ValueError(f'{", ".join(given)}: fleet planner settings apply with robots > 1;'
+                             ' one robot walks with its picker policy')
+        return {'picker_node': {'policy': policy}} if policy else {}
+    if policy:
+        if policy not in LEARNED_PICKER_POLICIES:
+            raise ValueError(f'policy {policy!r} drives one robot; with several robots the '
+                             f'fleet walks with planner:=<{"|".join(planner_names())}> (or '
+                             f'policy:=ppo for the learned fleet policy, {LEARNED_FLEET_PLANNER})')
+        if planner and planner != LEARNED_FLEET_PLANNER:
+            raise ValueError(f'policy {policy!r} asks for the learned fleet policy '
+                             f'({LEARNED_FLEET_PLANNER}) but planner is {planner!r}: give one '
+                             'of the two')
+        planner = LEARNED_FLEET_PLANNER
+    if planner:
+        fleet['planner'] = planner
+    return {'fleet_sim_node': fleet} if fleet else {}

@@ -66,6 +66,9 @@ class PickerNode(LifecycleNode):
             "sampled at its validated temperature, seeded), 'ppo_masked' (with shelf and "
             "revisit masks), 'distance_rule', or a router: optimal, nearest, sshape, "
             'largest_gap, return; a change applies from the next pick-list'))
+        p('sample_seed', 0, live(
+            'ppo_sampled: seeds its draw (a stream from the first pick-list of each layout); '
+            'give each robot its own; other policies ignore it', int_range=(0, 2**31 - 1)))
         p('model_path', '', live(
             "PPO policy: .onnx (or a training .zip) with its .json card; '' = the shipped "
             'ppo_picker.onnx'))
@@ -99,13 +102,15 @@ class PickerNode(LifecycleNode):
         g = self.get_parameter
         self.policy_name = str(g('policy').value)
         self.model_path = str(g('model_path').value)
+        self.sample_seed = int(g('sample_seed').value)
         self.start_timeout = float(g('start_timeout').value)
         try:
-            make_policy(self.policy_name, self.model_path or None)
+            make_policy(self.policy_name, self.model_path or None, seed=self.sample_seed)
         except PolicyError as exc:
             raise SystemExit(f'picker_node: {exc}') from None
         self.core = Dispatcher(
-            make_policy=lambda _layout: make_policy(self.policy_name, self.model_path or None),
+            make_policy=lambda _layout: make_policy(self.policy_name, self.model_path or None,
+                                                    seed=self.sample_seed),
             max_items=int(g('max_items').value), queue_size=int(g('queue_size').value),
             step_cap=int(g('step_cap').value), move_timeout=float(g('move_timeout').value),
             robot=str(g('robot_id').value), move_retries=int(g('move_retries').value),
@@ -182,14 +187,15 @@ class PickerNode(LifecycleNode):
         values = {p.name: p.value for p in params}
         policy = str(values.get('policy', self.policy_name))
         model = str(values.get('model_path', self.model_path))
+        seed = int(values.get('sample_seed', self.sample_seed))
         new_policy = None
-        if 'policy' in values or 'model_path' in values:
+        if 'policy' in values or 'model_path' in values or 'sample_seed' in values:
             try:
-                new_policy = make_policy(policy, model or None)
+                new_policy = make_policy(policy, model or None, seed=seed)
             except PolicyError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
         if new_policy is not None:
-            self.policy_name, self.model_path = policy, model
+            self.policy_name, self.model_path, self.sample_seed = policy, model, seed
             self.core.replace_policy(new_policy)
             self.get_logger().info(f'policy {policy} from the next pick-list on')
         for name, attr, kind in (('max_items', 'max_items', int),

@@ -94,7 +94,8 @@ class FleetSimNode(LifecycleNode):
         p('robot_count', 3, read_only('robots robot_0 ... robot_{N-1}', int_range=(1, 256)))
         p('planner', 'pibt', live(f'fleet planner: {", ".join(planner_names())}'))
         for opt in PLANNER_OPTIONS:
-            p(opt.parameter, opt.default, inactive_only(opt.description))
+            p(opt.parameter, opt.default, inactive_only(opt.description,
+                                                        int_range=opt.int_range))
         p('tick_period', 0.1, live('seconds (node clock) per synchronous tick of all robots',
                                    float_range=(0.001, 60.0)))
         p('pick_ticks', 1, read_only('ticks per item picked at the face', int_range=(0, 100)))
@@ -271,6 +272,10 @@ class FleetSimNode(LifecycleNode):
         if unknown or not req.skus or not req.pick_list_id:
             res.success = False
             res.message = f'unknown skus {unknown[:5]}' if unknown else 'empty pick-list or id'
+            return res
+        if self.twin.tasks[k] is not None:     # refuse before any routing work
+            res.success = False
+            res.message = f'{self.twin.robot_ids[k]} already runs {self.twin.tasks[k].task_ids}'
             return res
         try:  # the facing of each SKU, chosen once here from where the robot stands
             slots = self.layout.pick_slots(req.skus, self.twin.cell(self.twin.pos[k]))

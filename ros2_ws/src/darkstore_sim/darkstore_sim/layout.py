@@ -48,7 +48,7 @@ dispatcher, the Gymnasium environment) targets one slot per SKU of a
 pick-list. :meth:`Layout.pick_slots` is the one place that chooses it: it
 resolves the pick-list once, at intake, from the robot's cell, picking each SKU
 at the facing of the shortest route (exact Held-Karp over visit order and
-facings up to :data:`~darkstore_sim.routers.MAX_EXACT_ITEMS` items, nearest
+facings up to :data:`INTAKE_EXACT_ITEMS` items, nearest
 face greedy above). On a layout without facings every SKU has one slot and the
 answer is :attr:`Layout.sku_slot`, so nothing routes.
 
@@ -66,8 +66,13 @@ import math
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from darkstore_sim.routers import MAX_EXACT_ITEMS, resolve_pick_list
+from darkstore_sim.routers import resolve_pick_list
 from darkstore_sim.store import Cell, Store, StoreGeometryError
+
+INTAKE_EXACT_ITEMS = 12
+"""Largest pick-list whose facings :meth:`Layout.pick_slots` chooses exactly (Held-Karp over
+order and facings: milliseconds); above it, the nearest face. Intake runs inside ROS service
+callbacks, and the exact search grows as ``2**n`` (about 1 s at 16 SKUs with facings)."""
 
 SCHEMA_TAG = 'darkstore.layout'
 SCHEMA_VERSION = 3
@@ -214,8 +219,7 @@ class Layout:
 
         The one resolution of a pick-list for everything that runs it: each SKU
         is picked at the facing that makes the route ``start`` → every SKU (→
-        ``return_to``) shortest, exact up to
-        :data:`~darkstore_sim.routers.MAX_EXACT_ITEMS` SKUs and nearest face
+        ``return_to``) shortest, exact up to :data:`INTAKE_EXACT_ITEMS` SKUs and nearest face
         greedy above (:func:`darkstore_sim.routers.resolve_pick_list`). A SKU
         with one slot gets that slot; a pick-list without a SKU of several
         facings is answered from :attr:`sku_slot` without routing. The same
@@ -231,7 +235,7 @@ class Layout:
             raise ValueError('a pick-list lists a SKU twice')
         if all(len(self.sku_slots[s]) == 1 for s in skus):
             return [self.sku_slots[s][0] for s in skus]
-        router = 'optimal' if len(skus) <= MAX_EXACT_ITEMS else 'nearest'
+        router = 'optimal' if len(skus) <= INTAKE_EXACT_ITEMS else 'nearest'
         return resolve_pick_list(self, skus, start, return_to, router).slots
 
     def slot_of_face(self, sku: int, face: Cell) -> int:

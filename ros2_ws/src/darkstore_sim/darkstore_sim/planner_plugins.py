@@ -52,11 +52,13 @@ class PlannerOption:
         name: the keyword argument of the planner's constructor.
         default: the value that changes nothing (its type is the option's type).
         description: what it does and which planners use it (the parameter's description).
+        int_range: inclusive bounds of an integer option (the parameter's range).
     """
 
     name: str
     default: str | int | bool
     description: str
+    int_range: tuple[int, int] | None = None
 
     @property
     def parameter(self) -> str:
@@ -75,9 +77,13 @@ class PlannerOption:
             raise ValueError(f'{self.parameter} must be true or false, got {text!r}')
         if kind is int:
             try:
-                return int(text)
+                value = int(text)
             except ValueError:
                 raise ValueError(f'{self.parameter} must be an integer, got {text!r}') from None
+            lo, hi = self.int_range or (value, value)
+            if not lo <= value <= hi:
+                raise ValueError(f'{self.parameter} must be in {lo}..{hi}, got {value}')
+            return value
         return text
 
 
@@ -89,7 +95,8 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
         'other planners ignore it')),
     PlannerOption('seed', 0, (
         "seeds the planner's random draws: mappo's sampled actions, pibt's tie-break "
-        "priorities, prioritized's restart orders; independent ignores it")),
+        "priorities, prioritized's restart orders; independent ignores it"),
+        int_range=(0, 2**31 - 1)),
     PlannerOption('deterministic', False, (
         'mappo: the most likely action instead of a seeded sample; it deadlocks in practice '
         '(5.5 / 6.0 pick-lists per 1,000 ticks at N = 4 / 8 in training/EXPERIMENTS.md, '
@@ -114,35 +121,6 @@ def planner_parameters(texts: Mapping[str, str]) -> dict[str, str | int | bool]:
         if text is not None and str(text) != '':
             out[known[name].parameter] = known[name].parse(str(text))
     return out
-
-
-LEARNED_POLICY_PLANNER = 'mappo'
-"""The fleet planner that is the learned policy (what ``policy:=ppo`` means for a fleet)."""
-LEARNED_PICKER_POLICIES = ('ppo', 'ppo_sampled')
-"""Single-robot policy names that, with several robots, ask for the learned fleet policy."""
-
-
-def fleet_planner_for(policy: str | None, planner: str | None) -> str | None:
-    """Return the fleet planner that launch arguments ask for (robots > 1), or ``None``.
-
-    ``None`` (neither given) leaves the parameter file's ``planner``. ``planner``
-    given: that planner. ``policy`` ``ppo`` or ``ppo_sampled`` (the learned picker):
-    the learned fleet policy, :data:`LEARNED_POLICY_PLANNER` (it samples, as trained).
-    ``ValueError`` with the reason for a policy no fleet runs (a router, a masked
-    variant) or a policy and a planner that contradict each other.
-    """
-    policy, planner = (policy or '').strip(), (planner or '').strip()
-    if not policy:
-        return planner or None
-    if policy not in LEARNED_PICKER_POLICIES:
-        raise ValueError(f'policy {policy!r} drives one robot; with several robots the fleet '
-                         f'walks with planner:=<{"|".join(planner_names())}> (or policy:=ppo '
-                         f'for the learned fleet policy, {LEARNED_POLICY_PLANNER})')
-    if planner and planner != LEARNED_POLICY_PLANNER:
-        raise ValueError(f'policy {policy!r} asks for the learned fleet policy '
-                         f'({LEARNED_POLICY_PLANNER}) but planner is {planner!r}: give one of '
-                         'the two')
-    return LEARNED_POLICY_PLANNER
 
 
 def _factory(name: str) -> Callable[..., FleetPlanner]:
