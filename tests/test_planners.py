@@ -245,3 +245,22 @@ def test_planner_counters_for_any_planner_that_keeps_them():
     odd = Shielded()
     odd.overrides = 'many'                                      # not a count: not reported
     assert planner_counters(odd) == {}
+
+
+def test_prioritized_reports_its_replans_and_failures_as_counters():
+    from darkstore_sim.planner_plugins import planner_counters
+
+    planner = make_planner('prioritized')
+    assert planner_counters(planner) == {}                      # nothing counted before reset
+    run(FleetTwin(Store.standard(), n_robots=4, seed=0), planner, ticks=200)
+    c = planner_counters(planner)
+    assert set(c) == {'replans', 'failures', 'full_replans'}
+    assert c['full_replans'] == planner.full_replans >= 1       # the first tick plans all
+    assert c['replans'] == planner.replans > 0                  # robots that got a new task
+    assert c['failures'] == planner.failures
+
+    class Odd:
+        counters = ('ghost', 'label', 3)
+        label = 'text'                                          # not a count: not reported
+
+    assert planner_counters(Odd()) == {}

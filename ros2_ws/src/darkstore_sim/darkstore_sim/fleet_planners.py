@@ -58,8 +58,10 @@ class FleetPlanner(Protocol):
         A planner with a safety layer (``mappo``: the action mask) also keeps
         two integer attributes, zeroed by ``reset``: ``decisions`` (robot
         decisions it made) and ``overrides`` (those where the safety layer
-        replaced the action the planner proper chose); see
-        :func:`darkstore_sim.planner_plugins.planner_counters`.
+        replaced the action the planner proper chose). Any planner may name
+        further integer attributes in a ``counters`` tuple (``prioritized``: its
+        replans and failures); see :func:`darkstore_sim.planner_plugins.planner_counters`,
+        which puts them in the fleet sim's ``/diagnostics``.
         """
 
 
@@ -348,6 +350,7 @@ class PrioritizedPlanner:
     """
 
     name = 'prioritized'
+    counters = ('replans', 'failures', 'full_replans')
 
     def __init__(self, restarts: int = 3, rest_ticks: int = 0, slack: int = 80,
                  expansions: int = 4000, backoff: int = 4, seed: int = 0) -> None:

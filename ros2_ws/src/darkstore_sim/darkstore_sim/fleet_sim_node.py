@@ -33,7 +33,9 @@ Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names
   ``map`` and ``markers`` (latched), ``/diagnostics`` (1 Hz: ticks, blocked
   waits, collisions, deadlocks, ``overrides`` by ``Move`` messages, and for a
   planner with a safety layer ``planner_decisions``, ``planner_overrides`` and
-  ``planner_override_share``, :func:`~darkstore_sim.planner_plugins.planner_counters`);
+  ``planner_override_share``, for ``prioritized`` ``planner_replans``,
+  ``planner_failures`` and ``planner_full_replans``,
+  :func:`~darkstore_sim.planner_plugins.planner_counters`);
 * services ``robot_k/start_task`` (``StartTask``: the robot's next tour; refused
   while it has one; each SKU with several facings is targeted at the slot of the
   shortest route from the robot's cell, :meth:`~darkstore_sim.layout.Layout.pick_slots`,

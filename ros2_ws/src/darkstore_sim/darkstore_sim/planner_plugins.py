@@ -173,17 +173,30 @@ def make_planner(name: str, options: Mapping[str, Any] | None = None) -> FleetPl
 
 
 def planner_counters(planner: Any) -> dict[str, int | float]:
-    """Return a planner's safety-layer counters, or ``{}`` if it keeps none.
+    """Return a planner's counters, or ``{}`` if it keeps none.
 
-    For a planner with integer ``decisions`` and ``overrides`` (any plug-in may keep
-    them, see :class:`FleetPlanner`): ``decisions``, ``overrides`` and
-    ``override_share`` (overrides per decision, 0.0 before the first decision).
+    Two kinds, any plug-in may keep either (see :class:`FleetPlanner`):
+
+    * a safety layer's integer ``decisions`` and ``overrides``: reported with
+      ``override_share`` (overrides per decision, 0.0 before the first decision);
+    * the integer attributes a planner names in its ``counters`` tuple (e.g.
+      ``prioritized``: ``replans``, ``failures``, ``full_replans``), reported as they are.
+
+    A value that is not an integer count is not reported.
     """
+    def count(v: Any) -> bool:
+        return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+    out: dict[str, int | float] = {}
     decisions = getattr(planner, 'decisions', None)
     overrides = getattr(planner, 'overrides', None)
-    if not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool)
-               for v in (decisions, overrides)):
-        return {}
-    decisions, overrides = int(decisions), int(overrides)
-    return {'decisions': decisions, 'overrides': overrides,
-            'override_share': round(overrides / decisions, 4) if decisions else 0.0}
+    if count(decisions) and count(overrides):
+        decisions, overrides = int(decisions), int(overrides)
+        out = {'decisions': decisions, 'overrides': overrides,
+               'override_share': round(overrides / decisions, 4) if decisions else 0.0}
+    names = getattr(planner, 'counters', ())
+    for name in names if isinstance(names, tuple) else ():
+        v = getattr(planner, name, None) if isinstance(name, str) else None
+        if count(v) and name not in out:
+            out[name] = int(v)
+    return out
