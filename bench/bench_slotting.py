@@ -18,6 +18,14 @@ annealing, the same work) and is scored on them: what a layout could reach
 had it known the future. Every method is reported as a ratio to it. The
 Apriori comparison runs the same route search from a warm start whose pair
 term is the lift-weighted Apriori rules instead of the exact pair supports.
+
+*The default method is chosen on validation, not on the held-out orders*
+(:func:`select_method`): each user's last training order is a validation
+order; every candidate of :data:`CANDIDATES` is fitted on the other training
+orders and scored on those; the shortest mean validation route wins (the rule
+was fixed before it ran), and the same choice decides whether the lift-weighted
+rules are kept. The chosen method, refitted on all training orders, is the
+held-out figure of the README.
 *Reachability* of the "15 % shorter than ABC" aim: the ABC baseline over
 several seeds (it is random within a class) and the clairvoyant bound with
 three times the work, i.e. how far below ABC any layout of these SKUs got.
@@ -70,7 +78,13 @@ from darkstore_slotting.baselines import (  # noqa: E402
     random_slotting,
 )
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig  # noqa: E402
-from darkstore_slotting.optimizer import build_model, extract_assignment, solve_ilp, solve_model  # noqa: E402
+from darkstore_slotting.optimizer import (  # noqa: E402
+    build_model,
+    extract_assignment,
+    ILP_GAP,
+    solve_ilp,
+    solve_model,
+)
 from darkstore_slotting.pipeline import slotting_inputs, split_last_order  # noqa: E402
 from darkstore_slotting.problem import evaluate, prepare_data, SlottingData  # noqa: E402
 from darkstore_slotting.reslot import reslot, stock_shares  # noqa: E402
@@ -119,16 +133,17 @@ def _route(data: SlottingData, objective: RouteObjective, start: np.ndarray,
                          'accepted': out.accepted, 'anneal_s': out.time_s}
 
 
-def quality(args: argparse.Namespace) -> dict:
-    """Held-out route of every method, as a ratio to the clairvoyant bound."""
-    t0 = time.perf_counter()
-    tx = _load(args, args.orders, args.products)
-    train, held = split_last_order(tx)
-    store = Store.standard(args.rows, args.cols)
-    data, ranking = slotting_inputs(store, train.lines, None, AbcThresholds(), train.names())
+CANDIDATES = ('ilp_swap', 'route', 'route_ilp', 'route_lift')
+"""The methods the validation split chooses among (the node's ``method`` / ``warm_start`` /
+``pair_weights``): ILP + swap; the route search from the swap, the ILP + swap and the
+lift-weighted swap warm starts."""
+
+
+def _fit(store: Store, train: Transactions, args: argparse.Namespace
+         ) -> tuple[SlottingData, 'object', RouteObjective, dict[str, np.ndarray], dict]:
+    """Every layout of the quality table, fitted on ``train`` only."""
     lam = args.lam
-    score = RouteObjective(data, [o for o in orders_for(data, held.lines, None) if len(o) >= 2],
-                           exact_max=EXACT_MAX)
+    data, ranking = slotting_inputs(store, train.lines, None, AbcThresholds(), train.names())
     train_obj = RouteObjective(data, orders_for(data, train.lines, args.sample, args.seed),
                                exact_max=args.exact_max)
     layouts: dict[str, np.ndarray] = {}
@@ -138,15 +153,19 @@ def quality(args: argparse.Namespace) -> dict:
                                            lam=lam)),
                       ('frequency', frequency_slotting(data, lam=lam))):
         layouts[name] = _positions(data, res.sku_slot)
-    ilp = solve_ilp(data, lam=lam, top_k=args.top_k, time_limit=args.time_limit, swap=False)
+    ilp = solve_ilp(data, lam=lam, top_k=args.top_k, time_limit=args.time_limit, swap=False,
+                    rel_gap=args.ilp_gap)
     layouts['ilp'] = _positions(data, ilp.sku_slot)
     info['ilp'] = {'solver_status': ilp.solver_status, 'gap': ilp.gap, 'bound': ilp.bound,
+                   'solve_s': ilp.time_solve_s,
                    'n_pairs_model': ilp.n_pairs, 'n_pairs_full': ilp.n_pairs_full,
                    'note': 'bound and gap of the top-k pair surrogate, not of the route'}
     layouts['ilp_swap'] = swap_local_search(data, layouts['ilp'], lam).slot_of
     swap = swap_local_search(data, frequency_positions(data), lam).slot_of
     layouts['swap'] = swap
     layouts['route'], info['route'] = _route(data, train_obj, swap, args)
+    layouts['route_ilp'], info['route_ilp'] = _route(data, train_obj, layouts['ilp_swap'],
+                                                     args)
     # Apriori with a job: the lift-weighted rules as the pair term of the warm start
     t1 = time.perf_counter()
     lift = prepare_data(store, data.skus, data.freq,
@@ -155,6 +174,45 @@ def quality(args: argparse.Namespace) -> dict:
     layouts['route_lift'], info['route_lift'] = _route(data, train_obj, layouts['swap_lift'],
                                                        args)
     info['route_lift']['apriori_s'] = time.perf_counter() - t1
+    return data, ranking, train_obj, layouts, info
+
+
+def _scorer(data: SlottingData, held: Transactions) -> RouteObjective:
+    return RouteObjective(data, [o for o in orders_for(data, held.lines, None) if len(o) >= 2],
+                          exact_max=EXACT_MAX)
+
+
+def select_method(store: Store, train: Transactions, args: argparse.Namespace) -> dict:
+    """Choose among :data:`CANDIDATES` on a validation split of the training orders.
+
+    Validation = each user's last *training* order; every candidate is fitted on the
+    remaining training orders and scored on those, by the same route as the test. The
+    rule, fixed before it ran: the shortest mean validation route. The held-out (test)
+    orders take no part.
+    """
+    t0 = time.perf_counter()
+    fit, val = split_last_order(train)
+    data, _, _, layouts, _ = _fit(store, fit, args)
+    score = _scorer(data, val)
+    routes = {k: score.mean(layouts[k]) for k in CANDIDATES}
+    chosen = min(CANDIDATES, key=lambda k: (routes[k], CANDIDATES.index(k)))
+    return {'rule': 'shortest mean validation route among ' + ', '.join(CANDIDATES),
+            'fit_orders': fit.n_orders, 'validation_orders': val.n_orders,
+            'validation_scored_orders': score.n_orders, 'validation_route': routes,
+            'chosen': chosen, 'time_s': time.perf_counter() - t0}
+
+
+def quality(args: argparse.Namespace) -> dict:
+    """Held-out route of every method, as a ratio to the clairvoyant bound."""
+    t0 = time.perf_counter()
+    tx = _load(args, args.orders, args.products)
+    train, held = split_last_order(tx)
+    store = Store.standard(args.rows, args.cols)
+    selection = select_method(store, train, args)
+    print(f'selection: {json.dumps(selection)}', flush=True)
+    lam = args.lam
+    data, ranking, train_obj, layouts, info = _fit(store, train, args)
+    score = _scorer(data, held)
     # the clairvoyant bound: the same SKUs slotted with the held-out orders themselves
     rk = sku_ranking(held.lines, data.skus).set_index('sku')
     clair_data = prepare_data(store, data.skus, rk.loc[data.skus, 'frequency'].to_numpy(),
@@ -181,6 +239,7 @@ def quality(args: argparse.Namespace) -> dict:
                   'held_out_orders': held.n_orders, 'scored_orders': score.n_orders,
                   'scored_orders_nearest_neighbour': score.n_heuristic, 'lambda': lam,
                   'top_k': args.top_k, 'ilp_time_limit_s': args.time_limit,
+                  'ilp_gap': args.ilp_gap,
                   'moves': args.moves, 'train_sample': train_obj.n_orders,
                   'train_sample_nearest_neighbour': train_obj.n_heuristic,
                   'objective_exact_max': args.exact_max, 'min_support': args.min_support,
@@ -194,14 +253,16 @@ def quality(args: argparse.Namespace) -> dict:
         mean = score.mean(pos)
         out[name] = {'held_out_route_mean': mean, 'ratio_to_bound': mean / bound,
                      'pair_objective': evaluate(data, pos, lam)[0], **info.get(name, {})}
-    best = out['route']['held_out_route_mean']
+    main = selection['chosen']
+    out['selection'] = {**selection, 'test_route_of_chosen': out[main]['held_out_route_mean'],
+                        'test_ratio_of_chosen': out[main]['ratio_to_bound']}
+    best = out[main]['held_out_route_mean']
     out['relative_improvement'] = {
-        f'route_vs_{b}': (out[b]['held_out_route_mean'] - best) / out[b]['held_out_route_mean']
+        f'default_vs_{b}': (out[b]['held_out_route_mean'] - best) / out[b]['held_out_route_mean']
         for b in ('random', 'abc', 'frequency', 'ilp', 'ilp_swap', 'swap')}
     out['relative_improvement']['clairvoyant_vs_abc'] = (
         (out['abc']['held_out_route_mean'] - bound) / out['abc']['held_out_route_mean'])
-    main = 'route_lift' if out['route_lift']['held_out_route_mean'] < best else 'route'
-    best_main = out[main]['held_out_route_mean']
+    best_main = best
     abc_mean = float(np.mean(abc_seeds))
     out['reachability'] = {
         'aim': '>= 15 % shorter than ABC', 'default_method': main,
@@ -219,12 +280,15 @@ def quality(args: argparse.Namespace) -> dict:
         'exact_support_route': out['route']['held_out_route_mean'],
         'lift_weighted_warm_start': out['swap_lift']['held_out_route_mean'],
         'exact_support_warm_start': out['swap']['held_out_route_mean'],
-        'kept': ('exact supports' if out['route']['held_out_route_mean']
-                 <= out['route_lift']['held_out_route_mean'] else 'lift-weighted')}
+        'validation_lift_weighted_route': selection['validation_route']['route_lift'],
+        'validation_exact_support_route': selection['validation_route']['route'],
+        'kept': ('exact supports' if selection['validation_route']['route']
+                 <= selection['validation_route']['route_lift'] else 'lift-weighted'),
+        'kept_by': 'validation route (route vs route_lift)'}
     # the weekly re-slot: from the ABC layout towards the route layout, K SKU moves at most
-    out['reslot'] = {'from': 'abc', 'target': 'route', 'budgets': []}
+    out['reslot'] = {'from': 'abc', 'target': main, 'budgets': []}
     for k in args.budgets:
-        r = reslot(train_obj, layouts['abc'], k, target=layouts['route'])
+        r = reslot(train_obj, layouts['abc'], k, target=layouts[main])
         held_k = score.mean(r.slot_of)
         out['reslot']['budgets'].append({
             'budget': k, 'moves': r.moves, 'train_route': r.route,
@@ -401,7 +465,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--lam', type=float, default=1.0)
     p.add_argument('--top-k', type=int, default=30)
-    p.add_argument('--time-limit', type=float, default=30.0, help='quality ILP seconds')
+    p.add_argument('--time-limit', type=float, default=120.0,
+                   help='quality ILP: HiGHS seconds, a cap (the stop is --ilp-gap)')
+    p.add_argument('--ilp-gap', type=float, default=ILP_GAP,
+                   help='quality ILP: HiGHS stops at this relative gap (the node default)')
     p.add_argument('--moves', type=int, default=20_000, help='annealing moves (quality)')
     p.add_argument('--sample', type=int, default=3000, help='training orders in the objective')
     p.add_argument('--exact-max', type=int, default=10,

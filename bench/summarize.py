@@ -37,6 +37,7 @@ _SLOT_LABELS = {
     'swap_lift': 'pair-model swaps, lift-weighted Apriori pairs',
     'route': 'route search (annealing on the route) from the exact-support swaps',
     'route_lift': 'route search from the lift-weighted swaps',
+    'route_ilp': 'route search from the ILP + swaps',
     'clairvoyant': 'clairvoyant bound (slotted with the held-out orders)',
 }
 
@@ -66,9 +67,11 @@ def slotting(d: dict) -> list[str]:
            '| layout | mean held-out route (steps) | ratio to the clairvoyant bound |',
            '|---|---|---|']
     ap = q['apriori']
-    main = 'route_lift' if ap['kept'] == 'lift-weighted' else 'route'
+    sel = q.get('selection')
+    main = sel['chosen'] if sel else ('route_lift' if ap['kept'] == 'lift-weighted'
+                                      else 'route')
     for k in ('random', 'abc', 'frequency', 'ilp', 'ilp_swap', 'swap', 'route',
-              'swap_lift', 'route_lift', 'clairvoyant'):
+              'route_ilp', 'swap_lift', 'route_lift', 'clairvoyant'):
         if k in q:
             label = (f'**{_SLOT_LABELS[k]} (the default method)**' if k == main
                      else _SLOT_LABELS[k])
@@ -92,17 +95,33 @@ def slotting(d: dict) -> list[str]:
                 f'{ap["lift_weighted_route"]:.2f} against {ap["exact_support_route"]:.2f} with '
                 f'the exact pair supports (the warm start alone: '
                 f'{ap["lift_weighted_warm_start"]:.2f} against '
-                f'{ap["exact_support_warm_start"]:.2f}); kept as the default: {ap["kept"]} '
+                f'{ap["exact_support_warm_start"]:.2f}); kept as the default (by the validation '
+                f'routes): {ap["kept"]} '
                 f'(one data set, one seed); with the exact supports the mined rules are the '
                 f"analysts' view in the report." if ap['kept'] == 'exact supports' else
-                f'{ap["exact_support_warm_start"]:.2f}); kept as the default: {ap["kept"]} '
+                f'{ap["exact_support_warm_start"]:.2f}); kept as the default (by the validation '
+                f'routes): {ap["kept"]} '
                 f'(one data set, one seed).', '']
-    if q['ilp_swap']['held_out_route_mean'] < best:
+    if sel:
+        vr = sel['validation_route']
+        out += [f'The default method is chosen on validation, never on the held-out orders '
+                f"(`select_method`): each user's last training order "
+                f'({sel["validation_scored_orders"]:,} scored) is a validation order, every '
+                f'candidate is fitted on the other {sel["fit_orders"]:,} training orders, and '
+                f'the shortest mean validation route wins: '
+                + ', '.join(f'{_SLOT_LABELS[k]} {v:.2f}' for k, v in vr.items())
+                + f'. Chosen: {_SLOT_LABELS[main]}; refitted on all training orders it is '
+                f'{_pct(sel["test_ratio_of_chosen"] - 1)} above the bound on the held-out '
+                f'orders. The same validation routes decide the Apriori question.', '']
+    if main.startswith('ilp') or main == 'route_ilp':
+        out += ["It starts from the ILP, which stops on HiGHS's clock (the root node "
+                'alone outlasts the time limit, so no node limit can stand in for it): on a '
+                'slower machine its layout, and so its hash, can differ. The route search '
+                'from the swaps has a move limit only and gives the same hash anywhere.', '']
+    elif q['ilp_swap']['held_out_route_mean'] < best:
         gap = (best - q['ilp_swap']['held_out_route_mean']) / best
-        out += [f'ILP + pair-model swaps measured {_pct(gap)} shorter than the default here. '
-                'The default stays the route search: its work limit is a number of moves, so '
-                'it gives the same layout hash on any machine, while the ILP stops on '
-                "HiGHS's clock; and it is the method that places facings.", '']
+        out += [f'ILP + pair-model swaps measured {_pct(gap)} shorter than the default here '
+                'on the held-out orders, but not on validation, where the choice is made.', '']
     rc = q.get('reachability')
     if rc:
         table = q['abc']['held_out_route_mean']

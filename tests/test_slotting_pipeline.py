@@ -111,3 +111,19 @@ def test_heatmap(tmp_path):
     layout, _ = run_pipeline(method='frequency', generate_orders=300, rows=7, cols=7)
     path = layout_heatmap(layout, tmp_path / 'x' / 'h.png')
     assert path.stat().st_size > 1000
+
+
+def test_the_ilp_stops_at_its_gap_so_the_layout_does_not_depend_on_the_clock(data_dir):
+    """ilp_gap is the work limit: two runs agree, and a tighter gap is a different stop."""
+    kw = dict(data=str(data_dir), method='ilp_swap', top_k=8, time_limit=60.0, rows=9, cols=9)
+    first, rep = run_pipeline(SlottingParams(ilp_gap=0.05, **kw))
+    assert rep['solver']['status'] == 'Optimal'                # HiGHS stopped at the gap
+    assert rep['solver']['gap'] <= 0.05 + 1e-9
+    again, _ = run_pipeline(SlottingParams(ilp_gap=0.05, **kw))
+    assert again.hash == first.hash
+    _, tight = run_pipeline(SlottingParams(ilp_gap=1e-6, **{**kw, 'time_limit': 2.0}))
+    assert tight['solver']['status'] == 'Time limit reached'   # the cap, not the gap
+    with pytest.raises(SlottingError, match='ilp_gap'):
+        run_pipeline(SlottingParams(ilp_gap=1.0, **kw))
+    with pytest.raises(SlottingError, match='ilp_gap'):
+        run_pipeline(SlottingParams(ilp_gap=-0.1, **kw))

@@ -23,7 +23,8 @@
     extra_faces: -1          # slots left over by n_skus become extra faces of fast movers
     lam: 1.0                 # weight of the pair-affinity term
     top_k: 30                # pairs linearised in the ILP
-    time_limit: 20.0         # HiGHS seconds (ilp, ilp_swap)
+    time_limit: 120.0        # HiGHS seconds, a cap (ilp, ilp_swap, warm start ilp)
+    ilp_gap: 0.02            # HiGHS stops at this gap: deterministic, same layout anywhere
     seed: 0
     generate_orders: 5000
 

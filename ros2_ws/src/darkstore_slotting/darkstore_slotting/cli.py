@@ -26,6 +26,7 @@ from darkstore_slotting.route_search import WARM_STARTS
 from darkstore_slotting.transactions import FORMATS
 from darkstore_slotting.velocity import abc_table, RANKING_COLUMNS
 
+_DEFAULTS = SlottingParams()
 EXIT_OK = 0
 EXIT_ERROR = 2
 
@@ -53,7 +54,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--lambda', dest='lam', type=float, default=1.0,
                    help='weight of the pair-affinity term')
     p.add_argument('--top-k', type=int, default=30, help='affine pairs in the ILP')
-    p.add_argument('--time-limit', type=float, default=30.0, help='HiGHS seconds')
+    p.add_argument('--time-limit', type=float, default=_DEFAULTS.time_limit,
+                   help='HiGHS seconds, a safety cap; the ILP stops at --ilp-gap unless the '
+                        'cap comes first (then the layout depends on machine speed)')
+    p.add_argument('--ilp-gap', type=float, default=_DEFAULTS.ilp_gap,
+                   help='HiGHS stops at this proven relative gap of the pair surrogate: the '
+                        "ILP's deterministic work limit")
     p.add_argument('--method', choices=METHODS, default='route',
                    help='route (default): pair-model warm start, then annealing on the '
                         'mean optimal pick route of training orders')
@@ -106,6 +112,7 @@ def slot_main(argv: list[str] | None = None) -> int:
     params = SlottingParams(data=args.data, fmt=args.fmt, n_skus=args.n_skus, rows=args.rows,
                             cols=args.cols, cross_aisle_every=args.cross_aisle_every,
                             lam=args.lam, top_k=args.top_k, time_limit=args.time_limit,
+                            ilp_gap=args.ilp_gap,
                             method=args.method, swap=not args.no_swap, seed=args.seed,
                             generate_orders=args.generate_orders, holdout=args.holdout,
                             route_moves=args.moves, route_time_limit=args.route_time_limit,

@@ -68,7 +68,15 @@ from darkstore_slotting.problem import (
 from darkstore_slotting.swap import swap_local_search
 
 DEFAULT_REL_GAP = 1e-6
-"""HiGHS ``mip_rel_gap`` used unless given (HiGHS's own default is 1e-4)."""
+"""HiGHS ``mip_rel_gap`` of :func:`solve_ilp` unless given (HiGHS's own default is 1e-4)."""
+
+ILP_GAP = 0.02
+"""The slotting pipeline's ``ilp_gap``: HiGHS stops at a proven 2 % gap of the pair
+surrogate. With one thread HiGHS's search is deterministic, so this stop is a work
+limit that gives the same layout on any machine; a time limit is not (on 88 SKUs of
+17,889 generated orders the root node alone outlasts 30 s, so no node limit can stand
+in for it). On ``bench/bench_slotting.py``'s 88-SKU ILP HiGHS reaches 1.44 % after about
+26 s, with the incumbent that the former 30 s time limit returned."""
 
 _MODEL_STATUS_OPTIMAL = highspy.HighsModelStatus.kOptimal
 _MODEL_STATUS_INFEASIBLE = (highspy.HighsModelStatus.kInfeasible,

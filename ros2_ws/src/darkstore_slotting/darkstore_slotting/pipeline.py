@@ -37,7 +37,7 @@ from darkstore_sim.store import Store, StoreGeometryError
 from darkstore_slotting.affinity import association_table, lift_weighted_matrix, support_matrix
 from darkstore_slotting.baselines import abc_slotting, frequency_slotting, random_slotting
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig
-from darkstore_slotting.optimizer import solve_ilp
+from darkstore_slotting.optimizer import ILP_GAP, solve_ilp
 from darkstore_slotting.problem import (
     make_result,
     prepare_data,
@@ -82,7 +82,12 @@ class SlottingParams:
         cross_aisle_every: cross aisle spacing of the standard store (0 = none).
         lam: weight of the pair-affinity term.
         top_k: affine pairs in the ILP (the swap search uses all).
-        time_limit: HiGHS time limit in seconds.
+        time_limit: HiGHS time limit in seconds: a safety cap. The ILP stops at
+            ``ilp_gap``, a point of HiGHS's deterministic search (one thread), so the
+            same data give the same layout on any machine unless this cap stops it
+            first (the report's ``solver_status`` then says "Time limit reached").
+        ilp_gap: relative gap of the pair surrogate at which HiGHS stops (``ilp``,
+            ``ilp_swap``, warm start ``ilp``): the ILP's deterministic work limit.
         swap: run the swap local search after the ILP.
         swap_time_limit: seconds for the swap search.
         max_variables: SKU × slot variables above which candidate slots are restricted.
@@ -129,7 +134,8 @@ class SlottingParams:
     cross_aisle_every: int = 0
     lam: float = 1.0
     top_k: int = 30
-    time_limit: float = 30.0
+    time_limit: float = 120.0
+    ilp_gap: float = ILP_GAP
     swap: bool = True
     swap_time_limit: float = 60.0
     max_variables: int = 60_000
@@ -198,6 +204,8 @@ class SlottingParams:
             raise SlottingError(f'lambda must be a finite number >= 0, got {self.lam}')
         if self.top_k < 0:
             raise SlottingError(f'top_k must be >= 0, got {self.top_k}')
+        if not 0 <= self.ilp_gap < 1:
+            raise SlottingError(f'ilp_gap must be in [0, 1), got {self.ilp_gap}')
         if self.time_limit <= 0 or self.swap_time_limit <= 0:
             raise SlottingError('time limits must be positive')
         if not 0 < self.min_support <= 1:
@@ -281,10 +289,11 @@ def run_method(data: SlottingData, ranking: pd.DataFrame, params: SlottingParams
                            moves=params.route_moves or None, seed=params.seed,
                            time_limit=params.route_time_limit or None, progress=progress,
                            top_k=params.top_k, ilp_time_limit=params.time_limit,
+                           rel_gap=params.ilp_gap,
                            max_variables=params.max_variables)
     if m in ('ilp_swap', 'ilp'):
         return solve_ilp(data, lam=params.lam, top_k=params.top_k,
-                         time_limit=params.time_limit,
+                         time_limit=params.time_limit, rel_gap=params.ilp_gap,
                          swap=(m == 'ilp_swap' and params.swap),
                          swap_time_limit=params.swap_time_limit,
                          max_variables=params.max_variables)

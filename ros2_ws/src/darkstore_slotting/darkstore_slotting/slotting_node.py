@@ -50,6 +50,7 @@ from darkstore_sim.params import read_only
 from darkstore_sim.qos import LATCHED
 from darkstore_slotting.pipeline import run_pipeline, SlottingParams
 
+_DEFAULTS = SlottingParams()
 PARAMS: dict[str, tuple[Any, str]] = {
     'layout_file': ('', "ready layout.json to publish; '' = compute from data_dir"),
     'data_dir': ('', "transaction log folder (Instacart files) or order_id,sku CSV; "
@@ -67,7 +68,12 @@ PARAMS: dict[str, tuple[Any, str]] = {
                         'n_skus, k = at most k (the stock trimmed to slots - k when n_skus is 0)'),
     'lam': (1.0, 'weight of the pair-affinity travel term (lambda)'),
     'top_k': (30, 'affine pairs linearised in the ILP (the swap search uses all)'),
-    'time_limit': (30.0, 'HiGHS time limit, seconds'),
+    'time_limit': (_DEFAULTS.time_limit, 'HiGHS seconds, a safety cap (ilp, ilp_swap, warm '
+                                         'start ilp); the stop is ilp_gap, unless this '
+                                         'cap comes first: then the layout depends on '
+                                         'machine speed'),
+    'ilp_gap': (_DEFAULTS.ilp_gap, 'HiGHS stops at this proven relative gap of the pair '
+                                   'surrogate: the deterministic work limit of the ILP'),
     'seed': (0, 'seed of generated data and of the random/ABC baselines'),
     'generate_orders': (5000, 'orders to generate when data_dir is empty'),
     'output_file': ('', "write the published layout.json here; '' = do not write"),
