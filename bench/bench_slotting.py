@@ -194,12 +194,31 @@ def select_method(store: Store, train: Transactions, args: argparse.Namespace) -
     fit, val = split_last_order(train)
     data, _, _, layouts, _ = _fit(store, fit, args)
     score = _scorer(data, val)
-    routes = {k: score.mean(layouts[k]) for k in CANDIDATES}
+    lengths = {k: score.lengths(layouts[k]).astype(float) for k in CANDIDATES}
+    routes = {k: float(v.mean()) for k, v in lengths.items()}
     chosen = min(CANDIDATES, key=lambda k: (routes[k], CANDIDATES.index(k)))
     return {'rule': 'shortest mean validation route among ' + ', '.join(CANDIDATES),
             'fit_orders': fit.n_orders, 'validation_orders': val.n_orders,
             'validation_scored_orders': score.n_orders, 'validation_route': routes,
-            'chosen': chosen, 'time_s': time.perf_counter() - t0}
+            'chosen': chosen,
+            'paired_vs_chosen': {k: paired_interval(lengths[k] - lengths[chosen])
+                                 for k in CANDIDATES if k != chosen},
+            'lift_minus_support': paired_interval(lengths['route_lift'] - lengths['route']),
+            'time_s': time.perf_counter() - t0}
+
+
+def paired_interval(diff: np.ndarray, resamples: int = 2000, seed: int = 0) -> dict:
+    """Mean of per-order route differences with a 95 % bootstrap interval (orders resampled).
+
+    Two layouts scored on the same orders: the interval says whether their difference
+    is larger than the spread of the orders themselves.
+    """
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, len(diff), size=(resamples, len(diff)))
+    means = diff[idx].mean(axis=1)
+    lo, hi = np.percentile(means, [2.5, 97.5])
+    return {'mean': float(diff.mean()), 'ci95': [float(lo), float(hi)],
+            'excludes_zero': bool(lo > 0 or hi < 0)}
 
 
 def quality(args: argparse.Namespace) -> dict:

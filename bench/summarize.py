@@ -70,58 +70,78 @@ def slotting(d: dict) -> list[str]:
     sel = q.get('selection')
     main = sel['chosen'] if sel else ('route_lift' if ap['kept'] == 'lift-weighted'
                                       else 'route')
+    node = 'route'    # the nodes' and `darkstore slot`'s default method
     for k in ('random', 'abc', 'frequency', 'ilp', 'ilp_swap', 'swap', 'route',
               'route_ilp', 'swap_lift', 'route_lift', 'clairvoyant'):
         if k in q:
-            label = (f'**{_SLOT_LABELS[k]} (the default method)**' if k == main
+            tags = [t for t, on in (('chosen on validation', k == main and sel),
+                                    ('the default method', k == main and not sel),
+                                    ("the nodes' default", k == node and sel)) if on]
+            label = (f'**{_SLOT_LABELS[k]} ({", ".join(tags)})**' if tags
                      else _SLOT_LABELS[k])
             out.append(f'| {label} | {q[k]["held_out_route_mean"]:.2f} | '
                        f'{q[k]["ratio_to_bound"]:.3f} |')
     ilp = q['ilp']
     best = q[main]['held_out_route_mean']
+    what = 'The method chosen on validation' if sel else 'The default method'
 
     def shorter(base: str) -> str:
         return _pct((q[base]['held_out_route_mean'] - best) / q[base]['held_out_route_mean'])
 
-    out += ['', f'The default method is {shorter("abc")} shorter than ABC and '
-                f'{shorter("random")} shorter than random, '
-                f'{_pct(q[main]["ratio_to_bound"] - 1)} above the clairvoyant bound '
-                f'(aims: within 3 % of the bound, ≥ 15 % shorter than ABC; the bound itself is '
-                f'{_pct(rel["clairvoyant_vs_abc"])} shorter than ABC). The ILP is a warm start: '
-                f'it models {ilp["n_pairs_model"]} of {ilp["n_pairs_full"]} pairs; HiGHS '
-                f'stopped with "{ilp["solver_status"]}", gap {_pct(ilp["gap"] or 0)} on that '
-                f'surrogate, which bounds the surrogate, not the route. Apriori: with the '
-                f'lift-weighted rules as the pair term the route search reaches '
-                f'{ap["lift_weighted_route"]:.2f} against {ap["exact_support_route"]:.2f} with '
-                f'the exact pair supports (the warm start alone: '
-                f'{ap["lift_weighted_warm_start"]:.2f} against '
-                f'{ap["exact_support_warm_start"]:.2f}); kept as the default (by the validation '
-                f'routes): {ap["kept"]} '
-                f'(one data set, one seed); with the exact supports the mined rules are the '
-                f"analysts' view in the report." if ap['kept'] == 'exact supports' else
-                f'{ap["exact_support_warm_start"]:.2f}); kept as the default (by the validation '
-                f'routes): {ap["kept"]} '
-                f'(one data set, one seed).', '']
+    out.append('')
     if sel:
         vr = sel['validation_route']
-        out += [f'The default method is chosen on validation, never on the held-out orders '
+        out += [f'The method is chosen on validation, never on the held-out orders '
                 f"(`select_method`): each user's last training order "
                 f'({sel["validation_scored_orders"]:,} scored) is a validation order, every '
                 f'candidate is fitted on the other {sel["fit_orders"]:,} training orders, and '
-                f'the shortest mean validation route wins: '
+                f'the shortest mean validation route wins (the rule was fixed before it ran): '
                 + ', '.join(f'{_SLOT_LABELS[k]} {v:.2f}' for k, v in vr.items())
-                + f'. Chosen: {_SLOT_LABELS[main]}; refitted on all training orders it is '
-                f'{_pct(sel["test_ratio_of_chosen"] - 1)} above the bound on the held-out '
-                f'orders. The same validation routes decide the Apriori question.', '']
-    if main.startswith('ilp') or main == 'route_ilp':
-        out += ["It starts from the ILP, which stops on HiGHS's clock (the root node "
-                'alone outlasts the time limit, so no node limit can stand in for it): on a '
-                'slower machine its layout, and so its hash, can differ. The route search '
-                'from the swaps has a move limit only and gives the same hash anywhere.', '']
-    elif q['ilp_swap']['held_out_route_mean'] < best:
-        gap = (best - q['ilp_swap']['held_out_route_mean']) / best
-        out += [f'ILP + pair-model swaps measured {_pct(gap)} shorter than the default here '
-                'on the held-out orders, but not on validation, where the choice is made.', '']
+                + f'. Chosen: {_SLOT_LABELS[main]}.']
+        pv = sel.get('paired_vs_chosen')
+        if pv:
+            def iv(d: dict) -> str:
+                return f'{d["mean"]:+.2f} [{d["ci95"][0]:+.2f}, {d["ci95"][1]:+.2f}]'
+
+            ties = [k for k, d in pv.items() if not d['excludes_zero']]
+            lift = sel['lift_minus_support']
+            out[-1] += (' Paired per validation order, steps against the chosen method with '
+                        'a 95 % bootstrap interval: '
+                        + ', '.join(f'{_SLOT_LABELS[k]} {iv(d)}' for k, d in pv.items())
+                        + ('; ' + ', '.join(_SLOT_LABELS[k] for k in ties)
+                           + (' is' if len(ties) == 1 else ' are')
+                           + ' within the spread of the orders' if ties else '')
+                        + f'. The lift-weighted warm start against the exact supports, both '
+                        f'with the route search: {iv(lift)}.')
+        out[-1] += ' The same validation routes decide the Apriori question.'
+        out.append('')
+    stop = (f'HiGHS stopped with "{ilp["solver_status"]}", gap {_pct(ilp["gap"] or 0)} on that '
+            f'surrogate' + (f' (its stop is a {_pct(st["ilp_gap"])} gap, a point of its '
+                            f'deterministic search, so the same data give the same layout on '
+                            f'any machine; the {st["ilp_time_limit_s"]:.0f} s time limit is a '
+                            f'cap)' if st.get('ilp_gap') else ''))
+    out += [f'{what} is {shorter("abc")} shorter than ABC and '
+            f'{shorter("random")} shorter than random, '
+            f'{_pct(q[main]["ratio_to_bound"] - 1)} above the clairvoyant bound '
+            f'(aims: within 3 % of the bound, ≥ 15 % shorter than ABC; the bound itself is '
+            f'{_pct(rel["clairvoyant_vs_abc"])} shorter than ABC). The ILP models '
+            f'{ilp["n_pairs_model"]} of {ilp["n_pairs_full"]} pairs; {stop}; its bound is '
+            f"the surrogate's, not the route's. Apriori: with the "
+            f'lift-weighted rules as the pair term the route search reaches '
+            f'{ap["lift_weighted_route"]:.2f} against {ap["exact_support_route"]:.2f} with '
+            f'the exact pair supports (the warm start alone: '
+            f'{ap["lift_weighted_warm_start"]:.2f} against '
+            f'{ap["exact_support_warm_start"]:.2f}); kept as the default'
+            + (' (by the validation routes)' if sel else '') + f': {ap["kept"]} '
+            + ("(one data set, one seed); with the exact supports the mined rules are the "
+               "analysts' view in the report." if ap['kept'] == 'exact supports' else
+               '(one data set, one seed).'), '']
+    if sel and main != node:
+        out += [f'The nodes and `darkstore slot` keep the route search as their default '
+                f'(`method: route`, {_pct(q[node]["ratio_to_bound"] - 1)} above the bound '
+                f'here): it is the method that places facings (below) and the one measured '
+                f'at 1,000 SKUs (below). For a store whose every slot holds one SKU, '
+                f'`method: {main}` is the measured choice.', '']
     rc = q.get('reachability')
     if rc:
         table = q['abc']['held_out_route_mean']

@@ -14,6 +14,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'bench'))
 
 import bench_slotting  # noqa: E402
+
 from darkstore_sim.store import Store  # noqa: E402
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig  # noqa: E402
 from darkstore_slotting.pipeline import split_last_order  # noqa: E402
@@ -44,9 +45,21 @@ def test_selection_takes_the_shortest_validation_route_of_training_orders_only(t
     routes = sel['validation_route']
     assert set(routes) == set(bench_slotting.CANDIDATES)
     assert routes[sel['chosen']] == min(routes.values())
+    assert set(sel['paired_vs_chosen']) == set(routes) - {sel['chosen']}
+    assert all(v['mean'] >= 0 for v in sel['paired_vs_chosen'].values())
     # the validation orders are scored by the route they would walk: recompute one candidate
     data, _, _, layouts, _ = bench_slotting._fit(store, fit, _args())
     score = bench_slotting._scorer(data, val)
     assert score.mean(layouts['ilp_swap']) == pytest.approx(routes['ilp_swap'])
     assert np.isfinite(list(routes.values())).all()
 
+
+
+def test_paired_interval_separates_a_real_difference_from_noise() -> None:
+    rng = np.random.default_rng(1)
+    noise = rng.normal(0.0, 1.0, 2000)
+    tied = bench_slotting.paired_interval(noise)
+    assert tied['ci95'][0] < 0 < tied['ci95'][1] and not tied['excludes_zero']
+    worse = bench_slotting.paired_interval(noise + 0.5)
+    assert worse['excludes_zero'] and worse['ci95'][0] > 0
+    assert worse['mean'] == pytest.approx(noise.mean() + 0.5)

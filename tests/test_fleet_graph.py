@@ -186,3 +186,24 @@ def test_the_fleet_dispatcher_runs_execute_pick_list_goals_with_feedback_and_can
         assert result.result().result.status.reason
     finally:
         graph.stop()
+
+
+def test_the_fleet_sim_answers_start_task_with_the_nearer_extra_facing(nodes, ros_client,
+                                                                       tmp_path):
+    """Over DDS: ``robot_0/start_task`` targets SKU 41 at its extra face and says so."""
+    from facings_fixture import EXTRA, facings_layout, PICK
+
+    from darkstore_msgs.srv import StartTask
+
+    layout = facings_layout()
+    path = layout.save(tmp_path / 'facings.json')
+    nodes.start_node('darkstore_sim', 'fleet_sim_node', '-p', f'layout_file:={path}',
+                     '-p', 'robot_count:=1', '-p', 'autostart:=true', '-p', 'planner:=pibt')
+    req = StartTask.Request(pick_list_id='f', skus=PICK, layout_hash=layout.hash)
+    res = ros_client.call(StartTask, '/robot_0/start_task', req, idempotent=False)
+    assert res.success, res.message
+    assert list(res.slots) == [EXTRA, layout.sku_slot[PICK[1]]]
+    busy = ros_client.call(StartTask, '/robot_0/start_task',
+                           StartTask.Request(pick_list_id='g', skus=PICK), idempotent=False)
+    assert not busy.success and not busy.slots                 # refused before routing
+    assert nodes.procs['fleet_sim_node'].poll() is None
