@@ -301,9 +301,11 @@ def quality(args: argparse.Namespace) -> dict:
         'exact_support_warm_start': out['swap']['held_out_route_mean'],
         'validation_lift_weighted_route': selection['validation_route']['route_lift'],
         'validation_exact_support_route': selection['validation_route']['route'],
-        'kept': ('exact supports' if selection['validation_route']['route']
-                 <= selection['validation_route']['route_lift'] else 'lift-weighted'),
-        'kept_by': 'validation route (route vs route_lift)'}
+        'validation_lift_minus_support': selection['lift_minus_support'],
+        'kept': ('lift-weighted' if selection['lift_minus_support']['excludes_zero']
+                 and selection['lift_minus_support']['mean'] < 0 else 'exact supports'),
+        'kept_by': ('validation: the lift-weighted rules replace the exact supports only if '
+                    'their paired 95 % interval lies below zero')}
     # the weekly re-slot: from the ABC layout towards the route layout, K SKU moves at most
     out['reslot'] = {'from': 'abc', 'target': main, 'budgets': []}
     for k in args.budgets:

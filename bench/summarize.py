@@ -49,6 +49,11 @@ def _ends(setup: dict) -> str:
     return 'depot → picks → depot'
 
 
+def _iv(d: dict) -> str:
+    """Return a paired difference with its 95 % interval: ``+0.15 [-0.22, +0.52]``."""
+    return f'{d["mean"]:+.2f} [{d["ci95"][0]:+.2f}, {d["ci95"][1]:+.2f}]'
+
+
 def slotting(d: dict) -> list[str]:
     q = d['quality']
     st = q['setup']
@@ -100,19 +105,16 @@ def slotting(d: dict) -> list[str]:
                 + f'. Chosen: {_SLOT_LABELS[main]}.']
         pv = sel.get('paired_vs_chosen')
         if pv:
-            def iv(d: dict) -> str:
-                return f'{d["mean"]:+.2f} [{d["ci95"][0]:+.2f}, {d["ci95"][1]:+.2f}]'
-
             ties = [k for k, d in pv.items() if not d['excludes_zero']]
             lift = sel['lift_minus_support']
             out[-1] += (' Paired per validation order, steps against the chosen method with '
                         'a 95 % bootstrap interval: '
-                        + ', '.join(f'{_SLOT_LABELS[k]} {iv(d)}' for k, d in pv.items())
+                        + ', '.join(f'{_SLOT_LABELS[k]} {_iv(d)}' for k, d in pv.items())
                         + ('; ' + ', '.join(_SLOT_LABELS[k] for k in ties)
                            + (' is' if len(ties) == 1 else ' are')
                            + ' within the spread of the orders' if ties else '')
                         + f'. The lift-weighted warm start against the exact supports, both '
-                        f'with the route search: {iv(lift)}.')
+                        f'with the route search: {_iv(lift)}.')
         out[-1] += ' The same validation routes decide the Apriori question.'
         out.append('')
     stop = (f'HiGHS stopped with "{ilp["solver_status"]}", gap {_pct(ilp["gap"] or 0)} on that '
@@ -131,11 +133,13 @@ def slotting(d: dict) -> list[str]:
             f'{ap["lift_weighted_route"]:.2f} against {ap["exact_support_route"]:.2f} with '
             f'the exact pair supports (the warm start alone: '
             f'{ap["lift_weighted_warm_start"]:.2f} against '
-            f'{ap["exact_support_warm_start"]:.2f}); kept as the default'
-            + (' (by the validation routes)' if sel else '') + f': {ap["kept"]} '
-            + ("(one data set, one seed); with the exact supports the mined rules are the "
-               "analysts' view in the report." if ap['kept'] == 'exact supports' else
-               '(one data set, one seed).'), '']
+            f'{ap["exact_support_warm_start"]:.2f} on these held-out orders); '
+            + (f'{ap["kept_by"]} (they were {_iv(sel["lift_minus_support"])} steps), so the '
+               f'optimiser keeps the {ap["kept"]}' if sel and 'kept_by' in ap
+               and 'validation_lift_minus_support' in ap
+               else f'kept as the default: {ap["kept"]} (one data set, one seed)')
+            + ("; the mined rules are the analysts' view in the report."
+               if ap['kept'] == 'exact supports' else '.'), '']
     if sel and main != node:
         out += [f'The nodes and `darkstore slot` keep the route search as their default '
                 f'(`method: route`, {_pct(q[node]["ratio_to_bound"] - 1)} above the bound '
@@ -157,15 +161,16 @@ def slotting(d: dict) -> list[str]:
                        + ': the 15 % aim lies inside the spread of the baseline itself.')
         elif rc['reachable_by_the_bound'] or bound_table >= 0.15:
             verdict = ('only a layout that knew the held-out orders gets there; from training '
-                       'orders the default method stops short of it.')
+                       f'orders {what.lower()} stops short of it.')
         else:
             verdict = ('not even the clairvoyant bound gets there: with these baskets no '
                        'layout of these SKUs measured 15 % shorter than ABC.')
         out += [f'Is "≥ 15 % shorter than ABC" reachable? ABC is random within a class: over '
                 f'{len(seeds)} seeds its held-out route is {rc["abc_mean"]:.2f} ± '
                 f'{rc["abc_std"]:.2f} (the table\'s ABC layout, seed 0: {table:.2f}; '
-                f'{better} of the {len(seeds)} are shorter). Against the ABC mean the default '
-                f'method is {_pct(rc["default_vs_abc_mean"])} shorter and the clairvoyant bound '
+                f'{better} of the {len(seeds)} are shorter). Against the ABC mean '
+                f'{what.lower()} is {_pct(rc["default_vs_abc_mean"])} shorter and the '
+                f'clairvoyant bound '
                 f'{_pct(rc["bound_vs_abc_mean"])} (with three times the annealing work '
                 f'{_pct(rc["bound_3x_vs_abc_mean"])}); against the table\'s layout '
                 f'{_pct(vs_table)} and {_pct(bound_table)}. So the aim is ' + verdict, '']
