@@ -75,8 +75,8 @@ ILP_GAP = 0.02
 surrogate. With one thread HiGHS's search is deterministic, so this stop is a work
 limit that gives the same layout on any machine; a time limit is not (on 88 SKUs of
 17,889 generated orders the root node alone outlasts 30 s, so no node limit can stand
-in for it). On ``bench/bench_slotting.py``'s 88-SKU ILP HiGHS reaches 1.44 % after about
-26 s, with the incumbent that the former 30 s time limit returned."""
+in for it). On ``bench/bench_slotting.py``'s 88-SKU ILP HiGHS reaches 1.44 % after 21-26 s
+(with the load), with the incumbent that the former 30 s time limit returned."""
 
 _MODEL_STATUS_OPTIMAL = highspy.HighsModelStatus.kOptimal
 _MODEL_STATUS_INFEASIBLE = (highspy.HighsModelStatus.kInfeasible,
