@@ -295,6 +295,60 @@ def reproduce_command(config_path: str | None, cfg: Mapping[str, Any]) -> str:
             f'--seed {cfg["seed"]}')
 
 
+def build_model(cfg: Mapping[str, Any], venv: Any, tb_dir: Path | None = None) -> Any:
+    """Return the SB3 model (PPO or MaskablePPO, MLP or pointer policy) a config names.
+
+    One home for the network a config builds: :func:`train` trains it with PPO,
+    :mod:`training.imitation` by imitation, and both save the same zip.
+    """
+    if cfg['algo'] == 'maskable_ppo':
+        from sb3_contrib import MaskablePPO as Algo  # noqa: N811
+    else:
+        from stable_baselines3 import PPO as Algo  # noqa: N811
+    ppo_args = {k: cfg[k] for k in PPO_KEYS if k in cfg}
+    policy: Any = cfg['policy']
+    policy_kwargs = _policy_kwargs(cfg['policy_kwargs'])
+    if policy == 'PointerPolicy':
+        from training.pointer import PointerPolicy
+
+        policy = PointerPolicy
+        policy_kwargs['max_items'] = int(cfg['env_kwargs'].get('max_items', 10))
+    return Algo(policy, venv, seed=cfg['seed'], device='cpu', verbose=0,
+                tensorboard_log=None if tb_dir is None else str(tb_dir),
+                policy_kwargs=policy_kwargs, **ppo_args)
+
+
+def save_run(model: Any, cfg: Mapping[str, Any], out: Path, wall: float, reproduce: str,
+             timesteps: int | None = None, **extra: Any) -> Path:
+    """Save ``<name>.zip`` in ``out`` with its model card; return the zip's path.
+
+    ``timesteps`` (default the model's own count) is the environment steps the
+    run used; ``extra`` adds fields to the card.
+    """
+    import torch
+
+    from darkstore_picker.policy import write_model_card
+
+    model_path = out / f'{cfg["name"]}.zip'
+    model.save(str(model_path))
+    meta = {
+        'name': cfg['name'], 'seed': cfg['seed'],
+        'timesteps': int(model.num_timesteps if timesteps is None else timesteps),
+        'train_wall_time_s': round(wall, 1), 'n_envs': cfg['n_envs'],
+        'train_items': cfg['items'], 'env_kwargs': cfg['env_kwargs'],
+        'reproduce': reproduce, 'config': {ENV_ID: dict(cfg)},
+        'trained_at': datetime.now(timezone.utc).isoformat(timespec='seconds'),
+        'machine': {'platform': platform.platform(), 'cpu_count': os.cpu_count(),
+                    'torch_threads': torch.get_num_threads()},
+        **extra,
+    }
+    env_kwargs = cfg['env_kwargs']
+    write_model_card(model_path, cfg['algo'], env_kwargs.get('observation', 'distance'),
+                     int(env_kwargs.get('max_items', 10)), env_kwargs.get('mode', 'no_depot'),
+                     **meta)
+    return model_path
+
+
 # ----------------------------------------------------------------- train
 def train(config: str | Path | Mapping[str, Any], run_dir: str | Path | None = None,
           overrides: Mapping[str, Any] | None = None, evaluate_final: bool = True) -> Path:
@@ -329,21 +383,10 @@ def train(config: str | Path | Mapping[str, Any], run_dir: str | Path | None = N
     eval_env.seed(seed + EVAL_SEED_OFFSET)
 
     if cfg['algo'] == 'maskable_ppo':
-        from sb3_contrib import MaskablePPO as Algo  # noqa: N811
         from sb3_contrib.common.maskable.callbacks import MaskableEvalCallback as Eval
     else:
-        from stable_baselines3 import PPO as Algo  # noqa: N811
         from stable_baselines3.common.callbacks import EvalCallback as Eval
-    ppo_args = {k: cfg[k] for k in PPO_KEYS if k in cfg}
-    policy: Any = cfg['policy']
-    policy_kwargs = _policy_kwargs(cfg['policy_kwargs'])
-    if policy == 'PointerPolicy':
-        from training.pointer import PointerPolicy
-
-        policy = PointerPolicy
-        policy_kwargs['max_items'] = int(cfg['env_kwargs'].get('max_items', 10))
-    model = Algo(policy, venv, seed=seed, device='cpu', verbose=0,
-                 tensorboard_log=str(out / 'tb'), policy_kwargs=policy_kwargs, **ppo_args)
+    model = build_model(cfg, venv, out / 'tb')
 
     callbacks = []
     if cfg['eval_freq'] > 0:
@@ -363,24 +406,9 @@ def train(config: str | Path | Mapping[str, Any], run_dir: str | Path | None = N
     venv.close()
     eval_env.close()
 
-    model_path = out / f'{cfg["name"]}.zip'
-    model.save(str(model_path))
-    from darkstore_picker.policy import write_model_card
-
     config_path = None if isinstance(config, Mapping) else str(config)
-    meta = {
-        'name': cfg['name'], 'seed': seed, 'timesteps': int(model.num_timesteps),
-        'train_wall_time_s': round(wall, 1), 'n_envs': n_envs,
-        'train_items': cfg['items'], 'env_kwargs': cfg['env_kwargs'],
-        'reproduce': reproduce_command(config_path, cfg), 'config': {ENV_ID: cfg},
-        'trained_at': datetime.now(timezone.utc).isoformat(timespec='seconds'),
-        'machine': {'platform': platform.platform(), 'cpu_count': os.cpu_count(),
-                    'torch_threads': torch.get_num_threads()},
-    }
+    model_path = save_run(model, cfg, out, wall, reproduce_command(config_path, cfg))
     env_kwargs = cfg['env_kwargs']
-    write_model_card(model_path, cfg['algo'], env_kwargs.get('observation', 'distance'),
-                     int(env_kwargs.get('max_items', 10)), env_kwargs.get('mode', 'no_depot'),
-                     **meta)
     if evaluate_final and cfg['final_eval_episodes'] > 0:
         from training.evaluate import evaluate
 
