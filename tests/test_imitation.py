@@ -19,6 +19,7 @@ from training.imitation import (
     imitation_loss,
     load_imitation_config,
     RouterExpert,
+    start_episode,
 )
 from training.train import _vec_env, build_model, make_env
 
@@ -104,10 +105,7 @@ def _model(cfg):
 
 def _rollout(cfg, policy, seed, steps, beta):
     envs = [make_env(cfg, cfg['items']) for _ in range(cfg['n_envs'])]
-    state = []
-    for i, env in enumerate(envs):
-        obs, info = env.reset(seed=seed + i)
-        state.append([obs, info, expert_for(env)])
+    state = [start_episode(env, seed + i) for i, env in enumerate(envs)]
     return collect(policy, envs, state, steps, beta, np.random.default_rng(seed))
 
 
@@ -121,12 +119,16 @@ def test_behaviour_cloning_loss_falls_and_the_actor_agrees_with_the_expert_on_he
     train = _rollout(cfg, policy, seed=0, steps=6000, beta=1.0)
     held = _rollout(cfg, policy, seed=500, steps=2000, beta=1.0)  # other lists and stores
     assert train['success_rate'] == 1.0 and train['steps_over_optimal_mean'] == 1.0
+    assert train['optimal'].any(axis=1).all(), 'every recorded state has an optimal move'
     chance = float(held['optimal'].sum(1).mean()) / 4
     before = agreement(policy, held['obs'], held['optimal'])
     opt = torch.optim.Adam(policy.parameters(), lr=im['learning_rate'])
     losses = fit(policy, opt, train['obs'], train['optimal'], 6, 256,
                  np.random.default_rng(0))
     after = agreement(policy, held['obs'], held['optimal'])
+    with pytest.raises(ValueError, match='no optimal move'):
+        fit(policy, opt, train['obs'][:2], np.zeros((2, 4), dtype=bool), 1, 2,
+            np.random.default_rng(0))
     assert losses[-1] < 0.7 * losses[0], losses
     assert after > chance + 0.5, (after, chance)
     assert after > before + 0.05, (before, after)

@@ -117,6 +117,18 @@ def expert_for(env: Any) -> RouterExpert:
     return RouterExpert(base.store, base.targets, home)
 
 
+def start_episode(env: Any, seed: int | None = None) -> list[Any]:
+    """Reset ``env`` until its episode has something to do; return ``[obs, info, expert]``.
+
+    A list whose items are all picked at the start cell is over before its first
+    move (it takes no step and has no optimal move to learn), so it is redrawn.
+    """
+    obs, info = env.reset(seed=seed)
+    while info['is_success']:
+        obs, info = env.reset()
+    return [obs, info, expert_for(env)]
+
+
 def remaining_flags(info: Mapping[str, Any]) -> list[bool]:
     """Return, per target of the episode, whether it is still to pick (from ``info``)."""
     picked = set(info['picked'])
@@ -210,6 +222,8 @@ def fit(policy: Any, optimizer: Any, obs: np.ndarray, optimal: np.ndarray, epoch
     import torch
 
     n = len(obs)
+    if n and not np.asarray(optimal).any(axis=1).all():
+        raise ValueError('a labelled state has no optimal move (an episode that was over)')
     losses = []
     policy.set_training_mode(True)
     for _ in range(int(epochs)):
@@ -275,8 +289,7 @@ def collect(policy: Any, envs: list[Any], state: list[Any], steps: int, beta: fl
             if terminated or truncated:
                 ok.append(bool(info['is_success']))
                 ratios.append(info['steps'] / max(1, info['optimal_length']))
-                obs, info = envs[i].reset()
-                state[i] = [obs, info, expert_for(envs[i])]
+                state[i] = start_episode(envs[i])
             else:
                 state[i][0], state[i][1] = obs, info
         done_steps += take
@@ -323,10 +336,8 @@ def imitate(config: str | Path | Mapping[str, Any], run_dir: str | Path | None =
     optimizer = torch.optim.Adam(policy.parameters(), lr=im['learning_rate'])
 
     envs = [make_env(cfg, cfg['items']) for _ in range(cfg['n_envs'])]
-    state = []
-    for i, env in enumerate(envs):  # env i seeded seed + i, as train.py's vec env
-        obs, info = env.reset(seed=seed + i)
-        state.append([obs, info, expert_for(env)])
+    state = [start_episode(env, seed + i)  # env i seeded seed + i, as train.py's vec env
+             for i, env in enumerate(envs)]
     total = cfg['n_timesteps']
     per_iter = [total // im['iterations'] + (k < total % im['iterations'])
                 for k in range(im['iterations'])]
