@@ -17,6 +17,10 @@ Rows:
   paper's 200k steps, so it is also the paper-budget row;
 * ``ppo_sampled``: the same seed networks, bare, each move drawn from the policy at
   the temperature chosen on validation (``python -m training.sweep_temperature``);
+* ``dagger`` / ``dagger_200k``: the same network trained by DAgger from the exact router
+  (``training/imitation.py``) for 500k / 200k environment steps, three seeds each, run bare
+  (most probable move; the router is a training-time expert only); ``dagger_sampled``: the
+  500k networks sampled like ``ppo_sampled``;
 * ``ppo_masked``: the shipped network with the shelf and revisit masks (a named
   variant), with the share of decisions the masks changed;
 * ``paper`` (3 items; it was trained for 3), ``distance_rule`` (the one-line
@@ -70,14 +74,23 @@ FIGURES = ('success_rate', 'steps_over_optimal_mean', 'steps_over_optimal_p95',
            'collisions_per_episode')
 
 
-GROUPS = {'ppo': 'v3_200k', 'ppo_sampled': 'v3_200k'}
-"""Row (and policy name) → file stem of its seed models in ``bench/models``
-(``<stem>_s<seed>.onnx``): ``ppo`` is the shipped configuration (v3 of
-``training/EXPERIMENTS.md``, trained for the paper's 200k steps), run bare;
-``ppo_sampled`` the same three networks sampled at the temperature chosen on validation
-(:data:`darkstore_picker.policy.SAMPLING_TEMPERATURE`). The v2 models in ``bench/models``
+GROUPS = {'ppo': 'v3_200k', 'ppo_sampled': 'v3_200k', 'dagger': 'dagger_500k',
+          'dagger_sampled': 'dagger_500k', 'dagger_200k': 'dagger_200k'}
+"""Row → file stem of its seed models in ``bench/models`` (``<stem>_s<seed>.onnx``):
+``ppo`` is the shipped configuration (v3 of ``training/EXPERIMENTS.md``, trained for the
+paper's 200k steps), run bare; ``ppo_sampled`` the same three networks sampled at the
+temperature chosen on validation (:data:`darkstore_picker.policy.SAMPLING_TEMPERATURE`);
+``dagger`` the same network trained by DAgger from the exact router
+(``training/imitation.py``, ``training/configs/dagger_picker.yaml``, session 5 of
+``training/EXPERIMENTS.md``), run bare (its most probable move), ``dagger_sampled`` the
+same networks sampled at that same temperature (not re-tuned), and ``dagger_200k`` the
+same at the paper's 200k-step budget, run bare. The v2 models in ``bench/models``
 are not benchmarked on test: they were trained before the station cells changed the store
 hashes, so their training stores are not the current training set."""
+
+GROUP_POLICY = {'dagger': 'ppo', 'dagger_sampled': 'ppo_sampled', 'dagger_200k': 'ppo'}
+"""Row → the policy of :func:`darkstore_picker.policy.make_policy` that runs its models
+(default: the row's own name): a DAgger network runs as ``ppo``, the bare network alone."""
 
 
 def seed_models(stem: str) -> dict[int, Path]:
@@ -169,7 +182,8 @@ def main(argv: list[str] | None = None) -> int:
     tasks: list[tuple[str, int, str, str, Path | None]] = []
     for cond, items in CONDITIONS.items():
         for tag, models in groups.items():
-            tasks += [(cond, items, f'{tag}_s{s}', tag, m) for s, m in models.items()]
+            tasks += [(cond, items, f'{tag}_s{s}', GROUP_POLICY.get(tag, tag), m)
+                      for s, m in models.items()]
         tasks.append((cond, items, 'ppo_masked', 'ppo_masked', None))
         if items <= 3:
             tasks.append((cond, items, 'paper', 'paper', None))
@@ -214,6 +228,7 @@ def main(argv: list[str] | None = None) -> int:
         'stores': [{'name': fs.name, 'shape': list(fs.store.shape), 'depot': list(fs.store.depot),
                     'slots': len(fs.layout.skus)} for fs in stores],
         'groups': GROUPS,
+        'group_policy': GROUP_POLICY,
         'sampling_temperature': SAMPLING_TEMPERATURE,
         'models': {f'{tag}_s{s}': str(p.relative_to(ROOT)) for tag, models in groups.items()
                    for s, p in models.items()},

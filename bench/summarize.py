@@ -244,6 +244,11 @@ def _pm(spread: dict, key: str, fmt: str, scale: float = 1.0) -> str:
 
 PICKER_ROWS = (('ppo', 'ppo (bare; shipped config, 200k steps = paper budget)'),
                ('ppo_sampled', 'ppo_sampled (bare, sampled at T = {T})'),
+               ('dagger', 'DAgger from the exact router (bare network; 500k steps)'),
+               ('dagger_sampled', 'DAgger from the exact router, sampled at T = {T} (bare '
+                                  'network; 500k steps)'),
+               ('dagger_200k', 'DAgger from the exact router (bare network; 200k steps = '
+                               'paper budget)'),
                ('ppo_v2_500k', 'ppo v2 (bare; no previous move, 500k steps)'),
                ('ppo_masked', 'ppo_masked (variant: shelf + revisit masks)'),
                ('paper', 'paper'), ('distance_rule', 'distance rule (no learning)'),
@@ -264,7 +269,10 @@ def picker(d: dict) -> list[str]:
            'rows run from ONNX with onnxruntime. The `ppo` and `ppo_sampled` rows are mean '
            f'± std over {d["conditions"]["test_3"].get("ppo", {}).get("seeds", 0)} training '
            'seeds (the same networks; `ppo_sampled` draws each move at the temperature '
-           'chosen on validation). '
+           'chosen on validation). The DAgger rows are the same network (observation and '
+           'architecture) trained by imitation of the exact router instead of PPO '
+           '(`training/imitation.py`), mean ± std over its training seeds, run bare: the '
+           'router is the expert at training time only. '
            'The aisle heuristics refuse lists on stores whose geometry they cannot serve '
            '(an item with no pick face inside an aisle); a refused list counts as a failure.',
            '',
