@@ -191,9 +191,8 @@ def test_the_fleet_dispatcher_runs_execute_pick_list_goals_with_feedback_and_can
 def test_the_fleet_sim_answers_start_task_with_the_nearer_extra_facing(nodes, ros_client,
                                                                        tmp_path):
     """Over DDS: ``robot_0/start_task`` targets SKU 41 at its extra face and says so."""
-    from facings_fixture import EXTRA, facings_layout, PICK
-
     from darkstore_msgs.srv import StartTask
+    from facings_fixture import EXTRA, facings_layout, PICK
 
     layout = facings_layout()
     path = layout.save(tmp_path / 'facings.json')

@@ -203,8 +203,29 @@ def test_the_sampled_policy_is_the_bare_network_with_a_seeded_draw():
     for bad in (-0.1, float('nan'), float('inf')):
         with pytest.raises(PolicyError, match='temperature'):
             make_policy('ppo_sampled', temperature=bad)
-    with pytest.raises(PolicyError, match='ppo_sampled only'):
+    with pytest.raises(PolicyError, match='ppo_sampled and dagger_sampled only'):
         make_policy('ppo', temperature=0.5)
     from training.evaluate import eval_main
 
     assert eval_main(['--policy', 'ppo', '--temperature', '0.5', '--episodes', '1']) == 2
+
+
+def test_dagger_serves_the_pinned_imitation_network_bare_or_sampled():
+    """``dagger`` runs the shipped dagger_picker.onnx (pinned), not the PPO network."""
+    from darkstore_picker.artefacts import SHA256
+    from darkstore_picker.policy import SAMPLING_TEMPERATURE
+
+    assert {'dagger_picker.onnx', 'dagger_picker.json'} <= set(SHA256)
+    card = load_model_card(MODELS / 'dagger_picker.onnx')
+    assert card.pinned
+    fs = store_set('validation')[1]
+    slots = [fs.layout.sku_slot[s] for s in pick_lists(fs.layout, 8, 1, 5, split='validation')[0]]
+    bare = make_policy('dagger')
+    assert bare.name == 'dagger' and bare.temperature == 0 and not bare.masked
+    assert _moves(bare, fs, slots) == _moves(LearnedPolicy(MODELS / 'dagger_picker.onnx'), fs,
+                                             slots)
+    sampled = make_policy('dagger_sampled', seed=3)
+    assert sampled.temperature == SAMPLING_TEMPERATURE
+    assert _moves(sampled, fs, slots) == _moves(make_policy('dagger_sampled', seed=3), fs, slots)
+    assert make_policy('ppo').card.path.name == 'ppo_picker.onnx'
+    assert bare.card.path.name == 'dagger_picker.onnx'

@@ -69,6 +69,7 @@ from darkstore_picker.policy import (  # noqa: E402
     PAPER_BASENAME,
     PolicyError,
     ROUTER_POLICIES,
+    SAMPLED_POLICIES,
     shipped_model_path,
 )
 from darkstore_sim.env import DarkStoreEnv, default_layout  # noqa: E402
@@ -410,10 +411,10 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--model', help='.onnx (onnxruntime) or SB3 .zip (torch) for a learned '
                                         'policy (default: its shipped file)')
     parser.add_argument('--temperature', type=float,
-                        help='sampling temperature of ppo_sampled (default: the validated one, '
-                             'darkstore_picker.policy.SAMPLING_TEMPERATURE)')
+                        help='sampling temperature of ppo_sampled / dagger_sampled (default: '
+                             'the validated one, darkstore_picker.policy.SAMPLING_TEMPERATURE)')
     parser.add_argument('--sample-seed', type=int, default=0,
-                        help='seed of the draw of ppo_sampled')
+                        help='seed of the draw of ppo_sampled / dagger_sampled')
     parser.add_argument('--items', type=int, default=3, help='items per pick-list (max)')
     parser.add_argument('--episodes', type=int, default=1000,
                         help='pick-lists per store')
@@ -442,13 +443,15 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
                 return 2
             if n not in names:
                 names.append(n)
-    if args.temperature is not None and 'ppo_sampled' not in names:
-        sys.stderr.write('darkstore eval: --temperature applies to ppo_sampled\n')
+    if args.temperature is not None and not set(names) & set(SAMPLED_POLICIES):
+        sys.stderr.write(f'darkstore eval: --temperature applies to '
+                         f'{" and ".join(SAMPLED_POLICIES)}\n')
         return 2
-    if args.model and 'paper' in names and len(set(names) & {'ppo', 'ppo_sampled',
-                                                             'ppo_masked'}):
-        sys.stderr.write('darkstore eval: --model applies to one network (ppo and ppo_masked '
-                         'share it; paper is another)\n')
+    networks = {n.split('_')[0] for n in names if n in LEARNED_POLICIES}
+    if args.model and len(networks) > 1:
+        sys.stderr.write('darkstore eval: --model applies to one network (ppo, ppo_sampled '
+                         'and ppo_masked share it; dagger and dagger_sampled share another; '
+                         'paper is a third)\n')
         return 2
     try:
         stores = resolve_stores(args.stores)
@@ -463,7 +466,7 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
         results = []
         for n in names:
             policy = None
-            if n == 'ppo_sampled':
+            if n in SAMPLED_POLICIES:
                 policy = make_policy(n, args.model, args.temperature, args.sample_seed)
             if args.max_steps is not None:
                 raise_cap = int(args.max_steps)

@@ -39,8 +39,8 @@ def demo_main(argv: list[str]) -> int:
     parser.add_argument('--rate', type=float, default=3.0, help='pick-lists per second')
     parser.add_argument('--policy', default=None,
                         help='picker policy (default ppo): ppo, ppo_sampled, ppo_masked, '
-                             'distance_rule or a router name; with --robots > 1, ppo is the '
-                             'learned fleet policy (planner mappo)')
+                             'dagger, dagger_sampled, distance_rule or a router name; with '
+                             '--robots > 1, ppo is the learned fleet policy (planner mappo)')
     parser.add_argument('--robots', type=int, default=1,
                         help='robots in the store (> 1: the fleet sim and dispatcher; the '
                              'summary adds per-robot and fleet figures)')

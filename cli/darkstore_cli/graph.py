@@ -234,9 +234,9 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
                              'darkstore.yaml)')
     parser.add_argument('--namespace', default='', help='namespace of every node')
     parser.add_argument('--policy', default=None,
-                        help='picker policy (ppo, ppo_sampled, ppo_masked, distance_rule or a '
-                             'router name); with --robots > 1, ppo is the learned fleet policy '
-                             '(planner mappo)')
+                        help='picker policy (ppo, ppo_sampled, ppo_masked, dagger, '
+                             'dagger_sampled, distance_rule or a router name); with '
+                             '--robots > 1, ppo is the learned fleet policy (planner mappo)')
     parser.add_argument('--layout-file', default=None,
                         help='ready layout.json for the slotting node')
     parser.add_argument('--bag-path', default=None, help='bag folder for the recorder')

@@ -41,9 +41,10 @@ def generate_launch_description() -> LaunchDescription:
                               description='parameter file of every node'),
         DeclareLaunchArgument('policy', default_value='',
                               description="picker policy: ppo, ppo_sampled, ppo_masked, "
-                                          "distance_rule or a router name ('' = the "
-                                          'params_file value, ppo); with robots > 1, ppo '
-                                          'is the learned fleet policy (planner mappo)'),
+                                          'dagger, dagger_sampled, distance_rule or a '
+                                          "router name ('' = the params_file value, ppo); "
+                                          'with robots > 1, ppo is the learned fleet '
+                                          'policy (planner mappo)'),
         DeclareLaunchArgument('layout_file', default_value='',
                               description="ready layout.json for the slotting node ('' = slot)"),
         DeclareLaunchArgument('record', default_value='true',

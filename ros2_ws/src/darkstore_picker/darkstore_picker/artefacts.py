@@ -8,6 +8,8 @@ the digests live in the package, not in a file beside the model.
 """
 
 SHA256: dict[str, str] = {
+    'dagger_picker.json': 'acca75e658331ef97fcde7d567c0e4653afbba9dff50bf5bb3f90e710edd6151',
+    'dagger_picker.onnx': 'bdf22a897284f75aca8e36a29d40732fc8e443fc3806d754768e30a589116a37',
     'mappo_fleet.json': 'a92cc14160e14c267f6cbd37679e2a33136a742c03095fe2edb508e824bf4530',
     'mappo_fleet.onnx': '659b817a6ee4866c68d6ea45d13f1f71f82a06b879ec344b5873e7c5cea9a3e7',
     'mappo_fleet.zip': '1434d2eab05796ddfb1001a032b1843f0f200553d557f147c7362fe8bbeafa08',

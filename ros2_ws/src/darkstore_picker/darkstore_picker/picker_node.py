@@ -64,14 +64,17 @@ class PickerNode(LifecycleNode):
         p('policy', 'ppo', live(
             "'ppo' (the learned policy, most probable move), 'ppo_sampled' (the same network "
             "sampled at its validated temperature, seeded), 'ppo_masked' (with shelf and "
-            "revisit masks), 'distance_rule', or a router: optimal, nearest, sshape, "
-            'largest_gap, return; a change applies from the next pick-list'))
+            "revisit masks), 'dagger' / 'dagger_sampled' (the network trained by imitation "
+            "of the exact router: most probable move / sampled), 'distance_rule', or a "
+            'router: optimal, nearest, sshape, largest_gap, return; a change applies from '
+            'the next pick-list'))
         p('sample_seed', 0, live(
-            'ppo_sampled: seeds its draw (a stream from the first pick-list of each layout); '
+            'ppo_sampled, dagger_sampled: seed their draw (a stream from the first pick-list '
+            'of each layout); '
             'give each robot its own; other policies ignore it', int_range=(0, 2**31 - 1)))
         p('model_path', '', live(
-            "PPO policy: .onnx (or a training .zip) with its .json card; '' = the shipped "
-            'ppo_picker.onnx'))
+            "learned policy: .onnx (or a training .zip) with its .json card; '' = the shipped "
+            'ppo_picker.onnx (dagger_picker.onnx for dagger*)'))
         p('max_items', 10, live('most SKUs per pick-list', int_range=(1, 16)))
         p('queue_size', 100, live(
             'most pick-lists waiting; a full queue rejects with QUEUE_FULL',

@@ -19,6 +19,10 @@ and so are moves back into a cell visited since the last pick;
 :attr:`LearnedPolicy.shelf_overrides` and :attr:`LearnedPolicy.revisit_overrides`
 count the decisions each rule changed.
 ``'paper'`` is the reference paper's configuration, run bare.
+``'dagger'`` and ``'dagger_sampled'`` are the same network (observation and
+architecture) trained by imitation of the exact router instead of PPO
+(``training/imitation.py``; the router is the expert at training time only), run
+bare: its most probable move, or sampled at :data:`SAMPLING_TEMPERATURE`.
 
 Baselines
 ---------
@@ -59,11 +63,16 @@ from darkstore_sim.store import Cell, Direction, MOVE_DIRECTIONS, Store
 ROUTER_POLICIES = tuple(sorted(ROUTERS))
 """Names of the router baselines a picker can run instead of the learned policy."""
 
-LEARNED_POLICIES = ('ppo', 'ppo_sampled', 'ppo_masked', 'paper')
+LEARNED_POLICIES = ('ppo', 'ppo_sampled', 'ppo_masked', 'paper', 'dagger', 'dagger_sampled')
 """Learned policies: ``'ppo'`` (the bare shipped policy, most probable move),
 ``'ppo_sampled'`` (the bare policy sampled at :data:`SAMPLING_TEMPERATURE`),
-``'ppo_masked'`` (the same network with the shelf and revisit masks, a named variant)
-and ``'paper'`` (the reference paper's observation and hyperparameters, run bare)."""
+``'ppo_masked'`` (the same network with the shelf and revisit masks, a named variant),
+``'paper'`` (the reference paper's observation and hyperparameters, run bare) and
+``'dagger'`` / ``'dagger_sampled'`` (the network trained by DAgger from the exact
+router, most probable move / sampled; ``dagger_picker.onnx``)."""
+
+SAMPLED_POLICIES = ('ppo_sampled', 'dagger_sampled')
+"""The learned policies that draw their move (a temperature and a seed apply)."""
 
 SAMPLING_TEMPERATURE = 0.5
 """Temperature of ``'ppo_sampled'`` (logits / T): chosen on the validation stores and
@@ -73,6 +82,7 @@ lists over the three shipped-configuration seeds (training/EXPERIMENTS.md,
 BASELINE_POLICIES = ('distance_rule',)
 """Rule baselines that use the ranked observation but no learning."""
 PAPER_BASENAME = 'paper_picker'
+DAGGER_BASENAME = 'dagger_picker'
 MODEL_BASENAME = 'ppo_picker'
 """File stem of the shipped checkpoint in ``share/darkstore_picker/models/``."""
 BACKENDS = ('onnx', 'torch')
@@ -461,16 +471,20 @@ def make_policy(name: str, model_path: str | Path | None = None,
 
     ``model_path`` (learned policies only): an ``.onnx`` file (onnxruntime) or
     an SB3 ``.zip`` (torch); default the shipped ONNX file. ``temperature`` and
-    ``seed`` (``ppo_sampled`` only): default :data:`SAMPLING_TEMPERATURE` and 0.
+    ``seed`` (:data:`SAMPLED_POLICIES` only): default :data:`SAMPLING_TEMPERATURE` and 0.
     """
-    if temperature is not None and name != 'ppo_sampled':
-        raise PolicyError(f'a temperature applies to ppo_sampled only, not {name!r}')
+    if temperature is not None and name not in SAMPLED_POLICIES:
+        raise PolicyError(f'a temperature applies to {" and ".join(SAMPLED_POLICIES)} only, '
+                          f'not {name!r}')
     if name == 'paper':
         return LearnedPolicy(model_path or shipped_model_path(PAPER_BASENAME), name=name)
-    if name == 'ppo_sampled':
-        return LearnedPolicy(model_path or None, name=name, seed=seed,
+    default = shipped_model_path(DAGGER_BASENAME) if name.startswith('dagger') else None
+    if name in SAMPLED_POLICIES:
+        return LearnedPolicy(model_path or default, name=name, seed=seed,
                              temperature=SAMPLING_TEMPERATURE if temperature is None
                              else temperature)
+    if name == 'dagger':
+        return LearnedPolicy(model_path or default, name=name)
     if name in LEARNED_POLICIES:
         return LearnedPolicy(model_path or None, masked=name == 'ppo_masked', name=name)
     if name in BASELINE_POLICIES:
