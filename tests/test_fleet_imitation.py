@@ -1,0 +1,213 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""DAgger from the prioritized planner: the teacher's labels, the BC loss, the config."""
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from darkstore_sim.fleet import WAIT
+from darkstore_sim.fleet_env import FleetParallelEnv
+from darkstore_sim.fleet_planners import PrioritizedPlanner
+from darkstore_sim.store import Store
+from training.fleet_imitation import (
+    agreement,
+    beta_schedule,
+    collect,
+    load_dagger_config,
+    make_model,
+    masked_cross_entropy,
+    PrioritizedTeacher,
+    sample_masked,
+    train,
+    train_bc,
+)
+from training.fleet_rl import FleetVecEnv
+from training.fleet_train import ENV_NAME, training_lists
+
+STORE = Store.standard()
+
+
+def _env(n, ticks, seed=0, lists=60):
+    rng = np.random.default_rng(seed)
+    return FleetParallelEnv(store=STORE, n_robots=n, max_ticks=ticks,
+                            pick_lists=training_lists(STORE, lists, 10, rng))
+
+
+def test_labels_on_the_teachers_own_trajectory_are_the_planners_actions():
+    # beta = 1: the teacher drives; an independent PrioritizedPlanner on an identical env,
+    # stepped with its own actions, must choose exactly the labels, tick by tick.
+    env, ref = _env(6, 120), _env(6, 120)
+    data = collect(env, PrioritizedTeacher(), None, 1.0, np.random.default_rng(0), seed=5)
+    obs_d, infos = ref.reset(seed=5)
+    planner = PrioritizedPlanner()
+    planner.reset(ref.twin)
+    want = []
+    while ref.agents:
+        act = planner.plan(ref.twin)
+        free = ~ref.twin.frozen()
+        want.append(act[free])
+        obs_d, _, _, _, infos = ref.step(dict(zip(ref.possible_agents, act.tolist())))
+    want = np.concatenate(want)
+    assert len(want) == len(data['labels']) > 300
+    np.testing.assert_array_equal(data['labels'], want)
+    assert data['teacher_share'] == 1.0 and data['illegal_labels'] == 0
+    assert (data['labels'] != WAIT).mean() > 0.5       # it labels moves, not just waits
+    assert data['lists'] == len(ref.twin.completed) > 0
+
+
+def test_after_a_deviation_the_label_is_a_replan_from_the_current_state():
+    # The robots follow the teacher, then some take other legal moves. The label of the
+    # next tick must be what a fresh prioritized planner plans from that very state, not
+    # the next step of the old reservations (which the robots no longer match).
+    env = _env(6, 10**6, seed=3)
+    env.reset(seed=1)
+    teacher = PrioritizedTeacher()
+    teacher.reset(env.twin)
+    rng = np.random.default_rng(4)
+    checked = stale_differs = 0
+    for t in range(160):
+        label = teacher.label(env.twin)
+        act = label.copy()
+        if t % 8 == 7:      # deviate: robots with a move take another legal action
+            masks = env.action_masks().astype(bool)
+            for i in rng.choice(env.n, size=3, replace=False):
+                other = [a for a in np.flatnonzero(masks[i]) if a != label[i]]
+                if other and not env.twin.frozen()[i]:
+                    act[i] = rng.choice(other)
+        env.step(dict(zip(env.possible_agents, act.tolist())))
+        if t % 8 == 7:
+            twin = env.twin
+            old = teacher.planner
+            stale = np.full(twin.n, WAIT)
+            off = False
+            for i in range(twin.n):
+                p, k = old.plans[i], twin.tick_count - old.start[i]
+                off |= bool(p) and p[min(k, len(p) - 1)] != twin.pos[i]
+                if p and k + 1 < len(p):
+                    stale[i] = old.graph._dir(p[k], p[k + 1])
+            fresh = PrioritizedPlanner()
+            twin_copy = copy.deepcopy(twin)
+            fresh.reset(twin_copy)
+            want = fresh.plan(twin_copy)
+            failures0 = old.failures
+            got = teacher.label(twin)
+            teacher_failed = old.failures > failures0 or fresh.failures
+            if off and old.wait_until <= twin.tick_count and not teacher_failed:
+                np.testing.assert_array_equal(got, want)
+                checked += 1
+                stale_differs += int((stale != got).any())
+            env.step(dict(zip(env.possible_agents, got.tolist())))
+    assert checked >= 10
+    assert stale_differs >= 1       # the check can tell a stale plan from a replan
+
+
+def test_bc_loss_drops_and_the_actor_agrees_with_the_teacher_on_held_out_states():
+    import torch
+
+    torch.manual_seed(0)
+    cfg, _ = load_dagger_config({ENV_NAME: {'fleets': [4], 'net_arch': [64, 64]}})
+    train_data = collect(_env(4, 400, seed=1), PrioritizedTeacher(), None, 1.0,
+                         np.random.default_rng(0), seed=11)
+    held = collect(_env(4, 200, seed=2), PrioritizedTeacher(), None, 1.0,
+                   np.random.default_rng(1), seed=12)
+    venv = FleetVecEnv([_env(4, 50)])
+    model = make_model(cfg, 0, venv)
+    before = agreement(model.policy, held['obs'], held['masks'], held['labels'])
+    opt = torch.optim.Adam(list(model.policy.mlp_extractor.policy_net.parameters())
+                           + list(model.policy.action_net.parameters()), lr=3e-3)
+    losses = train_bc(model.policy, opt, train_data['obs'], train_data['masks'],
+                      train_data['labels'], 12, 256, np.random.default_rng(0))
+    after = agreement(model.policy, held['obs'], held['masks'], held['labels'])
+    assert losses[-1] < 0.75 * losses[0]
+    # chance: a uniform draw over the legal actions
+    chance = float(np.mean(1.0 / held['masks'].sum(1)))
+    assert after > max(chance + 0.3, before + 0.2), (before, after, chance)
+
+
+def test_masked_cross_entropy_ignores_illegal_actions():
+    import torch
+
+    logits = torch.tensor([[5.0, 0.0, 0.0, 0.0, 0.0]])
+    mask = torch.tensor([[False, True, True, True, True]])
+    label = torch.tensor([1])
+    masked = float(masked_cross_entropy(logits, mask, label))
+    assert masked == pytest.approx(np.log(4), rel=1e-5)      # the illegal 5.0 is gone
+    plain = float(torch.nn.functional.cross_entropy(logits, label))
+    assert plain > masked + 3
+
+
+def test_the_mixture_draws_only_legal_learner_actions():
+    rng = np.random.default_rng(0)
+    logits = rng.normal(size=(2000, 5))
+    masks = rng.random((2000, 5)) < 0.5
+    masks[:, 4] = True
+    act = sample_masked(logits, masks, rng)
+    assert masks[np.arange(2000), act].all()
+
+
+def test_the_config_refuses_unknown_and_bad_keys():
+    cfg, dcfg = load_dagger_config({ENV_NAME: {'dagger': {'iterations': 3}}})
+    assert dcfg['iterations'] == 3 and cfg['window'] == 2
+    assert beta_schedule({'iterations': 3, 'beta0': 1.0, 'beta_decay': 0.5}) == [1.0, 0.5, 0.25]
+    with pytest.raises(ValueError, match='unknown dagger keys'):
+        load_dagger_config({ENV_NAME: {'dagger': {'iteratons': 3}}})
+    with pytest.raises(ValueError, match='unknown config keys'):
+        load_dagger_config({ENV_NAME: {'n_timestep': 3}})
+    with pytest.raises(ValueError, match='teacher'):
+        load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'pibt'}}})
+    with pytest.raises(ValueError, match='beta'):
+        load_dagger_config({ENV_NAME: {'dagger': {'beta0': 1.5}}})
+    with pytest.raises(ValueError, match='local'):
+        load_dagger_config({ENV_NAME: {'critic': 'central'}})
+    with pytest.raises(ValueError):
+        load_dagger_config({'other': {}})
+    from training import ROOT
+
+    shipped_cfg, shipped_d = load_dagger_config(ROOT / 'training/configs/mappo_fleet_dagger.yaml')
+    assert shipped_d['teacher'] == 'prioritized'
+
+
+def test_a_run_folder_serves_the_fleet_planner_and_the_export(tmp_path):
+    # a tiny DAgger run, then one PPO update after a value warm-up: the run folder must
+    # load as the planner mappo (torch) and export to ONNX with the same actions
+    from darkstore_picker.fleet_policy import FleetPolicyPlanner
+    from darkstore_sim.fleet import FleetTwin
+    from training.export import ship_fleet
+
+    cfg, dcfg = load_dagger_config({ENV_NAME: {
+        'fleets': [3], 'max_ticks': 60, 'lists_per_env': 30, 'net_arch': [32, 32],
+        'n_steps': 32, 'batch_size': 32, 'n_epochs': 1, 'n_timesteps': 96, 'name': 'tiny',
+        'dagger': {'iterations': 2, 'epochs': 1, 'value_warmup': 96}}})
+    run = train(cfg, dcfg, 0, tmp_path)
+    card = json.loads((run / 'model.json').read_text())
+    assert card['method'] == 'DAgger from prioritized, then PPO'
+    assert card['finetune']['value_warmup'] >= 96 and card['finetune']['ppo_timesteps'] >= 96
+    assert [r['iteration'] for r in card['dagger_iterations']] == [0, 1]
+    pol = FleetPolicyPlanner(run / 'model.zip', seed=0)
+    twin = FleetTwin(STORE, 3)
+    pol.reset(twin)
+    assert pol.plan(twin).shape == (3,)
+    onnx = ship_fleet(run, 'tiny_fleet', models=tmp_path / 'models')
+    assert onnx.is_file()
+
+
+def test_dropping_unplanned_robots_removes_exactly_the_teachers_give_ups():
+    # an untrained learner drives 8 robots (beta = 0): the teacher's searches fail at
+    # times; with drop_unplanned exactly those robot-ticks leave the data, all WAITs
+    import torch
+
+    torch.manual_seed(0)
+    cfg, _ = load_dagger_config({ENV_NAME: {'fleets': [8], 'net_arch': [32, 32]}})
+    model = make_model(cfg, 0, FleetVecEnv([_env(8, 50)]))
+    runs = [collect(_env(8, 150, seed=4), PrioritizedTeacher(), model.policy, 0.0,
+                    np.random.default_rng(9), seed=2, drop_unplanned=drop)
+            for drop in (False, True)]
+    full, kept = runs
+    assert full['unplanned'] == 0 and kept['unplanned'] > 0
+    assert len(full['labels']) - len(kept['labels']) == kept['unplanned']
+    assert kept['lists'] == full['lists'] and kept['teacher_share'] == full['teacher_share']
+    # the dropped samples are WAIT labels: the WAIT share falls by exactly them
+    assert (full['labels'] == WAIT).sum() - (kept['labels'] == WAIT).sum() == kept['unplanned']

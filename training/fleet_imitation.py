@@ -1,0 +1,452 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""DAgger from the prioritized planner, then (optionally) PPO: the fleet policy by imitation.
+
+The learned fleet policy is the same network as :mod:`training.fleet_train`'s (SB3
+MaskablePPO ``MlpPolicy``, shared by every robot, acting on the robot's own
+168-number observation; same ``model.zip`` + ``model.json`` run folder, same ONNX
+export). Only the training differs: the prioritized planner
+(:class:`darkstore_sim.fleet_planners.PrioritizedPlanner`, cooperative A* over a
+space-time reservation table of the *whole* fleet) is a **teacher at training time
+only**. It sees the whole store; the robot never does, at run time the policy acts on
+its own observation alone, as before.
+
+Stage 1, DAgger (Ross, Gordon & Bagnell 2011). Iteration ``i`` rolls out the fleet env
+(13 × 13, one env per entry of ``fleets``, fresh training pick-lists of the
+``'train'`` bucket of :mod:`training.splits` every episode: :func:`episode_env`) with a
+β-mixture: each free robot, each tick, takes the teacher's action with probability
+``β_i = beta0 · beta_decay^i`` and otherwise the learner's (sampled through the action
+mask at T = 1, as the planner ``mappo`` runs it). Every free robot's observation is
+labelled with the teacher's action **for the current state** (:class:`PrioritizedTeacher`),
+the dataset is aggregated over iterations and the actor (``policy_net`` +
+``action_net``) is trained on it by masked cross-entropy (:func:`masked_cross_entropy`).
+
+Stage 2 (the fleet config's ``n_timesteps`` > 0; 0 is DAgger only): PPO for
+``n_timesteps`` agent-steps from the BC weights, on the fleet config's PPO keys and
+rewards, after ``value_warmup`` agent-steps of PPO with the actor frozen (the
+value head starts untrained; its first advantages would otherwise wreck the actor).
+
+Config: a fleet config (:func:`training.fleet_train.load_config`'s keys) with one more
+key, ``dagger:`` (:data:`DAGGER_DEFAULTS`; unknown keys are refused), e.g.
+``training/configs/mappo_fleet_dagger.yaml``. Run:
+``python -m training.fleet_imitation --config FILE --seed S`` → ``runs/<name>_<seed>/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+from pathlib import Path
+import sys
+import time
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import yaml
+
+from training import ensure_workspace_path, ROOT
+
+ensure_workspace_path()
+
+from darkstore_picker.policy import write_model_card  # noqa: E402
+from darkstore_sim.fleet import FleetTwin  # noqa: E402
+from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
+from darkstore_sim.fleet_planners import PrioritizedPlanner  # noqa: E402
+from darkstore_sim.store import Store  # noqa: E402
+from training.fleet_rl import FleetVecEnv  # noqa: E402
+from training.fleet_train import (  # noqa: E402
+    ENV_NAME,
+    load_config,
+    PPO_KEYS,
+    store_pool,
+    training_lists,
+)
+
+DAGGER_DEFAULTS: dict[str, Any] = {
+    'teacher': 'prioritized',     # the only teacher: the best planner of the benchmark
+    'iterations': 8,              # DAgger iterations (iteration 0 is pure teacher when beta0 = 1)
+    'beta0': 1.0,                 # teacher share of the actions in iteration 0
+    'beta_decay': 0.5,            # beta_i = beta0 * beta_decay ** i
+    'episodes': 1,                # episodes per entry of fleets per iteration
+    'epochs': 4,                  # BC passes over the aggregated dataset per iteration
+    'bc_lr': 1e-3,                # Adam step size of the BC updates
+    'bc_batch': 512,              # BC minibatch
+    'value_warmup': 40_000,       # stage 2: agent-steps of PPO with the actor frozen first
+    'drop_unplanned': False,      # leave out robots the teacher holds no plan for (search failed)
+}
+
+
+def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, Any],
+                                                                     dict[str, Any]]:
+    """Return ``(fleet config, dagger config)``; ``ValueError`` for unknown or bad keys."""
+    raw = path if isinstance(path, Mapping) else yaml.safe_load(Path(path).read_text())
+    if not isinstance(raw, Mapping) or not isinstance(raw.get(ENV_NAME), Mapping):
+        raise ValueError(f'a fleet config has one top-level key {ENV_NAME!r}')
+    inner = dict(raw[ENV_NAME])
+    given = inner.pop('dagger', None) or {}
+    if not isinstance(given, Mapping):
+        raise ValueError('dagger: must be a mapping')
+    cfg = load_config({ENV_NAME: inner})
+    dcfg = dict(DAGGER_DEFAULTS)
+    dcfg.update(given)
+    unknown = sorted(set(dcfg) - set(DAGGER_DEFAULTS))
+    if unknown:
+        raise ValueError(f'unknown dagger keys {unknown}')
+    if dcfg['teacher'] != 'prioritized':
+        raise ValueError(f"teacher must be 'prioritized', got {dcfg['teacher']!r}")
+    if not 0 <= float(dcfg['beta0']) <= 1 or not 0 <= float(dcfg['beta_decay']) <= 1:
+        raise ValueError('beta0 and beta_decay must be in [0, 1]')
+    for k in ('iterations', 'episodes', 'epochs', 'bc_batch'):
+        if int(dcfg[k]) < 1:
+            raise ValueError(f'dagger {k} must be >= 1, got {dcfg[k]}')
+    if int(dcfg['value_warmup']) < 0 or int(cfg['n_timesteps']) < 0:
+        raise ValueError('value_warmup and n_timesteps must be >= 0')
+    if float(dcfg['bc_lr']) <= 0:
+        raise ValueError('bc_lr must be > 0')
+    if cfg['critic'] != 'local':
+        raise ValueError('fleet_imitation trains the local-critic MlpPolicy only')
+    return cfg, dcfg
+
+
+def beta_schedule(dcfg: Mapping[str, Any]) -> list[float]:
+    """Return β per DAgger iteration: ``beta0 · beta_decay^i``."""
+    return [float(dcfg['beta0']) * float(dcfg['beta_decay']) ** i
+            for i in range(int(dcfg['iterations']))]
+
+
+class PrioritizedTeacher:
+    """The prioritized planner as a labeller: its action for the twin's *current* state.
+
+    :class:`PrioritizedPlanner` keeps reserved space-time plans and follows them while
+    every robot stands where its plan says; as soon as one robot is off its plan (here:
+    the learner moved differently, or a move was refused), its :meth:`plan` replans
+    every robot from the current cells (``_replan_all``), so the label is the planner's
+    answer to this state, never the next step of a plan the robots did not follow. It
+    must see every tick (:meth:`label` once per tick, before the tick), as the planner
+    does in the benchmark.
+    """
+
+    name = 'prioritized'
+
+    def __init__(self, **planner_kwargs: Any) -> None:
+        self.planner = PrioritizedPlanner(**planner_kwargs)
+
+    def reset(self, twin: FleetTwin) -> None:
+        """Forget every plan: a new twin (episode)."""
+        self.planner.reset(twin)
+
+    def label(self, twin: FleetTwin) -> np.ndarray:
+        """Return the teacher's Direction per robot for the twin as it stands now."""
+        return np.asarray(self.planner.plan(twin), dtype=np.int64)
+
+    def planned(self, twin: FleetTwin) -> np.ndarray:
+        """Return which robots the last :meth:`label` had a plan for.
+
+        A robot with a task whose search failed (every priority order, then the
+        backoff) holds only its own cell: its label WAIT is the planner giving up,
+        not a decision. With a task a plan always holds at least one dwell tick more.
+        """
+        has_task = np.array([t is not None for t in twin.tasks])
+        size = np.array([len(p) for p in self.planner.plans])
+        return ~has_task | (size > 1)
+
+
+def actor_logits(policy: Any, obs: Any) -> Any:
+    """Return the SB3 policy's raw action logits for a torch batch (differentiable)."""
+    features = policy.extract_features(obs, policy.pi_features_extractor)
+    return policy.action_net(policy.mlp_extractor.forward_actor(features))
+
+
+def actor_parameters(policy: Any) -> list[Any]:
+    """Return the parameters the shipped actor consists of (``policy_net`` + ``action_net``)."""
+    return list(policy.mlp_extractor.policy_net.parameters()) \
+        + list(policy.action_net.parameters())
+
+
+def masked_cross_entropy(logits: Any, masks: Any, labels: Any) -> Any:
+    """Mean cross-entropy of ``labels`` under ``softmax(logits)`` restricted to ``masks``."""
+    import torch
+
+    masked = torch.where(masks, logits, torch.full_like(logits, -1e8))
+    return torch.nn.functional.cross_entropy(masked, labels)
+
+
+def sample_masked(logits: np.ndarray, masks: np.ndarray, rng: np.random.Generator
+                  ) -> np.ndarray:
+    """Draw one action per row from ``softmax(logits)`` over the legal actions (Gumbel-max)."""
+    noise = rng.gumbel(size=logits.shape)
+    return np.argmax(np.where(masks, logits + noise, -np.inf), axis=1).astype(np.int64)
+
+
+def episode_env(cfg: Mapping[str, Any], store: Store, slots: Sequence[int], n_robots: int,
+                rng: np.random.Generator) -> FleetParallelEnv:
+    """Return a fresh env for one episode with its own training pick-lists (``'train'`` bucket).
+
+    ``lists_per_env`` fresh lists per episode (an episode uses about 50 at N = 8), so the
+    rollouts do not replay the first lists of one fixed set every episode.
+    """
+    return FleetParallelEnv(store=store, n_robots=int(n_robots), max_ticks=int(cfg['max_ticks']),
+                            window=int(cfg['window']),
+                            pick_lists=training_lists(store, int(cfg['lists_per_env']),
+                                                      int(cfg['max_items']), rng, slots))
+
+
+def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher, policy: Any, beta: float,
+            rng: np.random.Generator, seed: int, drop_unplanned: bool = False
+            ) -> dict[str, Any]:
+    """Roll out one episode with the β-mixture; return the labelled free-robot samples.
+
+    ``policy``: an SB3 policy (the learner) or ``None`` (β is then taken as 1). Returns
+    ``obs (M, dim)``, ``masks (M, 5)``, ``labels (M,)`` (the teacher's actions) and the
+    episode's figures: lists completed, ticks, share of executed teacher actions, how
+    often the learner's own draw agreed with the label (``learner_agree``, over the
+    free robots) and labels outside the mask (``illegal_labels``: should be 0; dropped).
+    ``drop_unplanned``: also leave out the robots the teacher holds no plan for
+    (:meth:`PrioritizedTeacher.planned`; counted in ``unplanned``).
+    """
+    import torch
+
+    obs_d, infos = env.reset(seed=seed)
+    teacher.reset(env.twin)
+    agents = env.possible_agents
+    xs, ms, ys = [], [], []
+    agree = free_total = teacher_acts = illegal = unplanned = 0
+    while env.agents:
+        twin = env.twin
+        obs = np.stack([obs_d[a] for a in agents])
+        masks = np.stack([infos[a]['action_mask'] for a in agents]).astype(bool)
+        label = teacher.label(twin)
+        free = ~twin.frozen()
+        act = label.copy()
+        if policy is not None and beta < 1:
+            with torch.no_grad():
+                lg = actor_logits(policy, torch.as_tensor(obs)).numpy().astype(np.float64)
+            mine = sample_masked(lg, masks, rng)
+            use_teacher = rng.random(env.n) < beta
+            act = np.where(use_teacher, label, mine)
+            agree += int((free & (mine == label)).sum())
+        teacher_acts += int((free & (act == label)).sum())
+        legal = masks[np.arange(env.n), label]
+        keep = free & legal
+        illegal += int((free & ~legal).sum())
+        if drop_unplanned:
+            gap = free & ~teacher.planned(twin)
+            unplanned += int(gap.sum())
+            keep &= ~gap
+        free_total += int(free.sum())
+        xs.append(obs[keep])
+        ms.append(masks[keep])
+        ys.append(label[keep])
+        obs_d, _, _, _, infos = env.step(dict(zip(agents, act.tolist())))
+    twin = env.twin
+    return {'obs': np.concatenate(xs), 'masks': np.concatenate(ms), 'labels': np.concatenate(ys),
+            'lists': int(sum(len(c.task_ids) for c in twin.completed)),
+            'ticks': int(twin.tick_count), 'robots': env.n,
+            'teacher_share': teacher_acts / max(free_total, 1),
+            'learner_agree': (agree / free_total if policy is not None and beta < 1
+                              and free_total else None),
+            'illegal_labels': illegal, 'unplanned': unplanned,
+            'collisions': int(twin.collisions.sum())}
+
+
+def train_bc(policy: Any, optimizer: Any, obs: np.ndarray, masks: np.ndarray,
+             labels: np.ndarray, epochs: int, batch: int, rng: np.random.Generator
+             ) -> list[float]:
+    """Train the actor by masked cross-entropy on the dataset; return the mean loss per epoch."""
+    import torch
+
+    policy.set_training_mode(True)
+    x = torch.as_tensor(obs, dtype=torch.float32)
+    m = torch.as_tensor(masks, dtype=torch.bool)
+    y = torch.as_tensor(labels, dtype=torch.int64)
+    params = actor_parameters(policy)
+    losses = []
+    for _ in range(int(epochs)):
+        perm = torch.as_tensor(rng.permutation(len(y)))
+        total = 0.0
+        for k in range(0, len(y), int(batch)):
+            idx = perm[k:k + int(batch)]
+            loss = masked_cross_entropy(actor_logits(policy, x[idx]), m[idx], y[idx])
+            optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(params, 1.0)
+            optimizer.step()
+            total += float(loss.detach()) * len(idx)
+        losses.append(total / len(y))
+    policy.set_training_mode(False)
+    return losses
+
+
+def agreement(policy: Any, obs: np.ndarray, masks: np.ndarray, labels: np.ndarray) -> float:
+    """Return the share of samples where the policy's most likely legal action is the label."""
+    import torch
+
+    with torch.no_grad():
+        lg = actor_logits(policy, torch.as_tensor(obs, dtype=torch.float32)).numpy()
+    return float(np.mean(np.argmax(np.where(masks, lg, -np.inf), axis=1) == labels))
+
+
+def make_model(cfg: Mapping[str, Any], seed: int, venv: Any) -> Any:
+    """Return the MaskablePPO model of the fleet config (its actor is what BC trains)."""
+    from sb3_contrib import MaskablePPO
+    import torch.nn as nn
+
+    acts = {'relu': nn.ReLU, 'tanh': nn.Tanh}
+    if cfg['activation_fn'] not in acts:
+        raise ValueError(f'activation_fn must be one of {sorted(acts)}')
+    return MaskablePPO('MlpPolicy', venv, seed=seed, device='cpu', verbose=0,
+                       policy_kwargs={'net_arch': list(cfg['net_arch']),
+                                      'activation_fn': acts[cfg['activation_fn']]},
+                       **{k: cfg[k] for k in PPO_KEYS if k in cfg})
+
+
+def fresh_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
+    """Return stage 2's PPO VecEnv: one env per entry of ``fleets``, fresh lists every episode."""
+    pool = store_pool(cfg['stores'])
+    rng = np.random.default_rng(seed + 7919)
+    fleets = [int(n) for n in cfg['fleets']]
+
+    def build(e: int) -> FleetParallelEnv:
+        store, slots = pool[int(rng.integers(len(pool)))]
+        return episode_env(cfg, store, slots, fleets[e], rng)
+
+    return FleetVecEnv([build(e) for e in range(len(fleets))], progress=float(cfg['progress']),
+                       blocked=float(cfg['blocked']), team=float(cfg['team']),
+                       in_way=float(cfg['in_way']), remake=build, critic='local')
+
+
+def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int,
+           log: Any = None) -> dict[str, Any]:
+    """Stage 1 on ``model.policy``; return the dataset size and one log row per iteration."""
+    import torch
+
+    rng = np.random.default_rng(seed)
+    pool = store_pool(cfg['stores'])
+    policy = model.policy
+    optimizer = torch.optim.Adam(actor_parameters(policy), lr=float(dcfg['bc_lr']))
+    data: dict[str, list[np.ndarray]] = {'obs': [], 'masks': [], 'labels': []}
+    rows = []
+    teacher = PrioritizedTeacher()
+    for it, beta in enumerate(beta_schedule(dcfg)):
+        t0 = time.perf_counter()
+        eps = []
+        for n in cfg['fleets']:
+            for _ in range(int(dcfg['episodes'])):
+                store, slots = pool[int(rng.integers(len(pool)))]
+                env = episode_env(cfg, store, slots, int(n), rng)
+                eps.append(collect(env, teacher, policy, beta, rng, int(rng.integers(2**31)),
+                                   bool(dcfg['drop_unplanned'])))
+        new = {k: np.concatenate([e[k] for e in eps]) for k in data}
+        held = agreement(policy, new['obs'], new['masks'], new['labels'])
+        for k in data:
+            data[k].append(new[k])
+        allx = {k: np.concatenate(v) for k, v in data.items()}
+        losses = train_bc(policy, optimizer, allx['obs'], allx['masks'], allx['labels'],
+                          int(dcfg['epochs']), int(dcfg['bc_batch']), rng)
+        per_n: dict[int, list[float]] = {}
+        for e in eps:
+            per_n.setdefault(e['robots'], []).append(1000 * e['lists'] / e['ticks'])
+        row = {'iteration': it, 'beta': beta, 'samples': int(len(allx['labels'])),
+               'new_samples': int(len(new['labels'])),
+               'bc_loss_first': losses[0], 'bc_loss_last': losses[-1],
+               'agree_before_training_on_new': held,
+               'agree_after': agreement(policy, new['obs'], new['masks'], new['labels']),
+               'learner_draw_agree': (float(np.mean([e['learner_agree'] for e in eps]))
+                                      if beta < 1 else None),
+               'rollout_lists_per_1000_ticks': {str(k): float(np.mean(v))
+                                                for k, v in per_n.items()},
+               'illegal_labels': int(sum(e['illegal_labels'] for e in eps)),
+               'unplanned': int(sum(e['unplanned'] for e in eps)),
+               'collisions': int(sum(e['collisions'] for e in eps)),
+               'wall_s': time.perf_counter() - t0}
+        rows.append(row)
+        if log is not None:
+            print(json.dumps(row), file=log, flush=True)
+    return {'samples': rows[-1]['samples'] if rows else 0, 'iterations': rows}
+
+
+def finetune(model: Any, steps: int, dcfg: Mapping[str, Any], log: Any = None
+             ) -> dict[str, Any]:
+    """Stage 2: PPO with the actor frozen for ``value_warmup`` steps, then ``steps`` of all."""
+    out: dict[str, Any] = {'value_warmup': 0, 'ppo_timesteps': 0}
+    params = actor_parameters(model.policy)
+    warm, steps = int(dcfg['value_warmup']), int(steps)
+    if warm:
+        for p in params:
+            p.requires_grad_(False)
+        t0 = time.perf_counter()
+        model.learn(total_timesteps=warm)
+        for p in params:
+            p.requires_grad_(True)
+        out.update(value_warmup=int(model.num_timesteps), warmup_wall_s=time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=steps, reset_num_timesteps=not warm)
+    out.update(ppo_timesteps=int(model.num_timesteps) - out['value_warmup'],
+               ppo_wall_s=time.perf_counter() - t0)
+    if log is not None:
+        print(json.dumps(out), file=log, flush=True)
+    return out
+
+
+def train(cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:
+    """Train one seed (DAgger, then PPO when asked); return the run folder."""
+    from stable_baselines3.common.vec_env import VecMonitor
+    import torch
+
+    torch.set_num_threads(1)
+    torch.manual_seed(seed)
+    run = out_root / f'{cfg["name"]}_{seed}'
+    run.mkdir(parents=True, exist_ok=True)
+    full = {ENV_NAME: dict(cfg, seed=seed, dagger=dict(dcfg))}
+    (run / 'config.yaml').write_text(yaml.safe_dump(full))
+    venv = VecMonitor(fresh_vec_env(cfg, seed), filename=str(run / 'monitor.csv'))
+    model = make_model(cfg, seed, venv)
+    t0 = time.perf_counter()
+    with (run / 'dagger_log.jsonl').open('w') as log:
+        stage1 = dagger(model, cfg, dcfg, seed, log)
+        bc_wall = time.perf_counter() - t0
+        steps = int(cfg['n_timesteps'])
+        stage2 = finetune(model, steps, dcfg, log) if steps else None
+    wall = time.perf_counter() - t0
+    model.save(str(run / 'model.zip'))
+    method = 'DAgger from prioritized' + (', then PPO' if stage2 else '')
+    card = {'seed': seed, 'method': method, 'teacher': 'prioritized (training only)',
+            'timesteps': int(model.num_timesteps), 'train_wall_s': wall, 'dagger_wall_s': bc_wall,
+            'dagger_samples': stage1['samples'],
+            'dagger_iterations': stage1['iterations'], 'finetune': stage2,
+            'agents_per_step': venv.num_envs,
+            'obs_size': int(venv.unwrapped.actor_obs_size),
+            'config': copy.deepcopy(full),
+            'command': 'python -m training.fleet_imitation ' + ' '.join(sys.argv[1:])}
+    write_model_card(run / 'model.zip', 'maskable_ppo', 'fleet', int(cfg['max_items']),
+                     'fleet', **card)
+    print(json.dumps({k: v for k, v in card.items()
+                      if k not in ('config', 'dagger_iterations')}), flush=True)
+    return run
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse the command line and train."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument('--config', type=Path,
+                   default=ROOT / 'training/configs/mappo_fleet_dagger.yaml')
+    p.add_argument('--seed', type=int, default=None)
+    p.add_argument('--out', type=Path, default=ROOT / 'runs')
+    p.add_argument('--timesteps', type=int, default=None,
+                   help='override n_timesteps: PPO agent-steps of stage 2 (0: DAgger only)')
+    p.add_argument('--name', default=None, help='override the run folder stem')
+    args = p.parse_args(argv)
+    cfg, dcfg = load_dagger_config(args.config)
+    if args.timesteps is not None:
+        if args.timesteps < 0:
+            p.error('--timesteps must be >= 0')
+        cfg['n_timesteps'] = args.timesteps
+    if args.name:
+        cfg['name'] = args.name
+    train(cfg, dcfg, cfg['seed'] if args.seed is None else args.seed, args.out)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
