@@ -160,6 +160,10 @@ def test_the_config_refuses_unknown_and_bad_keys():
         load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'pibt'}}})
     with pytest.raises(ValueError, match='beta'):
         load_dagger_config({ENV_NAME: {'dagger': {'beta0': 1.5}}})
+    with pytest.raises(ValueError, match='nothing to train'):
+        load_dagger_config({ENV_NAME: {'n_timesteps': 0, 'dagger': {'iterations': 0}}})
+    assert load_dagger_config({ENV_NAME: {'n_timesteps': 10,
+                                          'dagger': {'iterations': 0}}})[1]['iterations'] == 0
     with pytest.raises(ValueError, match='local'):
         load_dagger_config({ENV_NAME: {'critic': 'central'}})
     with pytest.raises(ValueError):

@@ -65,7 +65,7 @@ from training.fleet_train import (  # noqa: E402
 
 DAGGER_DEFAULTS: dict[str, Any] = {
     'teacher': 'prioritized',     # the only teacher: the best planner of the benchmark
-    'iterations': 8,              # DAgger iterations (iteration 0 is pure teacher when beta0 = 1)
+    'iterations': 8,              # DAgger iterations (0: PPO alone from scratch, the control)
     'beta0': 1.0,                 # teacher share of the actions in iteration 0
     'beta_decay': 0.5,            # beta_i = beta0 * beta_decay ** i
     'episodes': 1,                # episodes per entry of fleets per iteration
@@ -97,7 +97,11 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
         raise ValueError(f"teacher must be 'prioritized', got {dcfg['teacher']!r}")
     if not 0 <= float(dcfg['beta0']) <= 1 or not 0 <= float(dcfg['beta_decay']) <= 1:
         raise ValueError('beta0 and beta_decay must be in [0, 1]')
-    for k in ('iterations', 'episodes', 'epochs', 'bc_batch'):
+    if int(dcfg['iterations']) < 0:
+        raise ValueError(f"dagger iterations must be >= 0, got {dcfg['iterations']}")
+    if int(dcfg['iterations']) == 0 and int(cfg['n_timesteps']) == 0:
+        raise ValueError('no DAgger iterations and no PPO steps: nothing to train')
+    for k in ('episodes', 'epochs', 'bc_batch'):
         if int(dcfg[k]) < 1:
             raise ValueError(f'dagger {k} must be >= 1, got {dcfg[k]}')
     if int(dcfg['value_warmup']) < 0 or int(cfg['n_timesteps']) < 0:
@@ -410,7 +414,10 @@ def train(cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int, out_root: 
         stage2 = finetune(model, steps, dcfg, log) if steps else None
     wall = time.perf_counter() - t0
     model.save(str(run / 'model.zip'))
-    method = 'DAgger from prioritized' + (', then PPO' if stage2 else '')
+    if int(dcfg['iterations']):
+        method = 'DAgger from prioritized' + (', then PPO' if stage2 else '')
+    else:
+        method = 'PPO alone (no DAgger: the control)'
     card = {'seed': seed, 'method': method, 'teacher': 'prioritized (training only)',
             'timesteps': int(model.num_timesteps), 'train_wall_s': wall, 'dagger_wall_s': bc_wall,
             'dagger_samples': stage1['samples'],
