@@ -424,16 +424,31 @@ def _pm_seeds(s: dict, key: str, fmt: str = '.1f') -> str:
     return f'{m:{fmt}}' + ('' if sd is None else f' ± {sd:{fmt}}')
 
 
+def _config_of(card: dict) -> str:
+    """Return the config file a fleet model card's command trained with."""
+    words = card.get('command', '').split()
+    if '--config' in words[:-1]:
+        return words[words.index('--config') + 1]
+    if 'training.fleet_imitation' in words:
+        return 'training/configs/mappo_fleet_dagger.yaml'
+    return 'training/configs/mappo_fleet.yaml'
+
+
 def fleet_rl(d: dict) -> list[str]:
     st = d['settings']
     seeds = sorted(c['seed'] for c in d['models'].values())
     steps = sorted({c['timesteps'] for c in d['models'].values()})
+    methods = sorted({c.get('method', 'PPO') for c in d['models'].values()})
+    configs = sorted({_config_of(c) for c in d['models'].values()})
     out = ['### Learned fleet policy (`python bench/bench_fleet_rl.py --models ...` → '
            '`fleet_rl.json`)', '',
-           f'Shared-parameter MaskablePPO (`training/configs/mappo_fleet.yaml`, '
-           f'{", ".join(f"{x:,}" for x in steps)} agent-steps, training seeds '
-           f'{", ".join(map(str, seeds))}; trained on 13×13 only, on pick-lists of the train '
-           'bucket of `training.splits`; configuration chosen on the validation bucket, '
+           f'Shared-parameter MaskablePPO policy trained by {" / ".join(methods)} '
+           f'(`{"`, `".join(configs)}`, '
+           f'{", ".join(f"{x:,}" for x in steps)} agent-steps of PPO, training seeds '
+           f'{", ".join(map(str, seeds))}; a teacher, if any, acts in training only, at run '
+           'time each robot acts on its own observation; trained on 13×13 only, on '
+           'pick-lists of the train bucket of `training.splits`; configuration chosen on the '
+           'validation bucket, '
            "`training/EXPERIMENTS.md`) against the planners in `bench_fleet`'s loop and "
            f'metrics: {st["ticks"]:,} ticks per run, dispatcher {st["dispatcher"]}, '
            f'pick-lists of the **{st.get("split", "test")}** bucket from generated order '

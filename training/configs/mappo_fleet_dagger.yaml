@@ -1,10 +1,11 @@
 # The fleet policy by imitation: DAgger from the prioritized planner (a teacher at training
 # time only), then optionally PPO. Read by training/fleet_imitation.py (yaml.safe_load);
-# every key but dagger: is training/configs/mappo_fleet.yaml's. Results: training/EXPERIMENTS.md.
+# every key but dagger: is training/configs/mappo_fleet.yaml's. The shipped mappo_fleet.onnx is
+# this configuration, seed 0 (training/EXPERIMENTS.md, session 5).
 darkstore/Fleet-v0:
   name: dagger_fleet            # run folder stem: runs/dagger_fleet_<seed>
   seed: 0                       # seeds the pick-lists, the mixture draws, BC and PPO
-  n_timesteps: 0                # stage 2: PPO agent-steps after the value warm-up (0: DAgger only)
+  n_timesteps: 600000           # stage 2: PPO agent-steps after the value warm-up (0: DAgger only)
   fleets: [4, 8, 8]             # one 13x13 env per entry (DAgger rollouts and PPO alike)
   max_items: 10                 # training pick-lists: 1..10 slots, uniform, 'train' bucket only
   lists_per_env: 400            # fresh training lists per episode (an episode uses ~50)
@@ -30,11 +31,12 @@ darkstore/Fleet-v0:
   max_grad_norm: 0.5
   dagger:
     teacher: prioritized        # PrioritizedPlanner labels every free robot's observation
-    iterations: 8               # DAgger iterations
+    iterations: 10              # DAgger iterations
     beta0: 1.0                  # iteration 0: the teacher drives
-    beta_decay: 0.5             # beta_i = beta0 * 0.5^i: the learner takes over
+    beta_decay: 0.7             # beta_i = beta0 * 0.7^i: the learner takes over (0.04 at the last)
     episodes: 1                 # episodes per fleet entry per iteration (500 ticks each)
-    epochs: 4                   # BC passes over the aggregated data per iteration
+    epochs: 6                   # BC passes over the aggregated data per iteration
     bc_lr: !!float 1e-3
     bc_batch: 512
     value_warmup: 40000         # stage 2: agent-steps of PPO with the actor frozen first
+    drop_unplanned: true        # no label for a robot whose search failed (WAIT = gave up)

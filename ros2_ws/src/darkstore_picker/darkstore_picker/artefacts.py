@@ -8,9 +8,9 @@ the digests live in the package, not in a file beside the model.
 """
 
 SHA256: dict[str, str] = {
-    'mappo_fleet.json': 'a92cc14160e14c267f6cbd37679e2a33136a742c03095fe2edb508e824bf4530',
-    'mappo_fleet.onnx': '659b817a6ee4866c68d6ea45d13f1f71f82a06b879ec344b5873e7c5cea9a3e7',
-    'mappo_fleet.zip': '1434d2eab05796ddfb1001a032b1843f0f200553d557f147c7362fe8bbeafa08',
+    'mappo_fleet.json': 'e76461ab207240a537b5d3a54f2543d3fe3b969d2bb0dae3acabece7ac135c90',
+    'mappo_fleet.onnx': '1f8ed145da3cd3eb0e6264bf795aa58767dd2e66d63a3138c0c56ed4cd4c21ef',
+    'mappo_fleet.zip': '603ac95e13655911fea0feac588b3057fdf3e323e58aa501cf0cb8af66b31262',
     'paper_picker.json': '9b308fdf4015e925c13c738d2aab15bd540748dba99ac589e7c6ab3ac7462b20',
     'paper_picker.onnx': '9a8365b8e41eae78d86cabb6d81e01c5c1e2b1ce7b72211e6bb44199239206f4',
     'paper_picker.zip': '3b8cfdd169c4bb324081586439caec0a55e6ceb7e3dc3acbdf8a36ac5bad3bd8',

@@ -2,9 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """The learned fleet policy as a fleet traffic planner (shared parameters, one pass per tick).
 
-One network for every robot (shared-parameter multi-agent PPO, trained in
-``training/fleet_train.py``): each robot acts on its own observation of the
-store, the robots near it and its goal
+One network for every robot (shared-parameter MaskablePPO; the shipped weights by DAgger
+from the prioritized planner, a teacher in training only, then PPO:
+``training/fleet_imitation.py``; PPO alone: ``training/fleet_train.py``): each robot acts
+on its own observation of the store, the robots near it and its goal
 (:class:`darkstore_sim.fleet_env.FleetParallelEnv`'s observation, built here
 from any :class:`~darkstore_sim.fleet.FleetTwin`). It plugs into the fleet sim
 as the planner ``mappo`` (entry point group ``darkstore.fleet_planners``, see
