@@ -278,3 +278,19 @@ def test_a_central_critic_sees_the_store_and_the_actor_only_its_own_view(tmp_pat
     mixed = load_config({'darkstore/Fleet-v0': {'critic': 'central', 'stores': ['family-train']}})
     with pytest.raises(ValueError, match='one size'):
         make_vec_env(mixed, seed=0)
+
+
+def test_every_training_episode_draws_fresh_pick_lists_on_one_store():
+    """A reset used to replay the first lists of one fixed set on a single training store."""
+    cfg = load_config({'darkstore/Fleet-v0': {'fleets': [2], 'lists_per_env': 30,
+                                              'max_ticks': 5}})
+    venv = make_vec_env(cfg, seed=0)
+    venv.reset()
+    first = [list(p) for p in venv.envs[0].pick_lists]
+    for _ in range(5):                                           # to the truncation
+        venv.step(np.full(2, WAIT))
+    second = [list(p) for p in venv.envs[0].pick_lists]
+    assert venv.envs[0].store == Store.standard()                # the same one store
+    assert first != second and len(second) == 30                 # but fresh lists
+    again = make_vec_env(cfg, seed=0)                            # and reproducible
+    assert [list(p) for p in again.envs[0].pick_lists] == first

@@ -40,7 +40,7 @@ import json
 from pathlib import Path
 import sys
 import time
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import numpy as np
 import yaml
@@ -53,14 +53,14 @@ from darkstore_picker.policy import write_model_card  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
 from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
 from darkstore_sim.fleet_planners import PrioritizedPlanner  # noqa: E402
-from darkstore_sim.store import Store  # noqa: E402
 from training.fleet_rl import FleetVecEnv  # noqa: E402
 from training.fleet_train import (  # noqa: E402
     ENV_NAME,
+    episode_env,
     load_config,
+    make_vec_env,
     PPO_KEYS,
     store_pool,
-    training_lists,
 )
 
 DAGGER_DEFAULTS: dict[str, Any] = {
@@ -183,19 +183,6 @@ def sample_masked(logits: np.ndarray, masks: np.ndarray, rng: np.random.Generato
     return np.argmax(np.where(masks, logits + noise, -np.inf), axis=1).astype(np.int64)
 
 
-def episode_env(cfg: Mapping[str, Any], store: Store, slots: Sequence[int], n_robots: int,
-                rng: np.random.Generator) -> FleetParallelEnv:
-    """Return a fresh env for one episode with its own training pick-lists (``'train'`` bucket).
-
-    ``lists_per_env`` fresh lists per episode (an episode uses about 50 at N = 8), so the
-    rollouts do not replay the first lists of one fixed set every episode.
-    """
-    return FleetParallelEnv(store=store, n_robots=int(n_robots), max_ticks=int(cfg['max_ticks']),
-                            window=int(cfg['window']),
-                            pick_lists=training_lists(store, int(cfg['lists_per_env']),
-                                                      int(cfg['max_items']), rng, slots))
-
-
 def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher, policy: Any, beta: float,
             rng: np.random.Generator, seed: int, drop_unplanned: bool = False
             ) -> dict[str, Any]:
@@ -306,18 +293,8 @@ def make_model(cfg: Mapping[str, Any], seed: int, venv: Any) -> Any:
 
 
 def fresh_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
-    """Return stage 2's PPO VecEnv: one env per entry of ``fleets``, fresh lists every episode."""
-    pool = store_pool(cfg['stores'])
-    rng = np.random.default_rng(seed + 7919)
-    fleets = [int(n) for n in cfg['fleets']]
-
-    def build(e: int) -> FleetParallelEnv:
-        store, slots = pool[int(rng.integers(len(pool)))]
-        return episode_env(cfg, store, slots, fleets[e], rng)
-
-    return FleetVecEnv([build(e) for e in range(len(fleets))], progress=float(cfg['progress']),
-                       blocked=float(cfg['blocked']), team=float(cfg['team']),
-                       in_way=float(cfg['in_way']), remake=build, critic='local')
+    """Return stage 2's PPO VecEnv: fleet_train's, fresh lists every episode, local critic."""
+    return make_vec_env({**cfg, 'critic': 'local'}, seed + 7919)
 
 
 def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int,

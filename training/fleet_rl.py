@@ -226,8 +226,8 @@ class FleetVecEnv(VecEnv):
 
     def _remade(self, e: int) -> FleetParallelEnv:
         old, new = self.envs[e], self.remake(e)
-        shape = new.observation_space('robot_0').shape
-        if new.n != old.n or shape != self.observation_space.shape:
+        shape = new.observation_space('robot_0').shape   # the env's own (actor) view
+        if new.n != old.n or shape != old.observation_space('robot_0').shape:
             raise ValueError(f'remake({e}) changed the robot count or the observation shape')
         new.np_random = old.np_random    # the episode stream goes on
         return new

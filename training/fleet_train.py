@@ -115,12 +115,26 @@ def store_pool(names: Sequence[str]) -> list[tuple[Store, list[int]]]:
     return out
 
 
+def episode_env(cfg: Mapping[str, Any], store: Store, slots: Sequence[int], n_robots: int,
+                rng: np.random.Generator) -> FleetParallelEnv:
+    """Return a fresh env for one episode with its own training pick-lists (``'train'`` bucket).
+
+    ``lists_per_env`` fresh lists per episode (an episode uses about 50 at N = 8), so the
+    rollouts do not replay the first lists of one fixed set every episode.
+    """
+    return FleetParallelEnv(store=store, n_robots=int(n_robots), max_ticks=int(cfg['max_ticks']),
+                            window=int(cfg['window']),
+                            pick_lists=training_lists(store, int(cfg['lists_per_env']),
+                                                      int(cfg['max_items']), rng, slots))
+
+
 def make_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
     """Build the training VecEnv: one parallel env per entry of ``fleets``.
 
-    With one training store each env keeps it and cycles ``lists_per_env``
-    lists; with several, every episode of every env starts on a store drawn from
-    the pool (seeded), with ``lists_per_env`` fresh training lists.
+    Every episode of every env starts on a store drawn from the pool (seeded) with
+    ``lists_per_env`` fresh training lists (an episode uses about 50 at N = 8). Until
+    session 5 an env with one training store kept one fixed set and every reset
+    replayed its first lists, so PPO saw the same ~50 lists in every episode.
     """
     pool = store_pool(cfg['stores'])
     sizes = sorted({(store.rows, store.cols) for store, _ in pool})
@@ -131,16 +145,13 @@ def make_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
     fleets = [int(n) for n in cfg['fleets']]
 
     def build(e: int) -> FleetParallelEnv:
-        store, slots = pool[int(rng.integers(len(pool)))] if len(pool) > 1 else pool[0]
-        return FleetParallelEnv(store=store, n_robots=fleets[e],
-                                max_ticks=int(cfg['max_ticks']), window=int(cfg['window']),
-                                pick_lists=training_lists(store, int(cfg['lists_per_env']),
-                                                          int(cfg['max_items']), rng, slots))
+        store, slots = pool[int(rng.integers(len(pool)))]
+        return episode_env(cfg, store, slots, fleets[e], rng)
 
     envs = [build(e) for e in range(len(fleets))]
     return FleetVecEnv(envs, progress=float(cfg['progress']), blocked=float(cfg['blocked']),
                        team=float(cfg['team']), in_way=float(cfg['in_way']),
-                       remake=build if len(pool) > 1 else None, critic=str(cfg['critic']))
+                       remake=build, critic=str(cfg['critic']))
 
 
 def train(cfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:
