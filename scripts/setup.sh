@@ -107,11 +107,14 @@ if [[ "$(cat "$WS/install/.darkstore-build" 2>/dev/null)" != "$BUILD_STAMP" ]]; 
     mkdir -p "$WS/log"
     # A source file deleted since the last build leaves a dangling symlink in build/ or
     # install/ (--symlink-install), and colcon then fails on it: drop those links first.
-    stale="$(find "$WS/build" "$WS/install" -xtype l 2>/dev/null | wc -l)"
-    if [[ "$stale" -gt 0 ]]; then
-      echo "[setup] removing $stale dangling links left by deleted sources"
-      find "$WS/build" "$WS/install" -xtype l -delete
-    fi
+    for dir in "$WS/build" "$WS/install"; do   # absent on a fresh clone
+      [[ -d "$dir" ]] || continue
+      stale="$(find "$dir" -xtype l | wc -l)"
+      if [[ "$stale" -gt 0 ]]; then
+        echo "[setup] removing $stale dangling links in $dir left by deleted sources"
+        find "$dir" -xtype l -delete
+      fi
+    done
     colcon build --symlink-install --event-handlers console_cohesion- summary+ \
       --cmake-args -DPython3_EXECUTABLE="$VENV/bin/python" -DBUILD_TESTING=OFF \
       > "$WS/log/darkstore-build.log" 2>&1 || { cat "$WS/log/darkstore-build.log"; exit 1; }

@@ -229,3 +229,7 @@ def test_dagger_serves_the_pinned_imitation_network_bare_or_sampled():
     assert _moves(sampled, fs, slots) == _moves(make_policy('dagger_sampled', seed=3), fs, slots)
     assert make_policy('ppo').card.path.name == 'ppo_picker.onnx'
     assert bare.card.path.name == 'dagger_picker.onnx'
+    for name, stem in (('dagger', 'dagger_picker'), ('ppo', 'ppo_picker'),
+                       ('paper', 'paper_picker')):   # darkstore eval runs the same files
+        r = evaluate(name, items=2, episodes=1, split='validation')
+        assert Path(r['model']['path']).stem == stem, (name, r['model'])

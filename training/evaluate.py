@@ -66,11 +66,9 @@ from darkstore_picker.policy import (  # noqa: E402
     LEARNED_POLICIES,
     LearnedPolicy,
     make_policy,
-    PAPER_BASENAME,
     PolicyError,
     ROUTER_POLICIES,
     SAMPLED_POLICIES,
-    shipped_model_path,
 )
 from darkstore_sim.env import DarkStoreEnv, default_layout  # noqa: E402
 from darkstore_sim.layout import Layout  # noqa: E402
@@ -177,12 +175,6 @@ def resolve_stores(name: str) -> list[FamilyStore]:
     return [store_by_name(name)]
 
 
-def default_model_path(policy_name: str) -> Path:
-    """Return the shipped checkpoint of a learned policy (``ppo`` or ``paper``)."""
-    path = shipped_model_path()
-    return path.with_name(f'{PAPER_BASENAME}.zip') if policy_name == 'paper' else path
-
-
 def default_step_cap(items: int, optimal: int = 0) -> int:
     """Step cap of an episode: 100 moves up to 5 items, 200 beyond, at least 3 x optimal."""
     return max(100 if items <= 5 else 200, 3 * int(optimal))
@@ -209,9 +201,7 @@ def evaluate(policy_name: str, model_path: str | Path | None = None, items: int 
         raise ValueError(f'episodes must be >= 1, got {episodes}')
     items, episodes = int(items), int(episodes)
     layout = layout or default_layout()
-    if policy is None:
-        if model_path is None and policy_name in LEARNED_POLICIES:
-            model_path = default_model_path(policy_name)
+    if policy is None:   # a learned policy's default file: make_policy's (one place)
         policy = make_policy(policy_name, model_path)
     learned = isinstance(policy, LearnedPolicy)
     if learned and items > policy.max_items:
@@ -366,9 +356,7 @@ def evaluate_stores(policy_name: str, stores: Sequence[FamilyStore], items: int,
     ``orders_for`` (optional) maps a layout to an order history; then the lists
     are its baskets (at most ``items`` SKUs each).
     """
-    if policy is None:
-        if model_path is None and policy_name in LEARNED_POLICIES:
-            model_path = default_model_path(policy_name)
+    if policy is None:   # a learned policy's default file: make_policy's (one place)
         policy = make_policy(policy_name, model_path)
     per = []
     for k, fs in enumerate(stores):

@@ -84,12 +84,10 @@ def policy_gif(out: str | Path, policy_name: str = 'ppo', model_path: str | Path
     from darkstore_picker.policy import make_policy
     from darkstore_sim.env import DarkStoreEnv, default_layout
     from darkstore_sim.render import trajectory_gif
-    from training.evaluate import default_model_path, default_step_cap, pick_lists, resolve_stores
+    from training.evaluate import default_step_cap, pick_lists, resolve_stores
 
     layout = default_layout() if store == 'standard' else resolve_stores(store)[0].layout
     pick = pick_lists(layout, items, 1, seed, split='test')[0]
-    if model_path is None and policy_name in ('ppo', 'paper'):
-        model_path = default_model_path(policy_name)
     policy = make_policy(policy_name, model_path)
     env = DarkStoreEnv(layout=layout, n_items=1, max_items=max(items, 10),
                        observation='paper', reward='sparse')
