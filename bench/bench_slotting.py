@@ -23,8 +23,11 @@ term is the lift-weighted Apriori rules instead of the exact pair supports.
 (:func:`select_method`): each user's last training order is a validation
 order; every candidate of :data:`CANDIDATES` is fitted on the other training
 orders and scored on those; the shortest mean validation route wins (the rule
-was fixed before it ran), and the same choice decides whether the lift-weighted
-rules are kept. The chosen method, refitted on all training orders, is the
+was fixed before it ran). Each candidate's paired difference to the chosen one,
+per validation order, comes with a 95 % bootstrap interval
+(:func:`paired_interval`). The lift-weighted Apriori rules replace the exact pair
+supports only if the route search with them is shorter on validation with its
+interval below zero. The chosen method, refitted on all training orders, is the
 held-out figure of the README.
 *Reachability* of the "15 % shorter than ABC" aim: the ABC baseline over
 several seeds (it is random within a class) and the clairvoyant bound with

@@ -31,7 +31,7 @@ _SLOT_LABELS = {
     'random': 'random',
     'abc': 'ABC classes (random within a class)',
     'frequency': 'frequency sort',
-    'ilp': 'ILP (top-k pair surrogate, HiGHS time limit)',
+    'ilp': 'ILP (top-k pair surrogate, HiGHS stopped at its gap)',
     'ilp_swap': 'ILP + pair-model swaps',
     'swap': 'pair-model swaps from the frequency sort, exact pair supports',
     'swap_lift': 'pair-model swaps, lift-weighted Apriori pairs',
@@ -220,8 +220,9 @@ def slotting(d: dict) -> list[str]:
         out.append('')
     rs = q.get('reslot')
     if rs:
-        out += ['Weekly re-slot from the ABC layout towards the route layout (which is '
-                f'{rs["budgets"][0]["moves_target"]} SKU moves away), at most K SKU moves, '
+        target = _SLOT_LABELS.get(rs['target'], rs['target'])
+        out += [f'Weekly re-slot from the ABC layout towards the layout of the {target} (which '
+                f'is {rs["budgets"][0]["moves_target"]} SKU moves away), at most K SKU moves, '
                 'greedy by route saved per move:', '',
                 '| K | moves used | held-out route | saved per move (steps) |',
                 '|---|---|---|---|']

@@ -121,8 +121,9 @@ def test_the_ilp_stops_at_its_gap_so_the_layout_does_not_depend_on_the_clock(dat
     assert rep['solver']['gap'] <= 0.05 + 1e-9
     again, _ = run_pipeline(SlottingParams(ilp_gap=0.05, **kw))
     assert again.hash == first.hash
-    _, tight = run_pipeline(SlottingParams(ilp_gap=1e-6, **{**kw, 'time_limit': 2.0}))
-    assert tight['solver']['status'] == 'Time limit reached'   # the cap, not the gap
+    _, tight = run_pipeline(SlottingParams(ilp_gap=1e-6, **{**kw, 'time_limit': 0.05}))
+    assert tight['solver']['status'] != 'Optimal'               # the cap, not the gap
+    assert not tight['solver']['proven_optimal']
     with pytest.raises(SlottingError, match='ilp_gap'):
         run_pipeline(SlottingParams(ilp_gap=1.0, **kw))
     with pytest.raises(SlottingError, match='ilp_gap'):

@@ -77,7 +77,8 @@ SAMPLED_POLICIES = ('ppo_sampled', 'dagger_sampled')
 SAMPLING_TEMPERATURE = 0.5
 """Temperature of ``'ppo_sampled'`` (logits / T): chosen on the validation stores and
 lists over the three shipped-configuration seeds (training/EXPERIMENTS.md,
-"Sampling the single-robot policy"); never on test."""
+"Sampling the single-robot policy"); never on test. ``'dagger_sampled'`` uses it as
+it is: it was not re-tuned for the DAgger network."""
 
 BASELINE_POLICIES = ('distance_rule',)
 """Rule baselines that use the ranked observation but no learning."""

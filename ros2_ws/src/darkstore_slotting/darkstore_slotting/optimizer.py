@@ -333,7 +333,8 @@ def solve_ilp(data: SlottingData, lam: float = 1.0, top_k: int | None = 30,
         pos, iterations, converged, t_swap = out.slot_of, out.iterations, out.converged, \
             out.time_s
     tolerance = DEFAULT_REL_GAP if rel_gap is None else rel_gap
-    proven = info.optimal and (info.gap is None or info.gap <= tolerance + 1e-12)
+    # proven optimal means optimal (to HiGHS's 1e-6), not "stopped at a looser rel_gap"
+    proven = info.optimal and (info.gap is None or info.gap <= DEFAULT_REL_GAP + 1e-12)
     res = make_result(data, 'ilp_swap' if swap else 'ilp', pos, lam,
                   objective_ilp=ilp_obj, model_objective=info.objective, bound=info.bound,
                   gap=info.gap, solver_status=info.status, proven_optimal=bool(proven),
