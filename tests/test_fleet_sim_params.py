@@ -143,8 +143,10 @@ def test_one_rule_for_launch_arguments_policy_ppo_with_several_robots_is_mappo()
         assert launch_overrides(4, policy) == {'fleet_sim_node': {'planner': 'mappo'}}
     assert launch_overrides(4, 'ppo', 'mappo', {'seed': '3'}) == {
         'fleet_sim_node': {'planner': 'mappo', 'planner_seed': 3}}
-    with pytest.raises(ValueError, match='drives one robot'):
-        launch_overrides(4, 'optimal')
+    for one_robot in ('optimal', 'dagger', 'dagger_sampled', 'ppo_masked'):
+        with pytest.raises(ValueError, match='drives one robot'):
+            launch_overrides(4, one_robot)
+    assert launch_overrides(1, 'dagger') == {'picker_node': {'policy': 'dagger'}}
     with pytest.raises(ValueError, match='give one of the two'):
         launch_overrides(4, 'ppo', 'pibt')
     with pytest.raises(ValueError, match='robots > 1'):       # the mirror case: one robot
