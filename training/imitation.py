@@ -44,7 +44,6 @@ Run: ``python -m training.imitation --config training/configs/dagger_picker.yaml
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 from pathlib import Path
 import sys
@@ -66,6 +65,7 @@ from training.train import (  # noqa: E402
     build_model,
     load_config,
     make_env,
+    read_config,
     run_dir_for,
     save_run,
 )
@@ -144,23 +144,7 @@ def load_imitation_config(config: str | Path | Mapping[str, Any]
     refuses its unknown keys); ``imitation`` holds :data:`IMITATION_DEFAULTS`'s
     keys only. Raises ``ValueError`` naming the offending key or value.
     """
-    if isinstance(config, Mapping):
-        doc: Any = copy.deepcopy(dict(config))
-    else:
-        path = Path(config)
-        if not path.is_file():
-            raise ValueError(f'config file not found: {path}')
-        try:
-            doc = yaml.safe_load(path.read_text())
-        except yaml.YAMLError as exc:
-            raise ValueError(f'config {path} is not valid YAML: {exc}') from None
-    if not isinstance(doc, dict):
-        raise ValueError('a config must be a mapping')
-    if ENV_ID in doc:
-        if len(doc) != 1:
-            raise ValueError(f'a zoo-style config has one top-level key {ENV_ID!r}, '
-                             f'got {sorted(doc)}')
-        doc = dict(doc[ENV_ID])
+    doc = read_config(config)
     im = doc.pop('imitation', None)
     if not isinstance(im, dict):
         raise ValueError('an imitation config needs an `imitation` mapping '

@@ -136,10 +136,12 @@ class ItemCountWrapper(gymnasium.Wrapper):
 
 
 # ----------------------------------------------------------------- config
-def load_config(config: str | Path | Mapping[str, Any]) -> dict[str, Any]:
-    """Read a config (file or mapping), check every key and return it resolved.
+def read_config(config: str | Path | Mapping[str, Any]) -> dict[str, Any]:
+    """Return a config's hyperparameter mapping (a copy), unwrapped from its zoo-style key.
 
-    Raises ``ValueError`` naming the offending key or value.
+    ``config`` is a YAML file or a mapping, either the hyperparameters themselves
+    or ``{ENV_ID: hyperparameters}``. Raises ``ValueError`` for a missing file,
+    invalid YAML or a document that is not such a mapping.
     """
     if isinstance(config, Mapping):
         doc: Any = copy.deepcopy(dict(config))
@@ -160,6 +162,15 @@ def load_config(config: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         doc = doc[ENV_ID]
         if not isinstance(doc, dict):
             raise ValueError(f'{ENV_ID!r} must map to the hyperparameters')
+    return dict(doc)
+
+
+def load_config(config: str | Path | Mapping[str, Any]) -> dict[str, Any]:
+    """Read a config (file or mapping), check every key and return it resolved.
+
+    Raises ``ValueError`` naming the offending key or value.
+    """
+    doc = read_config(config)
     unknown = set(doc) - set(RUN_KEYS) - set(PPO_KEYS)
     if unknown:
         raise ValueError(f'unknown config keys {sorted(unknown)}; allowed: '
