@@ -49,6 +49,11 @@ def _ends(setup: dict) -> str:
     return 'depot → picks → depot'
 
 
+SLOTTING_NODE_DEFAULT = 'route'
+"""The slotting node's and ``darkstore slot``'s default ``method`` (``SlottingParams().method``;
+tests/test_bench_slotting.py checks that the two agree)."""
+
+
 def _iv(d: dict) -> str:
     """Return a paired difference with its 95 % interval: ``+0.15 [-0.22, +0.52]``."""
     return f'{d["mean"]:+.2f} [{d["ci95"][0]:+.2f}, {d["ci95"][1]:+.2f}]'
@@ -75,7 +80,7 @@ def slotting(d: dict) -> list[str]:
     sel = q.get('selection')
     main = sel['chosen'] if sel else ('route_lift' if ap['kept'] == 'lift-weighted'
                                       else 'route')
-    node = 'route'    # the nodes' and `darkstore slot`'s default method
+    node = SLOTTING_NODE_DEFAULT
     for k in ('random', 'abc', 'frequency', 'ilp', 'ilp_swap', 'swap', 'route',
               'route_ilp', 'swap_lift', 'route_lift', 'clairvoyant'):
         if k in q:

@@ -63,3 +63,11 @@ def test_paired_interval_separates_a_real_difference_from_noise() -> None:
     worse = bench_slotting.paired_interval(noise + 0.5)
     assert worse['excludes_zero'] and worse['ci95'][0] > 0
     assert worse['mean'] == pytest.approx(noise.mean() + 0.5)
+
+
+def test_the_readme_names_the_nodes_real_default_method() -> None:
+    import summarize
+
+    from darkstore_slotting.pipeline import SlottingParams
+
+    assert summarize.SLOTTING_NODE_DEFAULT == SlottingParams().method
