@@ -7,7 +7,8 @@ for the architecture: the picker rebuilds the same module from a zip, and
 exports it to ONNX); the critic is a plain MLP on the whole observation. The
 actor outputs the four move logits itself, so SB3's ``action_net`` is the
 identity. Select it in a config with ``policy: PointerPolicy`` and
-``policy_kwargs.net_arch: {pi: [...], vf: [...]}``.
+``policy_kwargs.net_arch: {pi: [...], vf: [...]}`` (and optionally
+``policy_kwargs.prev_move_logits``, :data:`darkstore_picker.checkpoint.PREV_MOVE_LOGITS`).
 """
 
 from __future__ import annotations
@@ -30,9 +31,9 @@ class PointerExtractor(nn.Module):
     """SB3 ``mlp_extractor``: ``forward_actor`` gives move logits, ``forward_critic`` a latent."""
 
     def __init__(self, obs_size: int, max_items: int, pi: tuple[int, ...],
-                 vf: tuple[int, ...], activation: str) -> None:
+                 vf: tuple[int, ...], activation: str, prev_move_logits: str = 'off') -> None:
         super().__init__()
-        self.actor = build_pointer_actor(max_items, pi, activation, obs_size)
+        self.actor = build_pointer_actor(max_items, pi, activation, obs_size, prev_move_logits)
         self.value = mlp(obs_size, vf[:-1], vf[-1], activation)
         self.value_act = nn.ReLU() if activation == 'relu' else nn.Tanh()
         self.latent_dim_pi = N_ACTIONS
@@ -54,8 +55,10 @@ class PointerExtractor(nn.Module):
 class PointerPolicy(ActorCriticPolicy):
     """Actor-critic whose actor is the item pointer (needs the ``ranked`` observation)."""
 
-    def __init__(self, *args: Any, max_items: int = 10, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, max_items: int = 10, prev_move_logits: str = 'off',
+                 **kwargs: Any) -> None:
         self.max_items = int(max_items)
+        self.prev_move_logits = str(prev_move_logits)
         super().__init__(*args, **kwargs)
 
     def _build_mlp_extractor(self) -> None:
@@ -64,10 +67,12 @@ class PointerPolicy(ActorCriticPolicy):
         pi = tuple(int(h) for h in arch.get('pi', [64, 64]))
         vf = tuple(int(h) for h in arch.get('vf', [128, 128]))
         self.mlp_extractor = PointerExtractor(self.features_dim, self.max_items, pi, vf,
-                                              _ACT_NAMES.get(self.activation_fn, 'relu'))
+                                              _ACT_NAMES.get(self.activation_fn, 'relu'),
+                                              self.prev_move_logits)
 
     def _build(self, lr_schedule: Any) -> None:
-        super()._build(lr_schedule)
+        super()._build(lr_schedule)  # (its orthogonal init also re-draws the gate's last layer)
+        self.mlp_extractor.actor.zero_prev_gate()  # the gated actor starts as the 'off' one
         self.action_net = nn.Identity()  # the actor already outputs the logits
         self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1),
                                               **self.optimizer_kwargs)

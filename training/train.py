@@ -45,6 +45,7 @@ from training import ensure_workspace_path, ROOT
 
 ensure_workspace_path()
 
+from darkstore_picker.checkpoint import PREV_MOVE_LOGITS  # noqa: E402
 from darkstore_sim.env import DarkStoreEnv, ENV_ID  # noqa: E402
 
 ALGOS = ('ppo', 'maskable_ppo')
@@ -230,8 +231,19 @@ def load_config(config: str | Path | Mapping[str, Any]) -> dict[str, Any]:
             raise ValueError(f'cap_factor must be a number >= 1 or null, got {cf!r}')
         cfg['cap_factor'] = float(cf)
     pk = cfg['policy_kwargs']
-    if not isinstance(pk, dict) or set(pk) - {'net_arch', 'activation_fn', 'ortho_init'}:
-        raise ValueError('policy_kwargs may hold net_arch, activation_fn and ortho_init only')
+    if not isinstance(pk, dict) or set(pk) - {'net_arch', 'activation_fn', 'ortho_init',
+                                              'prev_move_logits'}:
+        raise ValueError('policy_kwargs may hold net_arch, activation_fn, ortho_init and '
+                         'prev_move_logits only')
+    if 'prev_move_logits' in pk:
+        if pk['prev_move_logits'] not in PREV_MOVE_LOGITS:
+            raise ValueError(f'policy_kwargs.prev_move_logits must be one of {PREV_MOVE_LOGITS}, '
+                             f'got {pk["prev_move_logits"]!r}')
+        if pk['prev_move_logits'] != 'off' and (
+                cfg['policy'] != 'PointerPolicy'
+                or cfg['env_kwargs'].get('observation') != 'ranked_prev'):
+            raise ValueError('policy_kwargs.prev_move_logits needs policy PointerPolicy and '
+                             'env_kwargs.observation ranked_prev')
     if 'activation_fn' in pk and pk['activation_fn'] not in ACTIVATIONS:
         raise ValueError(f'policy_kwargs.activation_fn must be one of {ACTIVATIONS}, '
                          f'got {pk["activation_fn"]!r}')

@@ -73,6 +73,32 @@ def actor_spec(config: Mapping[str, Any]) -> tuple[tuple[int, ...], str]:
     return hidden, act
 
 
+PREV_MOVE_LOGITS = ('off', 'bias', 'gated', 'heading')
+"""How the pointer actor's move logits may use the previous move
+(``policy_kwargs.prev_move_logits``).
+
+``'off'`` (the default, and every model trained before the option existed): the previous
+move reaches only the item scorer's context, i.e. which item the robot heads for.
+``'bias'``: two learned scalars add ``w_rev * reverses[a] + w_same * repeats[a]`` to the
+logit of each move ``a`` (``reverses[a]``: ``a`` is the opposite of the previous move;
+``repeats[a]``: ``a`` is the previous move). ``'gated'``: the same two terms, their
+weights given per state by a small learned MLP (32 hidden units) of the robot's context
+and the pointer's per-move pull. ``'heading'``: ``'gated'``, and the item scorer also sees,
+per item, the change in that item's distance the previous move brought (``+1`` when the
+robot was heading for it), so it can learn to keep the item it was heading for. All need the
+``'ranked_prev'`` observation; none is a rule: the weights are trained with the rest of the
+actor."""
+
+
+def prev_move_logits_of(config: Mapping[str, Any]) -> str:
+    """Return the pointer actor's ``policy_kwargs.prev_move_logits`` (default ``'off'``)."""
+    cfg = config.get('darkstore/DarkStore-v0', config)
+    mode = str(dict(cfg.get('policy_kwargs') or {}).get('prev_move_logits', 'off'))
+    if mode not in PREV_MOVE_LOGITS:
+        raise CheckpointError(f'unknown prev_move_logits {mode!r}; choose from {PREV_MOVE_LOGITS}')
+    return mode
+
+
 def mlp(width: int, hidden: tuple[int, ...], out: int, activation: str) -> Any:
     """Return ``Linear → activation`` per hidden size, then a ``Linear`` to ``out``."""
     import torch.nn as nn
@@ -107,12 +133,17 @@ def _pointer_class() -> type:
         for; the logit of each move is ``gain`` times the score-weighted sum of
         the items' distance changes for that move, plus ``blocked_bias`` for a
         move into a shelf. Everything is learned (scorer, ``gain``,
-        ``blocked_bias``); no route is planned.
+        ``blocked_bias``); no route is planned. With ``prev_move_logits`` other than
+        ``'off'`` (:data:`PREV_MOVE_LOGITS`) the previous move also reaches the move
+        logits: learned weights on "this move reverses / repeats the previous one".
         """
 
         def __init__(self, max_items: int, hidden: tuple[int, ...], activation: str,
-                     obs_size: int | None = None) -> None:
+                     obs_size: int | None = None, prev_move_logits: str = 'off') -> None:
             super().__init__()
+            if prev_move_logits not in PREV_MOVE_LOGITS:
+                raise CheckpointError(f'unknown prev_move_logits {prev_move_logits!r}; '
+                                      f'choose from {PREV_MOVE_LOGITS}')
             m = int(max_items)
             self.m = m
             self.base = 4 + 6 * m + m * (m - 1) // 2 + m + 6  # the ranked observation
@@ -124,9 +155,30 @@ def _pointer_class() -> type:
             for k, (i, j) in enumerate(zip(*np.triu_indices(m, 1))):
                 full[i, j] = full[j, i] = k + 1
             self.register_buffer('pair_index', torch.as_tensor(full.reshape(-1)))
-            self.scorer = mlp(6 + 1 + m + 10 + self.extra, hidden, 1, activation)
+            self.heading = prev_move_logits == 'heading'
+            self.scorer = mlp(6 + 1 + m + 10 + self.extra + int(self.heading), hidden, 1,
+                              activation)
             self.gain = nn.Parameter(torch.tensor(2.0))
             self.blocked_bias = nn.Parameter(torch.tensor(-1.0))
+            self.prev_move_logits = prev_move_logits
+            if prev_move_logits != 'off':
+                if self.extra != N_ACTIONS:
+                    raise CheckpointError(f'prev_move_logits {prev_move_logits!r} needs the '
+                                          f"'ranked_prev' observation (the ranked one + "
+                                          f'{N_ACTIONS}), got {self.extra} extra features')
+                # only the new modules are added: an 'off' actor's state dict is unchanged
+                if prev_move_logits == 'bias':
+                    self.prev_weight = nn.Parameter(torch.zeros(2))
+                else:
+                    self.prev_gate = mlp(10 + self.extra + N_ACTIONS, (32,), 2, activation)
+                    self.zero_prev_gate()
+
+        def zero_prev_gate(self) -> None:
+            """Set the gate's output layer to zero (the logits then start as the scorer's)."""
+            if self.prev_move_logits in ('gated', 'heading'):
+                with torch.no_grad():
+                    self.prev_gate[-1].weight.zero_()
+                    self.prev_gate[-1].bias.zero_()
 
         def forward(self, obs: Any) -> Any:
             m = self.m
@@ -139,24 +191,37 @@ def _pointer_class() -> type:
             pair = tri[:, self.pair_index].reshape(b, m, m)
             depot = obs[:, t1:t1 + m].reshape(b, m, 1)
             context = torch.cat([blocked, obs[:, t1 + m:t1 + m + 6], obs[:, self.base:]], dim=1)
-            feats = torch.cat([per, depot, pair,
-                               context.unsqueeze(1).expand(b, m, 10 + self.extra)], dim=2)
+            parts = [per, depot, pair, context.unsqueeze(1).expand(b, m, 10 + self.extra)]
+            if self.heading:  # per item: the distance change the previous move brought it
+                prev = obs[:, self.base:self.base + N_ACTIONS]
+                parts.append((per[:, :, 2:6] * prev.unsqueeze(1)).sum(dim=2, keepdim=True))
+            feats = torch.cat(parts, dim=2)
             score = self.scorer(feats).squeeze(-1) + (per[:, :, 0] - 1.0) * 1e4
             weight = torch.softmax(score, dim=1)
             toward = (weight.unsqueeze(-1) * per[:, :, 2:6]).sum(dim=1)
-            return self.gain * toward + self.blocked_bias * blocked
+            logits = self.gain * toward + self.blocked_bias * blocked
+            if self.prev_move_logits == 'off':
+                return logits
+            prev = obs[:, self.base:self.base + N_ACTIONS]  # one-hot UP, RIGHT, DOWN, LEFT
+            reverses = prev[:, [2, 3, 0, 1]]  # move a is the opposite of the previous move
+            if self.prev_move_logits == 'bias':
+                w = self.prev_weight.unsqueeze(0)
+            else:
+                w = self.prev_gate(torch.cat([context, toward], dim=1))
+            return logits + w[:, :1] * reverses + w[:, 1:2] * prev
 
     return PointerActor
 
 
 def build_pointer_actor(max_items: int, hidden: tuple[int, ...], activation: str,
-                        obs_size: int | None = None) -> Any:
+                        obs_size: int | None = None, prev_move_logits: str = 'off') -> Any:
     """Return a ``PointerActor`` (see :func:`_pointer_class`) for ``max_items`` slots.
 
     ``obs_size`` beyond the ranked observation's size adds those trailing features
-    to the robot's context (``'ranked_prev'``: the previous move).
+    to the robot's context (``'ranked_prev'``: the previous move); ``prev_move_logits``
+    (:data:`PREV_MOVE_LOGITS`) lets the previous move reach the move logits too.
     """
-    return _pointer_class()(max_items, hidden, activation, obs_size)
+    return _pointer_class()(max_items, hidden, activation, obs_size, prev_move_logits)
 
 
 def max_items_of(config: Mapping[str, Any]) -> int:
@@ -192,7 +257,8 @@ def load_actor(zip_path: str | Path, config: Mapping[str, Any], obs_size: int) -
     hidden, activation = actor_spec(config)
     if policy_kind(config) == 'PointerPolicy':
         state = read_state_dict(zip_path)
-        actor = build_pointer_actor(max_items_of(config), hidden, activation, obs_size)
+        actor = build_pointer_actor(max_items_of(config), hidden, activation, obs_size,
+                                    prev_move_logits_of(config))
         prefix = 'mlp_extractor.actor.'
         own = {k[len(prefix):]: v for k, v in state.items() if k.startswith(prefix)}
         try:
