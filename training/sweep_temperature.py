@@ -1,12 +1,15 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Choose the sampling temperature of ``ppo_sampled`` on validation (never on test).
+"""Choose the sampling temperature of a sampled policy on validation (never on test).
 
-Every seed model of the shipped configuration (``bench/models/v3_200k_s<seed>.onnx``) is
-sampled at each temperature on the validation stores and validation pick-lists, 3 and
-10 items; the figures go to a JSON file and a table. The rule that picks the
-temperature: no collision on any seed, then the lowest mean steps / optimal at 10 items.
-Run: ``python -m training.sweep_temperature [--temperatures 0.2 0.3 0.5 0.7] [--episodes 50]``.
+Every seed model of one configuration (``bench/models/<stem>_s<seed>.onnx``; default the
+shipped PPO configuration ``v3_200k``) is sampled at each temperature on the validation
+stores and validation pick-lists, 3 and 10 items; the figures go to a JSON file and a
+table. The rule that picks the temperature: no collision on any seed (and, with
+``--min-success S``, a mean success of at least S at 3 and at 10 items), then the lowest
+mean steps / optimal at 10 items.
+Run: ``python -m training.sweep_temperature [--stem v3_200k] [--temperatures 0.2 0.3 0.5 0.7]
+[--episodes 50] [--min-success 0.999]``.
 """
 
 from __future__ import annotations
@@ -28,14 +31,15 @@ from training.evaluate import evaluate_stores, resolve_stores  # noqa: E402
 MODELS = ROOT / 'bench' / 'models'
 
 
-def sweep(temperatures: list[float], episodes: int, seeds: list[int]) -> dict:
+def sweep(temperatures: list[float], episodes: int, seeds: list[int], stem: str = 'v3_200k',
+          min_success: float | None = None) -> dict:
     """Return ``{T: {items: [per-seed figures]}}`` and the chosen temperature."""
     stores = resolve_stores('validation')
     out: dict = {}
     for t in temperatures:
         for items in (3, 10):
             for s in seeds:
-                pol = make_policy('ppo_sampled', MODELS / f'v3_200k_s{s}.onnx', t, 0)
+                pol = make_policy('ppo_sampled', MODELS / f'{stem}_s{s}.onnx', t, 0)
                 r = evaluate_stores('ppo_sampled', stores, items, episodes, split='validation',
                                     policy=pol)
                 row = {k: r[k] for k in ('success_rate', 'steps_over_optimal_mean',
@@ -44,10 +48,13 @@ def sweep(temperatures: list[float], episodes: int, seeds: list[int]) -> dict:
                 print(t, items, s, row, flush=True)
     ok = [t for t in out if all(r['collisions_per_episode'] == 0
                                 for rows in out[t].values() for r in rows)]
+    if min_success is not None:
+        ok = [t for t in ok if all(np.mean([r['success_rate'] for r in rows]) >= min_success
+                                   for rows in out[t].values())]
     pick = min(ok or out, key=lambda t: np.mean([r['steps_over_optimal_mean']
                                                  for r in out[t]['10']]))
-    return {'figures': out, 'chosen': float(pick), 'rule': __doc__.split('The rule')[1].split(
-        '.\n')[0].strip()}
+    return {'figures': out, 'chosen': float(pick), 'stem': stem, 'min_success': min_success,
+            'rule': ' '.join(__doc__.split('The rule')[1].split('.\n')[0].split())}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -56,9 +63,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--temperatures', type=float, nargs='+', default=[0.2, 0.3, 0.5, 0.7])
     p.add_argument('--episodes', type=int, default=50, help='validation lists per store')
     p.add_argument('--seeds', type=int, nargs='+', default=[0, 1, 2])
+    p.add_argument('--stem', default='v3_200k',
+                   help='seed models bench/models/<stem>_s<seed>.onnx')
+    p.add_argument('--min-success', type=float, help='mean success a temperature must reach')
     p.add_argument('--out', type=Path, default=ROOT / 'runs' / 'temperature_sweep.json')
     args = p.parse_args(argv)
-    res = sweep(args.temperatures, args.episodes, args.seeds)
+    res = sweep(args.temperatures, args.episodes, args.seeds, args.stem, args.min_success)
     print('| T | 3 items: success, steps/opt, coll/ep | 10 items: success, steps/opt, coll/ep |')
     print('|---|---|---|')
     for t, by in res['figures'].items():
