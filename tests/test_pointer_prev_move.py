@@ -176,3 +176,14 @@ def test_a_gated_run_trains_the_gate_and_its_onnx_equals_torch(tmp_path):
     a, b = LearnedPolicy(onnx_path).logits(obs), LearnedPolicy(zip_path).logits(obs)
     np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-5)
     assert np.array_equal(a.argmax(1), b.argmax(1))
+
+
+def test_show_failures_lists_the_failed_lists_with_their_last_moves():
+    from training.show_failures import failures
+
+    stores = store_set('validation')[:1]
+    bad = failures('paper', None, 3, 2, stores=stores, last=4)  # the paper network fails
+    assert len(bad) == 2 and all(f['store'] == stores[0].name for f in bad)
+    assert all(1 <= len(f['last']) <= 4 and f['items_left'] >= 1 for f in bad)
+    assert {m for f in bad for _, m, _ in f['last']} <= {'UP', 'RIGHT', 'DOWN', 'LEFT'}
+    assert failures('distance_rule', None, 3, 2, stores=stores) == []  # it always finishes
