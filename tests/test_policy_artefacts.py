@@ -213,7 +213,11 @@ def test_the_sampled_policy_is_the_bare_network_with_a_seeded_draw():
 def test_dagger_serves_the_pinned_imitation_network_bare_or_sampled():
     """``dagger`` runs the shipped dagger_picker.onnx (pinned), not the PPO network."""
     from darkstore_picker.artefacts import SHA256
-    from darkstore_picker.policy import SAMPLING_TEMPERATURE
+    from darkstore_picker.policy import (
+        DAGGER_SAMPLING_TEMPERATURE,
+        SAMPLING_TEMPERATURE,
+        SAMPLING_TEMPERATURES,
+    )
 
     assert {'dagger_picker.onnx', 'dagger_picker.json'} <= set(SHA256)
     card = load_model_card(MODELS / 'dagger_picker.onnx')
@@ -225,7 +229,12 @@ def test_dagger_serves_the_pinned_imitation_network_bare_or_sampled():
     assert _moves(bare, fs, slots) == _moves(LearnedPolicy(MODELS / 'dagger_picker.onnx'), fs,
                                              slots)
     sampled = make_policy('dagger_sampled', seed=3)
-    assert sampled.temperature == SAMPLING_TEMPERATURE
+    # each network samples at its own temperature, chosen on validation for it
+    assert sampled.temperature == DAGGER_SAMPLING_TEMPERATURE > 0
+    assert make_policy('ppo_sampled').temperature == SAMPLING_TEMPERATURE
+    assert SAMPLING_TEMPERATURES == {'ppo_sampled': SAMPLING_TEMPERATURE,
+                                     'dagger_sampled': DAGGER_SAMPLING_TEMPERATURE}
+    assert make_policy('dagger_sampled', temperature=0.9).temperature == 0.9
     assert _moves(sampled, fs, slots) == _moves(make_policy('dagger_sampled', seed=3), fs, slots)
     assert make_policy('ppo').card.path.name == 'ppo_picker.onnx'
     assert bare.card.path.name == 'dagger_picker.onnx'

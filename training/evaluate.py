@@ -400,7 +400,8 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
                                         'policy (default: its shipped file)')
     parser.add_argument('--temperature', type=float,
                         help='sampling temperature of ppo_sampled / dagger_sampled (default: '
-                             'the validated one, darkstore_picker.policy.SAMPLING_TEMPERATURE)')
+                             "each one's validated temperature, "
+                             'darkstore_picker.policy.SAMPLING_TEMPERATURES)')
     parser.add_argument('--sample-seed', type=int, default=0,
                         help='seed of the draw of ppo_sampled / dagger_sampled')
     parser.add_argument('--items', type=int, default=3, help='items per pick-list (max)')

@@ -22,7 +22,8 @@ count the decisions each rule changed.
 ``'dagger'`` and ``'dagger_sampled'`` are the same network (observation and
 architecture) trained by imitation of the exact router instead of PPO
 (``training/imitation.py``; the router is the expert at training time only), run
-bare: its most probable move, or sampled at :data:`SAMPLING_TEMPERATURE`.
+bare: its most probable move, or sampled at :data:`DAGGER_SAMPLING_TEMPERATURE`
+(its own temperature, chosen on validation for that network).
 
 Baselines
 ---------
@@ -69,7 +70,8 @@ LEARNED_POLICIES = ('ppo', 'ppo_sampled', 'ppo_masked', 'paper', 'dagger', 'dagg
 ``'ppo_masked'`` (the same network with the shelf and revisit masks, a named variant),
 ``'paper'`` (the reference paper's observation and hyperparameters, run bare) and
 ``'dagger'`` / ``'dagger_sampled'`` (the network trained by DAgger from the exact
-router, most probable move / sampled; ``dagger_picker.onnx``)."""
+router, whose move logits also see the previous move, most probable move / sampled at
+its own temperature; ``dagger_picker.onnx``)."""
 
 SAMPLED_POLICIES = ('ppo_sampled', 'dagger_sampled')
 """The learned policies that draw their move (a temperature and a seed apply)."""
@@ -77,8 +79,18 @@ SAMPLED_POLICIES = ('ppo_sampled', 'dagger_sampled')
 SAMPLING_TEMPERATURE = 0.5
 """Temperature of ``'ppo_sampled'`` (logits / T): chosen on the validation stores and
 lists over the three shipped-configuration seeds (training/EXPERIMENTS.md,
-"Sampling the single-robot policy"); never on test. ``'dagger_sampled'`` uses it as
-it is: it was not re-tuned for the DAgger network."""
+"Sampling the single-robot policy"); never on test."""
+
+DAGGER_SAMPLING_TEMPERATURE = 0.2
+"""Temperature of ``'dagger_sampled'``: chosen for the shipped DAgger network's configuration
+(``prev_move_logits: gated``, 1M steps) on validation only, over its three seeds
+(``python -m training.sweep_temperature --stem dagger_prev_1m --min-success 0.999``;
+training/EXPERIMENTS.md "Session 6"); never on test. (The session-5 DAgger networks, no longer
+shipped, have their own: 0.35.)"""
+
+SAMPLING_TEMPERATURES = {'ppo_sampled': SAMPLING_TEMPERATURE,
+                         'dagger_sampled': DAGGER_SAMPLING_TEMPERATURE}
+"""Each sampled policy's default temperature: each network has its own, chosen on validation."""
 
 BASELINE_POLICIES = ('distance_rule',)
 """Rule baselines that use the ranked observation but no learning."""
@@ -472,7 +484,8 @@ def make_policy(name: str, model_path: str | Path | None = None,
 
     ``model_path`` (learned policies only): an ``.onnx`` file (onnxruntime) or
     an SB3 ``.zip`` (torch); default the shipped ONNX file. ``temperature`` and
-    ``seed`` (:data:`SAMPLED_POLICIES` only): default :data:`SAMPLING_TEMPERATURE` and 0.
+    ``seed`` (:data:`SAMPLED_POLICIES` only): default the policy's own temperature
+    (:data:`SAMPLING_TEMPERATURES`) and 0.
     """
     if temperature is not None and name not in SAMPLED_POLICIES:
         raise PolicyError(f'a temperature applies to {" and ".join(SAMPLED_POLICIES)} only, '
@@ -482,7 +495,7 @@ def make_policy(name: str, model_path: str | Path | None = None,
     default = shipped_model_path(DAGGER_BASENAME) if name.startswith('dagger') else None
     if name in SAMPLED_POLICIES:
         return LearnedPolicy(model_path or default, name=name, seed=seed,
-                             temperature=SAMPLING_TEMPERATURE if temperature is None
+                             temperature=SAMPLING_TEMPERATURES[name] if temperature is None
                              else temperature)
     if name == 'dagger':
         return LearnedPolicy(model_path or default, name=name)
