@@ -8,8 +8,8 @@ the digests live in the package, not in a file beside the model.
 """
 
 SHA256: dict[str, str] = {
-    'dagger_picker.json': 'acca75e658331ef97fcde7d567c0e4653afbba9dff50bf5bb3f90e710edd6151',
-    'dagger_picker.onnx': 'bdf22a897284f75aca8e36a29d40732fc8e443fc3806d754768e30a589116a37',
+    'dagger_picker.json': '0ee8445e1bcfea42828284edebac65a8894521228e2b7905c65f29cefe8c8156',
+    'dagger_picker.onnx': '068ab2b392112f6039376f2ae82e5284b90ad0f35590db1bd046a391c4ec7100',
     'mappo_fleet.json': 'e76461ab207240a537b5d3a54f2543d3fe3b969d2bb0dae3acabece7ac135c90',
     'mappo_fleet.onnx': '1f8ed145da3cd3eb0e6264bf795aa58767dd2e66d63a3138c0c56ed4cd4c21ef',
     'mappo_fleet.zip': '603ac95e13655911fea0feac588b3057fdf3e323e58aa501cf0cb8af66b31262',
