@@ -20,7 +20,10 @@ Rows:
 * ``dagger`` / ``dagger_200k``: the same network trained by DAgger from the exact router
   (``training/imitation.py``) for 500k / 200k environment steps, three seeds each, run bare
   (most probable move; the router is a training-time expert only); ``dagger_sampled``: the
-  500k networks sampled like ``ppo_sampled``;
+  500k networks sampled like ``ppo_sampled``, at their own validated temperature;
+* ``dagger_prev`` / ``dagger_prev_sampled``: DAgger with the previous move reaching the move
+  logits (``policy_kwargs.prev_move_logits: gated``, 1M environment steps, session 6), three
+  seeds, bare / sampled at its own validated temperature;
 * ``ppo_masked``: the shipped network with the shelf and revisit masks (a named
   variant), with the share of decisions the masks changed;
 * ``paper`` (3 items; it was trained for 3), ``distance_rule`` (the one-line
@@ -62,7 +65,12 @@ from training import ensure_workspace_path  # noqa: E402
 
 ensure_workspace_path()
 
-from darkstore_picker.policy import make_policy, ROUTER_POLICIES, SAMPLING_TEMPERATURE  # noqa: E402
+from darkstore_picker.policy import (  # noqa: E402
+    DAGGER_SAMPLING_TEMPERATURE,
+    make_policy,
+    ROUTER_POLICIES,
+    SAMPLING_TEMPERATURE,
+)
 from darkstore_sim.store_families import store_set  # noqa: E402
 from training.evaluate import DEFAULT_SEED, evaluate_stores, format_table  # noqa: E402
 
@@ -75,7 +83,8 @@ FIGURES = ('success_rate', 'steps_over_optimal_mean', 'steps_over_optimal_p95',
 
 
 GROUPS = {'ppo': 'v3_200k', 'ppo_sampled': 'v3_200k', 'dagger': 'dagger_500k',
-          'dagger_sampled': 'dagger_500k', 'dagger_200k': 'dagger_200k'}
+          'dagger_sampled': 'dagger_500k', 'dagger_200k': 'dagger_200k',
+          'dagger_prev': 'dagger_prev_1m', 'dagger_prev_sampled': 'dagger_prev_1m'}
 """Row → file stem of its seed models in ``bench/models`` (``<stem>_s<seed>.onnx``):
 ``ppo`` is the shipped configuration (v3 of ``training/EXPERIMENTS.md``, trained for the
 paper's 200k steps), run bare; ``ppo_sampled`` the same three networks sampled at the
@@ -83,14 +92,27 @@ temperature chosen on validation (:data:`darkstore_picker.policy.SAMPLING_TEMPER
 ``dagger`` the same network trained by DAgger from the exact router
 (``training/imitation.py``, ``training/configs/dagger_picker.yaml``, session 5 of
 ``training/EXPERIMENTS.md``), run bare (its most probable move), ``dagger_sampled`` the
-same networks sampled at that same temperature (not re-tuned), and ``dagger_200k`` the
-same at the paper's 200k-step budget, run bare. The v2 models in ``bench/models``
+same networks sampled at their own temperature (:data:`GROUP_TEMPERATURE`), and
+``dagger_200k`` the same at the paper's 200k-step budget, run bare; ``dagger_prev`` the DAgger
+network whose move logits also see the previous move (``prev_move_logits``, session 6 of
+``training/EXPERIMENTS.md``), run bare, and ``dagger_prev_sampled`` the same networks sampled
+at their own temperature. The v2 models in ``bench/models``
 are not benchmarked on test: they were trained before the station cells changed the store
 hashes, so their training stores are not the current training set."""
 
-GROUP_POLICY = {'dagger': 'ppo', 'dagger_sampled': 'ppo_sampled', 'dagger_200k': 'ppo'}
+GROUP_POLICY = {'dagger': 'ppo', 'dagger_sampled': 'ppo_sampled', 'dagger_200k': 'ppo',
+                'dagger_prev': 'ppo', 'dagger_prev_sampled': 'ppo_sampled'}
 """Row → the policy of :func:`darkstore_picker.policy.make_policy` that runs its models
 (default: the row's own name): a DAgger network runs as ``ppo``, the bare network alone."""
+
+GROUP_TEMPERATURE = {'ppo_sampled': SAMPLING_TEMPERATURE, 'dagger_sampled': 0.35,
+                     'dagger_prev_sampled': DAGGER_SAMPLING_TEMPERATURE}
+"""Sampled row → its temperature, each chosen for that configuration on validation over its
+three seeds (``python -m training.sweep_temperature --stem STEM --min-success 0.999``;
+training/EXPERIMENTS.md: session 4 for ``ppo_sampled``, session 6 for the DAgger rows):
+0.35 for the session-5 DAgger networks (``dagger_500k``, no longer shipped); the shipped
+DAgger network (``dagger_prev_1m`` seed 0 = ``models/dagger_picker.onnx``) samples at
+:data:`darkstore_picker.policy.DAGGER_SAMPLING_TEMPERATURE`, as ``policy:=dagger_sampled``."""
 
 
 def seed_models(stem: str) -> dict[int, Path]:
@@ -112,8 +134,10 @@ def spread(results: list[dict]) -> dict[str, Any]:
 def _run_row(job: tuple) -> dict:
     """Evaluate one row on every test store (run in a worker process)."""
     (cond, items, row, policy_name, model), episodes, seed = job
+    group = re.sub(r'_s\d+$', '', row)
+    policy = make_policy(policy_name, model, GROUP_TEMPERATURE.get(group))
     res = evaluate_stores(policy_name, list(store_set('test')), items, episodes, seed=seed,
-                          split='test', model_path=model)
+                          split='test', policy=policy)
     res['row'] = row
     return res
 
@@ -230,6 +254,7 @@ def main(argv: list[str] | None = None) -> int:
         'groups': GROUPS,
         'group_policy': GROUP_POLICY,
         'sampling_temperature': SAMPLING_TEMPERATURE,
+        'group_temperature': GROUP_TEMPERATURE,
         'models': {f'{tag}_s{s}': str(p.relative_to(ROOT)) for tag, models in groups.items()
                    for s, p in models.items()},
         'wall_time_s': round(time.perf_counter() - t0, 1),

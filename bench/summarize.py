@@ -299,6 +299,10 @@ PICKER_ROWS = (('ppo', 'ppo (bare; shipped config, 200k steps = paper budget)'),
                                   'network; 500k steps)'),
                ('dagger_200k', 'DAgger from the exact router (bare network; 200k steps = '
                                'paper budget)'),
+               ('dagger_prev', 'DAgger, previous move in the move logits (bare network; '
+                               '1M steps)'),
+               ('dagger_prev_sampled', 'DAgger, previous move in the move logits, sampled at '
+                                       'T = {T} (bare network; 1M steps)'),
                ('ppo_v2_500k', 'ppo v2 (bare; no previous move, 500k steps)'),
                ('ppo_masked', 'ppo_masked (variant: shelf + revisit masks)'),
                ('paper', 'paper'), ('distance_rule', 'distance rule (no learning)'),
@@ -334,7 +338,8 @@ def picker(d: dict) -> list[str]:
             r = rows.get(key)
             if not r:
                 continue
-            name = name.format(T=d.get('sampling_temperature', '?'))
+            name = name.format(T=d.get('group_temperature', {}).get(
+                key, d.get('sampling_temperature', '?')))
             if 'seeds' in r:
                 lat = statistics.median([rows[f'{key}_s{i}']['decision_latency_ms_median']
                                  for i in range(3) if f'{key}_s{i}' in rows])
