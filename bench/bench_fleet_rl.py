@@ -18,8 +18,10 @@ Rows per store, fleet size N and evaluation seed: ``independent``,
 ``prioritized``, ``pibt``, and per trained model (one per training seed)
 ``mappo`` (sampled actions through the env's action mask: the safety layer; the
 decisions where the mask changed the bare policy's action are counted) and
-``mappo (bare)`` (no mask: an illegal move is a shelf bump, a collision; on the
-``--bare-stores``, 13 × 13 by default).
+``mappo + pibt shield`` (the mask, then PIBT takes each robot's sampled move as
+its first choice and resolves the conflicts; the decisions it changed are counted
+as ``shield_overrides``) and ``mappo (bare)`` (no mask: an illegal move is a
+shelf bump, a collision; on the ``--bare-stores``, 13 × 13 by default).
 Figures are means over evaluation seeds, then mean ± std over training seeds.
 
 Run: ``python bench/bench_fleet_rl.py --models runs/mappo_fleet_0 runs/mappo_fleet_1 ...``.
@@ -52,6 +54,8 @@ from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_sim.fleet_planners import PLANNERS  # noqa: E402
 from training.splits import list_split  # noqa: E402
 
+VARIANTS = {'mask': 'mappo', 'pibt': 'mappo + pibt shield'}
+"""Row name of the learned policy per safety layer (`fleet_planners.SHIELDS`)."""
 METRICS = ('pick_lists_per_1000_ticks', 'blocked_share', 'refused_share', 'deadlocks',
            'collisions', 'cycle_ticks_mean', 'plan_ms_mean')
 
@@ -95,21 +99,22 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                     per_seed.append(dict(r, eval_seed=es, model=None, variant=planner))
                     print(name, es, json.dumps(per_seed[-1]), flush=True)
                 for mname, model in models.items():
-                    variants = [('mappo', True)]
+                    variants = [(VARIANTS[sh], True, sh) for sh in args.shields]
                     if name in args.bare_stores:
-                        variants.append(('mappo (bare)', False))
-                    for variant, masked in variants:
+                        variants.append(('mappo (bare)', False, 'mask'))
+                    for variant, masked, shield in variants:
                         pol = FleetPolicyPlanner(model, masked=masked, seed=es,
-                                                 temperature=args.temperature)
+                                                 temperature=args.temperature, shield=shield)
                         r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
                         r.update(eval_seed=es, model=mname, variant=variant,
                                  decisions=pol.decisions, mask_overrides=pol.overrides,
+                                 shield_overrides=pol.shield_overrides,
                                  override_share=(pol.overrides / pol.decisions
                                                  if pol.decisions else None))
                         per_seed.append(r)
                         print(name, es, json.dumps(r), flush=True)
         summary = []
-        variants = list(PLANNERS) + ['mappo', 'mappo (bare)']
+        variants = list(PLANNERS) + [VARIANTS[sh] for sh in args.shields] + ['mappo (bare)']
         for n in args.robots:
             for v in variants:
                 rows = [r for r in per_seed if r['robots'] == n and r['variant'] == v]
@@ -127,9 +132,11 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                     s[k + '_std'] = float(np.std(vals)) if len(vals) > 1 else None
                 s['deadlocks_total'] = int(sum(r['deadlocks'] for r in rows))
                 s['collisions_total'] = int(sum(r['collisions'] for r in rows))
-                if v == 'mappo':
+                if v in VARIANTS.values():
                     dec = sum(r['decisions'] for r in rows)
                     s['mask_overrides'] = int(sum(r['mask_overrides'] for r in rows))
+                    s['shield_overrides'] = int(sum(r['shield_overrides'] for r in rows))
+                    s['shield_override_share'] = s['shield_overrides'] / dec if dec else None
                     s['decisions'] = int(dec)
                     s['override_share'] = s['mask_overrides'] / dec if dec else None
                 summary.append(s)
@@ -173,6 +180,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--stores', nargs='+', default=list(STORES), choices=list(STORES))
     parser.add_argument('--temperature', type=float, default=1.0,
                         help='sampling temperature of the learned policy (1: as trained)')
+    parser.add_argument('--shields', nargs='+', default=list(VARIANTS), choices=list(VARIANTS),
+                        help="the policy's safety layers to measure (mask: the action mask; "
+                             'pibt: the mask, then PIBT resolving conflicts)')
     parser.add_argument('--bare-stores', nargs='*', default=['13x13'], choices=list(STORES),
                         help='stores on which the bare (unmasked) policy is measured too')
     args = parser.parse_args(argv)
@@ -192,6 +202,7 @@ def main(argv: list[str] | None = None) -> int:
                      'dispatcher': 'nearest (first come, nearest idle robot)',
                      'safety_layer': "the env's action mask (shelf / off-grid moves; any move "
                                      'while picking or dropping)',
+                     'shields': {VARIANTS[sh]: sh for sh in args.shields},
                      'command': 'python bench/bench_fleet_rl.py ' + ' '.join(
                          str(a) for a in (argv if argv is not None else sys.argv[1:]))},
     }

@@ -517,37 +517,47 @@ def fleet_rl(d: dict) -> list[str]:
            'where the mask changed the action the bare policy would have taken with the same '
            'random draw (the policy was trained with the mask, so it never learned to avoid '
            'masked moves: the share says how often the mask is load-bearing, not how often '
-           'the policy errs). `mappo (bare)` has no mask: its illegal moves are shelf bumps '
-           '(collisions). Deadlocks and collisions are totals over all runs of the row.']
+           'the policy errs). `mappo + pibt shield` is the same draw through the mask and then '
+           "PIBT, which takes every robot's move as its first choice and resolves the conflicts "
+           'between robots (CS-PIBT); "shield overrides" = decisions where PIBT gave a robot '
+           'another move than its masked choice. `mappo (bare)` has no mask: its illegal moves '
+           'are shelf bumps (collisions). Deadlocks and collisions are totals over all runs of '
+           'the row.']
     for name, sec in d['stores'].items():
         su = sec['setup'][0]
         out += ['', f'**{su["store"]}**{" (never seen in training)" if name != "13x13" else ""}'
                     f' ({su["slots"]} slots, mean {su["mean_lines"]:.1f} lines per pick-list):',
                 '', '| policy | robots | pick-lists / 1,000 ticks | blocked (share) | deadlocks | '
-                'collisions | mask overrides |', '|---|---|---|---|---|---|---|']
+                'collisions | mask overrides | shield overrides |',
+                '|---|---|---|---|---|---|---|---|']
         for r in sec['summary']:
-            ov = '–'
+            ov = sh = '–'
             if r.get('override_share') is not None:
                 ov = f'{_pct(r["override_share"])} of {r["decisions"]:,}'
+            if r.get('shield_override_share') is not None and r['variant'] != 'mappo':
+                sh = _pct(r['shield_override_share'])
             rate = _pm_seeds(r, 'pick_lists_per_1000_ticks')
             out.append(f'| {r["variant"]} | {r["robots"]} | {rate}'
                        f' | {_pm_seeds(r, "blocked_share", ".3f")} | {r["deadlocks_total"]} | '
-                       f'{r["collisions_total"]} | {ov} |')
+                       f'{r["collisions_total"]} | {ov} | {sh} |')
         aims = []
         for n in sorted({r['robots'] for r in sec['summary']}):
             rows = [r for r in sec['summary'] if r['robots'] == n]
             plan = [r for r in rows if not r['variant'].startswith('mappo')]
-            pol = [r for r in rows if r['variant'] == 'mappo']
-            if not plan or not pol:
+            pols = [r for r in rows if r['variant'].startswith('mappo')
+                    and r['variant'] != 'mappo (bare)']
+            if not plan or not pols:
                 continue
-            best, p = max(plan, key=lambda r: r['pick_lists_per_1000_ticks']), pol[0]
-            mine, theirs = p['pick_lists_per_1000_ticks'], best['pick_lists_per_1000_ticks']
-            ok = mine >= theirs and not p['deadlocks_total'] and not p['collisions_total']
-            aim = (f': aim (≥ best planner, 0 collisions, 0 deadlocks) '
-                   f'{"reached" if ok else "not reached"}' if name == '13x13' else '')
-            aims.append(f'N = {n}: `mappo` {mine:.1f} against the best planner '
-                        f'(`{best["variant"]}`) {theirs:.1f} pick-lists / 1,000 ticks '
-                        f'({mine / theirs:.0%}){aim}')
+            best = max(plan, key=lambda r: r['pick_lists_per_1000_ticks'])
+            theirs = best['pick_lists_per_1000_ticks']
+            for p in pols:
+                mine = p['pick_lists_per_1000_ticks']
+                ok = mine >= theirs and not p['deadlocks_total'] and not p['collisions_total']
+                aim = (f': aim (≥ best planner, 0 collisions, 0 deadlocks) '
+                       f'{"reached" if ok else "not reached"}' if name == '13x13' else '')
+                aims.append(f'N = {n}: `{p["variant"]}` {mine:.1f} against the best planner '
+                            f'(`{best["variant"]}`) {theirs:.1f} pick-lists / 1,000 ticks '
+                            f'({mine / theirs:.0%}){aim}')
         if aims:
             out += ['', '; '.join(aims) + '.']
     sh = d.get('shipped')

@@ -138,3 +138,32 @@ def test_neighbour_features_see_a_robot_that_wants_my_cell_and_who_has_priority(
     assert obs[0, wanted + below] == 0             # robot 0's own wish is not counted
     assert obs[1, wanted + centre] == 0.5          # and robot 0 wants robot 1's
     assert env.observation_space('robot_0').contains(obs[0])
+
+
+def test_line_of_sight_sees_the_first_robot_down_an_aisle_its_wish_and_priority():
+    """Robots 0 and 1 in aisle column 3, four cells apart, head for each other; 2 is behind 1."""
+    from darkstore_sim.fleet import FleetTwin
+    from darkstore_sim.fleet_env import fleet_observation_size, SIGHT_FEATURES
+
+    store = Store.standard()
+    env = FleetParallelEnv(store=store, n_robots=3, sight=12)
+    plain = FleetParallelEnv(store=store, n_robots=3)
+    assert env.observation_space('robot_0').shape == (fleet_observation_size(2, 12),)
+    assert fleet_observation_size(2, 12) == fleet_observation_size(2) + 4 * len(SIGHT_FEATURES)
+    twin = FleetTwin(store, 3, starts=[(2, 3), (6, 3), (8, 3)])
+    deep = next(s.index for s in store.slots if (10, 3) in s.faces)
+    front = next(s.index for s in store.slots if (1, 3) in s.faces)
+    twin.assign(0, ['a'], [deep])     # robot 0 wants DOWN
+    twin.assign(1, ['b'], [front])    # robot 1 wants UP
+    twin.tick([Direction.WAIT] * 3)   # robot 2 has no goal: lowest priority
+    obs, _ = env.observe_twin(twin)
+    np.testing.assert_array_equal(obs[:, :-12], plain.observe_twin(twin)[0])  # the rest as before
+    sight = obs[:, -12:].reshape(3, 4, 3)
+    up, down, left = Direction.UP, Direction.DOWN, Direction.LEFT
+    np.testing.assert_allclose(sight[0, down], [1 / 4, 1, 0])   # 1 is 4 away, coming, lower
+    np.testing.assert_allclose(sight[1, up], [1 / 4, 1, 1])     # 0 comes too, and goes first
+    np.testing.assert_allclose(sight[1, down], [1 / 2, 0, 0])   # 2 behind: idle, lower
+    np.testing.assert_allclose(sight[2, up], [1 / 2, 0, 1])     # 1 walks away from 2
+    assert sight[0, up].sum() == 0 and sight[0, left].sum() == 0  # open aisle end; a shelf
+    with pytest.raises(ValueError, match='sight'):
+        FleetParallelEnv(sight=-1)

@@ -157,7 +157,7 @@ def test_the_plug_in_refuses_a_model_that_cannot_apply_with_the_reason(tmp_path)
     card = json.loads(wide.with_suffix('.json').read_text())
     card['config']['darkstore/Fleet-v0']['window'] = 3
     wide.with_suffix('.json').write_text(json.dumps(card))
-    with pytest.raises(ValueError, match='observations of size 168.*window 3 has 312'):
+    with pytest.raises(ValueError, match='observations of size 168.*window 3 and sight 0 has 312'):
         make_planner('mappo', {'model_path': str(wide)})
     card['config']['darkstore/Fleet-v0']['window'] = 3
     card['obs_size'] = 312                                          # card agrees, graph not

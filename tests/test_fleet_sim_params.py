@@ -90,6 +90,23 @@ def test_options_are_refused_while_active_and_applied_while_inactive(make_node, 
     assert node.planner.seed == 5 and node.planner.env is not None  # reset on the twin
 
 
+def test_the_pibt_shield_is_an_option_counted_on_diagnostics_and_checked(make_node):
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    node = make_node(planner='mappo', planner_shield='pibt', robot_count=4)
+    assert node.trigger_configure() == R.SUCCESS
+    assert node.planner.shield == 'pibt'
+    res = set_param(node, 'planner_shield', 'cbs')               # while inactive: checked now
+    assert not res.successful and 'shield must be one of mask, pibt' in res.reason
+    assert node.get_parameter('planner_shield').value == 'pibt'
+    assert node.trigger_activate() == R.SUCCESS
+    for _ in range(40):
+        node.tick()
+    values = node.diagnostic_values()
+    assert 0 <= values['planner_shield_overrides'] <= values['planner_overrides']
+    assert values['planner_decisions'] > 0
+
+
 def test_a_model_that_cannot_apply_is_refused_and_fails_configure(make_node, tmp_path):
     from rclpy.lifecycle import TransitionCallbackReturn as R
 

@@ -52,7 +52,7 @@ ensure_workspace_path()
 from darkstore_picker.policy import write_model_card  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
 from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
-from darkstore_sim.fleet_planners import PrioritizedPlanner  # noqa: E402
+from darkstore_sim.fleet_planners import PIBTPlanner, PrioritizedPlanner  # noqa: E402
 from training.fleet_rl import FleetVecEnv  # noqa: E402
 from training.fleet_train import (  # noqa: E402
     ENV_NAME,
@@ -184,8 +184,8 @@ def sample_masked(logits: np.ndarray, masks: np.ndarray, rng: np.random.Generato
 
 
 def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher, policy: Any, beta: float,
-            rng: np.random.Generator, seed: int, drop_unplanned: bool = False
-            ) -> dict[str, Any]:
+            rng: np.random.Generator, seed: int, drop_unplanned: bool = False,
+            shield: str = 'mask') -> dict[str, Any]:
     """Roll out one episode with the β-mixture; return the labelled free-robot samples.
 
     ``policy``: an SB3 policy (the learner) or ``None`` (β is then taken as 1). Returns
@@ -194,12 +194,18 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher, policy: Any, bet
     often the learner's own draw agreed with the label (``learner_agree``, over the
     free robots) and labels outside the mask (``illegal_labels``: should be 0; dropped).
     ``drop_unplanned``: also leave out the robots the teacher holds no plan for
-    (:meth:`PrioritizedTeacher.planned`; counted in ``unplanned``).
+    (:meth:`PrioritizedTeacher.planned`; counted in ``unplanned``). ``shield``
+    ``'pibt'``: the mixture's actions reach the twin through the PIBT shield, as in
+    stage 2 and at run time (the labels stay the teacher's).
     """
     import torch
 
     obs_d, infos = env.reset(seed=seed)
     teacher.reset(env.twin)
+    guard = None
+    if shield == 'pibt':
+        guard = PIBTPlanner(seed=seed)
+        guard.reset(env.twin)
     agents = env.possible_agents
     xs, ms, ys = [], [], []
     agree = free_total = teacher_acts = illegal = unplanned = 0
@@ -229,6 +235,8 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher, policy: Any, bet
         xs.append(obs[keep])
         ms.append(masks[keep])
         ys.append(label[keep])
+        if guard is not None:
+            act = guard.plan(twin, first=act)
         obs_d, _, _, _, infos = env.step(dict(zip(agents, act.tolist())))
     twin = env.twin
     return {'obs': np.concatenate(xs), 'masks': np.concatenate(ms), 'labels': np.concatenate(ys),
@@ -317,7 +325,7 @@ def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: in
                 store, slots = pool[int(rng.integers(len(pool)))]
                 env = episode_env(cfg, store, slots, int(n), rng)
                 eps.append(collect(env, teacher, policy, beta, rng, int(rng.integers(2**31)),
-                                   bool(dcfg['drop_unplanned'])))
+                                   bool(dcfg['drop_unplanned']), str(cfg['shield'])))
         new = {k: np.concatenate([e[k] for e in eps]) for k in data}
         held = agreement(policy, new['obs'], new['masks'], new['labels'])
         for k in data:

@@ -64,7 +64,7 @@ from darkstore_sim.fleet_env import (  # noqa: E402
     FleetParallelEnv,
     priority_key,
 )
-from darkstore_sim.fleet_planners import graph_of  # noqa: E402
+from darkstore_sim.fleet_planners import graph_of, PIBTPlanner, SHIELDS  # noqa: E402
 
 
 class FleetVecEnv(VecEnv):
@@ -83,14 +83,24 @@ class FleetVecEnv(VecEnv):
             must keep the robot count and the observation shape.
         critic: ``'local'`` or ``'central'`` (append :func:`critic_state` to every
             observation; every env must then be on a store of the same size).
+        shield: ``'mask'`` (the agents' actions go to the twin as drawn, through the
+            action mask) or ``'pibt'`` (each tick PIBT takes every robot's drawn action
+            as its first choice and resolves the conflicts:
+            :meth:`~darkstore_sim.fleet_planners.PIBTPlanner.plan`), the safety layer
+            the policy is served with (:class:`~darkstore_picker.fleet_policy.FleetPolicyPlanner`).
+            PPO learns from the action it drew; the twin executes the shielded one.
     """
 
     def __init__(self, envs: Sequence[FleetParallelEnv], progress: float = 0.0,
                  blocked: float = 0.0, team: float = 0.0, in_way: float = 0.0,
                  remake: Callable[[int], FleetParallelEnv] | None = None,
-                 critic: str = 'local') -> None:
+                 critic: str = 'local', shield: str = 'mask') -> None:
         if not envs:
             raise ValueError('FleetVecEnv needs at least one FleetParallelEnv')
+        if shield not in SHIELDS:
+            raise ValueError(f'shield must be one of {SHIELDS}, got {shield!r}')
+        self.shield = shield
+        self._shields: list[PIBTPlanner | None] = [None] * len(envs)
         spaces = {e.observation_space(e.possible_agents[0]).shape for e in envs}
         if len(spaces) != 1:
             raise ValueError(f'the envs must share one observation shape, got {sorted(spaces)}')
@@ -153,6 +163,7 @@ class FleetVecEnv(VecEnv):
         for e, env in enumerate(self.envs):
             seed = self._seeds[int(self.offsets[e])]
             obs, infos = env.reset(seed=seed)
+            self._new_shield(e)
             self._put(e, obs, infos)
         self._reset_seeds()
         return self._obs.copy()
@@ -181,6 +192,8 @@ class FleetVecEnv(VecEnv):
                 pos0 = twin.pos.copy()
                 free0 = ~twin.frozen()
                 key0 = priority_key(twin)
+            if self.shield == 'pibt':
+                act = self._shields[e].plan(env.twin, first=act)
             obs, rew, _, truncs, inf = env.step(dict(zip(env.possible_agents, act.tolist())))
             r = np.array([rew[a] for a in env.possible_agents], dtype=np.float64)
             if self.progress:
@@ -204,9 +217,17 @@ class FleetVecEnv(VecEnv):
                 if self.remake is not None:
                     env = self.envs[e] = self._remade(e)
                 obs, inf = env.reset()
+                self._new_shield(e)
                 dones[o:o + n] = True
             self._put(e, obs, inf)
         return self._obs.copy(), rewards, dones, infos
+
+    def _new_shield(self, e: int) -> None:
+        """Give env ``e``'s new episode a fresh PIBT shield (priorities start over)."""
+        if self.shield == 'pibt':
+            env = self.envs[e]
+            shield = self._shields[e] = PIBTPlanner(seed=int(env.np_random.integers(2**31)))
+            shield.reset(env.twin)
 
     @staticmethod
     def _in_way(env: FleetParallelEnv, pos0: np.ndarray, act: np.ndarray, key0: np.ndarray,
@@ -389,24 +410,29 @@ class PolicyPlanner(FleetPolicyPlanner):
     Args:
         model: a MaskablePPO model (or anything with ``policy.get_distribution`` and
             ``observation_space``).
-        deterministic, masked, seed: as :class:`FleetPolicyPlanner`.
-        window: observation radius used in training.
+        deterministic, masked, seed, shield: as :class:`FleetPolicyPlanner`.
+        window, sight: the observation's view radius and line of sight used in training.
     """
 
     def __init__(self, model: Any, deterministic: bool = False, masked: bool = True,
-                 seed: int = 0, window: int = 2) -> None:
+                 seed: int = 0, window: int = 2, shield: str = 'mask', sight: int = 0) -> None:
+        if shield not in SHIELDS:
+            raise PolicyError(f'shield must be one of {", ".join(SHIELDS)}, got {shield!r}')
+        self.shield = shield
         self.model = model
-        self.window = int(window)
+        self.window, self.sight = int(window), int(sight)
         self.obs_size = int(getattr(model.policy, 'actor_obs', model.observation_space.shape[0]))
-        if self.obs_size != fleet_observation_size(self.window):
+        expected = fleet_observation_size(self.window, self.sight)
+        if self.obs_size != expected:
             raise PolicyError(f'the model observes {self.obs_size} features; the fleet '
-                              f'observation with window {self.window} has '
-                              f'{fleet_observation_size(self.window)}')
+                              f'observation with window {self.window} and sight '
+                              f'{self.sight} has {expected}')
         self.deterministic, self.masked, self.seed = bool(deterministic), bool(masked), int(seed)
         self.temperature = 1.0     # as trained
         self.env = None
         self.decisions = 0
         self.overrides = 0
+        self.shield_overrides = 0
 
     def logits(self, obs: np.ndarray) -> np.ndarray:
         """Return the policy's action logits ``(N, 5)`` for observations ``(N, dim)``."""

@@ -38,6 +38,7 @@ ensure_workspace_path()
 
 from darkstore_picker.policy import write_model_card  # noqa: E402
 from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
+from darkstore_sim.fleet_planners import SHIELDS  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
 from training.fleet_rl import CentralCriticPolicy, CRITICS, FleetVecEnv  # noqa: E402
 from training.splits import sample_pick_list  # noqa: E402
@@ -47,11 +48,12 @@ PPO_KEYS = ('learning_rate', 'n_steps', 'batch_size', 'n_epochs', 'gamma', 'gae_
             'clip_range', 'ent_coef', 'vf_coef', 'max_grad_norm')
 DEFAULTS: dict[str, Any] = {
     'name': 'mappo_fleet', 'seed': 0, 'n_timesteps': 300_000, 'fleets': [4, 8],
-    'max_items': 10, 'max_ticks': 500, 'window': 2, 'progress': 0.1, 'blocked': 0.0,
+    'max_items': 10, 'max_ticks': 500, 'window': 2, 'sight': 0, 'progress': 0.1,
+    'blocked': 0.0,
     'team': 0.0, 'in_way': 0.0,
     'lists_per_env': 4000, 'stores': ['13x13'],
     'net_arch': [128, 128], 'activation_fn': 'relu',
-    'critic': 'local', 'critic_arch': [256, 256],
+    'critic': 'local', 'critic_arch': [256, 256], 'shield': 'mask',
 }
 
 
@@ -71,6 +73,8 @@ def load_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         raise ValueError('max_items must be >= 1')
     if cfg['critic'] not in CRITICS:
         raise ValueError(f"critic must be one of {CRITICS}, got {cfg['critic']!r}")
+    if cfg['shield'] not in SHIELDS:
+        raise ValueError(f"shield must be one of {SHIELDS}, got {cfg['shield']!r}")
     return cfg
 
 
@@ -123,7 +127,7 @@ def episode_env(cfg: Mapping[str, Any], store: Store, slots: Sequence[int], n_ro
     rollouts do not replay the first lists of one fixed set every episode.
     """
     return FleetParallelEnv(store=store, n_robots=int(n_robots), max_ticks=int(cfg['max_ticks']),
-                            window=int(cfg['window']),
+                            window=int(cfg['window']), sight=int(cfg['sight']),
                             pick_lists=training_lists(store, int(cfg['lists_per_env']),
                                                       int(cfg['max_items']), rng, slots))
 
@@ -151,7 +155,7 @@ def make_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
     envs = [build(e) for e in range(len(fleets))]
     return FleetVecEnv(envs, progress=float(cfg['progress']), blocked=float(cfg['blocked']),
                        team=float(cfg['team']), in_way=float(cfg['in_way']),
-                       remake=build, critic=str(cfg['critic']))
+                       remake=build, critic=str(cfg['critic']), shield=str(cfg['shield']))
 
 
 def train(cfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:

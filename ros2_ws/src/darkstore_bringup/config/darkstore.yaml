@@ -57,7 +57,8 @@
     planner: pibt            # pibt | prioritized | independent | mappo (learned)
     planner_model_path: ""   # mappo: .onnx with its .json card; "" = the shipped mappo_fleet.onnx
     planner_seed: 0          # mappo's sampling, pibt's priorities, prioritized's restarts
-    planner_deterministic: false  # mappo: most likely action (deadlocks in practice: keep false)
+    planner_deterministic: false  # mappo: most likely action (stalls in stand-offs: keep false)
+    planner_shield: pibt     # mappo's safety layer: pibt (mask, then PIBT resolves conflicts) | mask
     tick_period: 0.1         # s per synchronous tick of all robots
     pick_ticks: 1
     drop_ticks: 1

@@ -21,12 +21,16 @@ read with ``torch.load(weights_only=True)``
 
 Decisions: sampled from the policy (``deterministic=False``, the policy as
 trained; a seeded Gumbel draw, so a run is reproducible) or its most likely
-action. The named safety layer is the env's action mask (moves into a shelf or
-off the grid, and moves of a robot that is picking or dropping); with
-``masked=True`` it is applied and every decision where it changed the action the
-bare policy would have taken with the same draw is counted (``overrides`` of
-``decisions``). ``masked=False`` is the bare policy (a masked move becomes a
-shelf bump in the twin, counted as a collision).
+action. Two named safety layers (``shield``): ``'mask'``, the env's action mask
+(moves into a shelf or off the grid, and moves of a robot that is picking or
+dropping); ``'pibt'``, the mask and then PIBT, which takes every robot's masked
+choice as its first preference and resolves the conflicts between robots
+(:meth:`darkstore_sim.fleet_planners.PIBTPlanner.plan`, CS-PIBT). With
+``masked=True`` every decision where the layer changed the action the bare
+policy would have taken with the same draw is counted (``overrides`` of
+``decisions``; of those, ``shield_overrides`` are PIBT's). ``masked=False`` is
+the bare policy (a masked move becomes a shelf bump in the twin, counted as a
+collision).
 """
 
 from __future__ import annotations
@@ -46,6 +50,7 @@ from darkstore_picker.policy import (
 )
 from darkstore_sim.fleet import FleetTwin
 from darkstore_sim.fleet_env import fleet_observation_size, FleetParallelEnv
+from darkstore_sim.fleet_planners import PIBTPlanner, SHIELDS
 
 FLEET_MODEL_BASENAME = 'mappo_fleet'
 """Stem of the shipped fleet policy in ``share/darkstore_picker/models``."""
@@ -91,8 +96,9 @@ class _TorchFleetActor:
 class FleetPolicyPlanner:
     """The learned fleet policy as a planner: ``reset(twin)``, ``plan(twin) -> intents``.
 
-    The fleet sim builds it with its ``planner_model_path``, ``planner_seed`` and
-    ``planner_deterministic`` parameters (:data:`darkstore_sim.planner_plugins.PLANNER_OPTIONS`).
+    The fleet sim builds it with its ``planner_model_path``, ``planner_seed``,
+    ``planner_deterministic`` and ``planner_shield`` parameters
+    (:data:`darkstore_sim.planner_plugins.PLANNER_OPTIONS`).
     A model is refused (:class:`PolicyError`) when its file fails its digest, its card
     is not a fleet card, or the observation size of card, window and graph disagree.
 
@@ -100,32 +106,40 @@ class FleetPolicyPlanner:
         model_path: ``.onnx`` (onnxruntime) or a run's ``model.zip`` (torch); default
             (``None`` or ``''``) the shipped ``mappo_fleet.onnx``.
         deterministic: most likely action instead of a seeded sample.
-        masked: apply the action mask (the safety layer); False is the bare policy.
+        masked: apply the safety layer; False is the bare policy.
         seed: seeds the sampling.
         temperature: the sample is drawn from ``softmax(logits / temperature)``; 1 is the
             policy as trained (colder draws jam N = 8 sooner: training/EXPERIMENTS.md).
+        shield: the safety layer, one of :data:`~darkstore_sim.fleet_planners.SHIELDS`;
+            ``'pibt'`` by default (chosen on validation: training/EXPERIMENTS.md, session 6).
     """
 
     name = LEARNED_FLEET_PLANNER
+    counters = ('shield_overrides',)
 
     def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
-                 masked: bool = True, seed: int = 0, temperature: float = 1.0) -> None:
+                 masked: bool = True, seed: int = 0, temperature: float = 1.0,
+                 shield: str = 'pibt') -> None:
         if not np.isfinite(temperature) or temperature <= 0:
             raise PolicyError(f'temperature must be a finite number > 0, got {temperature}')
+        if shield not in SHIELDS:
+            raise PolicyError(f'shield must be one of {", ".join(SHIELDS)}, got {shield!r}')
+        self.shield = shield
         self.temperature = float(temperature)
         self.card = load_model_card(model_path or shipped_model_path(FLEET_MODEL_BASENAME))
         cfg = fleet_settings(self.card)
         try:
             self.window = int(cfg['window'])
+            self.sight = int(cfg.get('sight', 0))
             self.obs_size = int(self.card.meta['obs_size'])
-            expected = fleet_observation_size(self.window)
+            expected = fleet_observation_size(self.window, self.sight)
         except (KeyError, TypeError, ValueError) as exc:
             raise PolicyError(f'model card of {self.card.path.name} lacks a valid window or '
                               f'obs_size: {exc!r}') from None
         if self.obs_size != expected:
             raise PolicyError(f'{self.card.path.name}: its card records observations of size '
                               f'{self.obs_size}, but the fleet observation with window '
-                              f'{self.window} has {expected}')
+                              f'{self.window} and sight {self.sight} has {expected}')
         self.backend = self.card.backend
         self._actor = (_OnnxActor(self.card.path) if self.backend == 'onnx'
                        else _TorchFleetActor(self.card, self.obs_size))
@@ -137,21 +151,26 @@ class FleetPolicyPlanner:
         self.env: FleetParallelEnv | None = None
         self.decisions = 0
         self.overrides = 0
+        self.shield_overrides = 0
 
     def reset(self, twin: FleetTwin) -> None:
         """Build the observation tables for the twin's store; zero the counters and the draw."""
         self.env = FleetParallelEnv(store=twin.store, n_robots=twin.n, n_items=1,
-                                    window=self.window)
+                                    window=self.window, sight=self.sight)
         self.rng = np.random.default_rng(self.seed)
         self.decisions = 0
         self.overrides = 0
+        self.shield_overrides = 0
+        if self.shield == 'pibt':
+            self._pibt = PIBTPlanner(seed=self.seed)
+            self._pibt.reset(twin)
 
     def logits(self, obs: np.ndarray) -> np.ndarray:
         """Return the action logits ``(N, 5)`` for observations ``(N, obs_size)``."""
         return np.asarray(self._actor.logits(obs), dtype=np.float64)
 
     def plan(self, twin: FleetTwin) -> np.ndarray:
-        """Return one Direction per robot; count decisions where the mask changed the action."""
+        """Return one Direction per robot; count decisions where the safety layer changed it."""
         if self.env is None or self.env.store is not twin.store or self.env.n != twin.n:
             self.reset(twin)
         obs, masks = self.env.observe_twin(twin)
@@ -160,10 +179,13 @@ class FleetPolicyPlanner:
         bare = np.argmax(logits + noise, axis=1)
         if not self.masked:
             return bare.astype(np.int64)
-        act = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
+        act = choice = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
+        if self.shield == 'pibt':
+            act = self._pibt.plan(twin, first=choice)
         free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
         self.decisions += int(free.sum())
         self.overrides += int((free & (act != bare)).sum())
+        self.shield_overrides += int((free & (act != choice)).sum())
         return act.astype(np.int64)
 
 

@@ -30,7 +30,11 @@ Observations
     higher priority (older goal, ties by lower index), how many other robots
     want to enter the cell (0, ½, 1 for two or more), a human. "Wants" is map
     knowledge: the moves that shorten a robot's walking distance to its goal;
-    robots broadcast their cell, goal age and goal, no planner's answer.
+    robots broadcast their cell, goal age and goal, no planner's answer. With
+    ``sight`` > 0, last, per move direction (:data:`SIGHT_FEATURES` each): along
+    the straight line of free cells that way (an aisle), up to ``sight`` cells,
+    the first robot's closeness (1/distance; 0 for none), whether it wants to
+    come this way (towards this robot) and whether it has priority over this one.
 Rewards
     +1 per item picked and +1 per pick-list dropped off, -0.01 per tick; each robot
     gets its own.
@@ -59,17 +63,22 @@ CHANNELS = ('wall or shelf', 'robot', 'robot that cannot move', 'robot of higher
 #: ticks after which a goal's age (the priority) stops growing in the observation
 AGE_CAP = 50
 OPPOSITE = np.array([2, 3, 0, 1], dtype=np.int64)   # DOWN, LEFT, UP, RIGHT
+#: per move direction with ``sight`` > 0: closeness, coming this way, has priority
+SIGHT_FEATURES = ('closeness of the first robot in line', 'it wants to come this way',
+                  'it has priority')
 
 
-def fleet_observation_size(window: int) -> int:
+def fleet_observation_size(window: int, sight: int = 0) -> int:
     """Return the length of one robot's observation for a view of radius ``window``.
 
-    :data:`N_SCALARS` plus one ``(2r+1)²`` window per channel; it does not depend
-    on the store or the number of robots, so a policy's input size fixes its window.
+    :data:`N_SCALARS` plus one ``(2r+1)²`` window per channel, plus
+    ``4 × len(SIGHT_FEATURES)`` with a line of sight (``sight`` > 0 cells); it
+    does not depend on the store or the number of robots.
     """
-    if int(window) < 0:
-        raise ValueError(f'window must be >= 0, got {window}')
-    return N_SCALARS + len(CHANNELS) * (2 * int(window) + 1) ** 2
+    if int(window) < 0 or int(sight) < 0:
+        raise ValueError(f'window and sight must be >= 0, got {window}, {sight}')
+    return (N_SCALARS + len(CHANNELS) * (2 * int(window) + 1) ** 2
+            + (4 * len(SIGHT_FEATURES) if int(sight) else 0))
 
 
 def priority_key(twin: FleetTwin) -> np.ndarray:
@@ -96,6 +105,8 @@ class FleetParallelEnv(ParallelEnv):
         humans: human pickers sharing the floor.
         pick_lists: optional pick-lists (slot indices) served in order, cycling.
         pick_ticks, drop_ticks: as :class:`FleetTwin`.
+        sight: cells of the line of sight per move direction (0: none; see the
+            module docstring).
     """
 
     metadata = {'name': 'darkstore_fleet_v0', 'render_modes': ['ansi'], 'is_parallelizable': True}
@@ -103,14 +114,15 @@ class FleetParallelEnv(ParallelEnv):
     def __init__(self, store: Store | None = None, n_robots: int = 4, n_items: int = 3,
                  max_ticks: int = 500, window: int = 2, humans: int = 0,
                  pick_lists: Sequence[Sequence[int]] | None = None, pick_ticks: int = 1,
-                 drop_ticks: int = 1, render_mode: str | None = None) -> None:
+                 drop_ticks: int = 1, render_mode: str | None = None, sight: int = 0) -> None:
         self.store = store or Store.standard()
         if render_mode not in (None, 'ansi'):
             raise ValueError(f'render_mode must be None or "ansi", got {render_mode!r}')
         if int(n_items) < 1 or int(n_items) > len(self.store.slots):
             raise ValueError(f'n_items must be in 1..{len(self.store.slots)}, got {n_items}')
-        if int(max_ticks) < 1 or int(window) < 0:
-            raise ValueError('max_ticks must be >= 1 and window >= 0')
+        if int(max_ticks) < 1 or int(window) < 0 or int(sight) < 0:
+            raise ValueError('max_ticks must be >= 1, window and sight >= 0')
+        self.sight = int(sight)
         self.render_mode = render_mode
         self.n = int(n_robots)
         self.n_items, self.max_ticks, self.r = int(n_items), int(max_ticks), int(window)
@@ -162,7 +174,16 @@ class FleetParallelEnv(ParallelEnv):
         side = 2 * r + 1
         self._step_in_window = (side * side // 2
                                 + np.array([-side, 1, side, -1], dtype=np.int64))  # UP..LEFT
-        self._obs_dim = fleet_observation_size(r)
+        self._obs_dim = fleet_observation_size(r, self.sight)
+        # ray[cell, d, k]: the k+1-th cell from cell in direction d along free cells, -1 past
+        # a wall or shelf (the line of sight)
+        ray = np.full((size, 4, max(self.sight, 1)), -1, dtype=np.int64)
+        cur = np.tile(np.arange(size)[:, None], (1, 4))
+        for k in range(self.sight):
+            nxt = np.where(cur >= 0, nb[np.maximum(cur, 0), np.arange(4)[None, :]], -1)
+            ray[:, :, k] = nxt
+            cur = nxt
+        self._ray = ray
 
     def _make_twin(self, seed: int) -> FleetTwin:
         return FleetTwin(self.store, self.n, pick_ticks=self.pick_ticks,
@@ -311,8 +332,27 @@ class FleetParallelEnv(ParallelEnv):
             obs[:, c0 + 5 * k:] = hum[win]
         else:
             obs[:, c0 + 5 * k:] = 0.0
+        if self.sight:
+            obs[:, self._obs_dim - 4 * len(SIGHT_FEATURES):] = self._line_of_sight(
+                pos, wants, key)
         masks = np.ones((n, 5), dtype=np.int8)
         masks[:, :4] = self._legal[pos] & ~frozen[:, None]
         out = dict(zip(self.agents or self.possible_agents, obs))
         return out, masks
+
+    def _line_of_sight(self, pos: np.ndarray, wants: np.ndarray, key: np.ndarray
+                       ) -> np.ndarray:
+        """Return the :data:`SIGHT_FEATURES` per move direction, ``(n, 4 × 3)``."""
+        n = pos.size
+        ray = self._ray[pos]                                       # (n, 4, L)
+        who = np.where(ray >= 0, self.twin.occ[np.maximum(ray, 0)], -1)
+        seen = who >= 0
+        first = np.argmax(seen, axis=2)                            # (n, 4)
+        any_ = seen.any(axis=2)
+        j = np.where(any_, np.take_along_axis(who, first[:, :, None], 2)[:, :, 0], 0)
+        out = np.zeros((n, 4, len(SIGHT_FEATURES)), dtype=np.float32)
+        out[:, :, 0] = np.where(any_, 1.0 / (first + 1), 0.0)
+        out[:, :, 1] = any_ & wants[j, OPPOSITE[None, :]]
+        out[:, :, 2] = any_ & (key[j] > key[:, None])
+        return out.reshape(n, -1)
 

@@ -158,6 +158,11 @@ class IndependentPlanner:
 
 
 # ------------------------------------------------------------------------ PIBT
+SHIELDS = ('mask', 'pibt')
+"""Safety layers of a learned fleet policy: the action mask alone, or the mask then PIBT
+(:meth:`PIBTPlanner.plan` with the policy's moves as first choices)."""
+
+
 class PIBTPlanner:
     """PIBT: priority inheritance with backtracking, one step per tick.
 
@@ -198,8 +203,22 @@ class PIBTPlanner:
         self.prio = self.base.copy()
         self.last_goal = np.full(twin.n, -2, dtype=np.int64)
 
-    def plan(self, twin: FleetTwin) -> np.ndarray:
-        """Decide every robot's next cell with PIBT; return the moves that reach them."""
+    def plan(self, twin: FleetTwin, first: np.ndarray | None = None) -> np.ndarray:
+        """Decide every robot's next cell with PIBT; return the moves that reach them.
+
+        ``first`` (one Direction per robot) puts that move at the head of each robot's
+        candidates, the rest in PIBT's own order (cost-to-go): PIBT as a collision
+        shield for another policy's choices (CS-PIBT, Veerapaneni et al., ICAPS 2024).
+        Priorities, inheritance and the no-swap rule are unchanged, so the result is as
+        collision-free as PIBT's own; a robot keeps its choice unless a robot of higher
+        priority needs the cell (or the choice is a swap, a shelf or a human's cell).
+        """
+        if first is not None:
+            first = np.asarray(first, dtype=np.int64)
+            if first.shape != (twin.n,):
+                raise ValueError(f'first must hold one move per robot ({twin.n}), '
+                                 f'got shape {first.shape}')
+        self._first = first
         g = self.graph
         n = twin.n
         pos = twin.pos.tolist()
@@ -235,12 +254,13 @@ class PIBTPlanner:
         gi = g.widx[self._goal[i]]
         dist = g.dist
         occupied = self._owner_now
-        cands = [(int(dist[g.widx[c], gi]), c in occupied, k, c)
-                 for k, (c, _) in enumerate(g.nbrs[here])]
+        f = -1 if self._first is None else int(self._first[i])
+        cands = [(int(d) != f, int(dist[g.widx[c], gi]), c in occupied, k, c)
+                 for k, (c, d) in enumerate(g.nbrs[here])]
         stay_cost = int(dist[g.widx[here], gi]) + (1000 if i in self._leave else 0)
-        cands.append((stay_cost, False, 9, here))
+        cands.append((f != WAIT or i in self._leave, stay_cost, False, 9, here))
         cands.sort()
-        for _, _, _, v in cands:
+        for *_, v in cands:
             if v in self._owner_next or v == parent_cell or v in self._blocked:
                 continue
             k = self._owner_now.get(v, -1)

@@ -15,7 +15,8 @@ decides *how* robots walk.
 
 The planner is built at configure from ``planner`` and its options, the
 ``planner_*`` parameters (:data:`~darkstore_sim.planner_plugins.PLANNER_OPTIONS`:
-``planner_model_path``, ``planner_seed``, ``planner_deterministic``); each
+``planner_model_path``, ``planner_seed``, ``planner_deterministic``,
+``planner_shield``); each
 planner takes the options its constructor names and ignores the others.
 ``planner`` is live (a new planner takes over at the next tick); the options
 apply while the node is not active (set while unconfigured or inactive, or read

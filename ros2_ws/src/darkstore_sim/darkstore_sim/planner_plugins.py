@@ -22,7 +22,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from darkstore_sim.fleet_planners import FleetPlanner, PLANNERS
+from darkstore_sim.fleet_planners import FleetPlanner, PLANNERS, SHIELDS
 
 PLUGIN_GROUP = 'darkstore.fleet_planners'
 """Entry-point group of planner plug-ins (like pluginlib): ``name = module:Class``.
@@ -53,12 +53,14 @@ class PlannerOption:
         default: the value that changes nothing (its type is the option's type).
         description: what it does and which planners use it (the parameter's description).
         int_range: inclusive bounds of an integer option (the parameter's range).
+        choices: the values a text option may take (``None``: any text).
     """
 
     name: str
     default: str | int | bool
     description: str
     int_range: tuple[int, int] | None = None
+    choices: tuple[str, ...] | None = None
 
     @property
     def parameter(self) -> str:
@@ -84,6 +86,9 @@ class PlannerOption:
             if not lo <= value <= hi:
                 raise ValueError(f'{self.parameter} must be in {lo}..{hi}, got {value}')
             return value
+        if self.choices is not None and text not in self.choices:
+            raise ValueError(f'{self.parameter} must be one of {", ".join(self.choices)}, '
+                             f'got {text!r}')
         return text
 
 
@@ -98,9 +103,17 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
         "priorities, prioritized's restart orders; independent ignores it"),
         int_range=(0, 2**31 - 1)),
     PlannerOption('deterministic', False, (
-        'mappo: the most likely action instead of a seeded sample; it deadlocks in practice '
-        '(5.5 / 6.0 pick-lists per 1,000 ticks at N = 4 / 8 in training/EXPERIMENTS.md, '
-        'against about 58 sampled at N = 4); other planners ignore it')),
+        'mappo: the most likely action instead of a seeded sample; robots then repeat the '
+        'same stand-offs (43.7 / 47.3 pick-lists per 1,000 ticks at N = 4 / 8 with the pibt '
+        'shield, against 60.3 / 89.7 sampled: training/EXPERIMENTS.md, session 6); other '
+        'planners ignore it')),
+    PlannerOption('shield', 'pibt', (
+        "mappo's safety layer: 'pibt' (the action mask, then PIBT takes every robot's "
+        'choice as its first preference and resolves the conflicts between robots: CS-PIBT; '
+        "chosen on validation) or 'mask' (the env's action mask alone: no move into a shelf, "
+        'off the grid or while picking); the overrides are counted on /diagnostics; other '
+        'planners ignore it'),
+        choices=SHIELDS),
 )
 """The options of :func:`make_planner` and the fleet sim's ``planner_*`` parameters."""
 
