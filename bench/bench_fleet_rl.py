@@ -51,7 +51,7 @@ import numpy as np  # noqa: E402
 from results_io import write_result  # noqa: E402
 
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
-from darkstore_sim.fleet_planners import PLANNERS  # noqa: E402
+from darkstore_sim.fleet_planners import DEFAULT_SHIELD, PLANNERS  # noqa: E402
 from training.splits import list_split  # noqa: E402
 
 VARIANTS = {'mask': 'mappo', 'pibt': 'mappo + pibt shield'}
@@ -104,7 +104,8 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                         variants.append(('mappo (bare)', False, 'mask'))
                     for variant, masked, shield in variants:
                         pol = FleetPolicyPlanner(model, masked=masked, seed=es,
-                                                 temperature=args.temperature, shield=shield)
+                                                 temperature=args.temperature, shield=shield,
+                                                 deterministic=args.deterministic)
                         r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
                         r.update(eval_seed=es, model=mname, variant=variant,
                                  decisions=pol.decisions, mask_overrides=pol.overrides,
@@ -156,7 +157,8 @@ def shipped_backends(args: argparse.Namespace) -> dict[str, Any]:
     layout, lists, _ = slotted_store(13, 13, es, args.orders)
     lists = [x for x in lists if list_split(x) == args.split]
     onnx = shipped_model_path('mappo_fleet')
-    out: dict[str, Any] = {'store': '13x13', 'robots': 8, 'ticks': 500, 'eval_seed': es}
+    out: dict[str, Any] = {'store': '13x13', 'robots': 8, 'ticks': 500, 'eval_seed': es,
+                           'shield': DEFAULT_SHIELD}
     for backend, path in (('onnx', onnx), ('torch', onnx.with_suffix('.zip'))):
         pol = FleetPolicyPlanner(path, seed=es)
         r = run_fleet(layout.store, lists, pol, 8, 0, 500, 1e9, es)
@@ -180,6 +182,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--stores', nargs='+', default=list(STORES), choices=list(STORES))
     parser.add_argument('--temperature', type=float, default=1.0,
                         help='sampling temperature of the learned policy (1: as trained)')
+    parser.add_argument('--deterministic', action='store_true',
+                        help="the policy's most likely action instead of a seeded sample")
     parser.add_argument('--shields', nargs='+', default=list(VARIANTS), choices=list(VARIANTS),
                         help="the policy's safety layers to measure (mask: the action mask; "
                              'pibt: the mask, then PIBT resolving conflicts)')
@@ -196,7 +200,7 @@ def main(argv: list[str] | None = None) -> int:
         'python': platform.python_version(),
         'settings': {'ticks': args.ticks, 'orders': args.orders, 'robots': args.robots,
                      'eval_seeds': args.eval_seeds, 'split': args.split,
-                     'temperature': args.temperature,
+                     'temperature': args.temperature, 'deterministic': args.deterministic,
                      'pick_ticks': 1, 'drop_ticks': 1,
                      'deadlock_ticks': 50,
                      'dispatcher': 'nearest (first come, nearest idle robot)',

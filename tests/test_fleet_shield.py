@@ -89,7 +89,6 @@ def test_the_policy_with_the_pibt_shield_counts_what_the_shield_changed():
 def test_the_shield_option_is_a_checked_planner_parameter():
     opt = {o.name: o for o in PLANNER_OPTIONS}['shield']
     assert opt.parameter == 'planner_shield' and opt.default == 'pibt'
-    assert opt.default == FleetPolicyPlanner.__init__.__defaults__[-1]   # one default
     assert opt.parse('mask') == 'mask'
     assert make_planner('mappo').shield == 'pibt' and make_planner(
         'mappo', {'shield': 'mask'}).shield == 'mask'

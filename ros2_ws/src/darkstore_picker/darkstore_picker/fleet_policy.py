@@ -50,7 +50,7 @@ from darkstore_picker.policy import (
 )
 from darkstore_sim.fleet import FleetTwin
 from darkstore_sim.fleet_env import fleet_observation_size, FleetParallelEnv
-from darkstore_sim.fleet_planners import PIBTPlanner, SHIELDS
+from darkstore_sim.fleet_planners import DEFAULT_SHIELD, PIBTPlanner, SHIELDS
 
 FLEET_MODEL_BASENAME = 'mappo_fleet'
 """Stem of the shipped fleet policy in ``share/darkstore_picker/models``."""
@@ -111,7 +111,7 @@ class FleetPolicyPlanner:
         temperature: the sample is drawn from ``softmax(logits / temperature)``; 1 is the
             policy as trained (colder draws jam N = 8 sooner: training/EXPERIMENTS.md).
         shield: the safety layer, one of :data:`~darkstore_sim.fleet_planners.SHIELDS`;
-            ``'pibt'`` by default (chosen on validation: training/EXPERIMENTS.md, session 6).
+            :data:`~darkstore_sim.fleet_planners.DEFAULT_SHIELD` (``'pibt'``) by default.
     """
 
     name = LEARNED_FLEET_PLANNER
@@ -119,7 +119,7 @@ class FleetPolicyPlanner:
 
     def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
                  masked: bool = True, seed: int = 0, temperature: float = 1.0,
-                 shield: str = 'pibt') -> None:
+                 shield: str = DEFAULT_SHIELD) -> None:
         if not np.isfinite(temperature) or temperature <= 0:
             raise PolicyError(f'temperature must be a finite number > 0, got {temperature}')
         if shield not in SHIELDS:

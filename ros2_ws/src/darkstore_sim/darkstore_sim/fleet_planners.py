@@ -161,6 +161,9 @@ class IndependentPlanner:
 SHIELDS = ('mask', 'pibt')
 """Safety layers of a learned fleet policy: the action mask alone, or the mask then PIBT
 (:meth:`PIBTPlanner.plan` with the policy's moves as first choices)."""
+DEFAULT_SHIELD = 'pibt'
+"""The learned fleet policy's safety layer unless told otherwise (chosen on validation:
+training/EXPERIMENTS.md, session 6)."""
 
 
 class PIBTPlanner:

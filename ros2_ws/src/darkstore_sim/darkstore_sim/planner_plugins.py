@@ -22,7 +22,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from darkstore_sim.fleet_planners import FleetPlanner, PLANNERS, SHIELDS
+from darkstore_sim.fleet_planners import DEFAULT_SHIELD, FleetPlanner, PLANNERS, SHIELDS
 
 PLUGIN_GROUP = 'darkstore.fleet_planners'
 """Entry-point group of planner plug-ins (like pluginlib): ``name = module:Class``.
@@ -107,7 +107,7 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
         'same stand-offs (43.7 / 47.3 pick-lists per 1,000 ticks at N = 4 / 8 with the pibt '
         'shield, against 60.3 / 89.7 sampled: training/EXPERIMENTS.md, session 6); other '
         'planners ignore it')),
-    PlannerOption('shield', 'pibt', (
+    PlannerOption('shield', DEFAULT_SHIELD, (
         "mappo's safety layer: 'pibt' (the action mask, then PIBT takes every robot's "
         'choice as its first preference and resolves the conflicts between robots: CS-PIBT; '
         "chosen on validation) or 'mask' (the env's action mask alone: no move into a shelf, "
