@@ -108,7 +108,8 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                                                  deterministic=args.deterministic)
                         r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
                         r.update(eval_seed=es, model=mname, variant=variant,
-                                 decisions=pol.decisions, mask_overrides=pol.overrides,
+                                 decisions=pol.decisions, overrides=pol.overrides,
+                                 mask_overrides=pol.mask_overrides,
                                  shield_overrides=pol.shield_overrides,
                                  override_share=(pol.overrides / pol.decisions
                                                  if pol.decisions else None))
@@ -135,11 +136,13 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                 s['collisions_total'] = int(sum(r['collisions'] for r in rows))
                 if v in VARIANTS.values():
                     dec = sum(r['decisions'] for r in rows)
+                    s['overrides'] = int(sum(r['overrides'] for r in rows))
                     s['mask_overrides'] = int(sum(r['mask_overrides'] for r in rows))
+                    s['mask_override_share'] = s['mask_overrides'] / dec if dec else None
                     s['shield_overrides'] = int(sum(r['shield_overrides'] for r in rows))
                     s['shield_override_share'] = s['shield_overrides'] / dec if dec else None
                     s['decisions'] = int(dec)
-                    s['override_share'] = s['mask_overrides'] / dec if dec else None
+                    s['override_share'] = s['overrides'] / dec if dec else None
                 summary.append(s)
         stores[name] = {'setup': setups, 'runs': per_seed, 'summary': summary}
     return {'stores': stores, 'models': cards}
@@ -205,7 +208,8 @@ def main(argv: list[str] | None = None) -> int:
                      'deadlock_ticks': 50,
                      'dispatcher': 'nearest (first come, nearest idle robot)',
                      'safety_layer': "the env's action mask (shelf / off-grid moves; any move "
-                                     'while picking or dropping)',
+                                     "while picking or dropping); with the pibt shield, then "
+                                     "PIBT with each robot's masked move as its first choice",
                      'shields': {VARIANTS[sh]: sh for sh in args.shields},
                      'command': 'python bench/bench_fleet_rl.py ' + ' '.join(
                          str(a) for a in (argv if argv is not None else sys.argv[1:]))},

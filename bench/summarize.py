@@ -537,8 +537,9 @@ def fleet_rl(d: dict) -> list[str]:
                 '|---|---|---|---|---|---|---|---|']
         for r in sec['summary']:
             ov = sh = '–'
-            if r.get('override_share') is not None:
-                ov = f'{_pct(r["override_share"])} of {r["decisions"]:,}'
+            share = r.get('mask_override_share', r.get('override_share'))
+            if share is not None:
+                ov = f'{_pct(share)} of {r["decisions"]:,}'
             if r.get('shield_override_share') is not None and r['variant'] != 'mappo':
                 sh = _pct(r['shield_override_share'])
             rate = _pm_seeds(r, 'pick_lists_per_1000_ticks')

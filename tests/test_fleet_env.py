@@ -167,3 +167,23 @@ def test_line_of_sight_sees_the_first_robot_down_an_aisle_its_wish_and_priority(
     assert sight[0, up].sum() == 0 and sight[0, left].sum() == 0  # open aisle end; a shelf
     with pytest.raises(ValueError, match='sight'):
         FleetParallelEnv(sight=-1)
+
+
+def test_line_of_sight_with_humans_on_the_floor():
+    """The human channel and the line of sight are separate columns (they once overlapped)."""
+    from darkstore_sim.fleet_env import CHANNELS, N_SCALARS
+
+    env = FleetParallelEnv(n_robots=4, humans=2, sight=3, max_ticks=30)
+    plain = FleetParallelEnv(n_robots=4, humans=2, max_ticks=30)
+    obs, _ = env.reset(seed=0)
+    ref, _ = plain.reset(seed=0)
+    k = env._k
+    for _ in range(30):
+        assert env.twin.human_cells.tolist() == plain.twin.human_cells.tolist()
+        for a in env.possible_agents:
+            np.testing.assert_array_equal(obs[a][:N_SCALARS + len(CHANNELS) * k], ref[a])
+        if not env.agents:
+            break
+        acts = {a: Direction.WAIT for a in env.agents}
+        obs, *_ = env.step(acts)
+        ref, *_ = plain.step(acts)

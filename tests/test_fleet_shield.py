@@ -82,6 +82,9 @@ def test_the_policy_with_the_pibt_shield_counts_what_the_shield_changed():
     assert twin.collisions.sum() == 0 and len(twin.completed) > 10
     counts = planner_counters(planner)
     assert 0 < counts['shield_overrides'] <= counts['overrides'] <= counts['decisions']
+    assert 0 < counts['mask_overrides'] <= counts['overrides']
+    # a decision is an override iff the mask or the shield (or both) changed it
+    assert counts['overrides'] <= counts['mask_overrides'] + counts['shield_overrides']
     with pytest.raises(PolicyError, match='shield must be one of mask, pibt'):
         FleetPolicyPlanner(shield='cbs')
 

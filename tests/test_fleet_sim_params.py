@@ -103,7 +103,10 @@ def test_the_pibt_shield_is_an_option_counted_on_diagnostics_and_checked(make_no
     for _ in range(40):
         node.tick()
     values = node.diagnostic_values()
-    assert 0 <= values['planner_shield_overrides'] <= values['planner_overrides']
+    # no task was given, so the shield had no conflict to resolve: the counters are there
+    # and consistent (that PIBT does change moves is test_fleet_shield's)
+    assert values['planner_shield_overrides'] == 0
+    assert values['planner_mask_overrides'] <= values['planner_overrides']
     assert values['planner_decisions'] > 0
 
 

@@ -88,6 +88,15 @@ KEYS = ('success_rate', 'steps_over_optimal_mean', 'steps_over_optimal_p95',
 """Keys every evaluation result holds (plus the override counts for learned ones)."""
 
 
+def store_seed(seed: int, k: int) -> int:
+    """Return the pick-list seed of the ``k``-th store of a multi-store evaluation.
+
+    One rule for every caller (``darkstore eval``, the bench, ``training.show_failures``),
+    so a diagnostic replays exactly the lists an evaluation scored.
+    """
+    return int(seed) + 7919 * int(k)
+
+
 def eval_rng(seed: int, purpose: int = 0) -> np.random.Generator:
     """Return the held-out random stream of ``seed`` (``purpose`` separates draws)."""
     return np.random.default_rng(np.random.SeedSequence(int(seed),
@@ -361,7 +370,7 @@ def evaluate_stores(policy_name: str, stores: Sequence[FamilyStore], items: int,
     per = []
     for k, fs in enumerate(stores):
         orders = orders_for(fs.layout) if orders_for is not None else None
-        r = evaluate(policy_name, items=items, episodes=episodes, seed=seed + 7919 * k,
+        r = evaluate(policy_name, items=items, episodes=episodes, seed=store_seed(seed, k),
                      layout=fs.layout, policy=policy, split=split, orders=orders, mode=mode,
                      keep_ratios=True)
         r['store'] = fs.name
@@ -461,7 +470,7 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
                 raise_cap = int(args.max_steps)
                 per = [evaluate(n, model_path=args.model if n in LEARNED_POLICIES else None,
                                 items=args.items, episodes=args.episodes,
-                                seed=args.seed + 7919 * k, mode=args.mode,
+                                seed=store_seed(args.seed, k), mode=args.mode,
                                 orders=orders_for(fs.layout) if orders_for else None,
                                 layout=fs.layout, max_steps=raise_cap, split=args.split,
                                 keep_ratios=True, policy=policy)

@@ -410,7 +410,9 @@ class PolicyPlanner(FleetPolicyPlanner):
     Args:
         model: a MaskablePPO model (or anything with ``policy.get_distribution`` and
             ``observation_space``).
-        deterministic, masked, seed, shield: as :class:`FleetPolicyPlanner`.
+        deterministic, masked, seed: as :class:`FleetPolicyPlanner`.
+        shield: as :class:`FleetPolicyPlanner`, but ``'mask'`` by default: at training
+            time the network's own conflicts are what is measured, not PIBT's answer.
         window, sight: the observation's view radius and line of sight used in training.
     """
 
@@ -432,6 +434,7 @@ class PolicyPlanner(FleetPolicyPlanner):
         self.env = None
         self.decisions = 0
         self.overrides = 0
+        self.mask_overrides = 0
         self.shield_overrides = 0
 
     def logits(self, obs: np.ndarray) -> np.ndarray:

@@ -22,7 +22,7 @@ ensure_workspace_path()
 
 from darkstore_picker.policy import make_policy  # noqa: E402
 from darkstore_sim.store_families import store_set  # noqa: E402
-from training.evaluate import DEFAULT_SEED, evaluate, pick_lists  # noqa: E402
+from training.evaluate import DEFAULT_SEED, evaluate, pick_lists, store_seed  # noqa: E402
 
 
 def failures(policy_name: str, model: str | None, items: int, episodes: int,
@@ -45,7 +45,7 @@ def failures(policy_name: str, model: str | None, items: int, episodes: int,
     out = []
     for k, fs in enumerate(store_set('validation') if stores is None else stores):
         # the seed darkstore eval gives store k (training.evaluate.evaluate_stores)
-        for pick in pick_lists(fs.layout, items, episodes, DEFAULT_SEED + 7919 * k,
+        for pick in pick_lists(fs.layout, items, episodes, store_seed(DEFAULT_SEED, k),
                                split='validation'):
             r = evaluate(policy_name, items=items, layout=fs.layout, policy=policy,
                          split='validation', lists=[pick])

@@ -84,8 +84,10 @@ logit of each move ``a`` (``reverses[a]``: ``a`` is the opposite of the previous
 ``repeats[a]``: ``a`` is the previous move). ``'gated'``: the same two terms, their
 weights given per state by a small learned MLP (32 hidden units) of the robot's context
 and the pointer's per-move pull. ``'heading'``: ``'gated'``, and the item scorer also sees,
-per item, the change in that item's distance the previous move brought (``+1`` when the
-robot was heading for it), so it can learn to keep the item it was heading for. All need the
+per item, the change in that item's distance that *repeating* the previous move would bring
+from the current cell (``-1`` when going on that way brings the robot nearer it; this is not
+always the change the previous move brought, e.g. just after turning into an aisle), so it can
+learn to keep the item it was heading for. All need the
 ``'ranked_prev'`` observation; none is a rule: the weights are trained with the rest of the
 actor."""
 
@@ -192,7 +194,7 @@ def _pointer_class() -> type:
             depot = obs[:, t1:t1 + m].reshape(b, m, 1)
             context = torch.cat([blocked, obs[:, t1 + m:t1 + m + 6], obs[:, self.base:]], dim=1)
             parts = [per, depot, pair, context.unsqueeze(1).expand(b, m, 10 + self.extra)]
-            if self.heading:  # per item: the distance change the previous move brought it
+            if self.heading:  # per item: the distance change repeating the last move brings
                 prev = obs[:, self.base:self.base + N_ACTIONS]
                 parts.append((per[:, :, 2:6] * prev.unsqueeze(1)).sum(dim=2, keepdim=True))
             feats = torch.cat(parts, dim=2)

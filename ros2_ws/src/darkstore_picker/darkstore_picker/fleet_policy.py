@@ -28,7 +28,9 @@ choice as its first preference and resolves the conflicts between robots
 (:meth:`darkstore_sim.fleet_planners.PIBTPlanner.plan`, CS-PIBT). With
 ``masked=True`` every decision where the layer changed the action the bare
 policy would have taken with the same draw is counted (``overrides`` of
-``decisions``; of those, ``shield_overrides`` are PIBT's). ``masked=False`` is
+``decisions``, either layer; of those, ``mask_overrides`` where the mask changed
+the draw and ``shield_overrides`` where PIBT changed the masked choice; a decision
+both changed counts in both). ``masked=False`` is
 the bare policy (a masked move becomes a shelf bump in the twin, counted as a
 collision).
 """
@@ -115,7 +117,7 @@ class FleetPolicyPlanner:
     """
 
     name = LEARNED_FLEET_PLANNER
-    counters = ('shield_overrides',)
+    counters = ('mask_overrides', 'shield_overrides')
 
     def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
                  masked: bool = True, seed: int = 0, temperature: float = 1.0,
@@ -160,6 +162,7 @@ class FleetPolicyPlanner:
         self.rng = np.random.default_rng(self.seed)
         self.decisions = 0
         self.overrides = 0
+        self.mask_overrides = 0
         self.shield_overrides = 0
         if self.shield == 'pibt':
             self._pibt = PIBTPlanner(seed=self.seed)
@@ -185,6 +188,7 @@ class FleetPolicyPlanner:
         free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
         self.decisions += int(free.sum())
         self.overrides += int((free & (act != bare)).sum())
+        self.mask_overrides += int((free & (choice != bare)).sum())
         self.shield_overrides += int((free & (act != choice)).sum())
         return act.astype(np.int64)
 

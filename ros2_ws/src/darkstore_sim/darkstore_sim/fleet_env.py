@@ -329,9 +329,9 @@ class FleetParallelEnv(ParallelEnv):
         if twin.humans:
             hum = np.zeros(self._pad_size, dtype=np.float32)
             hum[self._pad_of[twin.human_cells]] = 1.0
-            obs[:, c0 + 5 * k:] = hum[win]
+            obs[:, c0 + 5 * k:c0 + 6 * k] = hum[win]
         else:
-            obs[:, c0 + 5 * k:] = 0.0
+            obs[:, c0 + 5 * k:c0 + 6 * k] = 0.0
         if self.sight:
             obs[:, self._obs_dim - 4 * len(SIGHT_FEATURES):] = self._line_of_sight(
                 pos, wants, key)
