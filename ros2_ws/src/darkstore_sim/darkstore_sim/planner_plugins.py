@@ -105,7 +105,7 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
     PlannerOption('deterministic', False, (
         'mappo: the most likely action instead of a seeded sample; robots then repeat the '
         'same stand-offs (43.7 / 47.3 pick-lists per 1,000 ticks at N = 4 / 8 with the pibt '
-        'shield, against 60.3 / 89.7 sampled: training/EXPERIMENTS.md, session 6); other '
+        'shield, against 60.7 / 91.7 sampled: training/EXPERIMENTS.md, session 6); other '
         'planners ignore it')),
     PlannerOption('shield', DEFAULT_SHIELD, (
         "mappo's safety layer: 'pibt' (the action mask, then PIBT takes every robot's "
