@@ -182,10 +182,10 @@ def load_config(config: str | Path | Mapping[str, Any]) -> dict[str, Any]:
     if cfg['policy'] not in ('MlpPolicy', 'PointerPolicy'):
         raise ValueError(f"policy must be 'MlpPolicy' or 'PointerPolicy', got {cfg['policy']!r}")
     if cfg['policy'] == 'PointerPolicy' and (
-            cfg['env_kwargs'].get('observation') not in ('ranked', 'ranked_prev')
+            cfg['env_kwargs'].get('observation') not in ('ranked', 'ranked_prev', 'ranked_prev2')
             or cfg['algo'] != 'ppo'):
-        raise ValueError('PointerPolicy needs algo ppo and env_kwargs.observation ranked '
-                         'or ranked_prev')
+        raise ValueError('PointerPolicy needs algo ppo and env_kwargs.observation ranked, '
+                         'ranked_prev or ranked_prev2')
     if cfg['vec_env'] not in ('dummy', 'subproc'):
         raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {cfg['vec_env']!r}")
     for key in ('seed', 'n_timesteps', 'n_envs', 'eval_freq', 'eval_episodes',
@@ -239,11 +239,13 @@ def load_config(config: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         if pk['prev_move_logits'] not in PREV_MOVE_LOGITS:
             raise ValueError(f'policy_kwargs.prev_move_logits must be one of {PREV_MOVE_LOGITS}, '
                              f'got {pk["prev_move_logits"]!r}')
+        obs_mode = cfg['env_kwargs'].get('observation')
         if pk['prev_move_logits'] != 'off' and (
                 cfg['policy'] != 'PointerPolicy'
-                or cfg['env_kwargs'].get('observation') != 'ranked_prev'):
+                or not (obs_mode == 'ranked_prev'
+                        or (obs_mode == 'ranked_prev2' and pk['prev_move_logits'] == 'gated'))):
             raise ValueError('policy_kwargs.prev_move_logits needs policy PointerPolicy and '
-                             'env_kwargs.observation ranked_prev')
+                             'env_kwargs.observation ranked_prev (gated: or ranked_prev2)')
     if 'activation_fn' in pk and pk['activation_fn'] not in ACTIVATIONS:
         raise ValueError(f'policy_kwargs.activation_fn must be one of {ACTIVATIONS}, '
                          f'got {pk["activation_fn"]!r}')

@@ -86,8 +86,9 @@ weights given per state by a small learned MLP (32 hidden units) of the robot's 
 and the pointer's per-move pull. ``'heading'``: ``'gated'``, and the item scorer also sees,
 per item, the change in that item's distance the previous move brought (``+1`` when the
 robot was heading for it), so it can learn to keep the item it was heading for. All need the
-``'ranked_prev'`` observation; none is a rule: the weights are trained with the rest of the
-actor."""
+``'ranked_prev'`` observation (``'gated'`` also takes ``'ranked_prev2'``: its gate then sees
+both past moves and gives two more weights, on "this move reverses / repeats the move before
+the previous one"); none is a rule: the weights are trained with the rest of the actor."""
 
 
 def prev_move_logits_of(config: Mapping[str, Any]) -> str:
@@ -161,16 +162,20 @@ def _pointer_class() -> type:
             self.gain = nn.Parameter(torch.tensor(2.0))
             self.blocked_bias = nn.Parameter(torch.tensor(-1.0))
             self.prev_move_logits = prev_move_logits
+            # 'gated' on 'ranked_prev2' (two one-hot past moves) also weighs the move before
+            self.two_moves = prev_move_logits == 'gated' and self.extra == 2 * N_ACTIONS
             if prev_move_logits != 'off':
-                if self.extra != N_ACTIONS:
+                if self.extra != N_ACTIONS and not self.two_moves:
                     raise CheckpointError(f'prev_move_logits {prev_move_logits!r} needs the '
                                           f"'ranked_prev' observation (the ranked one + "
-                                          f'{N_ACTIONS}), got {self.extra} extra features')
+                                          f'{N_ACTIONS}; gated also ranked_prev2, + '
+                                          f'{2 * N_ACTIONS}), got {self.extra} extra features')
                 # only the new modules are added: an 'off' actor's state dict is unchanged
                 if prev_move_logits == 'bias':
                     self.prev_weight = nn.Parameter(torch.zeros(2))
                 else:
-                    self.prev_gate = mlp(10 + self.extra + N_ACTIONS, (32,), 2, activation)
+                    self.prev_gate = mlp(10 + self.extra + N_ACTIONS, (32,),
+                                         4 if self.two_moves else 2, activation)
                     self.zero_prev_gate()
 
         def zero_prev_gate(self) -> None:
@@ -208,7 +213,11 @@ def _pointer_class() -> type:
                 w = self.prev_weight.unsqueeze(0)
             else:
                 w = self.prev_gate(torch.cat([context, toward], dim=1))
-            return logits + w[:, :1] * reverses + w[:, 1:2] * prev
+            logits = logits + w[:, :1] * reverses + w[:, 1:2] * prev
+            if not self.two_moves:
+                return logits
+            before = obs[:, self.base + N_ACTIONS:self.base + 2 * N_ACTIONS]  # the move before
+            return logits + w[:, 2:3] * before[:, [2, 3, 0, 1]] + w[:, 3:4] * before
 
     return PointerActor
 

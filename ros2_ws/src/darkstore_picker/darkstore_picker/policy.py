@@ -383,6 +383,7 @@ class LearnedPolicy:
         self._visited: set[Cell] = set()
         self._remaining_count = 0
         self._last_move: int | None = None
+        self._move_before: int | None = None  # the move before _last_move ('ranked_prev2')
         self.shelf_overrides = 0
         self.revisit_overrides = 0
         self.decisions = 0
@@ -402,6 +403,7 @@ class LearnedPolicy:
         self._visited = {cell}
         self._remaining_count = len(target_slots)
         self._last_move = None
+        self._move_before = None
 
     def observe(self, cell: Cell, remaining_slots: Sequence[int]) -> np.ndarray:
         """Return the observation the network sees in this state."""
@@ -409,7 +411,7 @@ class LearnedPolicy:
         picked = [t not in remaining for t in self._targets]
         return build_observation(self.observation, self.store, cell, self._targets, picked,
                                  self.max_items, return_to_depot=self.return_to_depot,
-                                 last_move=self._last_move)
+                                 last_move=self._last_move, move_before=self._move_before)
 
     def logits(self, obs: np.ndarray) -> np.ndarray:
         """Return the network's four action logits (one observation or a batch)."""
@@ -434,7 +436,7 @@ class LearnedPolicy:
         best = int(np.argmax(logits))
         self.decisions += 1
         if not self.masked:
-            self._last_move = best
+            self._move_before, self._last_move = self._last_move, best
             return MOVE_DIRECTIONS[best]
         nxt = [self.store.step(cell, d) for d in MOVE_DIRECTIONS]
         allowed = np.array([not hit for _, hit in nxt])
@@ -443,7 +445,7 @@ class LearnedPolicy:
         choice = int(np.argmax(np.where(fresh, logits, -np.inf))) if fresh.any() else shelf_choice
         self.shelf_overrides += int(shelf_choice != best)
         self.revisit_overrides += int(choice != shelf_choice)
-        self._last_move = choice
+        self._move_before, self._last_move = self._last_move, choice
         return MOVE_DIRECTIONS[choice]
 
 

@@ -127,8 +127,8 @@ class DarkStoreEnv(gymnasium.Env):
     * ``max_steps``: truncation limit (default 100).
     * ``reward``: ``'shaped'``, ``'paper'`` or ``'sparse'``.
     * ``observation``: a mode of :data:`~darkstore_sim.observation.OBSERVATIONS`
-      (``'distance'``, ``'paper'``, ``'ranked'``, ``'ranked_prev'``: the last one
-      also shows the previous move of this episode).
+      (``'distance'``, ``'paper'``, ``'ranked'``, ``'ranked_prev'``: also the previous
+      move of this episode, ``'ranked_prev2'``: the last two moves).
     * ``orders``: order history, a sequence of baskets of SKUs, or ``None``.
     * ``render_mode``: ``'rgb_array'``, ``'ansi'`` or ``None``.
     * ``shaping_gamma``: discount of the shaping term (default 0.99).
@@ -200,6 +200,7 @@ class DarkStoreEnv(gymnasium.Env):
         self._optimal = 0
         self._to_go_now: int | None = None
         self._last_move: int | None = None
+        self._move_before: int | None = None  # the move before _last_move ('ranked_prev2')
         self._episode = 0
 
     # ------------------------------------------------------------- set-up
@@ -280,6 +281,7 @@ class DarkStoreEnv(gymnasium.Env):
         self._optimal = optimal_length(self.store, items, start, home)
         self._to_go_now = None
         self._last_move = None
+        self._move_before = None
         self._potential = -float(self._distance_to_go())
         return self._observation(), self._info()
 
@@ -294,7 +296,7 @@ class DarkStoreEnv(gymnasium.Env):
         if not 0 <= a < len(MOVE_DIRECTIONS):
             raise ValueError(f'action must be an integer in 0..3, got {action!r}')
         result = self._twin.move(self.ROBOT, Direction(a))
-        self._last_move = a
+        self._move_before, self._last_move = self._last_move, a
         self._to_go_now = None
         terminated = self._terminated()
         robot = self._twin.robots[self.ROBOT]
@@ -335,7 +337,7 @@ class DarkStoreEnv(gymnasium.Env):
         return build_observation(self.observation_mode, self.store, robot.cell, self._targets,
                                  self._picked_flags(), self.max_items,
                                  return_to_depot=self.mode == 'return',
-                                 last_move=self._last_move)
+                                 last_move=self._last_move, move_before=self._move_before)
 
     def _info(self) -> dict[str, Any]:
         robot = self._twin.robots[self.ROBOT]

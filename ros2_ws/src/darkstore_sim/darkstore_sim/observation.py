@@ -51,9 +51,16 @@ values in ``[-1, 1]``)
     DOWN, LEFT (all zero before the first move of a pick-list). The robot knows
     what it did last; with it a memoryless policy can learn to keep a heading
     instead of reversing at a tie between two items.
+``'ranked_prev2'`` (size of ``'ranked'`` + 8, values in ``[-1, 1]``)
+    ``'ranked_prev'`` followed by the move before the previous one, one-hot the
+    same way (all zero before the second move): a two-move memory, so a
+    deterministic policy can tell a move that undoes the one before (a 2-cycle
+    in the making) from a step back after a detour.
 
-Every builder takes ``last_move`` (a :class:`~darkstore_sim.store.Direction`
-value or ``None``); only ``'ranked_prev'`` uses it.
+Every builder takes ``last_move`` and ``move_before`` (the move before
+``last_move``; :class:`~darkstore_sim.store.Direction` values or ``None``);
+``'ranked_prev'`` uses the first, ``'ranked_prev2'`` both, the others neither
+(:attr:`ObservationMode.moves` says how many past moves a mode sees).
 
 All builders validate their input and raise ``ValueError`` with the reason.
 """
@@ -250,20 +257,39 @@ def ranked_observation(store: Store, robot_cell: Cell, target_slots: Sequence[in
     return out
 
 
+def _one_hot_move(move: int | None, name: str) -> np.ndarray:
+    out = np.zeros(4, dtype=np.float32)
+    if move is not None:
+        k = int(move)
+        if not 0 <= k < 4:
+            raise ValueError(f'{name} must be a move direction 0..3 or None, got {move!r}')
+        out[k] = 1.0
+    return out
+
+
 def ranked_prev_observation(store: Store, robot_cell: Cell, target_slots: Sequence[int],
                             picked: Sequence[bool], max_items: int,
                             return_to_depot: bool = False,
-                            last_move: int | None = None) -> np.ndarray:
+                            last_move: int | None = None,
+                            move_before: int | None = None) -> np.ndarray:
     """Return the ranked observation plus the previous move, one-hot (module docstring)."""
     base = ranked_observation(store, robot_cell, target_slots, picked, max_items,
                               return_to_depot=return_to_depot)
-    prev = np.zeros(4, dtype=np.float32)
-    if last_move is not None:
-        k = int(last_move)
-        if not 0 <= k < 4:
-            raise ValueError(f'last_move must be a move direction 0..3 or None, got {last_move!r}')
-        prev[k] = 1.0
-    return np.concatenate([base, prev])
+    return np.concatenate([base, _one_hot_move(last_move, 'last_move')])
+
+
+def ranked_prev2_observation(store: Store, robot_cell: Cell, target_slots: Sequence[int],
+                             picked: Sequence[bool], max_items: int,
+                             return_to_depot: bool = False,
+                             last_move: int | None = None,
+                             move_before: int | None = None) -> np.ndarray:
+    """Return ``'ranked_prev'`` plus the move before the previous one, one-hot (see above)."""
+    if move_before is not None and last_move is None:
+        raise ValueError('move_before needs last_move: the earlier move cannot be known '
+                         'without the later one')
+    base = ranked_prev_observation(store, robot_cell, target_slots, picked, max_items,
+                                   return_to_depot=return_to_depot, last_move=last_move)
+    return np.concatenate([base, _one_hot_move(move_before, 'move_before')])
 
 
 @dataclass(frozen=True)
@@ -272,16 +298,19 @@ class ObservationMode:
 
     Attributes:
         build: the builder ``(store, robot_cell, target_slots, picked, max_items,
-            return_to_depot=False, last_move=None) -> float32 array``.
+            return_to_depot=False, last_move=None[, move_before=None]) -> float32 array``.
         size: vector length for a given ``max_items``.
         low: lower bound of every entry.
         high: upper bound of every entry.
+        moves: how many past moves the mode sees (0, 1 = ``last_move``, 2 = also
+            ``move_before``).
     """
 
     build: Callable[..., np.ndarray]
     size: Callable[[int], int]
     low: float
     high: float
+    moves: int = 0
 
 
 OBSERVATIONS: dict[str, ObservationMode] = {
@@ -289,7 +318,9 @@ OBSERVATIONS: dict[str, ObservationMode] = {
     'distance': ObservationMode(distance_observation, _distance_size, 0.0, 1.0),
     'ranked': ObservationMode(ranked_observation, _ranked_size, -1.0, 1.0),
     'ranked_prev': ObservationMode(ranked_prev_observation, lambda m: _ranked_size(m) + 4,
-                                   -1.0, 1.0),
+                                   -1.0, 1.0, moves=1),
+    'ranked_prev2': ObservationMode(ranked_prev2_observation, lambda m: _ranked_size(m) + 8,
+                                    -1.0, 1.0, moves=2),
 }
 """Observation mode name → :class:`ObservationMode`."""
 
@@ -318,8 +349,24 @@ def observation_space(mode: str, max_items: int) -> 'Box':
 
 def build_observation(mode: str, store: Store, robot_cell: Cell, target_slots: Sequence[int],
                       picked: Sequence[bool], max_items: int,
-                      return_to_depot: bool = False, last_move: int | None = None) -> np.ndarray:
-    """Return the observation of ``mode`` (dispatch over :data:`OBSERVATIONS`)."""
-    return _mode(mode).build(store, robot_cell, target_slots, picked, max_items,
-                             return_to_depot=return_to_depot, last_move=last_move)
+                      return_to_depot: bool = False, last_move: int | None = None,
+                      move_before: int | None = None) -> np.ndarray:
+    """Return the observation of ``mode`` (dispatch over :data:`OBSERVATIONS`).
+
+    ``move_before`` (the move before ``last_move``) reaches only a mode that sees two
+    past moves (``'ranked_prev2'``); every other mode ignores it, as it ignores
+    ``last_move`` unless it sees one.
+    """
+    spec = _mode(mode)
+    if spec.moves >= 2:
+        return spec.build(store, robot_cell, target_slots, picked, max_items,
+                          return_to_depot=return_to_depot, last_move=last_move,
+                          move_before=move_before)
+    return spec.build(store, robot_cell, target_slots, picked, max_items,
+                      return_to_depot=return_to_depot, last_move=last_move)
+
+
+def observation_moves(mode: str) -> int:
+    """Return how many past moves ``mode`` sees (0, 1 or 2)."""
+    return _mode(mode).moves
 
