@@ -240,7 +240,10 @@ class FleetSimNode(LifecycleNode):
         self.get_logger().info(f'fleet of {self.n} on layout {layout_hash[:12]} from {source}: '
                                f'{len(layout.sku_slots)} SKUs in {len(layout.assignment)} '
                                f'slots, {len(layout.store.stations)} station cells, planner '
-                               f'{getattr(self.planner, "name", None)}')
+                               f'{getattr(self.planner, "name", None)}'
+                               + (f' (shield {self.planner.shield})'
+                                  if isinstance(getattr(self.planner, 'shield', None), str)
+                                  else ''))
         if self.active:
             self.publish_layout_views()
 
