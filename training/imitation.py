@@ -43,10 +43,8 @@ Run: ``python -m training.imitation --config training/configs/dagger_picker.yaml
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
-import sys
 import time
 from typing import Any, Mapping, Sequence
 
@@ -63,6 +61,7 @@ from darkstore_sim.store import Cell, MOVE_DIRECTIONS, Store  # noqa: E402
 from training.train import (  # noqa: E402
     _vec_env,
     build_model,
+    config_cli,
     load_config,
     make_env,
     read_config,
@@ -363,25 +362,9 @@ def imitate(config: str | Path | Mapping[str, Any], run_dir: str | Path | None =
 
 def imitation_main(argv: Sequence[str] | None = None) -> int:
     """``python -m training.imitation --config FILE [--out DIR] [--timesteps N] [--seed S]``."""
-    parser = argparse.ArgumentParser(prog='python -m training.imitation',
-                                     description=__doc__.splitlines()[0])
-    parser.add_argument('--config', required=True, help='YAML config with an imitation mapping')
-    parser.add_argument('--out', help='run directory (default runs/<name>_<seed>_<time>/)')
-    parser.add_argument('--timesteps', type=int, help='override n_timesteps (env steps)')
-    parser.add_argument('--seed', type=int, help='override seed')
-    args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
-    overrides: dict[str, Any] = {}
-    if args.timesteps is not None:
-        overrides['n_timesteps'] = args.timesteps
-    if args.seed is not None:
-        overrides['seed'] = args.seed
-    try:
-        path = imitate(args.config, args.out, overrides=overrides)
-    except ValueError as exc:
-        sys.stderr.write(f'imitation: {exc}\n')
-        return 2
-    print(f'saved {path} (card {path.with_suffix(".json").name})')
-    return 0
+    return config_cli('python -m training.imitation', __doc__.splitlines()[0], imitate, argv,
+                      'YAML config with an imitation mapping',
+                      'override n_timesteps (env steps)')
 
 
 if __name__ == '__main__':

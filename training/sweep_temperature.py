@@ -7,7 +7,7 @@ shipped PPO configuration ``v3_200k``) is sampled at each temperature on the val
 stores and validation pick-lists, 3 and 10 items; the figures go to a JSON file and a
 table. The rule that picks the temperature: no collision on any seed (and, with
 ``--min-success S``, a mean success of at least S at 3 and at 10 items), then the lowest
-mean steps / optimal at 10 items.
+mean steps / optimal at 10 items. If no temperature passes, none is chosen (exit status 1).
 Run: ``python -m training.sweep_temperature [--stem v3_200k] [--temperatures 0.2 0.3 0.5 0.7]
 [--episodes 50] [--min-success 0.999]``.
 """
@@ -46,15 +46,25 @@ def sweep(temperatures: list[float], episodes: int, seeds: list[int], stem: str 
                                          'collisions_per_episode')}
                 out.setdefault(str(t), {}).setdefault(str(items), []).append(dict(row, seed=s))
                 print(t, items, s, row, flush=True)
-    ok = [t for t in out if all(r['collisions_per_episode'] == 0
-                                for rows in out[t].values() for r in rows)]
+    pick = choose(out, min_success)
+    return {'figures': out, 'chosen': pick, 'stem': stem, 'min_success': min_success,
+            'rule': ' '.join(__doc__.split('The rule')[1].split('.\n')[0].split())}
+
+
+def choose(figures: dict, min_success: float | None = None) -> float | None:
+    """Apply the rule to ``{T: {'3' | '10': [per-seed figures]}}``; ``None`` if no T passes.
+
+    No fallback: a temperature that collides, or misses ``min_success``, is never chosen.
+    """
+    ok = [t for t in figures if all(r['collisions_per_episode'] == 0
+                                    for rows in figures[t].values() for r in rows)]
     if min_success is not None:
         ok = [t for t in ok if all(np.mean([r['success_rate'] for r in rows]) >= min_success
-                                   for rows in out[t].values())]
-    pick = min(ok or out, key=lambda t: np.mean([r['steps_over_optimal_mean']
-                                                 for r in out[t]['10']]))
-    return {'figures': out, 'chosen': float(pick), 'stem': stem, 'min_success': min_success,
-            'rule': ' '.join(__doc__.split('The rule')[1].split('.\n')[0].split())}
+                                   for rows in figures[t].values())]
+    if not ok:
+        return None
+    return float(min(ok, key=lambda t: np.mean([r['steps_over_optimal_mean']
+                                                for r in figures[t]['10']])))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -82,9 +92,14 @@ def main(argv: list[str] | None = None) -> int:
                          f'{m["steps_over_optimal_mean"][1]:.4f}, '
                          f'{m["collisions_per_episode"][0]:.4f}')
         print(f'| {t} | {cells[0]} | {cells[1]} |')
-    print(f'chosen: {res["chosen"]}')
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(res, indent=2) + '\n')
+    if res['chosen'] is None:
+        print('chosen: none -- no temperature has 0 collisions on every seed'
+              + (f' and a mean success >= {args.min_success}' if args.min_success else '')
+              + f'; figures in {args.out}', file=sys.stderr)
+        return 1
+    print(f'chosen: {res["chosen"]}')
     return 0
 
 

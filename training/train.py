@@ -35,7 +35,7 @@ from pathlib import Path
 import platform
 import sys
 import time
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import gymnasium
 import numpy as np
@@ -445,30 +445,44 @@ def train(config: str | Path | Mapping[str, Any], run_dir: str | Path | None = N
     return model_path
 
 
-def train_main(argv: Sequence[str] | None = None) -> int:
-    """``darkstore train --config FILE [--out DIR] [--timesteps N] [--seed S]``."""
-    parser = argparse.ArgumentParser(prog='darkstore train',
-                                     description='Train the picking policy from a YAML config.')
-    parser.add_argument('--config', required=True, help='YAML config (rl-zoo style)')
+def config_cli(prog: str, description: str, run: Callable[..., Path],
+               argv: Sequence[str] | None, config_help: str, timesteps_help: str,
+               progress_flag: bool = False) -> int:
+    """Run the command line shared by ``darkstore train`` and ``training.imitation``.
+
+    ``--config FILE [--out DIR] [--timesteps N] [--seed S]`` (and ``--no-progress`` with
+    ``progress_flag``) → ``run(config, out, overrides=...)``; a ``ValueError`` (a bad config)
+    is printed after ``prog`` and exits 2, a saved checkpoint prints its path and exits 0.
+    """
+    parser = argparse.ArgumentParser(prog=prog, description=description)
+    parser.add_argument('--config', required=True, help=config_help)
     parser.add_argument('--out', help='run directory (default runs/<name>_<seed>_<time>/)')
-    parser.add_argument('--timesteps', type=int, help='override n_timesteps')
+    parser.add_argument('--timesteps', type=int, help=timesteps_help)
     parser.add_argument('--seed', type=int, help='override seed')
-    parser.add_argument('--no-progress', action='store_true', help='no progress bar')
+    if progress_flag:
+        parser.add_argument('--no-progress', action='store_true', help='no progress bar')
     args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
     overrides: dict[str, Any] = {}
     if args.timesteps is not None:
         overrides['n_timesteps'] = args.timesteps
     if args.seed is not None:
         overrides['seed'] = args.seed
-    if args.no_progress:
+    if progress_flag and args.no_progress:
         overrides['progress_bar'] = False
     try:
-        path = train(args.config, args.out, overrides=overrides)
+        path = run(args.config, args.out, overrides=overrides)
     except ValueError as exc:
-        sys.stderr.write(f'darkstore train: {exc}\n')
+        sys.stderr.write(f'{prog}: {exc}\n')
         return 2
     print(f'saved {path} (card {path.with_suffix(".json").name})')
     return 0
+
+
+def train_main(argv: Sequence[str] | None = None) -> int:
+    """``darkstore train --config FILE [--out DIR] [--timesteps N] [--seed S]``."""
+    return config_cli('darkstore train', 'Train the picking policy from a YAML config.', train,
+                      argv, 'YAML config (rl-zoo style)', 'override n_timesteps',
+                      progress_flag=True)
 
 
 if __name__ == '__main__':
