@@ -23,7 +23,9 @@ Rows:
   500k networks sampled like ``ppo_sampled``, at their own validated temperature;
 * ``dagger_prev`` / ``dagger_prev_sampled``: DAgger with the previous move reaching the move
   logits (``policy_kwargs.prev_move_logits: gated``, 1M environment steps, session 6), three
-  seeds, bare / sampled at its own validated temperature;
+  seeds, bare / sampled at its own validated temperature; ``dagger_prev_2m`` /
+  ``dagger_prev_2m_sampled``: the same at 2M steps (session 6b), seed 0 shipped as
+  ``models/dagger_picker.onnx`` (session 7);
 * ``ppo_masked``: the shipped network with the shelf and revisit masks (a named
   variant), with the share of decisions the masks changed;
 * ``paper`` (3 items; it was trained for 3), ``distance_rule`` (the one-line
@@ -84,7 +86,8 @@ FIGURES = ('success_rate', 'steps_over_optimal_mean', 'steps_over_optimal_p95',
 
 GROUPS = {'ppo': 'v3_200k', 'ppo_sampled': 'v3_200k', 'dagger': 'dagger_500k',
           'dagger_sampled': 'dagger_500k', 'dagger_200k': 'dagger_200k',
-          'dagger_prev': 'dagger_prev_1m', 'dagger_prev_sampled': 'dagger_prev_1m'}
+          'dagger_prev': 'dagger_prev_1m', 'dagger_prev_sampled': 'dagger_prev_1m',
+          'dagger_prev_2m': 'dagger_prev_2m', 'dagger_prev_2m_sampled': 'dagger_prev_2m'}
 """Row → file stem of its seed models in ``bench/models`` (``<stem>_s<seed>.onnx``):
 ``ppo`` is the shipped configuration (v3 of ``training/EXPERIMENTS.md``, trained for the
 paper's 200k steps), run bare; ``ppo_sampled`` the same three networks sampled at the
@@ -95,24 +98,34 @@ temperature chosen on validation (:data:`darkstore_picker.policy.SAMPLING_TEMPER
 same networks sampled at their own temperature (:data:`GROUP_TEMPERATURE`), and
 ``dagger_200k`` the same at the paper's 200k-step budget, run bare; ``dagger_prev`` the DAgger
 network whose move logits also see the previous move (``prev_move_logits``, session 6 of
-``training/EXPERIMENTS.md``), run bare, and ``dagger_prev_sampled`` the same networks sampled
-at their own temperature. The v2 models in ``bench/models``
-are not benchmarked on test: they were trained before the station cells changed the store
-hashes, so their training stores are not the current training set."""
+``training/EXPERIMENTS.md``; 1M steps), run bare, and ``dagger_prev_sampled`` the same networks
+sampled at their own temperature; ``dagger_prev_2m`` / ``dagger_prev_2m_sampled`` the same
+configuration trained for 2M steps (session 6b; shipped since session 7), bare / sampled. The
+v2 models in ``bench/models`` are not benchmarked on test: they were trained before the station
+cells changed the store hashes, so their training stores are not the current training set."""
 
 GROUP_POLICY = {'dagger': 'ppo', 'dagger_sampled': 'ppo_sampled', 'dagger_200k': 'ppo',
-                'dagger_prev': 'ppo', 'dagger_prev_sampled': 'ppo_sampled'}
+                'dagger_prev': 'ppo', 'dagger_prev_sampled': 'ppo_sampled',
+                'dagger_prev_2m': 'ppo', 'dagger_prev_2m_sampled': 'ppo_sampled'}
 """Row → the policy of :func:`darkstore_picker.policy.make_policy` that runs its models
 (default: the row's own name): a DAgger network runs as ``ppo``, the bare network alone."""
 
-GROUP_TEMPERATURE = {'ppo_sampled': SAMPLING_TEMPERATURE, 'dagger_sampled': 0.35,
-                     'dagger_prev_sampled': DAGGER_SAMPLING_TEMPERATURE}
+SESSION5_DAGGER_TEMPERATURE = 0.35
+"""Sampling temperature of the session-5 DAgger networks (``dagger_500k``), chosen for them on
+validation (training/EXPERIMENTS.md, session 6); they are benchmarked, no longer shipped."""
+
+GROUP_TEMPERATURE = {'ppo_sampled': SAMPLING_TEMPERATURE,
+                     'dagger_sampled': SESSION5_DAGGER_TEMPERATURE,
+                     'dagger_prev_sampled': DAGGER_SAMPLING_TEMPERATURE,
+                     'dagger_prev_2m_sampled': DAGGER_SAMPLING_TEMPERATURE}
 """Sampled row → its temperature, each chosen for that configuration on validation over its
 three seeds (``python -m training.sweep_temperature --stem STEM --min-success 0.999``;
 training/EXPERIMENTS.md: session 4 for ``ppo_sampled``, session 6 for the DAgger rows):
-0.35 for the session-5 DAgger networks (``dagger_500k``, no longer shipped); the shipped
-DAgger network (``dagger_prev_1m`` seed 0 = ``models/dagger_picker.onnx``) samples at
-:data:`darkstore_picker.policy.DAGGER_SAMPLING_TEMPERATURE`, as ``policy:=dagger_sampled``."""
+:data:`SESSION5_DAGGER_TEMPERATURE` for the session-5 DAgger networks (``dagger_500k``, no
+longer shipped); the ``gated`` networks at 1M and at 2M steps chose the same value,
+:data:`darkstore_picker.policy.DAGGER_SAMPLING_TEMPERATURE`, at which the shipped one
+(``dagger_prev_2m`` seed 0 = ``models/dagger_picker.onnx``) samples as
+``policy:=dagger_sampled``."""
 
 
 def seed_models(stem: str) -> dict[int, Path]:

@@ -303,11 +303,49 @@ PICKER_ROWS = (('ppo', 'ppo (bare; shipped config, 200k steps = paper budget)'),
                                '1M steps)'),
                ('dagger_prev_sampled', 'DAgger, previous move in the move logits, sampled at '
                                        'T = {T} (bare network; 1M steps)'),
+               ('dagger_prev_2m', 'DAgger, previous move in the move logits (bare network; '
+                                  '2M steps; served as `policy:=dagger`)'),
+               ('dagger_prev_2m_sampled', 'DAgger, previous move in the move logits, sampled '
+                                          'at T = {T} (bare network; 2M steps; served as '
+                                          '`policy:=dagger_sampled`)'),
                ('ppo_v2_500k', 'ppo v2 (bare; no previous move, 500k steps)'),
                ('ppo_masked', 'ppo_masked (variant: shelf + revisit masks)'),
                ('paper', 'paper'), ('distance_rule', 'distance rule (no learning)'),
                ('nearest', 'nearest'), ('optimal', 'optimal'), ('sshape', 'sshape'),
                ('largest_gap', 'largest_gap'), ('return', 'return'))
+
+
+PICKER_AIMS = {'test_3': (0.999, 1.02), 'test_10': (0.999, 1.04)}
+"""Issue 11's aims for a bare learned policy on the test split: (success, steps / optimal)."""
+
+
+def picker_aims(d: dict) -> list[str]:
+    """Return one line per learned row (seed means): which of the test aims it meets."""
+    lines = []
+    for key, _ in PICKER_ROWS:
+        figures = [d['conditions'].get(c, {}).get(key) for c in PICKER_AIMS]
+        if not all(f and 'seeds' in f for f in figures):
+            continue
+        missed = []
+        for (cond, (floor, ratio)), f in zip(PICKER_AIMS.items(), figures):
+            items = cond.split('_')[1]
+            if f['success_rate']['mean'] < floor:
+                missed.append(f'success {100 * f["success_rate"]["mean"]:.2f} % at {items}')
+            if f['steps_over_optimal_mean']['mean'] > ratio:
+                missed.append(f'{f["steps_over_optimal_mean"]["mean"]:.4f}× at {items}')
+            if f['collisions_per_episode']['mean'] > 0:
+                missed.append(f'collisions at {items}')
+        nearest = d['conditions'].get('test_10', {}).get('nearest')
+        if nearest and (figures[1]['steps_over_optimal_mean']['mean']
+                        >= nearest['steps_over_optimal_mean']):
+            missed.append('not shorter than nearest at 10')
+        lines.append(f'`{key}`: ' + ('every aim met' if not missed
+                                     else 'missed: ' + ', '.join(missed)))
+    if not lines:
+        return []
+    return ['', 'Aims for a bare learned policy on test (issue 11; seed means): ≥ 99.9 % '
+                'success and 0 collisions at 3 and at 10 items, ≤ 1.02× optimal at 3 and '
+                '≤ 1.04× at 10, shorter than nearest at 10. ' + '; '.join(lines) + '.']
 
 
 def picker(d: dict) -> list[str]:
@@ -356,6 +394,7 @@ def picker(d: dict) -> list[str]:
                        f'{r["steps_over_optimal_mean"]:.4f} | {r["steps_over_optimal_p95"]:.3f} '
                        f'| {r["collisions_per_episode"]:.2f} | '
                        f'{r["decision_latency_ms_median"]:.3f} | {masks} |')
+    out += picker_aims(d)
     rt = d.get('runtime', {})
     if rt:
         out += ['', '| shipped policy runtime | decision ms (median) | p99 | '

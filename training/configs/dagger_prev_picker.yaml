@@ -1,5 +1,6 @@
-# DAgger from the exact router with the previous move in the move logits (session 6 of
-# training/EXPERIMENTS.md, chosen on validation): dagger_picker.yaml + prev_move_logits: gated, 1M steps.
+# DAgger from the exact router with the previous move in the move logits (sessions 6, 6b and 7 of
+# training/EXPERIMENTS.md, chosen on validation): dagger_picker.yaml + prev_move_logits: gated,
+# 2M steps (the shipped models/dagger_picker.onnx is seed 0; session 6 shipped the same at 1M).
 # DAgger from the exact router (training/imitation.py): the shipped PPO config's network,
 # observation, stores and pick-lists, trained by imitation of the exact router's optimal
 # first moves instead of PPO. At run time the policy is the network alone.
@@ -7,7 +8,7 @@ darkstore/DarkStore-v0:
   algo: ppo                     # the zip is an SB3 PPO model (its actor is what imitation trains)
   name: dagger_picker           # run folder / checkpoint stem
   seed: 0                       # env i reset with seed + i; the DAgger draws from seed too
-  n_timesteps: !!float 1e6      # environment steps of all rollouts (split over the iterations)
+  n_timesteps: !!float 2e6      # environment steps of all rollouts (split over the iterations)
   n_envs: 16                    # envs stepped together (one batched forward pass per step)
   policy: PointerPolicy         # item-pointer actor (training/pointer.py) + MLP critic (unused)
   policy_kwargs:

@@ -8,8 +8,8 @@ the digests live in the package, not in a file beside the model.
 """
 
 SHA256: dict[str, str] = {
-    'dagger_picker.json': '0ee8445e1bcfea42828284edebac65a8894521228e2b7905c65f29cefe8c8156',
-    'dagger_picker.onnx': '068ab2b392112f6039376f2ae82e5284b90ad0f35590db1bd046a391c4ec7100',
+    'dagger_picker.json': '316a1ca5fe5105f84df02d80b1a46ceef819c5bfad51316868e414393adcce5c',
+    'dagger_picker.onnx': '280757b7f6dde0a9c1fc115ffde24cce94f37f8f262e1a1c9ba06058a5240370',
     'mappo_fleet.json': 'e76461ab207240a537b5d3a54f2543d3fe3b969d2bb0dae3acabece7ac135c90',
     'mappo_fleet.onnx': '1f8ed145da3cd3eb0e6264bf795aa58767dd2e66d63a3138c0c56ed4cd4c21ef',
     'mappo_fleet.zip': '603ac95e13655911fea0feac588b3057fdf3e323e58aa501cf0cb8af66b31262',
