@@ -1,6 +1,6 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""DAgger from the prioritized planner: the teacher's labels, the BC loss, the config."""
+"""DAgger from a fleet planner (prioritized, pibt): the labels, the BC loss, the config."""
 
 import copy
 import json
@@ -10,7 +10,7 @@ import pytest
 
 from darkstore_sim.fleet import WAIT
 from darkstore_sim.fleet_env import FleetParallelEnv
-from darkstore_sim.fleet_planners import PrioritizedPlanner
+from darkstore_sim.fleet_planners import PIBTPlanner, PrioritizedPlanner
 from darkstore_sim.store import Store
 from training.fleet_imitation import (
     agreement,
@@ -18,7 +18,9 @@ from training.fleet_imitation import (
     collect,
     load_dagger_config,
     make_model,
+    make_teacher,
     masked_cross_entropy,
+    PIBTTeacher,
     PrioritizedTeacher,
     sample_masked,
     train,
@@ -104,6 +106,62 @@ def test_after_a_deviation_the_label_is_a_replan_from_the_current_state():
     assert stale_differs >= 1       # the check can tell a stale plan from a replan
 
 
+def test_pibt_teacher_labels_are_pibts_own_decisions_not_prioritized():
+    # beta = 1: the PIBT teacher drives; an independent PIBTPlanner with the episode's seed
+    # on an identical env, stepped with its own actions, must choose exactly the labels.
+    env, ref = _env(6, 120), _env(6, 120)
+    data = collect(env, PIBTTeacher(), None, 1.0, np.random.default_rng(0), seed=5)
+    ref.reset(seed=5)
+    planner = PIBTPlanner(seed=5)
+    planner.reset(ref.twin)
+    want = []
+    while ref.agents:
+        act = planner.plan(ref.twin)
+        want.append(act[~ref.twin.frozen()])
+        ref.step(dict(zip(ref.possible_agents, act.tolist())))
+    want = np.concatenate(want)
+    assert len(want) == len(data['labels']) > 300
+    np.testing.assert_array_equal(data['labels'], want)
+    assert data['teacher_share'] == 1.0 and data['illegal_labels'] == 0
+    assert data['unplanned'] == 0 and data['lists'] > 0
+    # the prioritized teacher on the same episode labels differently: the check can fail
+    prio = collect(_env(6, 120), PrioritizedTeacher(), None, 1.0, np.random.default_rng(0), seed=5)
+    assert len(prio['labels']) != len(want) or (prio['labels'] != want).any()
+
+
+def test_pibt_teacher_labels_the_current_state_after_deviations_and_resets():
+    # Robots deviate from the labels; the teacher is asked twice in some ticks. Its labels
+    # and goal ages must be those of a PIBTPlanner that sees each tick once; after a reset
+    # on a new twin, those of a fresh planner (no ages carried over from the last twin).
+    teacher = PIBTTeacher()
+    rng = np.random.default_rng(4)
+    for episode, seed in enumerate((1, 2)):
+        env = _env(6, 10**6, seed=3 + episode)
+        env.reset(seed=seed)
+        teacher.reset(env.twin, seed=11)
+        ref = PIBTPlanner(seed=11)
+        ref.reset(env.twin)
+        differ = 0
+        for t in range(150):
+            want = ref.plan(env.twin)
+            got = teacher.label(env.twin)
+            if t % 3 == 0:
+                np.testing.assert_array_equal(teacher.label(env.twin), got)
+            np.testing.assert_array_equal(got, want)
+            np.testing.assert_array_equal(teacher.planner.prio, ref.prio)
+            act = got.copy()
+            if t % 5 == 4:      # deviate: three robots take another legal action
+                masks = env.action_masks().astype(bool)
+                for i in rng.choice(env.n, size=3, replace=False):
+                    other = [a for a in np.flatnonzero(masks[i]) if a != got[i]]
+                    if other:
+                        act[i] = rng.choice(other)
+                        differ += 1
+            env.step(dict(zip(env.possible_agents, act.tolist())))
+        assert differ > 20
+    assert teacher.planner.prio.max() > 5       # goal ages did grow: the check has teeth
+
+
 def test_bc_loss_drops_and_the_actor_agrees_with_the_teacher_on_held_out_states():
     import torch
 
@@ -156,8 +214,12 @@ def test_the_config_refuses_unknown_and_bad_keys():
         load_dagger_config({ENV_NAME: {'dagger': {'iteratons': 3}}})
     with pytest.raises(ValueError, match='unknown config keys'):
         load_dagger_config({ENV_NAME: {'n_timestep': 3}})
-    with pytest.raises(ValueError, match='teacher'):
-        load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'pibt'}}})
+    assert load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'pibt'}}})[1]['teacher'] == 'pibt'
+    with pytest.raises(ValueError, match='teacher must be one of prioritized, pibt'):
+        load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'astar'}}})
+    with pytest.raises(ValueError, match='prioritized, pibt'):
+        make_teacher('independent')
+    assert isinstance(make_teacher('pibt'), PIBTTeacher)
     with pytest.raises(ValueError, match='beta'):
         load_dagger_config({ENV_NAME: {'dagger': {'beta0': 1.5}}})
     with pytest.raises(ValueError, match='nothing to train'):
@@ -196,6 +258,10 @@ def test_a_run_folder_serves_the_fleet_planner_and_the_export(tmp_path):
     assert pol.plan(twin).shape == (3,)
     onnx = ship_fleet(run, 'tiny_fleet', models=tmp_path / 'models')
     assert onnx.is_file()
+    cfg, dcfg = load_dagger_config({ENV_NAME: {**cfg, 'name': 'tiny_pibt', 'n_timesteps': 0,
+                                               'dagger': {**dcfg, 'teacher': 'pibt'}}})
+    card = json.loads((train(cfg, dcfg, 0, tmp_path) / 'model.json').read_text())
+    assert card['method'] == 'DAgger from pibt' and card['teacher'] == 'pibt (training only)'
 
 
 def test_dropping_unplanned_robots_removes_exactly_the_teachers_give_ups():

@@ -1,15 +1,18 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""DAgger from the prioritized planner, then (optionally) PPO: the fleet policy by imitation.
+"""DAgger from a fleet planner, then (optionally) PPO: the fleet policy by imitation.
 
 The learned fleet policy is the same network as :mod:`training.fleet_train`'s (SB3
 MaskablePPO ``MlpPolicy``, shared by every robot, acting on the robot's own
 168-number observation; same ``model.zip`` + ``model.json`` run folder, same ONNX
-export). Only the training differs: the prioritized planner
-(:class:`darkstore_sim.fleet_planners.PrioritizedPlanner`, cooperative A* over a
-space-time reservation table of the *whole* fleet) is a **teacher at training time
-only**. It sees the whole store; the robot never does, at run time the policy acts on
-its own observation alone, as before.
+export). Only the training differs: a planner is a **teacher at training time only**
+(``dagger: teacher:``, :data:`TEACHERS`): ``prioritized`` (the default,
+:class:`darkstore_sim.fleet_planners.PrioritizedPlanner`, cooperative A* over a
+space-time reservation table of the *whole* fleet; :class:`PrioritizedTeacher`) or
+``pibt`` (:class:`darkstore_sim.fleet_planners.PIBTPlanner`, one reactive step per
+tick from the robots' cells, goals and goal ages; :class:`PIBTTeacher`). The teacher
+sees the whole store; the robot never does, at run time the policy acts on its own
+observation alone, as before.
 
 Stage 1, DAgger (Ross, Gordon & Bagnell 2011). Iteration ``i`` rolls out the fleet env
 (13 × 13, one env per entry of ``fleets``, fresh training pick-lists of the
@@ -17,7 +20,8 @@ Stage 1, DAgger (Ross, Gordon & Bagnell 2011). Iteration ``i`` rolls out the fle
 β-mixture: each free robot, each tick, takes the teacher's action with probability
 ``β_i = beta0 · beta_decay^i`` and otherwise the learner's (sampled through the action
 mask at T = 1, as the planner ``mappo`` runs it). Every free robot's observation is
-labelled with the teacher's action **for the current state** (:class:`PrioritizedTeacher`),
+labelled with the teacher's action **for the current state** (:class:`PrioritizedTeacher`,
+:class:`PIBTTeacher`),
 the dataset is aggregated over iterations and the actor (``policy_net`` +
 ``action_net``) is trained on it by masked cross-entropy (:func:`masked_cross_entropy`).
 
@@ -64,7 +68,7 @@ from training.fleet_train import (  # noqa: E402
 )
 
 DAGGER_DEFAULTS: dict[str, Any] = {
-    'teacher': 'prioritized',     # the only teacher: the best planner of the benchmark
+    'teacher': 'prioritized',     # TEACHERS: the best planner of the benchmark by default
     'iterations': 8,              # DAgger iterations (0: PPO alone from scratch, the control)
     'beta0': 1.0,                 # teacher share of the actions in iteration 0
     'beta_decay': 0.5,            # beta_i = beta0 * beta_decay ** i
@@ -93,8 +97,9 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
     unknown = sorted(set(dcfg) - set(DAGGER_DEFAULTS))
     if unknown:
         raise ValueError(f'unknown dagger keys {unknown}')
-    if dcfg['teacher'] != 'prioritized':
-        raise ValueError(f"teacher must be 'prioritized', got {dcfg['teacher']!r}")
+    if dcfg['teacher'] not in TEACHERS:
+        raise ValueError(f"teacher must be one of {', '.join(TEACHERS)}, "
+                         f"got {dcfg['teacher']!r}")
     if not 0 <= float(dcfg['beta0']) <= 1 or not 0 <= float(dcfg['beta_decay']) <= 1:
         raise ValueError('beta0 and beta_decay must be in [0, 1]')
     if int(dcfg['iterations']) < 0:
@@ -136,8 +141,12 @@ class PrioritizedTeacher:
     def __init__(self, **planner_kwargs: Any) -> None:
         self.planner = PrioritizedPlanner(**planner_kwargs)
 
-    def reset(self, twin: FleetTwin) -> None:
-        """Forget every plan: a new twin (episode)."""
+    def reset(self, twin: FleetTwin, seed: int | None = None) -> None:
+        """Forget every plan: a new twin (episode).
+
+        ``seed`` is ignored: the planner's restarts keep the seed it was built with, as
+        before the PIBT teacher existed.
+        """
         self.planner.reset(twin)
 
     def label(self, twin: FleetTwin) -> np.ndarray:
@@ -154,6 +163,63 @@ class PrioritizedTeacher:
         has_task = np.array([t is not None for t in twin.tasks])
         size = np.array([len(p) for p in self.planner.plans])
         return ~has_task | (size > 1)
+
+
+class PIBTTeacher:
+    """PIBT as a labeller: its one-step decision for the twin's *current* state.
+
+    :class:`PIBTPlanner` keeps no plan, only per-twin priorities (a goal's age since it
+    was set, reset when the goal changes or is reached, random tie-breakers drawn at
+    :meth:`reset`); each :meth:`PIBTPlanner.plan` ages them by one tick and decides every
+    robot's next cell from the cells, goals and dwells as they stand, so a learner's
+    deviation never makes a label stale. Two things keep the label the planner's for
+    the current state: :meth:`reset` builds a fresh planner per twin (no priorities
+    carried over from the last episode), and a second :meth:`label` call in the same
+    tick returns the first answer instead of aging the priorities twice. Call it once
+    per tick, before the tick, as the benchmark does.
+
+    Args:
+        seed: the planner's tie-breaker seed when :meth:`reset` gets none.
+    """
+
+    name = 'pibt'
+
+    def __init__(self, seed: int = 0) -> None:
+        self.seed = int(seed)
+        self.planner: PIBTPlanner | None = None
+        self._at: tuple[int, int] | None = None
+        self._last = np.empty(0, dtype=np.int64)
+
+    def reset(self, twin: FleetTwin, seed: int | None = None) -> None:
+        """Start a fresh planner on a new twin (episode); ``seed`` its tie-breakers."""
+        self.planner = PIBTPlanner(seed=self.seed if seed is None else int(seed))
+        self.planner.reset(twin)
+        self._at = None
+
+    def label(self, twin: FleetTwin) -> np.ndarray:
+        """Return PIBT's Direction per robot for the twin as it stands now."""
+        if self.planner is None:
+            raise ValueError('PIBTTeacher.label() before reset()')
+        at = (id(twin), int(twin.tick_count))
+        if at != self._at:
+            self._last = np.asarray(self.planner.plan(twin), dtype=np.int64)
+            self._at = at
+        return self._last.copy()
+
+    def planned(self, twin: FleetTwin) -> np.ndarray:
+        """Every robot: PIBT always decides (a robot it cannot move stays, by its rule)."""
+        return np.ones(twin.n, dtype=bool)
+
+
+TEACHERS: dict[str, Any] = {'prioritized': PrioritizedTeacher, 'pibt': PIBTTeacher}
+"""DAgger teachers by ``dagger: teacher:`` name (``'prioritized'`` by default)."""
+
+
+def make_teacher(name: str) -> PrioritizedTeacher | PIBTTeacher:
+    """Return the teacher called ``name``; ``ValueError`` naming the choices otherwise."""
+    if name not in TEACHERS:
+        raise ValueError(f"teacher must be one of {', '.join(TEACHERS)}, got {name!r}")
+    return TEACHERS[name]()
 
 
 def actor_logits(policy: Any, obs: Any) -> Any:
@@ -183,7 +249,8 @@ def sample_masked(logits: np.ndarray, masks: np.ndarray, rng: np.random.Generato
     return np.argmax(np.where(masks, logits + noise, -np.inf), axis=1).astype(np.int64)
 
 
-def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher, policy: Any, beta: float,
+def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, policy: Any,
+            beta: float,
             rng: np.random.Generator, seed: int, drop_unplanned: bool = False,
             shield: str = 'mask') -> dict[str, Any]:
     """Roll out one episode with the β-mixture; return the labelled free-robot samples.
@@ -194,14 +261,15 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher, policy: Any, bet
     often the learner's own draw agreed with the label (``learner_agree``, over the
     free robots) and labels outside the mask (``illegal_labels``: should be 0; dropped).
     ``drop_unplanned``: also leave out the robots the teacher holds no plan for
-    (:meth:`PrioritizedTeacher.planned`; counted in ``unplanned``). ``shield``
+    (:meth:`PrioritizedTeacher.planned`; counted in ``unplanned``; PIBT never gives
+    up). ``shield``
     ``'pibt'``: the mixture's actions reach the twin through the PIBT shield, as in
     stage 2 and at run time (the labels stay the teacher's).
     """
     import torch
 
     obs_d, infos = env.reset(seed=seed)
-    teacher.reset(env.twin)
+    teacher.reset(env.twin, seed=seed)
     guard = None
     if shield == 'pibt':
         guard = PIBTPlanner(seed=seed)
@@ -316,7 +384,7 @@ def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: in
     optimizer = torch.optim.Adam(actor_parameters(policy), lr=float(dcfg['bc_lr']))
     data: dict[str, list[np.ndarray]] = {'obs': [], 'masks': [], 'labels': []}
     rows = []
-    teacher = PrioritizedTeacher()
+    teacher = make_teacher(str(dcfg['teacher']))
     for it, beta in enumerate(beta_schedule(dcfg)):
         t0 = time.perf_counter()
         eps = []
@@ -400,10 +468,10 @@ def train(cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int, out_root: 
     wall = time.perf_counter() - t0
     model.save(str(run / 'model.zip'))
     if int(dcfg['iterations']):
-        method = 'DAgger from prioritized' + (', then PPO' if stage2 else '')
+        method = f"DAgger from {dcfg['teacher']}" + (', then PPO' if stage2 else '')
     else:
         method = 'PPO alone (no DAgger: the control)'
-    card = {'seed': seed, 'method': method, 'teacher': 'prioritized (training only)',
+    card = {'seed': seed, 'method': method, 'teacher': f"{dcfg['teacher']} (training only)",
             'timesteps': int(model.num_timesteps), 'train_wall_s': wall, 'dagger_wall_s': bc_wall,
             'dagger_samples': stage1['samples'],
             'dagger_iterations': stage1['iterations'], 'finetune': stage2,
