@@ -187,3 +187,141 @@ def test_line_of_sight_with_humans_on_the_floor():
         acts = {a: Direction.WAIT for a in env.agents}
         obs, *_ = env.step(acts)
         ref, *_ = plain.step(acts)
+
+
+# Observations of seeded random-move episodes as they were before the intent channel
+# existed (sha256 over every observation and mask; computed at the commit before it).
+GOLDEN = {(): 'bb30de1c96501485a1ac00437fe8f8189194b1f3eb5e3cbfaf96b17ee681b0e7',
+          (('sight', 12),): 'c685cd0a216cfc94b47afc04175413b09eb714e8945b80bac989a2cae0220fad',
+          (('humans', 2), ('window', 3)):
+          'b0951033d2273a6ac3d4b5a9fc24f3c45b647f35b5f6ce24aa5a3947bedbd1d4'}
+
+
+def _digest(**kw):
+    import hashlib
+
+    env = FleetParallelEnv(n_robots=6, max_ticks=80, **kw)
+    h = hashlib.sha256()
+    obs, infos = env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    while True:
+        for a in env.possible_agents:
+            h.update(obs[a].tobytes())
+            h.update(infos[a]['action_mask'].tobytes())
+        if not env.agents:
+            break
+        acts = {a: int(rng.choice(np.flatnonzero(infos[a]['action_mask']))) for a in env.agents}
+        obs, _, _, _, infos = env.step(acts)
+    return h.hexdigest()
+
+
+@pytest.mark.parametrize('kw', list(GOLDEN))
+def test_intent_zero_leaves_the_observation_byte_identical(kw):
+    assert _digest(**dict(kw)) == GOLDEN[kw]
+    assert _digest(intent=0, **dict(kw)) == GOLDEN[kw]
+
+
+def test_intent_observation_size():
+    from darkstore_sim.fleet_env import fleet_observation_size
+
+    assert fleet_observation_size(2) == fleet_observation_size(2, 0, 0) == 168
+    assert fleet_observation_size(2, 0, 6) == 168 + 25
+    assert fleet_observation_size(2, 0, 1) == 168 + 25        # one channel whatever K
+    assert fleet_observation_size(3, 12, 6) == 18 + 7 * 49 + 12
+    assert FleetParallelEnv(intent=6).observation_space('robot_0').shape == (193,)
+    with pytest.raises(ValueError, match='intent'):
+        fleet_observation_size(2, 0, -1)
+    with pytest.raises(ValueError, match='intent'):
+        FleetParallelEnv(intent=-1)
+
+
+def test_intent_channel_follows_the_other_robots_shortest_paths_for_k_steps():
+    """Robot 0 walks down aisle column 3 from (2, 3) to (9, 3); the others watch."""
+    from darkstore_sim.fleet import FleetTwin
+    from darkstore_sim.fleet_env import CHANNELS, N_SCALARS
+
+    store = Store.standard()
+    twin = FleetTwin(store, 4, starts=[(2, 3), (4, 3), (6, 3), (11, 3)], pick_ticks=3)
+    face = {f: s.index for s in store.slots for f in s.faces if len(s.faces) == 1}
+    twin.assign(0, ['a'], [face[(9, 3)]])   # 7 steps down the aisle
+    twin.assign(2, ['b'], [face[(6, 3)]])   # stands at its goal: no path
+    twin.assign(3, ['c'], [face[(10, 3)]])  # one step up, then its path ends
+    # robot 1 has no goal: no path
+    env = FleetParallelEnv(store=store, n_robots=4, intent=6)
+    plain = FleetParallelEnv(store=store, n_robots=4)
+    obs, _ = env.observe_twin(twin)
+    k = env._k
+    c0 = N_SCALARS + len(CHANNELS) * k
+    np.testing.assert_array_equal(obs[:, :c0], plain.observe_twin(twin)[0])  # the rest as before
+    chan = obs[:, c0:c0 + k].reshape(4, 5, 5)          # window rows/cols -2..2 around each robot
+
+    def expect(centre, cells):
+        out = np.zeros((5, 5), dtype=np.float32)
+        for (r, c), v in cells.items():
+            if abs(r - centre[0]) <= 2 and abs(c - centre[1]) <= 2:
+                out[r - centre[0] + 2, c - centre[1] + 2] = v
+        return out
+
+    path0 = {(2 + t, 3): 1 - (t - 1) / 6 for t in range(1, 7)}   # (3,3) 1 ... (8,3) 1/6
+    path3 = {(10, 3): 1.0}
+    np.testing.assert_allclose(chan[0], 0)                       # its own path is left out
+    np.testing.assert_allclose(chan[1], expect((4, 3), path0))   # (3,3) 1, (4,3) 5/6, ...
+    np.testing.assert_allclose(chan[2], expect((6, 3), {**path0, **path3}))
+    assert chan[2, 4, 2] == pytest.approx(1 / 6)                 # (8, 3): the 6th step
+    # robot 3 sees its own path nowhere, and robot 0's 7th step (9, 3) is beyond K = 6
+    np.testing.assert_allclose(chan[3], expect((11, 3), path0))
+    assert chan[3, 0, 2] == 0
+    far = FleetParallelEnv(store=store, n_robots=4, intent=8).observe_twin(twin)[0]
+    assert far[3, c0 + 2] == pytest.approx(1 - 6 / 8)            # K = 8 reaches (9, 3)
+    # robot 0 takes a step, robot 2 picks (3 ticks) at its goal: a dwelling robot adds nothing
+    twin.tick([Direction.DOWN, Direction.WAIT, Direction.WAIT, Direction.UP])
+    assert twin.frozen()[2]
+    obs, _ = env.observe_twin(twin)
+    chan = obs[:, c0:c0 + k].reshape(4, 5, 5)
+    np.testing.assert_allclose(chan[2], expect((6, 3), {(3 + t, 3): 1 - (t - 1) / 6
+                                                        for t in range(1, 7)}))
+    np.testing.assert_allclose(chan[0], 0)       # 2 dwells, 3 stands at its goal, 1 has none
+
+
+def test_intent_channel_matches_a_plain_loop_on_random_states():
+    from darkstore_sim.fleet import WAIT
+    from darkstore_sim.fleet_env import CHANNELS, N_SCALARS
+    from darkstore_sim.fleet_planners import graph_of
+
+    env = FleetParallelEnv(n_robots=8, intent=5, max_ticks=60)
+    obs, infos = env.reset(seed=2)
+    rng = np.random.default_rng(1)
+    g = graph_of(env.store)
+    k, r, cols = env._k, env.r, env.store.cols
+    c0 = N_SCALARS + len(CHANNELS) * k
+    nonzero = 0
+    while env.agents:
+        twin = env.twin
+        frozen = twin.frozen()
+        paths = []
+        for j in range(twin.n):
+            cells = {}
+            cur = int(twin.pos[j])
+            if twin.goal[j] >= 0 and not frozen[j]:
+                for t in range(1, 6):
+                    d = int(g.next_hop[g.widx[cur], g.widx[twin.goal[j]]])
+                    if d == WAIT:
+                        break
+                    cur = next(c for c, dd in g.nbrs[cur] if dd == d)
+                    cells[cur] = 1 - (t - 1) / 5
+            paths.append(cells)
+        for i in range(twin.n):
+            pr, pc = divmod(int(twin.pos[i]), cols)
+            want = np.zeros(k, dtype=np.float32)
+            for m, (dr, dc) in enumerate((a, b) for a in range(-r, r + 1)
+                                         for b in range(-r, r + 1)):
+                rr, cc = pr + dr, pc + dc
+                if 0 <= rr < env.store.rows and 0 <= cc < cols:
+                    want[m] = max([p.get(rr * cols + cc, 0.0) for j, p in enumerate(paths)
+                                   if j != i], default=0.0)
+            got = obs[env.possible_agents[i]][c0:c0 + k]
+            np.testing.assert_allclose(got, want, atol=1e-6)
+            nonzero += int((want > 0).sum())
+        acts = {a: int(rng.choice(np.flatnonzero(infos[a]['action_mask']))) for a in env.agents}
+        obs, _, _, _, infos = env.step(acts)
+    assert nonzero > 100

@@ -258,10 +258,24 @@ def test_a_run_folder_serves_the_fleet_planner_and_the_export(tmp_path):
     assert pol.plan(twin).shape == (3,)
     onnx = ship_fleet(run, 'tiny_fleet', models=tmp_path / 'models')
     assert onnx.is_file()
+    # the PIBT teacher, with the intent channel: the card carries intent, so the served
+    # planner and the export build the same 168 + 25 numbers
+    from darkstore_sim.fleet_env import fleet_observation_size
+
     cfg, dcfg = load_dagger_config({ENV_NAME: {**cfg, 'name': 'tiny_pibt', 'n_timesteps': 0,
+                                               'intent': 3,
                                                'dagger': {**dcfg, 'teacher': 'pibt'}}})
-    card = json.loads((train(cfg, dcfg, 0, tmp_path) / 'model.json').read_text())
+    run = train(cfg, dcfg, 0, tmp_path)
+    card = json.loads((run / 'model.json').read_text())
     assert card['method'] == 'DAgger from pibt' and card['teacher'] == 'pibt (training only)'
+    assert card['obs_size'] == fleet_observation_size(2, 0, 3) == 168 + 25
+    assert card['config'][ENV_NAME]['intent'] == 3
+    pol = FleetPolicyPlanner(run / 'model.zip', seed=0)
+    pol.reset(twin)
+    assert pol.intent == 3 and pol.env.observation_space('robot_0').shape == (193,)
+    assert pol.plan(twin).shape == (3,)
+    onnx = ship_fleet(run, 'tiny_pibt_fleet', models=tmp_path / 'models')
+    assert FleetPolicyPlanner(onnx, seed=0).obs_size == 193
 
 
 def test_dropping_unplanned_robots_removes_exactly_the_teachers_give_ups():

@@ -119,7 +119,8 @@ def ship_fleet(run: Path, name: str = 'mappo_fleet', models: Path = MODELS) -> P
         (Path(tmp) / f'{name}.json').write_text(json.dumps(card, indent=2, sort_keys=True)
                                                 + '\n')
         onnx_p = FleetPolicyPlanner(scratch, deterministic=True)
-        obs = fleet_observations(torch_p.window, 2000, sight=torch_p.sight)
+        obs = fleet_observations(torch_p.window, 2000, sight=torch_p.sight,
+                                 intent=torch_p.intent)
         same = np.mean(onnx_p.logits(obs).argmax(1) == torch_p.logits(obs).argmax(1))
         if same < 1.0:
             raise PolicyError(f'ONNX and torch disagree on {1 - same:.2%} of fleet observations')
@@ -133,11 +134,13 @@ def ship_fleet(run: Path, name: str = 'mappo_fleet', models: Path = MODELS) -> P
     return onnx_path
 
 
-def fleet_observations(window: int, count: int, seed: int = 0, sight: int = 0) -> np.ndarray:
+def fleet_observations(window: int, count: int, seed: int = 0, sight: int = 0,
+                       intent: int = 0) -> np.ndarray:
     """Return ``count`` observations of 8 robots on 13 x 13 under random legal moves."""
     from darkstore_sim.fleet_env import FleetParallelEnv
 
-    env = FleetParallelEnv(n_robots=8, n_items=5, window=window, max_ticks=10**9, sight=sight)
+    env = FleetParallelEnv(n_robots=8, n_items=5, window=window, max_ticks=10**9, sight=sight,
+                           intent=intent)
     obs, infos = env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     out = []

@@ -413,22 +413,24 @@ class PolicyPlanner(FleetPolicyPlanner):
         deterministic, masked, seed: as :class:`FleetPolicyPlanner`.
         shield: as :class:`FleetPolicyPlanner`, but ``'mask'`` by default: at training
             time the network's own conflicts are what is measured, not PIBT's answer.
-        window, sight: the observation's view radius and line of sight used in training.
+        window, sight, intent: the observation's view radius, line of sight and intent
+            steps used in training.
     """
 
     def __init__(self, model: Any, deterministic: bool = False, masked: bool = True,
-                 seed: int = 0, window: int = 2, shield: str = 'mask', sight: int = 0) -> None:
+                 seed: int = 0, window: int = 2, shield: str = 'mask', sight: int = 0,
+                 intent: int = 0) -> None:
         if shield not in SHIELDS:
             raise PolicyError(f'shield must be one of {", ".join(SHIELDS)}, got {shield!r}')
         self.shield = shield
         self.model = model
-        self.window, self.sight = int(window), int(sight)
+        self.window, self.sight, self.intent = int(window), int(sight), int(intent)
         self.obs_size = int(getattr(model.policy, 'actor_obs', model.observation_space.shape[0]))
-        expected = fleet_observation_size(self.window, self.sight)
+        expected = fleet_observation_size(self.window, self.sight, self.intent)
         if self.obs_size != expected:
             raise PolicyError(f'the model observes {self.obs_size} features; the fleet '
-                              f'observation with window {self.window} and sight '
-                              f'{self.sight} has {expected}')
+                              f'observation with window {self.window}, sight '
+                              f'{self.sight} and intent {self.intent} has {expected}')
         self.deterministic, self.masked, self.seed = bool(deterministic), bool(masked), int(seed)
         self.temperature = 1.0     # as trained
         self.env = None

@@ -133,15 +133,17 @@ class FleetPolicyPlanner:
         try:
             self.window = int(cfg['window'])
             self.sight = int(cfg.get('sight', 0))
+            self.intent = int(cfg.get('intent', 0))
             self.obs_size = int(self.card.meta['obs_size'])
-            expected = fleet_observation_size(self.window, self.sight)
+            expected = fleet_observation_size(self.window, self.sight, self.intent)
         except (KeyError, TypeError, ValueError) as exc:
             raise PolicyError(f'model card of {self.card.path.name} lacks a valid window or '
                               f'obs_size: {exc!r}') from None
         if self.obs_size != expected:
             raise PolicyError(f'{self.card.path.name}: its card records observations of size '
                               f'{self.obs_size}, but the fleet observation with window '
-                              f'{self.window} and sight {self.sight} has {expected}')
+                              f'{self.window} and sight {self.sight} has {expected}'
+                              + (f' (intent {self.intent})' if self.intent else ''))
         self.backend = self.card.backend
         self._actor = (_OnnxActor(self.card.path) if self.backend == 'onnx'
                        else _TorchFleetActor(self.card, self.obs_size))
@@ -158,7 +160,8 @@ class FleetPolicyPlanner:
     def reset(self, twin: FleetTwin) -> None:
         """Build the observation tables for the twin's store; zero the counters and the draw."""
         self.env = FleetParallelEnv(store=twin.store, n_robots=twin.n, n_items=1,
-                                    window=self.window, sight=self.sight)
+                                    window=self.window, sight=self.sight,
+                                    intent=self.intent)
         self.rng = np.random.default_rng(self.seed)
         self.decisions = 0
         self.overrides = 0

@@ -31,6 +31,14 @@ Observations
     want to enter the cell (0, ½, 1 for two or more), a human. "Wants" is map
     knowledge: the moves that shorten a robot's walking distance to its goal;
     robots broadcast their cell, goal age and goal, no planner's answer. With
+    ``intent`` = K > 0, one more window channel after those (:data:`INTENT_CHANNEL`):
+    each other robot with a goal that is not dwelling or paused follows its
+    shortest path to the goal (the store graph's ``next_hop`` from its cell, the
+    same map knowledge) for at most K steps; the cell it enters at step t (1..K)
+    gets ``1 - (t - 1) / K`` (1 for the next step, 1/K for the K-th), a window cell
+    the highest value over the other robots, 0 if no path enters it. The robot's
+    own path is left out; a robot without a goal, or dwelling, adds nothing (its
+    cell is in the robot channels already); a path stops at the goal. With
     ``sight`` > 0, last, per move direction (:data:`SIGHT_FEATURES` each): along
     the straight line of free cells that way (an aisle), up to ``sight`` cells,
     the first robot's closeness (1/distance; 0 for none), whether it wants to
@@ -63,21 +71,26 @@ CHANNELS = ('wall or shelf', 'robot', 'robot that cannot move', 'robot of higher
 #: ticks after which a goal's age (the priority) stops growing in the observation
 AGE_CAP = 50
 OPPOSITE = np.array([2, 3, 0, 1], dtype=np.int64)   # DOWN, LEFT, UP, RIGHT
+#: the window channel added after :data:`CHANNELS` with ``intent`` = K > 0
+INTENT_CHANNEL = "cell another robot's shortest path enters within K steps (1 - (t-1)/K at step t)"
 #: per move direction with ``sight`` > 0: closeness, coming this way, has priority
 SIGHT_FEATURES = ('closeness of the first robot in line', 'it wants to come this way',
                   'it has priority')
 
 
-def fleet_observation_size(window: int, sight: int = 0) -> int:
+def fleet_observation_size(window: int, sight: int = 0, intent: int = 0) -> int:
     """Return the length of one robot's observation for a view of radius ``window``.
 
-    :data:`N_SCALARS` plus one ``(2r+1)²`` window per channel, plus
-    ``4 × len(SIGHT_FEATURES)`` with a line of sight (``sight`` > 0 cells); it
-    does not depend on the store or the number of robots.
+    :data:`N_SCALARS` plus one ``(2r+1)²`` window per channel (:data:`CHANNELS`, and
+    :data:`INTENT_CHANNEL` with ``intent`` > 0 steps), plus ``4 × len(SIGHT_FEATURES)``
+    with a line of sight (``sight`` > 0 cells); it does not depend on the store or
+    the number of robots.
     """
-    if int(window) < 0 or int(sight) < 0:
-        raise ValueError(f'window and sight must be >= 0, got {window}, {sight}')
-    return (N_SCALARS + len(CHANNELS) * (2 * int(window) + 1) ** 2
+    if int(window) < 0 or int(sight) < 0 or int(intent) < 0:
+        raise ValueError(f'window, sight and intent must be >= 0, got {window}, {sight}, '
+                         f'{intent}')
+    channels = len(CHANNELS) + (1 if int(intent) else 0)
+    return (N_SCALARS + channels * (2 * int(window) + 1) ** 2
             + (4 * len(SIGHT_FEATURES) if int(sight) else 0))
 
 
@@ -107,6 +120,8 @@ class FleetParallelEnv(ParallelEnv):
         pick_ticks, drop_ticks: as :class:`FleetTwin`.
         sight: cells of the line of sight per move direction (0: none; see the
             module docstring).
+        intent: steps K of the other robots' shortest paths shown in the intent
+            channel (0: no such channel; see the module docstring).
     """
 
     metadata = {'name': 'darkstore_fleet_v0', 'render_modes': ['ansi'], 'is_parallelizable': True}
@@ -114,15 +129,17 @@ class FleetParallelEnv(ParallelEnv):
     def __init__(self, store: Store | None = None, n_robots: int = 4, n_items: int = 3,
                  max_ticks: int = 500, window: int = 2, humans: int = 0,
                  pick_lists: Sequence[Sequence[int]] | None = None, pick_ticks: int = 1,
-                 drop_ticks: int = 1, render_mode: str | None = None, sight: int = 0) -> None:
+                 drop_ticks: int = 1, render_mode: str | None = None, sight: int = 0,
+                 intent: int = 0) -> None:
         self.store = store or Store.standard()
         if render_mode not in (None, 'ansi'):
             raise ValueError(f'render_mode must be None or "ansi", got {render_mode!r}')
         if int(n_items) < 1 or int(n_items) > len(self.store.slots):
             raise ValueError(f'n_items must be in 1..{len(self.store.slots)}, got {n_items}')
-        if int(max_ticks) < 1 or int(window) < 0 or int(sight) < 0:
-            raise ValueError('max_ticks must be >= 1, window and sight >= 0')
+        if int(max_ticks) < 1 or int(window) < 0 or int(sight) < 0 or int(intent) < 0:
+            raise ValueError('max_ticks must be >= 1, window, sight and intent >= 0')
         self.sight = int(sight)
+        self.intent = int(intent)
         self.render_mode = render_mode
         self.n = int(n_robots)
         self.n_items, self.max_ticks, self.r = int(n_items), int(max_ticks), int(window)
@@ -143,6 +160,7 @@ class FleetParallelEnv(ParallelEnv):
         size = rows * cols
         g = graph_of(store)
         self._widx = g.widx
+        self._next_hop = g.next_hop
         nb = np.full((size, 4), -1, dtype=np.int64)
         for f, lst in g.nbrs.items():
             for c, d in lst:
@@ -174,7 +192,7 @@ class FleetParallelEnv(ParallelEnv):
         side = 2 * r + 1
         self._step_in_window = (side * side // 2
                                 + np.array([-side, 1, side, -1], dtype=np.int64))  # UP..LEFT
-        self._obs_dim = fleet_observation_size(r, self.sight)
+        self._obs_dim = fleet_observation_size(r, self.sight, self.intent)
         # ray[cell, d, k]: the k+1-th cell from cell in direction d along free cells, -1 past
         # a wall or shelf (the line of sight)
         ray = np.full((size, 4, max(self.sight, 1)), -1, dtype=np.int64)
@@ -332,6 +350,8 @@ class FleetParallelEnv(ParallelEnv):
             obs[:, c0 + 5 * k:c0 + 6 * k] = hum[win]
         else:
             obs[:, c0 + 5 * k:c0 + 6 * k] = 0.0
+        if self.intent:
+            obs[:, c0 + 6 * k:c0 + 7 * k] = self._intent_window(pos, goal, frozen, win)
         if self.sight:
             obs[:, self._obs_dim - 4 * len(SIGHT_FEATURES):] = self._line_of_sight(
                 pos, wants, key)
@@ -339,6 +359,26 @@ class FleetParallelEnv(ParallelEnv):
         masks[:, :4] = self._legal[pos] & ~frozen[:, None]
         out = dict(zip(self.agents or self.possible_agents, obs))
         return out, masks
+
+    def _intent_window(self, pos: np.ndarray, goal: np.ndarray, frozen: np.ndarray,
+                       win: np.ndarray) -> np.ndarray:
+        """Return the :data:`INTENT_CHANNEL` window of every robot, ``(n, k)``."""
+        n, steps = pos.size, self.intent
+        paths = np.zeros((n, self._pad_size), dtype=np.float32)    # per robot: step values
+        cur = pos.copy()
+        gw = self._widx[np.where(goal >= 0, goal, pos)]
+        going = (goal >= 0) & ~frozen
+        for t in range(1, steps + 1):
+            hop = self._next_hop[self._widx[cur], gw].astype(np.int64)
+            going &= hop != WAIT                                   # at the goal: the path ends
+            if not going.any():
+                break
+            who = np.flatnonzero(going)
+            cur[who] = self._nb[cur[who], hop[who]]
+            paths[who, self._pad_of[cur[who]]] = 1.0 - (t - 1) / steps
+        seen = paths[:, win]                                       # (other robot, robot, k)
+        seen[np.arange(n), np.arange(n)] = 0.0                     # not one's own path
+        return seen.max(axis=0)
 
     def _line_of_sight(self, pos: np.ndarray, wants: np.ndarray, key: np.ndarray
                        ) -> np.ndarray:
