@@ -55,6 +55,7 @@ def test_the_recorder_counts_every_robot_tick_and_changes_nothing():
     for k in KINDS:
         assert sum(out['by_area'][k].values()) == round(out['share'][k] * 900)
     assert out['share']['progress'] > 0.3 and out['share']['work'] > 0
+    assert abs(sum(out['per_pick_list'].values()) * out['pick_lists'] - 900) < 1e-6
     from training.splits import list_split
 
     layout, lists, _ = slotted_store(13, 13, 901, 3000)

@@ -22,11 +22,14 @@ where every robot ended up. Each robot-tick is one of :data:`KINDS`:
 ``idle``
     no goal (no pick-list for it yet).
 
-The non-progress, non-work kinds are where throughput is lost. Each is also counted
+The non-progress, non-work kinds are where throughput is lost (``per_pick_list``:
+robot-ticks of each kind per pick-list completed; a detour costs its step back too,
+so ``progress - detour`` is the route itself). Each is also counted
 by area (:func:`area_of`): the front row near the stations, the rest of the front
 row, the aisles, the rear row. Run (validation lists only):
 ``python -m training.fleet_diagnose --planners prioritized pibt runs/dagger_d2ft_0``
-(a run folder or ``.onnx`` means the learned policy with the PIBT shield).
+(a run folder or ``.onnx`` means the learned policy, with the PIBT shield unless
+``--shield mask``).
 """
 
 from __future__ import annotations
@@ -148,6 +151,8 @@ def diagnose(planner: Any, robots: int = 8, ticks: int = 1000, eval_seed: int = 
     rec = Recorder(make_planner(planner) if isinstance(planner, str) else planner)
     r = run_fleet(layout.store, lists, rec, robots, 0, ticks, 1e9, eval_seed)
     out = rec.finish()
+    done = max(r['pick_lists'], 1)
+    out['per_pick_list'] = {k: v / done for k, v in rec.kinds.items()}
     out.update(planner=r['planner'], robots=robots, ticks=r['ticks'], eval_seed=eval_seed,
                split=split, pick_lists=r['pick_lists'],
                pick_lists_per_1000_ticks=1000 * r['pick_lists_per_tick'],
@@ -162,6 +167,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--planners', nargs='+', default=['prioritized', 'pibt', 'runs/dagger_d2ft_0'],
                    help='planner names, or run folders / .onnx files (learned policy, '
                         'PIBT shield)')
+    p.add_argument('--shield', choices=('mask', 'pibt'), default='pibt',
+                   help="the learned policy's safety layer")
     p.add_argument('--robots', type=int, default=8)
     p.add_argument('--ticks', type=int, default=1000)
     p.add_argument('--eval-seed', type=int, default=901)
@@ -175,9 +182,10 @@ def main(argv: list[str] | None = None) -> int:
             from darkstore_picker.fleet_policy import FleetPolicyPlanner
 
             path = Path(spec) / 'model.zip' if Path(spec).is_dir() else Path(spec)
-            planner = FleetPolicyPlanner(path, seed=args.eval_seed, shield='pibt')
+            planner = FleetPolicyPlanner(path, seed=args.eval_seed, shield=args.shield)
         row = diagnose(planner, args.robots, args.ticks, args.eval_seed, args.split)
         row['spec'] = spec
+        row['shield'] = args.shield if planner is not spec else None
         rows.append(row)
         print(json.dumps(row), flush=True)
     if args.out:
