@@ -1,11 +1,12 @@
 # The fleet policy by imitation: DAgger from the prioritized planner (a teacher at training
 # time only), then optionally PPO. Read by training/fleet_imitation.py (yaml.safe_load);
 # every key but dagger: is training/configs/mappo_fleet.yaml's. The shipped mappo_fleet.onnx is
-# this configuration, seed 0 (training/EXPERIMENTS.md, session 5).
+# this configuration, seed 1 (= training/configs/experiments/s7_long.yaml: PPO 2M after DAgger;
+# training/EXPERIMENTS.md, session 7; sessions 5-6 shipped it with 600k PPO steps).
 darkstore/Fleet-v0:
   name: dagger_fleet            # run folder stem: runs/dagger_fleet_<seed>
   seed: 0                       # seeds the pick-lists, the mixture draws, BC and PPO
-  n_timesteps: 600000           # stage 2: PPO agent-steps after the value warm-up (0: DAgger only)
+  n_timesteps: 2000000          # stage 2: PPO agent-steps after the value warm-up (0: DAgger only)
   fleets: [4, 8, 8]             # one 13x13 env per entry (DAgger rollouts and PPO alike)
   max_items: 10                 # training pick-lists: 1..10 slots, uniform, 'train' bucket only
   lists_per_env: 400            # fresh training lists per episode (an episode uses ~50)

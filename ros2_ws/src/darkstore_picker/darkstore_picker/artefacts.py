@@ -10,9 +10,9 @@ the digests live in the package, not in a file beside the model.
 SHA256: dict[str, str] = {
     'dagger_picker.json': '0ee8445e1bcfea42828284edebac65a8894521228e2b7905c65f29cefe8c8156',
     'dagger_picker.onnx': '068ab2b392112f6039376f2ae82e5284b90ad0f35590db1bd046a391c4ec7100',
-    'mappo_fleet.json': 'e76461ab207240a537b5d3a54f2543d3fe3b969d2bb0dae3acabece7ac135c90',
-    'mappo_fleet.onnx': '1f8ed145da3cd3eb0e6264bf795aa58767dd2e66d63a3138c0c56ed4cd4c21ef',
-    'mappo_fleet.zip': '603ac95e13655911fea0feac588b3057fdf3e323e58aa501cf0cb8af66b31262',
+    'mappo_fleet.json': '659c2b6b6dcdea552812a10742ccec989132fbf3c9d48b9a1e0d01aaff1cf806',
+    'mappo_fleet.onnx': '28a68da7ace9bb9341e6d1e2a8c3479fff40a107636d235677e12460d2874b73',
+    'mappo_fleet.zip': '269617510b22c0121ddb5e190c3007255f1e10f91157375b8c90613dcf469e1f',
     'paper_picker.json': '9b308fdf4015e925c13c738d2aab15bd540748dba99ac589e7c6ab3ac7462b20',
     'paper_picker.onnx': '9a8365b8e41eae78d86cabb6d81e01c5c1e2b1ce7b72211e6bb44199239206f4',
     'paper_picker.zip': '3b8cfdd169c4bb324081586439caec0a55e6ceb7e3dc3acbdf8a36ac5bad3bd8',
