@@ -169,7 +169,9 @@ def test_the_plug_in_refuses_a_model_that_cannot_apply_with_the_reason(tmp_path)
 def test_a_cold_draw_tends_to_the_most_likely_action_and_a_bad_temperature_is_refused():
     cold = _drive(FleetPolicyPlanner(seed=3, temperature=1e-6))
     assert (cold == _drive(FleetPolicyPlanner(seed=5, deterministic=True))).all()
-    assert not (_drive(FleetPolicyPlanner(seed=3)) == cold).all()   # T = 1 does draw
+    # T = 1 does draw (over three seeds: a confident network can match the most likely
+    # action for all 60 ticks of one seed, as the session 7 network does with seed 3)
+    assert sum(int((_drive(FleetPolicyPlanner(seed=s)) != cold).sum()) for s in (3, 4, 5)) > 0
     for bad in (0.0, -1.0, float('nan')):
         with pytest.raises(PolicyError, match='temperature'):
             FleetPolicyPlanner(temperature=bad)
