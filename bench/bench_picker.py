@@ -114,18 +114,22 @@ SESSION5_DAGGER_TEMPERATURE = 0.35
 """Sampling temperature of the session-5 DAgger networks (``dagger_500k``), chosen for them on
 validation (training/EXPERIMENTS.md, session 6); they are benchmarked, no longer shipped."""
 
+GATED_1M_TEMPERATURE = 0.2
+"""Sampling temperature of the ``gated`` 1M networks (``dagger_prev_1m``, shipped in session 6),
+chosen for them on validation (training/EXPERIMENTS.md, session 6); benchmarked, no longer
+shipped. Its own constant, so that a new sweep of the shipped network cannot move this row."""
+
 GROUP_TEMPERATURE = {'ppo_sampled': SAMPLING_TEMPERATURE,
                      'dagger_sampled': SESSION5_DAGGER_TEMPERATURE,
-                     'dagger_prev_sampled': DAGGER_SAMPLING_TEMPERATURE,
+                     'dagger_prev_sampled': GATED_1M_TEMPERATURE,
                      'dagger_prev_2m_sampled': DAGGER_SAMPLING_TEMPERATURE}
 """Sampled row → its temperature, each chosen for that configuration on validation over its
 three seeds (``python -m training.sweep_temperature --stem STEM --min-success 0.999``;
-training/EXPERIMENTS.md: session 4 for ``ppo_sampled``, session 6 for the DAgger rows):
-:data:`SESSION5_DAGGER_TEMPERATURE` for the session-5 DAgger networks (``dagger_500k``, no
-longer shipped); the ``gated`` networks at 1M and at 2M steps chose the same value,
-:data:`darkstore_picker.policy.DAGGER_SAMPLING_TEMPERATURE`, at which the shipped one
-(``dagger_prev_2m`` seed 0 = ``models/dagger_picker.onnx``) samples as
-``policy:=dagger_sampled``."""
+training/EXPERIMENTS.md: session 4 for ``ppo_sampled``, session 6 for ``dagger_500k`` and
+``dagger_prev_1m``, session 6b for ``dagger_prev_2m``): :data:`SESSION5_DAGGER_TEMPERATURE` and
+:data:`GATED_1M_TEMPERATURE` for the networks no longer shipped; the shipped one
+(``dagger_prev_2m`` seed 0 = ``models/dagger_picker.onnx``) samples at
+:data:`darkstore_picker.policy.DAGGER_SAMPLING_TEMPERATURE`, as ``policy:=dagger_sampled``."""
 
 
 def seed_models(stem: str) -> dict[int, Path]:

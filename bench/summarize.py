@@ -323,12 +323,12 @@ def picker_aims(d: dict) -> list[str]:
     """Return one line per learned row (seed means): which of the test aims it meets."""
     lines = []
     for key, _ in PICKER_ROWS:
-        figures = [d['conditions'].get(c, {}).get(key) for c in PICKER_AIMS]
-        if not all(f and 'seeds' in f for f in figures):
+        figures = {c: d['conditions'].get(c, {}).get(key) for c in PICKER_AIMS}
+        if not all(f and 'seeds' in f for f in figures.values()):
             continue
         missed = []
-        for (cond, (floor, ratio)), f in zip(PICKER_AIMS.items(), figures):
-            items = cond.split('_')[1]
+        for cond, (floor, ratio) in PICKER_AIMS.items():
+            f, items = figures[cond], cond.split('_')[1]
             if f['success_rate']['mean'] < floor:
                 missed.append(f'success {100 * f["success_rate"]["mean"]:.2f} % at {items}')
             if f['steps_over_optimal_mean']['mean'] > ratio:
@@ -336,7 +336,7 @@ def picker_aims(d: dict) -> list[str]:
             if f['collisions_per_episode']['mean'] > 0:
                 missed.append(f'collisions at {items}')
         nearest = d['conditions'].get('test_10', {}).get('nearest')
-        if nearest and (figures[1]['steps_over_optimal_mean']['mean']
+        if nearest and (figures['test_10']['steps_over_optimal_mean']['mean']
                         >= nearest['steps_over_optimal_mean']):
             missed.append('not shorter than nearest at 10')
         lines.append(f'`{key}`: ' + ('every aim met' if not missed
@@ -384,7 +384,7 @@ def picker(d: dict) -> list[str]:
                 out.append(f'| {label} | {name} | {_pm(r, "success_rate", ".2f", 100)} % | '
                            f'{_pm(r, "steps_over_optimal_mean", ".4f")} | '
                            f'{_pm(r, "steps_over_optimal_p95", ".3f")} | '
-                           f'{_pm(r, "collisions_per_episode", ".2f")} | {lat:.3f} | – |')
+                           f'{_pm(r, "collisions_per_episode", ".4f")} | {lat:.3f} | – |')
                 continue
             over = r.get('overrides_per_decision')
             masks = ('–' if over is None or not r.get('masked')
@@ -392,7 +392,7 @@ def picker(d: dict) -> list[str]:
             refused = f' ({r["refused"]} refused)' if r.get('refused') else ''
             out.append(f'| {label} | {name} | {_pct(r["success_rate"])}{refused} | '
                        f'{r["steps_over_optimal_mean"]:.4f} | {r["steps_over_optimal_p95"]:.3f} '
-                       f'| {r["collisions_per_episode"]:.2f} | '
+                       f'| {r["collisions_per_episode"]:.4f} | '
                        f'{r["decision_latency_ms_median"]:.3f} | {masks} |')
     out += picker_aims(d)
     rt = d.get('runtime', {})

@@ -68,6 +68,17 @@ def test_every_shipped_file_is_pinned_and_matches():
         assert policy.card.pinned and policy.backend == 'onnx'
 
 
+def test_a_card_records_where_its_zip_came_from_without_the_machine_path():
+    from training.export import provenance
+
+    assert provenance(Path('/work/wt-x/runs/s6b/g2m_s0/a.zip')) == 'runs/s6b/g2m_s0/a.zip'
+    assert provenance(Path('runs/s7_long_1/model.zip')) == 'runs/s7_long_1/model.zip'
+    assert provenance(Path('/tmp/scratch/paper_picker.zip')) == 'scratch/paper_picker.zip'
+    for name in ('dagger_picker', 'mappo_fleet', 'ppo_picker'):
+        card = json.loads((MODELS / f'{name}.json').read_text())
+        assert not card['shipped_from'].startswith('/'), name
+
+
 def test_a_shipped_file_that_differs_from_its_pin_is_refused(tmp_path, monkeypatch):
     import darkstore_picker.policy as policy_mod
 

@@ -50,6 +50,28 @@ def test_readme_figures_are_the_benchmark_json_rendered():
         '`python bench/summarize.py --write-readme`')
 
 
+def test_the_aims_line_names_every_missed_aim_of_a_learned_row():
+    import summarize
+
+    def seeds(success, ratio, coll=0.0):
+        return {'seeds': 3, 'success_rate': {'mean': success},
+                'steps_over_optimal_mean': {'mean': ratio},
+                'collisions_per_episode': {'mean': coll}}
+
+    d = {'conditions': {
+        'test_3': {'dagger': seeds(1.0, 1.01), 'ppo': seeds(0.99, 1.03, 0.001)},
+        'test_10': {'dagger': seeds(0.9995, 1.03), 'ppo': seeds(1.0, 1.05),
+                    'nearest': {'steps_over_optimal_mean': 1.04}}}}
+    line = summarize.picker_aims(d)[-1]
+    assert '`dagger`: every aim met' in line
+    ppo = line.split('`ppo`: ')[1]
+    for missed in ('success 99.00 % at 3', '1.0300× at 3', 'collisions at 3', '1.0500× at 10',
+                   'not shorter than nearest at 10'):
+        assert missed in ppo, missed
+    assert 'at 10, success' not in ppo   # 100 % at 10 items meets the success aim
+    assert summarize.picker_aims({'conditions': {}}) == []
+
+
 def test_the_readme_pick_list_examples_name_skus_of_the_default_layout():
     """`ros2 launch` slots generated data by default: the examples must be stored there."""
     from darkstore_slotting.pipeline import run_pipeline, SlottingParams

@@ -18,6 +18,7 @@ from darkstore_picker.policy import (
 from darkstore_sim.env import default_layout
 from darkstore_sim.store import Direction
 from training.evaluate import eval_main, evaluate, KEYS, pick_lists, reslotted_layout
+from training.imitation import imitation_main
 from training.splits import list_key, list_split
 from training.train import ItemCountWrapper, load_config, make_env, train, train_main
 
@@ -173,6 +174,10 @@ def test_config_validation(tmp_path, capsys):
     assert train_main(['--config', str(bad)]) == 2
     assert 'algo' in capsys.readouterr().err
     assert train_main(['--config', str(tmp_path / 'missing.yaml')]) == 2
+    capsys.readouterr()
+    # the imitation trainer shares the command line (training.train.config_cli)
+    assert imitation_main(['--config', str(tmp_path / 'missing.yaml')]) == 2
+    assert capsys.readouterr().err.startswith('python -m training.imitation: ')
 
 
 def test_shipped_policy_verifies_and_picks():

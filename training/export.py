@@ -63,6 +63,20 @@ def write_pins(models: Path = MODELS, out: Path = PINS) -> dict[str, str]:
     return pins
 
 
+def provenance(zip_path: Path) -> str:
+    """Return where a shipped zip came from, as a path from its ``runs/`` folder.
+
+    The card records it for a reader; an absolute path (a scratch clone, a worktree)
+    would say nothing on another machine, so it is cut to ``runs/...`` (else the run
+    folder and the file name).
+    """
+    parts = Path(zip_path).parts
+    if 'runs' in parts:
+        i = len(parts) - 1 - parts[::-1].index('runs')
+        return str(Path(*parts[i:]))
+    return str(Path(*parts[-2:]))
+
+
 def ship(zip_path: Path, name: str, models: Path = MODELS, copy_zip: bool = True) -> Path:
     """Export ``zip_path`` as ``<name>.onnx`` into ``models`` with its card (and the zip)."""
     card_path = zip_path.with_suffix('.json')
@@ -76,7 +90,7 @@ def ship(zip_path: Path, name: str, models: Path = MODELS, copy_zip: bool = True
     if copy_zip and zip_path.resolve() != (models / f'{name}.zip').resolve():
         shutil.copyfile(zip_path, models / f'{name}.zip')
     card['onnx_sha256'] = sha256_of(onnx_path)
-    card['shipped_from'] = str(zip_path)
+    card['shipped_from'] = provenance(zip_path)
     (models / f'{name}.json').write_text(json.dumps(card, indent=2, sort_keys=True) + '\n')
     if models == MODELS:
         write_pins(models)
@@ -115,7 +129,7 @@ def ship_fleet(run: Path, name: str = 'mappo_fleet', models: Path = MODELS) -> P
         # exported and checked in a scratch folder: a mismatch never reaches the package
         scratch = export_onnx(actor, torch_p.obs_size, Path(tmp) / f'{name}.onnx')
         card['onnx_sha256'] = sha256_of(scratch)
-        card['shipped_from'] = f'{run.name}/model.zip'
+        card['shipped_from'] = provenance(run / 'model.zip')
         (Path(tmp) / f'{name}.json').write_text(json.dumps(card, indent=2, sort_keys=True)
                                                 + '\n')
         onnx_p = FleetPolicyPlanner(scratch, deterministic=True)

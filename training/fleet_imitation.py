@@ -4,9 +4,9 @@
 
 The learned fleet policy is the same network as :mod:`training.fleet_train`'s (SB3
 MaskablePPO ``MlpPolicy``, shared by every robot, acting on the robot's own
-168-number observation; same ``model.zip`` + ``model.json`` run folder, same ONNX
-export). Only the training differs: a planner is a **teacher at training time only**
-(``dagger: teacher:``, :data:`TEACHERS`): ``prioritized`` (the default,
+observation, 168 numbers with the default 5 × 5 view; same ``model.zip`` + ``model.json``
+run folder, same ONNX export). Only the training differs: a planner is a **teacher at
+training time only** (``dagger: teacher:``, :data:`TEACHERS`): ``prioritized`` (the default,
 :class:`darkstore_sim.fleet_planners.PrioritizedPlanner`, cooperative A* over a
 space-time reservation table of the *whole* fleet; :class:`PrioritizedTeacher`) or
 ``pibt`` (:class:`darkstore_sim.fleet_planners.PIBTPlanner`, one reactive step per
@@ -97,9 +97,7 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
     unknown = sorted(set(dcfg) - set(DAGGER_DEFAULTS))
     if unknown:
         raise ValueError(f'unknown dagger keys {unknown}')
-    if dcfg['teacher'] not in TEACHERS:
-        raise ValueError(f"teacher must be one of {', '.join(TEACHERS)}, "
-                         f"got {dcfg['teacher']!r}")
+    make_teacher(dcfg['teacher'])   # an unknown name fails here, before any training
     if not 0 <= float(dcfg['beta0']) <= 1 or not 0 <= float(dcfg['beta_decay']) <= 1:
         raise ValueError('beta0 and beta_decay must be in [0, 1]')
     if int(dcfg['iterations']) < 0:

@@ -11,7 +11,7 @@ darkstore/Fleet-v0:
   lists_per_env: 400            # fresh training lists per episode (an episode uses ~50)
   stores: ['13x13']             # training stores (fleet_train.store_pool)
   max_ticks: 500                # ticks per episode
-  window: 2                     # local view radius: the 168-number observation
+  window: 2                     # local view radius: 5 x 5 (168 numbers without intent)
   intent: 6                     # + intent channel: others' shortest paths, 6 steps (193 numbers)
   progress: 0.1                 # stage 2 reward terms, as mappo_fleet.yaml
   blocked: 0.05

@@ -1,5 +1,5 @@
 # Session 7 candidate P (runs/s7f/rule.txt): dagger_d2ft.yaml with DAgger teacher pibt, not prioritized.
-# The fleet policy by imitation: DAgger from the prioritized planner (a teacher at training
+# The fleet policy by imitation: DAgger from a fleet planner, here PIBT (a teacher at training
 # time only), then optionally PPO. Read by training/fleet_imitation.py (yaml.safe_load);
 # every key but dagger: is training/configs/mappo_fleet.yaml's. Results: training/EXPERIMENTS.md.
 darkstore/Fleet-v0:

@@ -8,7 +8,7 @@ the digests live in the package, not in a file beside the model.
 """
 
 SHA256: dict[str, str] = {
-    'dagger_picker.json': '316a1ca5fe5105f84df02d80b1a46ceef819c5bfad51316868e414393adcce5c',
+    'dagger_picker.json': 'db116d97874f0c73f340d3ae6add94c4938e6ea66c7f0c8b284567eb99bf0555',
     'dagger_picker.onnx': '280757b7f6dde0a9c1fc115ffde24cce94f37f8f262e1a1c9ba06058a5240370',
     'mappo_fleet.json': '659c2b6b6dcdea552812a10742ccec989132fbf3c9d48b9a1e0d01aaff1cf806',
     'mappo_fleet.onnx': '28a68da7ace9bb9341e6d1e2a8c3479fff40a107636d235677e12460d2874b73',

@@ -84,8 +84,9 @@ lists over the three shipped-configuration seeds (training/EXPERIMENTS.md,
 DAGGER_SAMPLING_TEMPERATURE = 0.2
 """Temperature of ``'dagger_sampled'``: chosen for the shipped DAgger network's configuration
 (``prev_move_logits: gated``, 2M steps) on validation only, over its three seeds
-(``python -m training.sweep_temperature --stem dagger_prev_2m --min-success 0.999``;
-training/EXPERIMENTS.md "Session 6b"; the 1M configuration chose the same value in session 6);
+(``python -m training.sweep_temperature --stem dagger_prev_2m --temperatures 0.1 0.2 0.35 0.5
+0.7 1.0 --episodes 50 --min-success 0.999``; training/EXPERIMENTS.md "Session 6b"; the 1M
+configuration chose the same value in session 6);
 never on test. (The session-5 DAgger networks, no longer shipped, have their own: 0.35.)"""
 
 SAMPLING_TEMPERATURES = {'ppo_sampled': SAMPLING_TEMPERATURE,

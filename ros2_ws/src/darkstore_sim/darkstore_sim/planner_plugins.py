@@ -104,9 +104,8 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
         int_range=(0, 2**31 - 1)),
     PlannerOption('deterministic', False, (
         'mappo: the most likely action instead of a seeded sample; robots then repeat the '
-        'same stand-offs (43.7 / 47.3 pick-lists per 1,000 ticks at N = 4 / 8 with the pibt '
-        'shield, against 60.7 / 91.7 sampled: training/EXPERIMENTS.md, session 6); other '
-        'planners ignore it')),
+        'same stand-offs and deliver far less (the figures of the shipped network: '
+        'README, training/EXPERIMENTS.md); other planners ignore it')),
     PlannerOption('shield', DEFAULT_SHIELD, (
         "mappo's safety layer: 'pibt' (the action mask, then PIBT takes every robot's "
         'choice as its first preference and resolves the conflicts between robots: CS-PIBT; '
