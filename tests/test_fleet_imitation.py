@@ -16,6 +16,8 @@ from training.fleet_imitation import (
     agreement,
     beta_schedule,
     collect,
+    finetune,
+    linear_decay,
     load_dagger_config,
     make_model,
     make_teacher,
@@ -234,6 +236,27 @@ def test_the_config_refuses_unknown_and_bad_keys():
 
     shipped_cfg, shipped_d = load_dagger_config(ROOT / 'training/configs/mappo_fleet_dagger.yaml')
     assert shipped_d['teacher'] == 'prioritized'
+
+
+def test_linear_decay_runs_the_ppo_step_size_down_to_zero_after_the_warm_up():
+    f = linear_decay(3e-4, 1000, 9000)            # SB3's horizon: 10,000 steps
+    assert f(1.0 - 1000 / 10000) == pytest.approx(3e-4)
+    assert f(1.0 - 5500 / 10000) == pytest.approx(1.5e-4)
+    assert f(0.0) == 0.0 and f(1.0) == pytest.approx(3e-4)   # never above the config's
+    with pytest.raises(ValueError, match='lr_decay must be one of constant, linear'):
+        load_dagger_config({ENV_NAME: {'dagger': {'lr_decay': 'cosine'}}})
+    # through finetune: the optimizer's last step size is near 0, and constant stays put
+    cfg, _ = load_dagger_config({ENV_NAME: {'fleets': [3], 'max_ticks': 60, 'n_steps': 32,
+                                            'batch_size': 32, 'n_epochs': 1,
+                                            'net_arch': [16, 16]}})
+    last = {}
+    for decay in ('linear', 'constant'):
+        model = make_model(cfg, 0, FleetVecEnv([_env(3, 60)]))
+        finetune(model, 960, {'value_warmup': 96, 'lr_decay': decay})
+        last[decay] = model.policy.optimizer.param_groups[0]['lr']
+    lr = float(model.learning_rate)
+    assert last['constant'] == pytest.approx(lr)
+    assert 0 <= last['linear'] < 0.15 * lr
 
 
 def test_a_run_folder_serves_the_fleet_planner_and_the_export(tmp_path):

@@ -28,7 +28,8 @@ the dataset is aggregated over iterations and the actor (``policy_net`` +
 Stage 2 (the fleet config's ``n_timesteps`` > 0; 0 is DAgger only): PPO for
 ``n_timesteps`` agent-steps from the BC weights, on the fleet config's PPO keys and
 rewards, after ``value_warmup`` agent-steps of PPO with the actor frozen (the
-value head starts untrained; its first advantages would otherwise wreck the actor).
+value head starts untrained; its first advantages would otherwise wreck the actor), at the
+config's ``learning_rate``, constant or decayed linearly to 0 (``lr_decay``, :data:`LR_DECAYS`).
 
 Config: a fleet config (:func:`training.fleet_train.load_config`'s keys) with one more
 key, ``dagger:`` (:data:`DAGGER_DEFAULTS`; unknown keys are refused), e.g.
@@ -78,7 +79,27 @@ DAGGER_DEFAULTS: dict[str, Any] = {
     'bc_batch': 512,              # BC minibatch
     'value_warmup': 40_000,       # stage 2: agent-steps of PPO with the actor frozen first
     'drop_unplanned': False,      # leave out robots the teacher holds no plan for (search failed)
+    'lr_decay': 'constant',       # stage 2 PPO step size: LR_DECAYS
 }
+
+LR_DECAYS = ('constant', 'linear')
+"""Stage 2's PPO step size over its ``n_timesteps``: ``constant`` (``learning_rate``
+throughout) or ``linear`` (from ``learning_rate`` down to 0 at the last PPO step; the
+value warm-up before it keeps ``learning_rate``)."""
+
+
+def linear_decay(lr: float, warm: int, steps: int) -> Any:
+    """Return SB3's step-size schedule for the PPO phase after ``warm`` warm-up steps.
+
+    SB3 calls it with the progress remaining of the ``learn`` call, whose horizon is
+    ``warm + steps``: ``p = 1 - t / (warm + steps)``, so the step size is
+    ``lr * (warm + steps) * p / steps``: ``lr`` at ``t = warm``, 0 at ``t = warm + steps``.
+    """
+    total = int(warm) + int(steps)
+
+    def schedule(progress_remaining: float) -> float:
+        return float(lr) * min(1.0, max(0.0, progress_remaining * total / int(steps)))
+    return schedule
 
 
 def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, Any],
@@ -98,6 +119,9 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
     if unknown:
         raise ValueError(f'unknown dagger keys {unknown}')
     make_teacher(dcfg['teacher'])   # an unknown name fails here, before any training
+    if dcfg['lr_decay'] not in LR_DECAYS:
+        raise ValueError(f"lr_decay must be one of {', '.join(LR_DECAYS)}, "
+                         f"got {dcfg['lr_decay']!r}")
     if not 0 <= float(dcfg['beta0']) <= 1 or not 0 <= float(dcfg['beta_decay']) <= 1:
         raise ValueError('beta0 and beta_decay must be in [0, 1]')
     if int(dcfg['iterations']) < 0:
@@ -435,6 +459,8 @@ def finetune(model: Any, steps: int, dcfg: Mapping[str, Any], log: Any = None
         for p in params:
             p.requires_grad_(True)
         out.update(value_warmup=int(model.num_timesteps), warmup_wall_s=time.perf_counter() - t0)
+    if dcfg.get('lr_decay', 'constant') == 'linear' and steps:
+        model.lr_schedule = linear_decay(float(model.learning_rate), model.num_timesteps, steps)
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps, reset_num_timesteps=not warm)
     out.update(ppo_timesteps=int(model.num_timesteps) - out['value_warmup'],
