@@ -60,12 +60,15 @@ from typing import Any
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+for _p in (ROOT, ROOT / 'bench'):
+    if str(_p) not in sys.path:
+        sys.path.insert(0, str(_p))
 
 from training import ensure_workspace_path  # noqa: E402
 
 ensure_workspace_path()
+
+from results_io import write_result  # noqa: E402
 
 from darkstore_picker.policy import (  # noqa: E402
     DAGGER_SAMPLING_TEMPERATURE,
@@ -280,9 +283,7 @@ def main(argv: list[str] | None = None) -> int:
         'conditions': table,
         'runtime': runtime,
     }
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(doc, indent=2, sort_keys=True, default=float) + '\n')
+    out = write_result(Path(args.out), doc, indent=2, sort_keys=True, default=float)
     print(f'\nwrote {out}')
     return 0
 
