@@ -539,14 +539,20 @@ def _config_of(card: dict) -> str:
 def fleet_rl(d: dict) -> list[str]:
     st = d['settings']
     seeds = sorted(c['seed'] for c in d['models'].values())
-    steps = sorted({c['timesteps'] for c in d['models'].values()})
+    # PPO steps proper; a DAgger run's value warm-up (actor frozen) is named apart
+    steps = sorted({c['finetune']['ppo_timesteps'] if c.get('finetune') else c['timesteps']
+                    for c in d['models'].values()})
+    warm = sorted({c['finetune']['value_warmup'] for c in d['models'].values()
+                   if c.get('finetune', {}).get('value_warmup')})
     methods = sorted({c.get('method', 'PPO') for c in d['models'].values()})
     configs = sorted({_config_of(c) for c in d['models'].values()})
     out = ['### Learned fleet policy (`python bench/bench_fleet_rl.py --models ...` → '
            '`fleet_rl.json`)', '',
            f'Shared-parameter MaskablePPO policy trained by {" / ".join(methods)} '
            f'(`{"`, `".join(configs)}`, '
-           f'{", ".join(f"{x:,}" for x in steps)} agent-steps of PPO, training seeds '
+           f'{", ".join(f"{x:,}" for x in steps)} agent-steps of PPO'
+           + (f' after a value warm-up of {", ".join(f"{x:,}" for x in warm)} (actor frozen)'
+              if warm else '') + ', training seeds '
            f'{", ".join(map(str, seeds))}; a teacher, if any, acts in training only, at run '
            'time each robot acts on its own observation; trained on 13×13 only, on '
            'pick-lists of the train bucket of `training.splits`; configuration chosen on the '

@@ -318,3 +318,16 @@ def test_dropping_unplanned_robots_removes_exactly_the_teachers_give_ups():
     assert kept['lists'] == full['lists'] and kept['teacher_share'] == full['teacher_share']
     # the dropped samples are WAIT labels: the WAIT share falls by exactly them
     assert (full['labels'] == WAIT).sum() - (kept['labels'] == WAIT).sum() == kept['unplanned']
+
+
+def test_the_shipped_configuration_file_is_the_shipped_networks_configuration():
+    """``mappo_fleet_dagger.yaml`` trains what ``mappo_fleet.onnx`` was trained with."""
+    from training import ROOT
+
+    card = json.loads((ROOT / 'ros2_ws/src/darkstore_picker/models/mappo_fleet.json')
+                      .read_text())
+    shipped_cfg, shipped_d = load_dagger_config(card['config'])   # the card's defaults filled
+    cfg, dcfg = load_dagger_config(ROOT / 'training/configs/mappo_fleet_dagger.yaml')
+    differ = {k for k in cfg if cfg[k] != shipped_cfg[k]}
+    assert differ <= {'name', 'seed'}, differ
+    assert dcfg == shipped_d
