@@ -536,14 +536,23 @@ def _config_of(card: dict) -> str:
     return 'training/configs/mappo_fleet.yaml'
 
 
+def ppo_steps(card: dict) -> tuple[int, int]:
+    """Return a fleet card's (PPO agent-steps, value warm-up steps before them).
+
+    A DAgger run's ``finetune`` names the two apart (``None``: DAgger only, no PPO);
+    a PPO-only card has ``timesteps`` and no warm-up.
+    """
+    if 'finetune' not in card:
+        return int(card['timesteps']), 0
+    stage2 = card['finetune'] or {}
+    return int(stage2.get('ppo_timesteps', 0)), int(stage2.get('value_warmup', 0))
+
+
 def fleet_rl(d: dict) -> list[str]:
     st = d['settings']
     seeds = sorted(c['seed'] for c in d['models'].values())
-    # PPO steps proper; a DAgger run's value warm-up (actor frozen) is named apart
-    steps = sorted({c['finetune']['ppo_timesteps'] if c.get('finetune') else c['timesteps']
-                    for c in d['models'].values()})
-    warm = sorted({c['finetune']['value_warmup'] for c in d['models'].values()
-                   if c.get('finetune', {}).get('value_warmup')})
+    steps = sorted({ppo_steps(c)[0] for c in d['models'].values()})
+    warm = sorted({ppo_steps(c)[1] for c in d['models'].values()} - {0})
     methods = sorted({c.get('method', 'PPO') for c in d['models'].values()})
     configs = sorted({_config_of(c) for c in d['models'].values()})
     out = ['### Learned fleet policy (`python bench/bench_fleet_rl.py --models ...` → '

@@ -72,6 +72,15 @@ def test_the_aims_line_names_every_missed_aim_of_a_learned_row():
     assert summarize.picker_aims({'conditions': {}}) == []
 
 
+def test_fleet_cards_count_ppo_steps_apart_from_the_warm_up():
+    import summarize
+
+    assert summarize.ppo_steps({'timesteps': 600_000}) == (600_000, 0)   # PPO alone
+    assert summarize.ppo_steps({'timesteps': 2_042_880, 'finetune': {
+        'ppo_timesteps': 2_001_920, 'value_warmup': 40_960}}) == (2_001_920, 40_960)
+    assert summarize.ppo_steps({'timesteps': 0, 'finetune': None}) == (0, 0)   # DAgger only
+
+
 def test_the_readme_pick_list_examples_name_skus_of_the_default_layout():
     """`ros2 launch` slots generated data by default: the examples must be stored there."""
     from darkstore_slotting.pipeline import run_pipeline, SlottingParams
