@@ -30,6 +30,11 @@ Stage 2 (the fleet config's ``n_timesteps`` > 0; 0 is DAgger only): PPO for
 rewards, after ``value_warmup`` agent-steps of PPO with the actor frozen (the
 value head starts untrained; its first advantages would otherwise wreck the actor), at the
 config's ``learning_rate``, constant or decayed linearly to 0 (``lr_decay``, :data:`LR_DECAYS`).
+With ``checkpoint_every: K`` > 0 the weights are also saved at the first rollout boundary
+past every K PPO steps (and at the end), each as a complete run folder
+``runs/<name>_<seed>/checkpoints/<name>_<seed>_p<PPO steps>/`` (``model.zip`` + card,
+``checkpoint_of`` naming the run), so the benchmark and the export take a checkpoint as
+they take a run: per-seed early stopping on a validation sample (``training.fleet_select``).
 
 Config: a fleet config (:func:`training.fleet_train.load_config`'s keys) with one more
 key, ``dagger:`` (:data:`DAGGER_DEFAULTS`; unknown keys are refused), e.g.
@@ -45,7 +50,7 @@ import json
 from pathlib import Path
 import sys
 import time
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 import yaml
@@ -80,6 +85,7 @@ DAGGER_DEFAULTS: dict[str, Any] = {
     'value_warmup': 40_000,       # stage 2: agent-steps of PPO with the actor frozen first
     'drop_unplanned': False,      # leave out robots the teacher holds no plan for (search failed)
     'lr_decay': 'constant',       # stage 2 PPO step size: LR_DECAYS
+    'checkpoint_every': 0,        # stage 2: save a checkpoint run folder every this many PPO steps
 }
 
 LR_DECAYS = ('constant', 'linear')
@@ -128,6 +134,8 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
         raise ValueError(f"dagger iterations must be >= 0, got {dcfg['iterations']}")
     if int(dcfg['iterations']) == 0 and int(cfg['n_timesteps']) == 0:
         raise ValueError('no DAgger iterations and no PPO steps: nothing to train')
+    if int(dcfg['checkpoint_every']) < 0:
+        raise ValueError(f"checkpoint_every must be >= 0, got {dcfg['checkpoint_every']}")
     for k in ('episodes', 'epochs', 'bc_batch'):
         if int(dcfg[k]) < 1:
             raise ValueError(f'dagger {k} must be >= 1, got {dcfg[k]}')
@@ -445,9 +453,35 @@ def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: in
     return {'samples': rows[-1]['samples'] if rows else 0, 'iterations': rows}
 
 
-def finetune(model: Any, steps: int, dcfg: Mapping[str, Any], log: Any = None
-             ) -> dict[str, Any]:
-    """Stage 2: PPO with the actor frozen for ``value_warmup`` steps, then ``steps`` of all."""
+def _checkpoint_callback(every: int, start: int, save: Callable[[Any, int], None]) -> Any:
+    """An SB3 callback calling ``save(model, ppo_steps)`` at the first rollout start past each
+    multiple of ``every`` PPO steps (``ppo_steps = num_timesteps - start``). The weights at a
+    rollout start are those after the last update, as a run saved at that step count has."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class _Saver(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.next = every
+
+        def _on_rollout_start(self) -> None:
+            done = int(self.model.num_timesteps) - start
+            if done >= self.next:
+                save(self.model, done)
+                while self.next <= done:
+                    self.next += every
+
+        def _on_step(self) -> bool:
+            return True
+    return _Saver()
+
+
+def finetune(model: Any, steps: int, dcfg: Mapping[str, Any], log: Any = None,
+             save: Callable[[Any, int], None] | None = None) -> dict[str, Any]:
+    """Stage 2: PPO with the actor frozen for ``value_warmup`` steps, then ``steps`` of all.
+
+    ``save(model, ppo_steps)``, when given with ``checkpoint_every`` > 0, is called at the
+    checkpoints (:func:`_checkpoint_callback`) and once more at the end."""
     out: dict[str, Any] = {'value_warmup': 0, 'ppo_timesteps': 0}
     params = actor_parameters(model.policy)
     warm, steps = int(dcfg['value_warmup']), int(steps)
@@ -461,10 +495,15 @@ def finetune(model: Any, steps: int, dcfg: Mapping[str, Any], log: Any = None
         out.update(value_warmup=int(model.num_timesteps), warmup_wall_s=time.perf_counter() - t0)
     if dcfg.get('lr_decay', 'constant') == 'linear' and steps:
         model.lr_schedule = linear_decay(float(model.learning_rate), model.num_timesteps, steps)
+    every = int(dcfg.get('checkpoint_every', 0))
+    callback = (_checkpoint_callback(every, int(model.num_timesteps), save)
+                if save is not None and every > 0 else None)
     t0 = time.perf_counter()
-    model.learn(total_timesteps=steps, reset_num_timesteps=not warm)
+    model.learn(total_timesteps=steps, reset_num_timesteps=not warm, callback=callback)
     out.update(ppo_timesteps=int(model.num_timesteps) - out['value_warmup'],
                ppo_wall_s=time.perf_counter() - t0)
+    if callback is not None:
+        save(model, out['ppo_timesteps'])
     if log is not None:
         print(json.dumps(out), file=log, flush=True)
     return out
@@ -483,29 +522,43 @@ def train(cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int, out_root: 
     (run / 'config.yaml').write_text(yaml.safe_dump(full))
     venv = VecMonitor(fresh_vec_env(cfg, seed), filename=str(run / 'monitor.csv'))
     model = make_model(cfg, seed, venv)
+    if int(dcfg['iterations']):
+        method = f"DAgger from {dcfg['teacher']}"
+    else:
+        method = 'PPO alone (no DAgger: the control)'
+    card = {'seed': seed, 'teacher': f"{dcfg['teacher']} (training only)",
+            'agents_per_step': venv.num_envs,
+            'obs_size': int(venv.unwrapped.actor_obs_size),
+            'config': copy.deepcopy(full),
+            'command': 'python -m training.fleet_imitation ' + ' '.join(sys.argv[1:])}
+
+    def write(folder: Path, stage2: dict[str, Any] | None, wall: float) -> None:
+        folder.mkdir(parents=True, exist_ok=True)
+        model.save(str(folder / 'model.zip'))
+        more = {'method': method + (', then PPO' if stage2 and int(dcfg['iterations']) else ''),
+                'timesteps': int(model.num_timesteps), 'train_wall_s': wall,
+                'dagger_wall_s': bc_wall, 'dagger_samples': stage1['samples'],
+                'dagger_iterations': stage1['iterations'], 'finetune': stage2}
+        if folder != run:
+            more['checkpoint_of'] = f'runs/{run.name}'
+        write_model_card(folder / 'model.zip', 'maskable_ppo', 'fleet', int(cfg['max_items']),
+                         'fleet', **card, **more)
+
+    def save(m: Any, ppo_steps: int) -> None:
+        write(run / 'checkpoints' / f'{run.name}_p{ppo_steps}',
+              {'value_warmup': int(m.num_timesteps) - int(ppo_steps),
+               'ppo_timesteps': int(ppo_steps)},
+              time.perf_counter() - t0)
+
     t0 = time.perf_counter()
     with (run / 'dagger_log.jsonl').open('w') as log:
         stage1 = dagger(model, cfg, dcfg, seed, log)
         bc_wall = time.perf_counter() - t0
         steps = int(cfg['n_timesteps'])
-        stage2 = finetune(model, steps, dcfg, log) if steps else None
-    wall = time.perf_counter() - t0
-    model.save(str(run / 'model.zip'))
-    if int(dcfg['iterations']):
-        method = f"DAgger from {dcfg['teacher']}" + (', then PPO' if stage2 else '')
-    else:
-        method = 'PPO alone (no DAgger: the control)'
-    card = {'seed': seed, 'method': method, 'teacher': f"{dcfg['teacher']} (training only)",
-            'timesteps': int(model.num_timesteps), 'train_wall_s': wall, 'dagger_wall_s': bc_wall,
-            'dagger_samples': stage1['samples'],
-            'dagger_iterations': stage1['iterations'], 'finetune': stage2,
-            'agents_per_step': venv.num_envs,
-            'obs_size': int(venv.unwrapped.actor_obs_size),
-            'config': copy.deepcopy(full),
-            'command': 'python -m training.fleet_imitation ' + ' '.join(sys.argv[1:])}
-    write_model_card(run / 'model.zip', 'maskable_ppo', 'fleet', int(cfg['max_items']),
-                     'fleet', **card)
-    print(json.dumps({k: v for k, v in card.items()
+        stage2 = finetune(model, steps, dcfg, log, save) if steps else None
+    write(run, stage2, time.perf_counter() - t0)
+    shown = json.loads((run / 'model.json').read_text())
+    print(json.dumps({k: v for k, v in shown.items()
                       if k not in ('config', 'dagger_iterations')}), flush=True)
     return run
 
