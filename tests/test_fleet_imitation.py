@@ -331,3 +331,39 @@ def test_the_shipped_configuration_file_is_the_shipped_networks_configuration():
     differ = {k for k in cfg if cfg[k] != shipped_cfg[k]}
     assert differ <= {'name', 'seed'}, differ
     assert dcfg == shipped_d
+
+
+def test_checkpoints_are_complete_run_folders_and_the_last_one_is_the_run(tmp_path):
+    # checkpoint_every: a run folder at the first rollout past every K PPO steps and at the
+    # end; each serves as the planner mappo, and the last acts as the run's own model.zip
+    from darkstore_picker.fleet_policy import FleetPolicyPlanner
+    from darkstore_sim.fleet import FleetTwin
+
+    with pytest.raises(ValueError, match='checkpoint_every must be >= 0'):
+        load_dagger_config({ENV_NAME: {'dagger': {'checkpoint_every': -1}}})
+    cfg, dcfg = load_dagger_config({ENV_NAME: {
+        'fleets': [3], 'max_ticks': 60, 'lists_per_env': 30, 'net_arch': [16, 16],
+        'n_steps': 32, 'batch_size': 32, 'n_epochs': 1, 'n_timesteps': 300, 'name': 'ck',
+        'dagger': {'iterations': 1, 'epochs': 1, 'value_warmup': 96, 'checkpoint_every': 100}}})
+    run = train(cfg, dcfg, 0, tmp_path)
+    folders = sorted((run / 'checkpoints').iterdir(), key=lambda p: int(p.name.split('_p')[-1]))
+    # 96 agent-steps per rollout: PPO steps 96 (< 100), 192, 288, 384 (the end)
+    assert [f.name for f in folders] == ['ck_0_p192', 'ck_0_p288', 'ck_0_p384']
+    cards = [json.loads((f / 'model.json').read_text()) for f in folders]
+    assert all(c['checkpoint_of'] == 'runs/ck_0' for c in cards)
+    assert [c['finetune']['ppo_timesteps'] for c in cards] == [192, 288, 384]
+    assert [c['timesteps'] - c['finetune']['value_warmup'] for c in cards] == [192, 288, 384]
+    final = json.loads((run / 'model.json').read_text())
+    assert 'checkpoint_of' not in final and final['finetune']['ppo_timesteps'] == 384
+    obs = np.random.default_rng(0).random((20, final['obs_size'])).astype(np.float32)
+    logits = []
+    for path in (folders[-1] / 'model.zip', run / 'model.zip', folders[0] / 'model.zip'):
+        pol = FleetPolicyPlanner(path, seed=0)
+        pol.reset(FleetTwin(STORE, 3))
+        logits.append(pol.logits(obs))
+    np.testing.assert_allclose(logits[0], logits[1], rtol=1e-6)
+    assert not np.allclose(logits[0], logits[2])      # PPO moved the weights in between
+    # without checkpoint_every there is no checkpoints folder
+    cfg2, dcfg2 = load_dagger_config({ENV_NAME: {**cfg, 'name': 'nock', 'n_timesteps': 96,
+                                                 'dagger': {**dcfg, 'checkpoint_every': 0}}})
+    assert not (train(cfg2, dcfg2, 0, tmp_path) / 'checkpoints').exists()

@@ -454,9 +454,12 @@ def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: in
 
 
 def _checkpoint_callback(every: int, start: int, save: Callable[[Any, int], None]) -> Any:
-    """An SB3 callback calling ``save(model, ppo_steps)`` at the first rollout start past each
-    multiple of ``every`` PPO steps (``ppo_steps = num_timesteps - start``). The weights at a
-    rollout start are those after the last update, as a run saved at that step count has."""
+    """Return an SB3 callback calling ``save(model, ppo_steps)`` at checkpoints.
+
+    It calls at the first rollout start past each multiple of ``every`` PPO steps
+    (``ppo_steps = num_timesteps - start``). The weights at a rollout start are those after
+    the last update, as a run saved at that step count has.
+    """
     from stable_baselines3.common.callbacks import BaseCallback
 
     class _Saver(BaseCallback):
@@ -481,7 +484,8 @@ def finetune(model: Any, steps: int, dcfg: Mapping[str, Any], log: Any = None,
     """Stage 2: PPO with the actor frozen for ``value_warmup`` steps, then ``steps`` of all.
 
     ``save(model, ppo_steps)``, when given with ``checkpoint_every`` > 0, is called at the
-    checkpoints (:func:`_checkpoint_callback`) and once more at the end."""
+    checkpoints (:func:`_checkpoint_callback`) and once more at the end.
+    """
     out: dict[str, Any] = {'value_warmup': 0, 'ppo_timesteps': 0}
     params = actor_parameters(model.policy)
     warm, steps = int(dcfg['value_warmup']), int(steps)

@@ -1,0 +1,77 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Per-seed early stopping and the paired ship decision read validation benchmarks only."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from training.fleet_select import decide, main, select, VARIANT
+
+
+def _bench(values, cards=None, split='validation'):
+    """values: {model: {robots: {order seed: pick-lists per 1,000 ticks}}}."""
+    runs = [{'model': m, 'robots': n, 'eval_seed': s, 'variant': VARIANT,
+             'pick_lists_per_1000_ticks': v}
+            for m, by_n in values.items() for n, by_s in by_n.items() for s, v in by_s.items()]
+    runs.append({'model': None, 'robots': 8, 'eval_seed': 1, 'variant': 'prioritized',
+                 'pick_lists_per_1000_ticks': 999.0})
+    return {'stores': {'13x13': {'setup': [{'split': split}], 'runs': runs}},
+            'models': cards or {m: {} for m in values}}
+
+
+def _ckpt(run, steps):
+    return {'checkpoint_of': run, 'finetune': {'ppo_timesteps': steps}}
+
+
+def test_select_takes_each_runs_best_checkpoint_and_breaks_ties_towards_fewer_steps():
+    vals = {'a_p1': {4: {1: 50, 2: 52}, 8: {1: 80, 2: 84}},     # score 66.5
+            'a_p2': {4: {1: 60, 2: 60}, 8: {1: 90, 2: 90}},     # 75: a's best
+            'a_p3': {4: {1: 58, 2: 58}, 8: {1: 80, 2: 80}},
+            'b_p1': {4: {1: 60, 2: 60}, 8: {1: 90, 2: 90}},     # 75, tie with b_p2
+            'b_p2': {4: {1: 55, 2: 65}, 8: {1: 95, 2: 85}}}
+    cards = {'a_p1': _ckpt('runs/a', 100), 'a_p2': _ckpt('runs/a', 200),
+             'a_p3': _ckpt('runs/a', 300), 'b_p2': _ckpt('runs/b', 200),
+             'b_p1': _ckpt('runs/b', 100)}
+    out = select([_bench(vals, cards)])
+    assert out['runs/a']['selected'] == 'a_p2' and out['runs/a']['score'] == 75.0
+    assert out['runs/b']['selected'] == 'b_p1' and out['runs/b']['selected_ppo_timesteps'] == 100
+    assert [c['model'] for c in out['runs/a']['checkpoints']] == ['a_p1', 'a_p2', 'a_p3']
+    assert out['runs/a']['checkpoints'][0]['per_robots'] == {'4': 51.0, '8': 82.0}
+
+
+def test_a_test_split_or_a_missing_model_is_refused(tmp_path):
+    vals = {'a': {8: {1: 1.0, 2: 2.0}}}
+    with pytest.raises(ValueError, match='validation runs only'):
+        select([_bench(vals, split='test')])
+    with pytest.raises(ValueError, match=r"not in the benchmark: \['z'\]"):
+        decide(_bench(vals), ['a'], ['z'])
+    f = tmp_path / 'b.json'
+    f.write_text(json.dumps(_bench(vals, split='test')))
+    assert main(['select', str(f)]) == 2
+
+
+def test_decide_pairs_by_order_seed_and_applies_both_thresholds():
+    seeds = range(1, 7)
+    old = {f'o{k}': {4: {s: 60.0 + s for s in seeds}, 8: {s: 80.0 + 2 * s for s in seeds}}
+           for k in range(2)}
+    # new: +3 at N = 8 on every order seed (SE 0 < 3), N = 4 level: ships
+    new = {f'n{k}': {4: {s: 60.0 + s for s in seeds},
+                     8: {s: 83.0 + 2 * s + (k - 0.5) for s in seeds}} for k in range(2)}
+    out = decide(_bench({**old, **new}), list(new), list(old))
+    assert out['ships'] and out['per_robots']['8']['diff_mean'] == pytest.approx(3.0)
+    assert out['per_robots']['8']['diff_se'] == pytest.approx(0.0)
+    assert out['per_robots']['4']['passes'] and out['new_best'] == 'n1'
+    # a gain at N = 8 does not ship when N = 4 loses by more than its SE
+    worse = {m: {4: {s: v - 2.0 + 0.1 * (s % 2) for s, v in t[4].items()}, 8: t[8]}
+             for m, t in new.items()}
+    out = decide(_bench({**old, **worse}), list(worse), list(old))
+    assert not out['per_robots']['4']['passes'] and not out['ships']
+    # a noisy N = 8 gain smaller than its standard error does not ship either
+    noisy = {m: {4: t[4], 8: {s: 80.0 + 2 * s + (6.0 if s % 2 else -5.0) for s in seeds}}
+             for m, t in new.items()}
+    out = decide(_bench({**old, **noisy}), list(noisy), list(old))
+    assert out['per_robots']['8']['diff_mean'] == pytest.approx(0.5)
+    assert not out['per_robots']['8']['passes'] and not out['ships']

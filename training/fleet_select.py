@@ -1,0 +1,158 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Choose fleet networks on validation: per-seed early stopping and a paired ship decision.
+
+Both read the JSON of ``bench/bench_fleet_rl.py --split validation`` (its per-run rows,
+``stores[store]['runs']``), one variant (``mappo + pibt shield`` by default), and never a
+test split (a JSON whose runs are not all ``validation`` is refused).
+
+``select``: the benchmark ran a training run's checkpoints
+(``runs/<run>/checkpoints/*``, :mod:`training.fleet_imitation`'s ``checkpoint_every``).
+A checkpoint's *score* is the mean over the robot counts of its pick-lists per 1,000 ticks,
+each averaged over the order seeds; per training run (the card's ``checkpoint_of``) the
+highest score is selected, a tie going to fewer PPO steps.
+
+``decide``: the benchmark ran the *new* and the *old* networks (one per training seed
+each) on a fresh sample. Per order seed, each side is averaged over its training seeds;
+``d = new - old`` is paired by order seed and ``SE = std(d, ddof=1) / sqrt(seeds)``.
+The new side ships if at the deciding robot count ``mean(d) > SE`` and at every other
+``mean(d) >= -SE`` (``runs/s8f/rule.txt``).
+
+Run: ``python -m training.fleet_select select runs/s8f/select_0.json ... --out FILE``;
+``python -m training.fleet_select decide runs/s8f/decide.json --new A B C --old X Y Z``
+(exit 0 either way; the verdict is in the JSON and on stdout).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+import sys
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+VARIANT = 'mappo + pibt shield'
+METRIC = 'pick_lists_per_1000_ticks'
+
+
+def _runs(bench: Mapping[str, Any], store: str, variant: str) -> list[dict[str, Any]]:
+    if store not in bench.get('stores', {}):
+        raise ValueError(f'the benchmark has no store {store!r}')
+    runs = [r for r in bench['stores'][store]['runs'] if r.get('variant') == variant]
+    if not runs:
+        raise ValueError(f'the benchmark has no {variant!r} runs on {store}')
+    splits = {s.get('split') for s in bench['stores'][store]['setup']}
+    if splits != {'validation'}:
+        raise ValueError(f'selection reads validation runs only, got splits {sorted(splits)}')
+    return runs
+
+
+def per_model(bench: Mapping[str, Any], store: str = '13x13', variant: str = VARIANT
+              ) -> dict[str, dict[int, dict[int, float]]]:
+    """Return ``{model: {robots: {order seed: pick-lists per 1,000 ticks}}}``."""
+    out: dict[str, dict[int, dict[int, float]]] = {}
+    for r in _runs(bench, store, variant):
+        out.setdefault(r['model'], {}).setdefault(int(r['robots']), {})[int(r['eval_seed'])] = \
+            float(r[METRIC])
+    return out
+
+
+def score(table: Mapping[int, Mapping[int, float]]) -> float:
+    """Mean over robot counts of the mean over order seeds."""
+    return float(np.mean([np.mean(list(by_seed.values())) for by_seed in table.values()]))
+
+
+def select(benches: Sequence[Mapping[str, Any]], store: str = '13x13',
+           variant: str = VARIANT) -> dict[str, Any]:
+    """Return, per training run, every checkpoint's score and the selected one."""
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for bench in benches:
+        tables = per_model(bench, store, variant)
+        for name, table in tables.items():
+            card = bench['models'].get(name, {})
+            ppo = int((card.get('finetune') or {}).get('ppo_timesteps', 0))
+            run = card.get('checkpoint_of', name)
+            groups.setdefault(run, []).append({
+                'model': name, 'ppo_timesteps': ppo, 'score': score(table),
+                'per_robots': {str(n): float(np.mean(list(v.values())))
+                               for n, v in sorted(table.items())}})
+    out = {}
+    for run, rows in sorted(groups.items()):
+        rows.sort(key=lambda r: r['ppo_timesteps'])
+        best = max(rows, key=lambda r: (r['score'], -r['ppo_timesteps']))
+        out[run] = {'selected': best['model'], 'selected_ppo_timesteps': best['ppo_timesteps'],
+                    'score': best['score'], 'checkpoints': rows}
+    return out
+
+
+def decide(bench: Mapping[str, Any], new: Sequence[str], old: Sequence[str],
+           deciding: int = 8, store: str = '13x13', variant: str = VARIANT) -> dict[str, Any]:
+    """Return the paired decision of the module docstring; ``ValueError`` if a model is missing."""
+    tables = per_model(bench, store, variant)
+    missing = [m for m in list(new) + list(old) if m not in tables]
+    if missing:
+        raise ValueError(f'not in the benchmark: {missing}')
+    counts = sorted({n for m in list(new) + list(old) for n in tables[m]})
+    if deciding not in counts:
+        raise ValueError(f'the deciding robot count {deciding} was not run ({counts})')
+    result: dict[str, Any] = {'new': list(new), 'old': list(old), 'deciding_robots': deciding,
+                              'per_robots': {}}
+    ships = True
+    for n in counts:
+        seeds = sorted(set.intersection(*(set(tables[m][n]) for m in list(new) + list(old))))
+        if len(seeds) < 2:
+            raise ValueError(f'N = {n}: a paired decision needs >= 2 common order seeds')
+        side = {k: np.array([np.mean([tables[m][n][s] for m in ms]) for s in seeds])
+                for k, ms in (('new', new), ('old', old))}
+        d = side['new'] - side['old']
+        se = float(np.std(d, ddof=1) / np.sqrt(len(d)))
+        ok = bool(d.mean() > se) if n == deciding else bool(d.mean() >= -se)
+        ships = ships and ok
+        result['per_robots'][str(n)] = {
+            'order_seeds': seeds, 'new_mean': float(side['new'].mean()),
+            'old_mean': float(side['old'].mean()), 'diff_mean': float(d.mean()), 'diff_se': se,
+            'test': 'mean(d) > SE' if n == deciding else 'mean(d) >= -SE', 'passes': ok,
+            'new_per_model': {m: float(np.mean([tables[m][n][s] for s in seeds])) for m in new}}
+    result['ships'] = ships
+    scores = {m: float(np.mean([result['per_robots'][str(n)]['new_per_model'][m]
+                                for n in counts])) for m in new}
+    result['new_best'] = max(new, key=lambda m: (scores[m], -list(new).index(m)))
+    result['new_scores'] = scores
+    return result
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Parse the command line, print and write the JSON."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest='cmd', required=True)
+    s = sub.add_parser('select', help='per-seed early stopping over checkpoints')
+    s.add_argument('benches', nargs='+', type=Path)
+    d = sub.add_parser('decide', help='paired new-vs-old ship decision')
+    d.add_argument('bench', type=Path)
+    d.add_argument('--new', nargs='+', required=True)
+    d.add_argument('--old', nargs='+', required=True)
+    d.add_argument('--deciding', type=int, default=8)
+    for q in (s, d):
+        q.add_argument('--store', default='13x13')
+        q.add_argument('--out', type=Path, default=None)
+    args = p.parse_args(argv)
+    try:
+        if args.cmd == 'select':
+            out = select([json.loads(b.read_text()) for b in args.benches], args.store)
+        else:
+            out = decide(json.loads(args.bench.read_text()), args.new, args.old,
+                         args.deciding, args.store)
+    except (ValueError, OSError, KeyError) as exc:
+        print(f'fleet_select: {exc}', file=sys.stderr)
+        return 2
+    text = json.dumps(out, indent=2, sort_keys=True)
+    print(text)
+    if args.out:
+        args.out.write_text(text + '\n')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
