@@ -59,6 +59,7 @@ sys.path.insert(0, str(ROOT / 'ros2_ws' / 'src' / 'darkstore_console'))
 from console_harness import ConsoleGraph, launch_chromium, Load  # noqa: E402
 import numpy as np  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
+from results_io import write_result  # noqa: E402
 from ros_harness import RosClient  # noqa: E402
 
 CLK = os.sysconf('SC_CLK_TCK')
@@ -313,8 +314,7 @@ def main() -> int:
         'memory': {'start_mb': rss[0], 'end_mb': rss[-1], 'max_mb': max(rss),
                    'samples': memory},
     }
-    ns.out.parent.mkdir(parents=True, exist_ok=True)
-    ns.out.write_text(json.dumps(result, indent=1) + '\n')
+    write_result(ns.out, result)
     print(json.dumps({k: v for k, v in result.items() if k != 'memory'}, indent=1))
     print(f'memory start {rss[0]} MB, end {rss[-1]} MB, max {max(rss)} MB → {ns.out}')
     return 0

@@ -22,7 +22,6 @@ Every figure is measured here, on an isolated DDS domain, and written to JSON:
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 import platform
 import statistics
@@ -35,6 +34,7 @@ sys.path.insert(0, str(ROOT / 'tests'))  # the DDS isolation helpers live with t
 
 from darkstore_msgs.msg import Move, PickList, PickListStatus  # noqa: E402
 import numpy as np  # noqa: E402
+from results_io import write_result  # noqa: E402
 from ros_harness import isolated_env, next_domain_id, RosClient  # noqa: E402
 
 from darkstore_bag.bag import bag_info  # noqa: E402
@@ -298,8 +298,7 @@ def main() -> int:
             for t, n in published.items()}
         results['recorder'] = recorder_throughput(work, ns.recorder_rates,
                                                   ns.recorder_seconds)
-    ns.out.parent.mkdir(parents=True, exist_ok=True)
-    ns.out.write_text(json.dumps(results, indent=2) + '\n')
+    write_result(ns.out, results, indent=2)
     print(f'wrote {ns.out}')
     return 0
 

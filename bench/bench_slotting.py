@@ -67,6 +67,7 @@ for _pkg in ('darkstore_sim', 'darkstore_slotting'):
         sys.path.insert(0, _src)
 
 import numpy as np  # noqa: E402
+from results_io import write_result  # noqa: E402
 
 from darkstore_sim.store import Store  # noqa: E402
 from darkstore_slotting.affinity import (  # noqa: E402
@@ -545,8 +546,7 @@ def main(argv: list[str] | None = None) -> int:
         print('full scale:', json.dumps(result['full_scale'], indent=1), flush=True)
     result['machine_note'] = '2 shared cores; HiGHS threads=1; one process'
     result['last_run_s'] = time.perf_counter() - t0
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    out_path.write_text(json.dumps(result, indent=1, default=str) + '\n')
+    write_result(out_path, result, default=str)
     print(f'wrote {out_path}')
     return 0
 
