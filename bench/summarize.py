@@ -548,6 +548,19 @@ def ppo_steps(card: dict) -> tuple[int, int]:
     return int(stage2.get('ppo_timesteps', 0)), int(stage2.get('value_warmup', 0))
 
 
+def early_stopping(cards: dict) -> str:
+    """Return the README's words for cards that are checkpoints chosen per seed, else ''.
+
+    A card with ``checkpoint_of`` is a checkpoint of that run (``checkpoint_every``); the
+    benchmark is given the one chosen on validation (``training.fleet_select``). The
+    benchmark JSON keeps no ``config`` of a card, so the run's budget is not read here.
+    """
+    if not any(c.get('checkpoint_of') for c in cards.values()):
+        return ''
+    return ("; each seed's checkpoint chosen on validation among its run's (early stopping, "
+            '`python -m training.fleet_select select`)')
+
+
 def fleet_rl(d: dict) -> list[str]:
     st = d['settings']
     seeds = sorted(c['seed'] for c in d['models'].values())
@@ -555,13 +568,14 @@ def fleet_rl(d: dict) -> list[str]:
     warm = sorted({ppo_steps(c)[1] for c in d['models'].values()} - {0})
     methods = sorted({c.get('method', 'PPO') for c in d['models'].values()})
     configs = sorted({_config_of(c) for c in d['models'].values()})
+    chosen = early_stopping(d['models'])
     out = ['### Learned fleet policy (`python bench/bench_fleet_rl.py --models ...` → '
            '`fleet_rl.json`)', '',
            f'Shared-parameter MaskablePPO policy trained by {" / ".join(methods)} '
            f'(`{"`, `".join(configs)}`, '
            f'{", ".join(f"{x:,}" for x in steps)} agent-steps of PPO'
            + (f' after a value warm-up of {", ".join(f"{x:,}" for x in warm)} (actor frozen)'
-              if warm else '') + ', training seeds '
+              if warm else '') + chosen + ', training seeds '
            f'{", ".join(map(str, seeds))}; a teacher, if any, acts in training only, at run '
            'time each robot acts on its own observation; trained on 13×13 only, on '
            'pick-lists of the train bucket of `training.splits`; configuration chosen on the '

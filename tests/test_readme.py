@@ -79,6 +79,11 @@ def test_fleet_cards_count_ppo_steps_apart_from_the_warm_up():
     assert summarize.ppo_steps({'timesteps': 2_042_880, 'finetune': {
         'ppo_timesteps': 2_001_920, 'value_warmup': 40_960}}) == (2_001_920, 40_960)
     assert summarize.ppo_steps({'timesteps': 0, 'finetune': None}) == (0, 0)   # DAgger only
+    # checkpoints chosen per seed say so; whole runs say nothing
+    words = summarize.early_stopping({'a_p4': {'checkpoint_of': 'runs/a'},
+                                      'b_p5': {'checkpoint_of': 'runs/b'}})
+    assert 'checkpoint chosen on validation' in words and 'fleet_select' in words
+    assert summarize.early_stopping({'a': {'seed': 0}}) == ''
 
 
 def test_the_readme_pick_list_examples_name_skus_of_the_default_layout():

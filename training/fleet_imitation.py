@@ -83,7 +83,8 @@ DAGGER_DEFAULTS: dict[str, Any] = {
     'bc_lr': 1e-3,                # Adam step size of the BC updates
     'bc_batch': 512,              # BC minibatch
     'value_warmup': 40_000,       # stage 2: agent-steps of PPO with the actor frozen first
-    'drop_unplanned': False,      # leave out robots the teacher holds no plan for (search failed)
+    'drop_unplanned': False,      # leave out robots the teacher holds no plan for (search failed;
+                                  # prioritized only: PIBTTeacher always decides, drops none)
     'lr_decay': 'constant',       # stage 2 PPO step size: LR_DECAYS
     'checkpoint_every': 0,        # stage 2: save a checkpoint run folder every this many PPO steps
 }

@@ -1,12 +1,15 @@
 # The fleet policy by imitation: DAgger from the prioritized planner (a teacher at training
 # time only), then optionally PPO. Read by training/fleet_imitation.py (yaml.safe_load);
 # every key but dagger: is training/configs/mappo_fleet.yaml's. The shipped mappo_fleet.onnx is
-# this configuration, seed 1 (= training/configs/experiments/s7_long.yaml: PPO 2M after DAgger;
-# training/EXPERIMENTS.md, session 7; sessions 5-6 shipped it with 600k PPO steps).
+# this configuration, seed 1, at the checkpoint chosen on validation (= training/configs/
+# experiments/s8_es.yaml: 6M PPO steps after DAgger with a checkpoint every 500k; each seed's
+# checkpoint is chosen by `python -m training.fleet_select select` on a validation sample,
+# runs/s8f/rule.txt; shipped: s8_es_1_p5504000; training/EXPERIMENTS.md, session 8; session 7
+# shipped the 2M-step network, sessions 5-6 600k).
 darkstore/Fleet-v0:
   name: dagger_fleet            # run folder stem: runs/dagger_fleet_<seed>
   seed: 0                       # seeds the pick-lists, the mixture draws, BC and PPO
-  n_timesteps: 2000000          # stage 2: PPO agent-steps after the value warm-up (0: DAgger only)
+  n_timesteps: 6000000          # stage 2: PPO agent-steps after the value warm-up (0: DAgger only)
   fleets: [4, 8, 8]             # one 13x13 env per entry (DAgger rollouts and PPO alike)
   max_items: 10                 # training pick-lists: 1..10 slots, uniform, 'train' bucket only
   lists_per_env: 400            # fresh training lists per episode (an episode uses ~50)
@@ -41,3 +44,5 @@ darkstore/Fleet-v0:
     bc_batch: 512
     value_warmup: 40000         # stage 2: agent-steps of PPO with the actor frozen first
     drop_unplanned: true        # no label for a robot whose search failed (WAIT = gave up)
+    lr_decay: constant          # stage 2 step size: learning_rate throughout
+    checkpoint_every: 500000    # a checkpoint run folder every 500k PPO steps (early stopping)
