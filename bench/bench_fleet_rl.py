@@ -111,6 +111,7 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                                  decisions=pol.decisions, overrides=pol.overrides,
                                  mask_overrides=pol.mask_overrides,
                                  shield_overrides=pol.shield_overrides,
+                                 idle_waits=pol.idle_waits,
                                  override_share=(pol.overrides / pol.decisions
                                                  if pol.decisions else None))
                         per_seed.append(r)
@@ -141,6 +142,7 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                     s['mask_override_share'] = s['mask_overrides'] / dec if dec else None
                     s['shield_overrides'] = int(sum(r['shield_overrides'] for r in rows))
                     s['shield_override_share'] = s['shield_overrides'] / dec if dec else None
+                    s['idle_waits'] = int(sum(r.get('idle_waits', 0) for r in rows))
                     s['decisions'] = int(dec)
                     s['override_share'] = s['overrides'] / dec if dec else None
                 summary.append(s)

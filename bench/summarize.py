@@ -634,6 +634,13 @@ def fleet_rl(d: dict) -> list[str]:
                             f'({mine / theirs:.0%}){aim}')
         if aims:
             out += ['', '; '.join(aims) + '.']
+    idle = [r['idle_waits'] for sec in d['stores'].values() for r in sec['summary']
+            if 'idle_waits' in r]
+    if idle:
+        out += ['', 'Through either layer a robot without a pick-list waits (the policy never '
+                    'trained in that state; PIBT may still push it aside): that rule changed '
+                    f'{sum(idle):,} decisions in these runs (`idle_waits`; the dispatcher keeps '
+                    'every robot busy).']
     sh = d.get('shipped')
     if sh:
         shield = f' (shield `{sh["shield"]}`)' if sh.get('shield') else ''

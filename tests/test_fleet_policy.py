@@ -175,3 +175,35 @@ def test_a_cold_draw_tends_to_the_most_likely_action_and_a_bad_temperature_is_re
     for bad in (0.0, -1.0, float('nan')):
         with pytest.raises(PolicyError, match='temperature'):
             FleetPolicyPlanner(temperature=bad)
+
+
+def test_a_robot_without_a_pick_list_waits_and_the_rule_is_counted():
+    # training never has an idle robot (the env hands out the next list at once), so the
+    # served policy keeps an idle robot still through either layer, counting each change;
+    # the bare policy is left as it is
+    from darkstore_sim.fleet import WAIT
+
+    store = Store.standard()
+    lists = training_lists(store, 20, 4, np.random.default_rng(3))
+    for shield in ('pibt', 'mask'):
+        twin = FleetTwin(store, 4)
+        planner = FleetPolicyPlanner(seed=0, shield=shield)
+        planner.reset(twin)
+        twin.assign(0, ['only'], lists[0])             # robot 0 works, robots 1-3 are idle
+        moved = 0
+        for _ in range(30):
+            pushed = planner.shield_overrides
+            act = planner.plan(twin)
+            # only PIBT moves an idle robot, out of the working robot's way, as it would for
+            # any planner's waiting robot, and that is counted as a shield override
+            assert (act[1:] != WAIT).sum() <= planner.shield_overrides - pushed, shield
+            moved += int(act[0] != WAIT)
+            twin.tick(act)
+        assert moved > 0 and planner.idle_waits > 0
+        if shield == 'mask':          # (PIBT may push a robot the way its draw went)
+            assert planner.idle_waits <= planner.overrides
+    bare = FleetPolicyPlanner(seed=0, masked=False)
+    twin = FleetTwin(store, 4)
+    bare.reset(twin)
+    assert any((bare.plan(twin) != WAIT).any() for _ in range(10))
+    assert bare.idle_waits == 0

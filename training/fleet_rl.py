@@ -438,6 +438,7 @@ class PolicyPlanner(FleetPolicyPlanner):
         self.overrides = 0
         self.mask_overrides = 0
         self.shield_overrides = 0
+        self.idle_waits = 0
 
     def logits(self, obs: np.ndarray) -> np.ndarray:
         """Return the policy's action logits ``(N, 5)`` for observations ``(N, dim)``."""

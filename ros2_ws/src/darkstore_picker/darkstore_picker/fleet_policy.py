@@ -30,7 +30,11 @@ choice as its first preference and resolves the conflicts between robots
 policy would have taken with the same draw is counted (``overrides`` of
 ``decisions``, either layer; of those, ``mask_overrides`` where the mask changed
 the draw and ``shield_overrides`` where PIBT changed the masked choice; a decision
-both changed counts in both). ``masked=False`` is
+both changed counts in both). With either layer a robot without a pick-list waits: the
+policy never trained in that state (the training env hands out the next list at once),
+so its draw there is noise; ``idle_waits`` counts the decisions this rule changed (the
+benchmark's dispatcher keeps every robot busy, so it counts 0 there), and the shield may
+still move such a robot out of another's way. ``masked=False`` is
 the bare policy (a masked move becomes a shelf bump in the twin, counted as a
 collision).
 """
@@ -50,7 +54,7 @@ from darkstore_picker.policy import (
     PolicyError,
     shipped_model_path,
 )
-from darkstore_sim.fleet import FleetTwin
+from darkstore_sim.fleet import FleetTwin, WAIT
 from darkstore_sim.fleet_env import fleet_observation_size, FleetParallelEnv
 from darkstore_sim.fleet_planners import DEFAULT_SHIELD, PIBTPlanner, SHIELDS
 
@@ -117,7 +121,7 @@ class FleetPolicyPlanner:
     """
 
     name = LEARNED_FLEET_PLANNER
-    counters = ('mask_overrides', 'shield_overrides')
+    counters = ('mask_overrides', 'shield_overrides', 'idle_waits')
 
     def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
                  masked: bool = True, seed: int = 0, temperature: float = 1.0,
@@ -156,6 +160,7 @@ class FleetPolicyPlanner:
         self.decisions = 0
         self.overrides = 0
         self.shield_overrides = 0
+        self.idle_waits = 0
 
     def reset(self, twin: FleetTwin) -> None:
         """Build the observation tables for the twin's store; zero the counters and the draw."""
@@ -167,6 +172,7 @@ class FleetPolicyPlanner:
         self.overrides = 0
         self.mask_overrides = 0
         self.shield_overrides = 0
+        self.idle_waits = 0
         if self.shield == 'pibt':
             self._pibt = PIBTPlanner(seed=self.seed)
             self._pibt.reset(twin)
@@ -185,14 +191,20 @@ class FleetPolicyPlanner:
         bare = np.argmax(logits + noise, axis=1)
         if not self.masked:
             return bare.astype(np.int64)
-        act = choice = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
+        choice = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
+        # a robot without a pick-list waits: training never has one (the env hands out the
+        # next list at once), so the network's draw there is noise; the shield may still
+        # move it out of another robot's way
+        idle = (twin.goal < 0) & (choice != WAIT)
+        act = first = np.where(idle, WAIT, choice)
         if self.shield == 'pibt':
-            act = self._pibt.plan(twin, first=choice)
+            act = self._pibt.plan(twin, first=first)
         free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
         self.decisions += int(free.sum())
         self.overrides += int((free & (act != bare)).sum())
         self.mask_overrides += int((free & (choice != bare)).sum())
-        self.shield_overrides += int((free & (act != choice)).sum())
+        self.idle_waits += int((free & idle).sum())
+        self.shield_overrides += int((free & (act != first)).sum())
         return act.astype(np.int64)
 
 
