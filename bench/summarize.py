@@ -637,8 +637,9 @@ def fleet_rl(d: dict) -> list[str]:
     idle = [r['idle_waits'] for sec in d['stores'].values() for r in sec['summary']
             if 'idle_waits' in r]
     if idle:
-        out += ['', 'Through either layer a robot without a pick-list waits (the policy never '
-                    'trained in that state; PIBT may still push it aside): that rule changed '
+        out += ['', 'With the PIBT shield a robot without a pick-list hands PIBT a wait '
+                    'instead of its draw (the policy never trained in that state; PIBT still '
+                    'pushes it aside when another robot needs its cell): that rule changed '
                     f'{sum(idle):,} decisions in these runs (`idle_waits`; the dispatcher keeps '
                     'every robot busy).']
     sh = d.get('shipped')

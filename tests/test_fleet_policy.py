@@ -170,38 +170,40 @@ def test_a_cold_draw_tends_to_the_most_likely_action_and_a_bad_temperature_is_re
     cold = _drive(FleetPolicyPlanner(seed=3, temperature=1e-6))
     assert (cold == _drive(FleetPolicyPlanner(seed=5, deterministic=True))).all()
     # T = 1 does draw (over three seeds: a confident network can match the most likely
-    # action for all 60 ticks of one seed, as the session 7 network does with seed 3)
+    # action for all 60 ticks of one seed, as the session 7 network did with seed 3)
     assert sum(int((_drive(FleetPolicyPlanner(seed=s)) != cold).sum()) for s in (3, 4, 5)) > 0
     for bad in (0.0, -1.0, float('nan')):
         with pytest.raises(PolicyError, match='temperature'):
             FleetPolicyPlanner(temperature=bad)
 
 
-def test_a_robot_without_a_pick_list_waits_and_the_rule_is_counted():
-    # training never has an idle robot (the env hands out the next list at once), so the
-    # served policy keeps an idle robot still through either layer, counting each change;
-    # the bare policy is left as it is
+def test_an_idle_robot_waits_under_the_shield_and_never_blocks_a_working_one():
+    # training never has an idle robot (the env hands out the next list at once). With the
+    # pibt shield an idle robot hands PIBT WAIT, counted, and PIBT pushes it aside; with
+    # the mask alone it keeps its draw, so it cannot park for good on the working robot's
+    # way (a station: every task ends on one), and the bare policy is left as it is
     from darkstore_sim.fleet import WAIT
+    from darkstore_sim.planner_plugins import planner_counters
 
     store = Store.standard()
-    lists = training_lists(store, 20, 4, np.random.default_rng(3))
+    lists = training_lists(store, 60, 4, np.random.default_rng(3))
     for shield in ('pibt', 'mask'):
-        twin = FleetTwin(store, 4)
-        planner = FleetPolicyPlanner(seed=0, shield=shield)
-        planner.reset(twin)
-        twin.assign(0, ['only'], lists[0])             # robot 0 works, robots 1-3 are idle
-        moved = 0
-        for _ in range(30):
-            pushed = planner.shield_overrides
-            act = planner.plan(twin)
-            # only PIBT moves an idle robot, out of the working robot's way, as it would for
-            # any planner's waiting robot, and that is counted as a shield override
-            assert (act[1:] != WAIT).sum() <= planner.shield_overrides - pushed, shield
-            moved += int(act[0] != WAIT)
-            twin.tick(act)
-        assert moved > 0 and planner.idle_waits > 0
-        if shield == 'mask':          # (PIBT may push a robot the way its draw went)
-            assert planner.idle_waits <= planner.overrides
+        default = FleetTwin(store, 2)
+        for parked in [None, *store.stations]:    # robot 1 idle at its start or on a station
+            starts = None if parked is None else [default.cell(default.pos[0]), parked]
+            twin = FleetTwin(store, 2, starts=starts)
+            planner = FleetPolicyPlanner(seed=0, shield=shield)
+            planner.reset(twin)
+            fed = 0
+            for _ in range(600):
+                if 0 in twin.idle():
+                    twin.assign(0, [f'l{fed}'], lists[fed % len(lists)])
+                    fed += 1
+                twin.tick(planner.plan(twin))
+            assert len(twin.completed) >= 5, (shield, parked)
+            c = planner_counters(planner)
+            assert c['overrides'] <= c['mask_overrides'] + c['shield_overrides'] + c['idle_waits']
+            assert (c['idle_waits'] > 0) == (shield == 'pibt'), (shield, parked, c)
     bare = FleetPolicyPlanner(seed=0, masked=False)
     twin = FleetTwin(store, 4)
     bare.reset(twin)

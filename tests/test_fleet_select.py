@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from training.fleet_select import decide, main, select, VARIANT
@@ -75,3 +76,36 @@ def test_decide_pairs_by_order_seed_and_applies_both_thresholds():
     out = decide(_bench({**old, **noisy}), list(noisy), list(old))
     assert out['per_robots']['8']['diff_mean'] == pytest.approx(0.5)
     assert not out['per_robots']['8']['passes'] and not out['ships']
+
+
+def test_select_refuses_a_model_without_a_card_or_an_uneven_grid():
+    vals = {'a_p1': {8: {1: 50.0, 2: 52.0}}, 'a_p2': {8: {1: 60.0}}}
+    cards = {'a_p1': _ckpt('runs/a', 100), 'a_p2': _ckpt('runs/a', 200)}
+    with pytest.raises(ValueError, match='same robot counts and order seeds'):
+        select([_bench(vals, cards)])
+    with pytest.raises(ValueError, match='a_p2: no model card'):
+        select([_bench(vals, {'a_p1': cards['a_p1']})])
+
+
+def test_decide_thresholds_are_strict_at_the_deciding_count_and_inclusive_elsewhere():
+    # d = +2 on three order seeds and 0 on three: mean 1, SE = std(ddof=1) / sqrt(6) ~ 0.447;
+    # a constant shift c makes mean(d) = 1 + c with the same SE
+    seeds = range(1, 7)
+    old = {'o': {4: {s: 60.0 for s in seeds}, 8: {s: 90.0 for s in seeds}}}
+    bump = {s: (2.0 if s <= 3 else 0.0) for s in seeds}
+    se = float(np.std([2.0] * 3 + [0.0] * 3, ddof=1) / np.sqrt(6))
+
+    def run(shift8, shift4):
+        new = {'n': {4: {s: 60.0 + bump[s] - 1.0 + shift4 for s in seeds},
+                     8: {s: 90.0 + bump[s] - 1.0 + shift8 for s in seeds}}}
+        return decide(_bench({**old, **new}), ['n'], ['o'])
+
+    assert run(se + 1e-9, 0.0)['ships']                      # N = 8: mean > SE
+    out = run(se - 1e-9, 0.0)
+    assert not out['per_robots']['8']['passes'] and not out['ships']
+    assert run(1.0, -se + 1e-9)['per_robots']['4']['passes']     # N = 4: mean >= -SE
+    assert not run(1.0, -se - 1e-9)['per_robots']['4']['passes']
+    with pytest.raises(ValueError, match='deciding robot count 8 was not run'):
+        decide(_bench({'o': {4: old['o'][4]}, 'n': {4: old['o'][4]}}), ['n'], ['o'])
+    with pytest.raises(ValueError, match='validation runs only'):
+        decide(_bench({**old, 'n': old['o']}, split='test'), ['n'], ['o'])

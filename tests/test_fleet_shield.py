@@ -83,7 +83,9 @@ def test_the_policy_with_the_pibt_shield_counts_what_the_shield_changed():
     counts = planner_counters(planner)
     assert 0 < counts['shield_overrides'] <= counts['overrides'] <= counts['decisions']
     assert 0 < counts['mask_overrides'] <= counts['overrides']
-    # a decision is an override iff the mask or the shield (or both) changed it
+    # a decision is an override only if the mask, the shield or the idle rule changed it
+    # (no robot is idle here: the loop hands out lists at once)
+    assert counts['idle_waits'] == 0
     assert counts['overrides'] <= counts['mask_overrides'] + counts['shield_overrides']
     with pytest.raises(PolicyError, match='shield must be one of mask, pibt'):
         FleetPolicyPlanner(shield='cbs')

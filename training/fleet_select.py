@@ -4,7 +4,7 @@
 
 Both read the JSON of ``bench/bench_fleet_rl.py --split validation`` (its per-run rows,
 ``stores[store]['runs']``), one variant (``mappo + pibt shield`` by default), and never a
-test split (a JSON whose runs are not all ``validation`` is refused).
+test split (a JSON whose order-history setups are not all ``validation`` is refused).
 
 ``select``: the benchmark ran a training run's checkpoints
 (``runs/<run>/checkpoints/*``, :mod:`training.fleet_imitation`'s ``checkpoint_every``).
@@ -71,15 +71,22 @@ def select(benches: Sequence[Mapping[str, Any]], store: str = '13x13',
     for bench in benches:
         tables = per_model(bench, store, variant)
         for name, table in tables.items():
-            card = bench['models'].get(name, {})
-            ppo = int((card.get('finetune') or {}).get('ppo_timesteps', 0))
+            if name not in bench.get('models', {}):
+                raise ValueError(f'{name}: no model card in the benchmark')
+            card = bench['models'][name]
+            ppo = int((card.get('finetune') or {}).get('ppo_timesteps', card.get('timesteps', 0)))
             run = card.get('checkpoint_of', name)
             groups.setdefault(run, []).append({
                 'model': name, 'ppo_timesteps': ppo, 'score': score(table),
+                'grid': sorted((n, sd) for n, by in table.items() for sd in by),
                 'per_robots': {str(n): float(np.mean(list(v.values())))
                                for n, v in sorted(table.items())}})
     out = {}
     for run, rows in sorted(groups.items()):
+        grids = {tuple(r.pop('grid')) for r in rows}
+        if len(grids) != 1:
+            raise ValueError(f'{run}: its checkpoints were not all run on the same robot counts '
+                             'and order seeds')
         rows.sort(key=lambda r: r['ppo_timesteps'])
         best = max(rows, key=lambda r: (r['score'], -r['ppo_timesteps']))
         out[run] = {'selected': best['model'], 'selected_ppo_timesteps': best['ppo_timesteps'],

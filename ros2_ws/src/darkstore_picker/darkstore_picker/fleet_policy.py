@@ -30,11 +30,14 @@ choice as its first preference and resolves the conflicts between robots
 policy would have taken with the same draw is counted (``overrides`` of
 ``decisions``, either layer; of those, ``mask_overrides`` where the mask changed
 the draw and ``shield_overrides`` where PIBT changed the masked choice; a decision
-both changed counts in both). With either layer a robot without a pick-list waits: the
-policy never trained in that state (the training env hands out the next list at once),
-so its draw there is noise; ``idle_waits`` counts the decisions this rule changed (the
-benchmark's dispatcher keeps every robot busy, so it counts 0 there), and the shield may
-still move such a robot out of another's way. ``masked=False`` is
+both changed counts in both). With the ``'pibt'`` shield a robot without a pick-list
+hands PIBT WAIT as its first choice instead of its draw: the policy never trained in that
+state (the training env hands out the next list at once), so its draw there is noise, and
+PIBT still pushes such a robot aside for one that needs its cell; ``idle_waits`` counts
+the decisions where that changed PIBT's input (the benchmark's dispatcher keeps every robot
+busy, so it counts 0 there). So ``overrides <= mask_overrides + shield_overrides +
+idle_waits``. With the mask alone an idle robot keeps its draw (nothing else would move it
+out of another robot's way). ``masked=False`` is
 the bare policy (a masked move becomes a shelf bump in the twin, counted as a
 collision).
 """
@@ -192,18 +195,20 @@ class FleetPolicyPlanner:
         if not self.masked:
             return bare.astype(np.int64)
         choice = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
-        # a robot without a pick-list waits: training never has one (the env hands out the
-        # next list at once), so the network's draw there is noise; the shield may still
-        # move it out of another robot's way
-        idle = (twin.goal < 0) & (choice != WAIT)
-        act = first = np.where(idle, WAIT, choice)
+        act = first = choice
         if self.shield == 'pibt':
+            # a robot without a pick-list asks PIBT to wait: training never has one (the env
+            # hands out the next list at once), so the network's draw there is noise, and
+            # PIBT still pushes it aside for a robot that needs its cell. (With the mask
+            # alone it keeps its draw: nothing else would move it out of another's way.)
+            idle = (twin.goal < 0) & (choice != WAIT)
+            first = np.where(idle, WAIT, choice)
             act = self._pibt.plan(twin, first=first)
+            self.idle_waits += int((~twin.frozen() & idle).sum())
         free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
         self.decisions += int(free.sum())
         self.overrides += int((free & (act != bare)).sum())
         self.mask_overrides += int((free & (choice != bare)).sum())
-        self.idle_waits += int((free & idle).sum())
         self.shield_overrides += int((free & (act != first)).sum())
         return act.astype(np.int64)
 
