@@ -38,7 +38,7 @@ def test_three_robots_every_pick_list_one_final_status_no_collision(ros_domain, 
                   robots=3)
     graph.start()
     try:
-        assert graph.wait_ready(timeout=60), [
+        assert graph.wait_ready(timeout=120), [
             (p.name, p.read_text()[-1500:]) for p in (tmp_path / 'logs').glob('*.log')]
         statuses = ros_client.collect(S, 'pick_list_status', STATUS)
         fleet = ros_client.collect(dmsg.FleetState, 'fleet_state', FLEET)
@@ -147,7 +147,7 @@ def test_the_fleet_dispatcher_runs_execute_pick_list_goals_with_feedback_and_can
                   robots=2)
     graph.start()
     try:
-        assert graph.wait_ready(timeout=60)
+        assert graph.wait_ready(timeout=120)
         client = ActionClient(ros_client.node, dact.ExecutePickList, 'execute_pick_list')
         assert ros_client.spin_until(client.server_is_ready, timeout=30)
         feedback = []

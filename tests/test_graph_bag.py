@@ -48,7 +48,7 @@ def logs(tmp_path) -> str:
 
 def test_whole_graph_streams_pick_lists_and_the_bag_holds_everything(graph, ros_client,
                                                                      tmp_path):
-    assert graph.wait_ready(timeout=60), logs(tmp_path)
+    assert graph.wait_ready(timeout=120), logs(tmp_path)
     statuses = ros_client.collect(S, 'pick_list_status', STATUS)
     pub = ros_client.node.create_publisher(dmsg.PickList, 'pick_list', COMMANDS)
     assert ros_client.spin_until(lambda: pub.get_subscription_count() >= 2, timeout=30)

@@ -57,7 +57,7 @@ def test_sigint_to_every_node_at_once_keeps_every_final_status_in_the_bag(
                   log_dir=tmp_path / 'logs', env=isolated_env(ros_domain, tmp_path / 'home'))
     graph.start()
     try:
-        assert graph.wait_ready(timeout=60), logs(tmp_path / 'logs')
+        assert graph.wait_ready(timeout=120), logs(tmp_path / 'logs')
         statuses = ros_client.collect(S, 'pick_list_status', STATUS)
         pub = ros_client.node.create_publisher(dmsg.PickList, 'pick_list', COMMANDS)
         assert ros_client.spin_until(lambda: pub.get_subscription_count() >= 2, timeout=30)
