@@ -195,6 +195,7 @@ class FleetPolicyPlanner:
         if not self.masked:
             return bare.astype(np.int64)
         choice = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
+        free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
         act = first = choice
         if self.shield == 'pibt':
             # a robot without a pick-list asks PIBT to wait: training never has one (the env
@@ -204,8 +205,7 @@ class FleetPolicyPlanner:
             idle = (twin.goal < 0) & (choice != WAIT)
             first = np.where(idle, WAIT, choice)
             act = self._pibt.plan(twin, first=first)
-            self.idle_waits += int((~twin.frozen() & idle).sum())
-        free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
+            self.idle_waits += int((free & idle).sum())
         self.decisions += int(free.sum())
         self.overrides += int((free & (act != bare)).sum())
         self.mask_overrides += int((free & (choice != bare)).sum())
