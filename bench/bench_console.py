@@ -59,8 +59,9 @@ sys.path.insert(0, str(ROOT / 'ros2_ws' / 'src' / 'darkstore_console'))
 from console_harness import ConsoleGraph, launch_chromium, Load  # noqa: E402
 import numpy as np  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
-from results_io import write_result  # noqa: E402
 from ros_harness import RosClient  # noqa: E402
+
+from training.results_io import write_result  # noqa: E402
 
 CLK = os.sysconf('SC_CLK_TCK')
 TARGET_MOVES_PER_S = 400.0

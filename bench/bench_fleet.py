@@ -50,7 +50,6 @@ from training import ensure_workspace_path  # noqa: E402
 ensure_workspace_path()
 
 import numpy as np  # noqa: E402
-from results_io import write_result  # noqa: E402
 
 from darkstore_picker.allocation import Allocator, batching_saving  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
@@ -62,6 +61,7 @@ from darkstore_sim.store import Store  # noqa: E402
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig  # noqa: E402
 from darkstore_slotting.pipeline import run_pipeline  # noqa: E402
 from darkstore_slotting.transactions import load_transactions  # noqa: E402
+from training.results_io import write_result  # noqa: E402
 
 FLEET_SIZES = (1, 2, 4, 8, 12, 16)
 STORES = {'13x13': dict(rows=13, cols=13), '22x31': dict(rows=22, cols=31)}

@@ -48,10 +48,10 @@ ensure_workspace_path()
 
 from bench_fleet import run_fleet, slotted_store, STORES  # noqa: E402
 import numpy as np  # noqa: E402
-from results_io import write_result  # noqa: E402
 
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_sim.fleet_planners import DEFAULT_SHIELD, PLANNERS  # noqa: E402
+from training.results_io import write_result  # noqa: E402
 from training.splits import list_split  # noqa: E402
 
 VARIANTS = {'mask': 'mappo', 'pibt': 'mappo + pibt shield'}

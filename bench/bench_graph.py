@@ -34,13 +34,13 @@ sys.path.insert(0, str(ROOT / 'tests'))  # the DDS isolation helpers live with t
 
 from darkstore_msgs.msg import Move, PickList, PickListStatus  # noqa: E402
 import numpy as np  # noqa: E402
-from results_io import write_result  # noqa: E402
 from ros_harness import isolated_env, next_domain_id, RosClient  # noqa: E402
 
 from darkstore_bag.bag import bag_info  # noqa: E402
 from darkstore_cli.graph import Graph  # noqa: E402
 from darkstore_sim.env import default_layout  # noqa: E402
 from darkstore_sim.qos import COMMANDS, STATUS  # noqa: E402
+from training.results_io import write_result  # noqa: E402
 
 FINAL = (PickListStatus.STATE_REJECTED, PickListStatus.STATE_COMPLETED,
          PickListStatus.STATE_FAILED, PickListStatus.STATE_CANCELLED)

@@ -68,8 +68,6 @@ from training import ensure_workspace_path  # noqa: E402
 
 ensure_workspace_path()
 
-from results_io import write_result  # noqa: E402
-
 from darkstore_picker.policy import (  # noqa: E402
     DAGGER_SAMPLING_TEMPERATURE,
     make_policy,
@@ -78,6 +76,7 @@ from darkstore_picker.policy import (  # noqa: E402
 )
 from darkstore_sim.store_families import store_set  # noqa: E402
 from training.evaluate import DEFAULT_SEED, evaluate_stores, format_table  # noqa: E402
+from training.results_io import write_result  # noqa: E402
 
 MODELS_DIR = ROOT / 'ros2_ws' / 'src' / 'darkstore_picker' / 'models'
 SEED_DIR = ROOT / 'bench' / 'models'

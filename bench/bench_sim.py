@@ -31,11 +31,11 @@ if str(SRC) not in sys.path:
     sys.path.insert(0, str(SRC))
 
 import numpy as np  # noqa: E402
-from results_io import write_result  # noqa: E402
 
 from darkstore_sim.env import DarkStoreEnv  # noqa: E402
 from darkstore_sim.routers import optimal_length, optimal_route, ROUTERS  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
+from training.results_io import write_result  # noqa: E402
 
 
 def env_steps_per_second(observation: str, steps: int, seed: int = 0) -> float:

@@ -67,7 +67,6 @@ for _pkg in ('darkstore_sim', 'darkstore_slotting'):
         sys.path.insert(0, _src)
 
 import numpy as np  # noqa: E402
-from results_io import write_result  # noqa: E402
 
 from darkstore_sim.store import Store  # noqa: E402
 from darkstore_slotting.affinity import (  # noqa: E402
@@ -106,6 +105,7 @@ from darkstore_slotting.velocity import (  # noqa: E402
     sku_ranking,
     top_skus,
 )
+from training.results_io import write_result  # noqa: E402
 
 EXACT_MAX = 12
 

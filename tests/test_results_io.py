@@ -1,15 +1,11 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Benchmark JSON files: written whole, and stamped with when they were produced."""
+"""Result JSON files (benchmarks, fleet selection): written whole, stamped when produced."""
 
 from datetime import datetime, timedelta, timezone
 import json
-from pathlib import Path
-import sys
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'bench'))
-
-from results_io import write_result  # noqa: E402
+from training.results_io import write_result
 
 
 def test_a_result_is_stamped_with_its_generation_time_and_written_whole(tmp_path):

@@ -1,6 +1,10 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Write a benchmark's JSON so that a reader never sees half a file."""
+"""Write a result's JSON (a benchmark's, a selection's) so that a reader never sees half a file.
+
+The one writer of every ``bench/`` result and of ``training.fleet_select``'s choices and
+verdicts.
+"""
 
 from __future__ import annotations
 
