@@ -92,7 +92,52 @@ def test_bad_layouts_are_rejected_with_a_reason(nodes, ros_client, tmp_path):
         assert ros_client.spin_until(fut.done, timeout=20)
         res = fut.result()
         assert not res.success and needle in res.message, (name, res.message)
+    # a folder (an OSError, not a JSON error) used to kill the node with no response
+    fut = cli.call_async(dsrv.LoadLayout.Request(path=str(tmp_path)))
+    assert ros_client.spin_until(fut.done, timeout=20), nodes.log('sim_node')
+    assert not fut.result().success and 'cannot be read' in fut.result().message
     assert nodes.procs['sim_node'].poll() is None
+
+
+NODE_WITH_A_FAILING_CALLBACK = '''
+import sys
+from pathlib import Path
+from rclpy.node import Node
+from darkstore_sim.lifetime import run_node
+
+class Flaky(Node):
+    def __init__(self):
+        super().__init__('flaky')
+        self.calls = 0
+        self.create_timer(0.05, self.tick)
+
+    def tick(self):
+        self.calls += 1
+        if self.calls == 1:
+            raise RuntimeError('first tick fails')
+        if self.calls == 3:
+            Path(sys.argv[1]).write_text('alive')
+
+run_node(Flaky)
+'''
+
+
+def test_a_failing_callback_is_logged_and_the_node_spins_on(nodes, tmp_path):
+    import signal
+    import sys
+
+    script = tmp_path / 'flaky.py'
+    script.write_text(NODE_WITH_A_FAILING_CALLBACK)
+    marker = tmp_path / 'alive'
+    proc = nodes.start([sys.executable, str(script), str(marker)], 'flaky')
+    deadline = time.monotonic() + 30
+    while not marker.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert marker.exists(), nodes.log('flaky')
+    log = nodes.log('flaky')
+    assert 'a callback failed; the node goes on' in log and 'first tick fails' in log
+    nodes.kill('flaky', signal.SIGTERM)
+    assert proc.returncode == 0, nodes.log('flaky')
 
 
 def test_a_tampered_checkpoint_is_refused_with_the_reason(nodes, tmp_path):

@@ -183,3 +183,51 @@ def test_one_rule_for_launch_arguments_policy_ppo_with_several_robots_is_mappo()
         with pytest.raises(SystemExit) as exc:
             launch_args(bad)
         assert exc.value.code == 2
+
+
+def test_every_option_is_checked_when_set_whichever_planner_runs(make_node, tmp_path):
+    # with pibt running, a bad mappo option used to be accepted and fail only when
+    # `planner mappo` was set later
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    node = make_node(planner='pibt')
+    assert node.trigger_configure() == R.SUCCESS
+    res = set_param(node, 'planner_shield', 'bogus')
+    assert not res.successful and 'shield must be one of mask, pibt' in res.reason
+    res = set_param(node, 'planner_model_path', str(tmp_path / 'absent.onnx'))
+    assert not res.successful and 'no such file' in res.reason
+    assert node.get_parameter('planner_model_path').value == ''
+    assert set_param(node, 'planner', 'mappo').successful        # still the good options
+    assert node.planner.name == 'mappo' and node.planner.shield == 'pibt'
+
+
+def test_a_latched_layout_is_used_again_after_cleanup_and_configure(ros_domain, tmp_path):
+    # the latched `layout` message is delivered once; a cleanup forgot it for good, so a
+    # configure after it waited for a layout forever
+    import rclpy
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+    from rclpy.parameter import Parameter
+
+    from darkstore_sim.fleet_sim_node import FleetSimNode
+    from darkstore_sim.messages import layout_to_msg
+    from darkstore_sim.sim_node import SimNode
+
+    layout = default_layout()
+    msg = layout_to_msg(layout)
+    msg.layout_hash = layout.hash
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    try:
+        for cls in (SimNode, FleetSimNode):
+            node = cls(context=context, parameter_overrides=[Parameter('autostart', value=False)])
+            try:
+                assert node.trigger_configure() == R.SUCCESS and node.twin is None
+                node.on_layout_msg(msg)
+                assert node.twin is not None
+                assert node.trigger_cleanup() == R.SUCCESS and node.twin is None
+                assert node.trigger_configure() == R.SUCCESS
+                assert node.twin is not None and node.layout_hash == layout.hash, cls
+            finally:
+                node.destroy_node()
+    finally:
+        context.try_shutdown()

@@ -263,6 +263,8 @@ def test_load_invalid_json_and_missing_file(tmp_path):
         load_layout(binary)
     with pytest.raises(LayoutError, match='layout file not found'):
         load_layout(tmp_path / 'nope.json')
+    with pytest.raises(LayoutError, match='layout file cannot be read'):
+        load_layout(tmp_path)                 # a folder: an OSError, refused like the rest
     wrong = tmp_path / 'wrong.json'
     wrong.write_text('[1, 2]')
     with pytest.raises(LayoutError, match='JSON object'):

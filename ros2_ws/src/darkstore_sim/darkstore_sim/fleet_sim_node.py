@@ -115,6 +115,8 @@ class FleetSimNode(LifecycleNode):
         self.layout: Layout | None = None
         self.layout_hash = ''
         self.twin: FleetTwin | None = None
+        # the last valid latched `layout` message (a cleanup forgets the twin, not the topic)
+        self.topic_layout: tuple[Layout, str] | None = None
         self.active = False
         self.override: dict[int, Move] = {}
         self.last_seq = [0] * self.n
@@ -173,6 +175,12 @@ class FleetSimNode(LifecycleNode):
                 f'{", ".join(options)} apply only while the node is not active: '
                 f'`ros2 lifecycle set {self.get_fully_qualified_name()} deactivate`, set '
                 f'them, then activate (or set them in the parameter file, read at configure)'))
+        by_parameter = {o.parameter: o for o in PLANNER_OPTIONS}
+        try:   # every option on its own terms, whichever planner runs now
+            for name in options:
+                by_parameter[name].check(changes[name])
+        except ValueError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
         if options or 'planner' in changes:
             try:
                 self.planner = self.build_planner(*self.planner_settings(changes))
@@ -202,6 +210,12 @@ class FleetSimNode(LifecycleNode):
                 layout = load_layout(path)
                 self.use_layout(layout, layout.hash, source=path)
             except (LayoutError, ValueError) as exc:
+                self.get_logger().error(f'configure failed: {exc}')
+                return TransitionCallbackReturn.FAILURE
+        elif self.twin is None and self.topic_layout is not None:
+            try:   # the latched message arrived once, before a cleanup: still the store's
+                self.use_layout(*self.topic_layout, source='topic (latched, kept)')
+            except ValueError as exc:
                 self.get_logger().error(f'configure failed: {exc}')
                 return TransitionCallbackReturn.FAILURE
         return TransitionCallbackReturn.SUCCESS
@@ -250,9 +264,12 @@ class FleetSimNode(LifecycleNode):
     def on_layout_msg(self, msg: LayoutMsg) -> None:
         """Latched layout from the slotting node."""
         try:
-            self.use_layout(layout_from_msg(msg), msg.layout_hash, 'topic')
+            layout = layout_from_msg(msg)
+            self.use_layout(layout, msg.layout_hash, 'topic')
         except (LayoutError, ValueError) as exc:
             self.get_logger().error(f'layout refused: {exc}')
+            return
+        self.topic_layout = (layout, msg.layout_hash)
 
     def publish_layout_views(self) -> None:
         """Publish the latched map and markers."""

@@ -474,4 +474,6 @@ def load_layout(path: str | Path) -> Layout:
         raise LayoutError(f'layout file not found: {path}') from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise LayoutError(f'{path}: not valid JSON ({exc})') from None
+    except OSError as exc:   # a folder, no permission, an I/O error: refused, not a crash
+        raise LayoutError(f'layout file cannot be read: {path} ({exc.strerror or exc})') from None
     return layout_from_dict(doc)

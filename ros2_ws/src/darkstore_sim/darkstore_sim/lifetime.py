@@ -21,6 +21,7 @@ from __future__ import annotations
 import signal
 import threading
 import time
+import traceback
 from typing import Callable, TypeVar
 
 import rclpy
@@ -109,7 +110,10 @@ def run_node(factory: Callable[[], N], args: list[str] | None = None,
              executor: Callable[[], Executor] = SingleThreadedExecutor) -> None:
     """Build the node, spin it until a stop signal, run ``on_stop``, then clean up.
 
-    ``executor`` builds the executor once rclpy is initialised (default
+    An exception from a callback (a service, a timer, a subscription) is logged with its
+    traceback and the node spins on: one bad request must not kill a node that holds the
+    store's state (the callbacks themselves refuse bad input with a reason; this is the
+    net under them). ``executor`` builds the executor once rclpy is initialised (default
     single-threaded); nodes with long work pass a multi-threaded one.
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -124,6 +128,11 @@ def run_node(factory: Callable[[], N], args: list[str] | None = None,
                 executor.spin_once(timeout_sec=0.1)
             except RCLError as exc:  # e.g. `ros2 lifecycle set` of a transition not allowed
                 node.get_logger().error(f'request refused: {exc}')
+            except ExternalShutdownException:
+                raise
+            except Exception:  # noqa: BLE001 - one failed callback must not take the node down
+                node.get_logger().error('a callback failed; the node goes on:\n'
+                                        + traceback.format_exc().rstrip())
         if on_stop is not None and rclpy.ok():
             on_stop(node)
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import inspect
+from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import numpy as np
@@ -54,6 +55,7 @@ class PlannerOption:
         description: what it does and which planners use it (the parameter's description).
         int_range: inclusive bounds of an integer option (the parameter's range).
         choices: the values a text option may take (``None``: any text).
+        is_file: a text option naming a file that must exist (``''``: the default).
     """
 
     name: str
@@ -61,6 +63,19 @@ class PlannerOption:
     description: str
     int_range: tuple[int, int] | None = None
     choices: tuple[str, ...] | None = None
+    is_file: bool = False
+
+    def check(self, value: str | int | bool) -> None:
+        """Refuse a value this option can never take, whatever planner runs (``ValueError``).
+
+        The fleet sim checks every option set, not only those of the running planner, so
+        that a bad ``planner_shield`` is refused when it is set, not when ``mappo`` is
+        chosen later. A file's contents (a model's digest and card) are checked when a
+        planner that takes it is built.
+        """
+        self.parse(str(value).lower() if isinstance(value, bool) else str(value))
+        if self.is_file and value and not Path(str(value)).is_file():
+            raise ValueError(f'{self.parameter}: no such file: {value}')
 
     @property
     def parameter(self) -> str:
@@ -97,7 +112,7 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
         "mappo: the fleet policy, .onnx (or a training run's .zip) with its model card "
         ".json beside it, checked as the picker's model_path (digest, a fleet card, an "
         "observation size that fits its window); '' = the shipped mappo_fleet.onnx; "
-        'other planners ignore it')),
+        'other planners ignore it'), is_file=True),
     PlannerOption('seed', 0, (
         "seeds the planner's random draws: mappo's sampled actions, pibt's tie-break "
         "priorities, prioritized's restart orders; independent ignores it"),

@@ -40,6 +40,7 @@ sim seconds and a factor of 10 runs a store ten times faster than real time.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from darkstore_msgs.msg import Layout as LayoutMsg
 from darkstore_msgs.msg import Move, RobotState
@@ -93,8 +94,9 @@ class _RobotIO:
 class SimNode(LifecycleNode):
     """Digital twin of one store with one or more robots."""
 
-    def __init__(self, node_name: str = 'sim_node') -> None:
-        super().__init__(node_name)
+    def __init__(self, node_name: str = 'sim_node', **kwargs: Any) -> None:
+        """Declare the parameters and interfaces; ``kwargs`` go to ``LifecycleNode`` (tests)."""
+        super().__init__(node_name, **kwargs)
         self.e_stop = False  # a robot driver's emergency stop (fake_hardware_node sets it)
         p = self.declare_parameter
         p('layout_file', '', read_only(
@@ -133,6 +135,8 @@ class SimNode(LifecycleNode):
         self.layout: Layout | None = None
         self.layout_hash = ''
         self.twin: Twin | None = None
+        # the last valid latched `layout` message (a cleanup forgets the twin, not the topic)
+        self.topic_layout: tuple[Layout, str] | None = None
         self.counts = {'moves': 0, 'collisions': 0, 'rejected': 0, 'layouts': 0,
                        'layouts_rejected': 0}
         self.map_pub = self.create_lifecycle_publisher(OccupancyGrid, 'map', LATCHED)
@@ -191,7 +195,7 @@ class SimNode(LifecycleNode):
 
     # --------------------------------------------------------- lifecycle
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Load ``layout_file`` (FAILURE if it is bad), or wait for the latched topic."""
+        """Load ``layout_file`` (FAILURE if it is bad), or use or wait for the latched topic."""
         path = self.get_parameter('layout_file').value
         if path:
             try:
@@ -201,6 +205,9 @@ class SimNode(LifecycleNode):
                 self.counts['layouts_rejected'] += 1
                 return TransitionCallbackReturn.FAILURE
             self.use_layout(layout, layout.hash, source=path)
+        elif self.twin is None and self.topic_layout is not None:
+            # the latched message arrived once, before a cleanup: it is still the store's
+            self.use_layout(*self.topic_layout, source='topic (latched, kept)')
         elif self.twin is None:
             self.get_logger().info('waiting for a layout on the latched `layout` topic')
         return TransitionCallbackReturn.SUCCESS
@@ -268,6 +275,7 @@ class SimNode(LifecycleNode):
             self.counts['layouts_rejected'] += 1
             self.get_logger().error(f'layout message rejected: {exc}')
             return
+        self.topic_layout = (layout, msg.layout_hash)
         self.use_layout(layout, msg.layout_hash, source='topic')
 
     def on_load_layout(self, req: LoadLayout.Request,
