@@ -99,7 +99,7 @@ def test_bad_layouts_are_rejected_with_a_reason(nodes, ros_client, tmp_path):
     assert nodes.procs['sim_node'].poll() is None
 
 
-NODE_WITH_A_FAILING_CALLBACK = '''
+NODE_WITH_A_FAILING_CALLBACK = """
 import sys
 from pathlib import Path
 from rclpy.node import Node
@@ -119,7 +119,7 @@ class Flaky(Node):
             Path(sys.argv[1]).write_text('alive')
 
 run_node(Flaky)
-'''
+"""
 
 
 def test_a_failing_callback_is_logged_and_the_node_spins_on(nodes, tmp_path):

@@ -185,6 +185,29 @@ def test_one_rule_for_launch_arguments_policy_ppo_with_several_robots_is_mappo()
         assert exc.value.code == 2
 
 
+def test_sim_time_reaches_every_node_and_only_the_single_robot_sim_owns_the_clock():
+    # `ros2 launch ... use_sim_time:=true` used to be ignored (the argument was not declared)
+    from darkstore_cli.graph import FLEET_NODES, launch_args, NODES
+    from darkstore_picker.fleet_policy import time_overrides
+
+    assert time_overrides(1, ['a', 'b']) == {} == time_overrides(4, ['a'], '', 'false')
+    assert time_overrides(1, ['a', 'sim_node'], 'true', 'true') == {
+        'a': {'use_sim_time': True}, 'sim_node': {'use_sim_time': True, 'publish_clock': True}}
+    with pytest.raises(ValueError, match='only the single-robot sim_node owns /clock'):
+        time_overrides(4, ['fleet_sim_node'], True, True)
+    with pytest.raises(ValueError, match='use_sim_time must be true or false'):
+        time_overrides(1, ['a'], 'sometimes')
+    _, over = launch_args(['--use-sim-time', '--publish-clock'])
+    assert {n for n, v in over.items() if v.get('use_sim_time')} == {n for _, n in NODES}
+    assert over['sim_node']['publish_clock'] is True
+    _, over = launch_args(['--robots', '4', '--use-sim-time', '--policy', 'ppo'])
+    assert {n for n, v in over.items() if v.get('use_sim_time')} == {n for _, n in FLEET_NODES}
+    assert over['fleet_sim_node'] == {'planner': 'mappo', 'use_sim_time': True}
+    with pytest.raises(SystemExit) as exc:
+        launch_args(['--robots', '4', '--publish-clock'])
+    assert exc.value.code == 2
+
+
 def test_every_option_is_checked_when_set_whichever_planner_runs(make_node, tmp_path):
     # with pibt running, a bad mappo option used to be accepted and fail only when
     # `planner mappo` was set later

@@ -88,7 +88,13 @@ def test_launch_file_declares_documented_arguments_and_every_node():
              and getattr(n.func, 'id', '') in ('DeclareLaunchArgument', 'Node', 'LifecycleNode')]
     args = [c for c in calls if c.func.id == 'DeclareLaunchArgument']
     names = {ast.unparse(a.args[0]).strip("'") for a in args}
-    assert names >= {'namespace', 'params_file', 'policy', 'planner'}
+    assert names >= {'namespace', 'params_file', 'policy', 'planner', 'use_sim_time',
+                     'publish_clock'}
+    # every node takes its launch overrides (sim time reaches all of them)
+    for c in calls:
+        if c.func.id in ('Node', 'LifecycleNode'):
+            given = next(ast.unparse(k.value) for k in c.keywords if k.arg == 'parameters')
+            assert 'over.get(' in given, given
     # the fleet sim's planner options: one argument per option, named as its parameter
     assert 'opt.parameter' in names and 'for opt in PLANNER_OPTIONS' in path.read_text()
 

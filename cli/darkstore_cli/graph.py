@@ -222,7 +222,7 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
 
     Only what is given overrides the parameter file (exit 2 with the reason for a bad value).
     """
-    from darkstore_picker.fleet_policy import launch_overrides
+    from darkstore_picker.fleet_policy import launch_overrides, time_overrides
     from darkstore_sim.planner_plugins import PLANNER_OPTIONS
 
     parser = argparse.ArgumentParser(
@@ -247,6 +247,11 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
     parser.add_argument('--planner', default=None,
                         help='fleet planner with --robots > 1: pibt, prioritized, independent, '
                              'or mappo (the learned fleet policy)')
+    parser.add_argument('--use-sim-time', action='store_true',
+                        help="every node on /clock's time (sim time)")
+    parser.add_argument('--publish-clock', action='store_true',
+                        help='the sim node owns /clock (one robot only; its real_time_factor '
+                             'from the parameter file)')
     for opt in PLANNER_OPTIONS:
         parser.add_argument(f'--{opt.parameter.replace("_", "-")}', default=None,
                             dest=opt.parameter, metavar=type(opt.default).__name__.upper(),
@@ -257,6 +262,10 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
         overrides = launch_overrides(ns.robots, ns.policy, ns.planner,
                                      {opt.name: getattr(ns, opt.parameter)
                                       for opt in PLANNER_OPTIONS})
+        names = [n for _, n in (FLEET_NODES if ns.robots > 1 else NODES)]
+        for name, values in time_overrides(ns.robots, names, ns.use_sim_time,
+                                           ns.publish_clock).items():
+            overrides.setdefault(name, {}).update(values)
     except ValueError as exc:
         parser.error(str(exc))
     fleet = overrides.get('fleet_sim_node', {})

@@ -5,7 +5,8 @@
 ``ros2 launch darkstore_bringup darkstore.launch.py [namespace:=store1] [policy:=optimal]
 [layout_file:=/path/layout.json] [record:=true] [bag_path:=bags/run1] [robots:=4]
 [planner:=pibt] [planner_model_path:=run/model.onnx] [planner_seed:=3]
-[planner_deterministic:=false] [planner_shield:=pibt]``. With ``robots`` above 1 the
+[planner_deterministic:=false] [planner_shield:=pibt] [use_sim_time:=true]
+[publish_clock:=true]``. With ``robots`` above 1 the
 fleet sim (robots ``robot_0`` … in their own namespaces, the fleet planner) and the fleet
 dispatcher replace the sim and the picker; ``policy:=ppo`` then means the
 learned fleet policy (``planner:=mappo``), and a single-robot policy such as a
@@ -26,7 +27,7 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import LifecycleNode, Node
 
-from darkstore_picker.fleet_policy import launch_overrides
+from darkstore_picker.fleet_policy import launch_overrides, time_overrides
 from darkstore_sim.planner_plugins import PLANNER_OPTIONS
 
 
@@ -58,6 +59,13 @@ def generate_launch_description() -> LaunchDescription:
                               description='fleet planner (robots > 1): pibt, prioritized, '
                                           "independent, or mappo (the learned fleet policy); "
                                           "'' = the params_file value (pibt)"),
+        DeclareLaunchArgument('use_sim_time', default_value='',
+                              description="every node on /clock's time (sim time); '' = "
+                                          'the params_file values (wall time)'),
+        DeclareLaunchArgument('publish_clock', default_value='',
+                              description='the sim node owns /clock (robots = 1 only; '
+                                          'real_time_factor in the params_file); '
+                                          "'' = the params_file value"),
     ]
     args += [DeclareLaunchArgument(opt.parameter, default_value='',
                                    description=f"fleet sim (robots > 1): {opt.description}; "
@@ -77,21 +85,31 @@ def _nodes(context, *_args, **_kwargs) -> list:
         LaunchConfiguration('planner').perform(context),
         {opt.name: LaunchConfiguration(opt.parameter).perform(context)
          for opt in PLANNER_OPTIONS})
+    names = (['recorder_node', 'slotting_node', 'lifecycle_manager']
+             + (['sim_node', 'picker_node'] if robots == 1
+                else ['fleet_sim_node', 'fleet_dispatcher_node']))
+    timing = time_overrides(robots, names, LaunchConfiguration('use_sim_time').perform(context),
+                            LaunchConfiguration('publish_clock').perform(context))
+    for name, values in timing.items():
+        over.setdefault(name, {}).update(values)
     nodes = [
         # The recorder first, so it hears everything; it outlives the others on Ctrl-C.
         Node(package='darkstore_bag', executable='recorder_node', namespace=ns,
-             parameters=[params, {'bag_path': LaunchConfiguration('bag_path')}],
+             parameters=[params, {'bag_path': LaunchConfiguration('bag_path')},
+                         over.get('recorder_node', {})],
              condition=IfCondition(LaunchConfiguration('record')), output='screen'),
         LifecycleNode(package='darkstore_slotting', executable='slotting_node',
                       name='slotting_node', namespace=ns,
-                      parameters=[params, {'layout_file': LaunchConfiguration('layout_file')}],
+                      parameters=[params, {'layout_file': LaunchConfiguration('layout_file')},
+                                  over.get('slotting_node', {})],
                       output='screen'),
     ]
     if robots == 1:
         managed = ['slotting_node', 'sim_node', 'picker_node']
         nodes += [
             LifecycleNode(package='darkstore_sim', executable='sim_node', name='sim_node',
-                          namespace=ns, parameters=[params], output='screen'),
+                          namespace=ns, parameters=[params, over.get('sim_node', {})],
+                          output='screen'),
             LifecycleNode(package='darkstore_picker', executable='picker_node',
                           name='picker_node', namespace=ns,
                           parameters=[params, over.get('picker_node', {})],
@@ -106,9 +124,11 @@ def _nodes(context, *_args, **_kwargs) -> list:
                           parameters=[params, fleet, over.get('fleet_sim_node', {})],
                           output='screen'),
             Node(package='darkstore_picker', executable='fleet_dispatcher_node', namespace=ns,
-                 parameters=[params, fleet], output='screen'),
+                 parameters=[params, fleet, over.get('fleet_dispatcher_node', {})],
+                 output='screen'),
         ]
     # The lifecycle manager configures, then activates the managed nodes in order.
     nodes.append(Node(package='darkstore_sim', executable='lifecycle_manager', namespace=ns,
-                      parameters=[params, {'node_names': managed}], output='screen'))
+                      parameters=[params, {'node_names': managed},
+                                  over.get('lifecycle_manager', {})], output='screen'))
     return nodes

@@ -45,7 +45,7 @@ collision).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -262,3 +262,38 @@ def launch_overrides(robots: int, policy: str | None = None, planner: str | None
     if planner:
         fleet['planner'] = planner
     return {'fleet_sim_node': fleet} if fleet else {}
+
+
+def _flag(name: str, value: bool | str | None) -> bool:
+    """Return a launch flag (``True``, ``'true'``, ``'1'`` …; ``None`` or ``''``: false)."""
+    if isinstance(value, bool):
+        return value
+    text = (value or '').strip().lower()
+    if text in ('', 'false', '0', 'no', 'off'):
+        return False
+    if text in ('true', '1', 'yes', 'on'):
+        return True
+    raise ValueError(f'{name} must be true or false, got {value!r}')
+
+
+def time_overrides(robots: int, nodes: Sequence[str], use_sim_time: bool | str | None = None,
+                   publish_clock: bool | str | None = None) -> dict[str, dict[str, Any]]:
+    """Return the sim-time parameters of every node of a bring-up (the launch file's rule).
+
+    ``use_sim_time`` goes to every node in ``nodes`` (each keeps its own, as ROS 2 has no
+    global parameter); ``publish_clock`` makes the single-robot ``sim_node`` own
+    ``/clock``. The fleet sim has no clock of its own, so ``publish_clock`` with
+    ``robots`` > 1 is refused (``ValueError`` with the reason): play one
+    (``ros2 bag play --clock``) or leave ``use_sim_time`` off. Flags not given leave the
+    parameter file's values standing.
+    """
+    sim_time = _flag('use_sim_time', use_sim_time)
+    clock = _flag('publish_clock', publish_clock)
+    if clock and int(robots) > 1:
+        raise ValueError('publish_clock: only the single-robot sim_node owns /clock; with '
+                         'robots > 1 play a clock (`ros2 bag play --clock`) or leave '
+                         'use_sim_time off')
+    out: dict[str, dict[str, Any]] = {n: {'use_sim_time': True} for n in nodes} if sim_time else {}
+    if clock:
+        out.setdefault('sim_node', {})['publish_clock'] = True
+    return out
