@@ -15,7 +15,8 @@ pick-list ACCEPTED or REJECTED, then IN_PROGRESS (with the robot in
 picks, steps and cell as feedback; cancelling the goal cancels it): COMPLETED (steps walked by the
 robot, and the exact tour over its items to the nearest station as
 ``optimal_steps``), CANCELLED (``cancel_pick_list``) or FAILED (``ERROR_TIMEOUT`` when
-the fleet sim stops answering, ``ERROR_SHUTDOWN`` on the way out). A pick-list
+the fleet sim is gone, ``ERROR_SHUTDOWN`` on the way out; a deactivated fleet sim
+holds its robots and their pick-lists wait). A pick-list
 naming a robot the fleet does not have is REJECTED with ``ERROR_UNKNOWN_ROBOT``.
 
 Diagnostics: ``<node>: picker`` on ``/diagnostics`` reads ``ready`` once the
@@ -26,6 +27,7 @@ layout and a ``fleet_state`` of the right size are known (what
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from builtin_interfaces.msg import Duration
 from darkstore_msgs.action import ExecutePickList
@@ -67,8 +69,9 @@ class Running:
 class FleetDispatcherNode(Node):
     """Allocation and the life of every pick-list of a fleet."""
 
-    def __init__(self) -> None:
-        super().__init__('fleet_dispatcher_node')
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare the parameters and interfaces; ``kwargs`` go to ``Node`` (tests)."""
+        super().__init__('fleet_dispatcher_node', **kwargs)
         p = self.declare_parameter
         p('robot_count', 3, read_only('robots robot_0 ... robot_{N-1} (as the fleet sim)',
                                       int_range=(1, 256)))
@@ -77,7 +80,8 @@ class FleetDispatcherNode(Node):
         p('queue_size', 1000, read_only('most pick-lists waiting', int_range=(1, 100000)))
         p('layout_file', '', read_only("layout.json; '' = the latched `layout` topic"))
         p('answer_timeout', 5.0, read_only(
-            'seconds (node clock) without a fleet_state before running pick-lists fail',
+            'seconds (node clock) without a fleet_state before running pick-lists fail, if '
+            'no fleet sim is left (a deactivated one holds them)',
             float_range=(0.1, 3600.0)))
         g = self.get_parameter
         self.n = int(g('robot_count').value)
@@ -96,6 +100,7 @@ class FleetDispatcherNode(Node):
         self.starting: set[int] = set()
         self.fleet: FleetState | None = None
         self.fleet_seen = 0.0
+        self.paused_logged = False   # 'the fleet sim is silent but there' was logged
         self.counts = {'received': 0, 'rejected': 0, 'completed': 0, 'failed': 0,
                        'cancelled': 0}
         self.status_pub = self.create_publisher(PickListStatus, 'pick_list_status', STATUS)
@@ -189,6 +194,7 @@ class FleetDispatcherNode(Node):
                                       f'{self.n}', throttle_duration_sec=5.0)
             return
         self.fleet, self.fleet_seen = msg, self.now()
+        self.paused_logged = False
         for run in list(self.running.values()):
             r = msg.robots[run.robot]
             self.send_feedback(run, r)
@@ -323,15 +329,33 @@ class FleetDispatcherNode(Node):
             fut.set_result(msg)
 
     def on_tick(self) -> None:
-        """Fail running pick-lists when the fleet sim went silent."""
-        if self.running and self.fleet is not None and \
-                self.now() - self.fleet_seen > self.timeout:
-            for run in list(self.running.values()):
-                del self.running[run.pick_id]
-                self.final(run.pick_id, S.STATE_FAILED, ErrorCode.TIMEOUT,
-                           f'no fleet_state for {self.timeout:.1f} s', len(run.skus),
-                           run.accepted, robot=run.robot)
-            self.fleet = None
+        """Fail running pick-lists when the fleet sim is gone; wait while it is paused.
+
+        A fleet sim that is deactivated (e.g. to change its ``planner_*`` options) stops
+        publishing ``fleet_state`` but keeps its publisher: its robots hold and go on
+        after ``activate``, so their pick-lists wait. Only once no ``fleet_state``
+        publisher is left do running pick-lists fail with ``ERROR_TIMEOUT``; each is also
+        cancelled on its robot, so that a fleet sim that comes back does not finish work
+        already reported failed.
+        """
+        if not (self.running and self.fleet is not None
+                and self.now() - self.fleet_seen > self.timeout):
+            return
+        if self.count_publishers('fleet_state') > 0:
+            if not self.paused_logged:
+                self.paused_logged = True
+                self.get_logger().info(
+                    f'no fleet_state for {self.timeout:.1f} s but the fleet sim is there '
+                    f'(deactivated?): {len(self.running)} running pick-list(s) wait')
+            return
+        for run in list(self.running.values()):
+            del self.running[run.pick_id]
+            self.cancel_clients[run.robot].call_async(
+                CancelPickList.Request(pick_list_id=run.pick_id))
+            self.final(run.pick_id, S.STATE_FAILED, ErrorCode.TIMEOUT,
+                       f'no fleet_state for {self.timeout:.1f} s and no fleet sim',
+                       len(run.skus), run.accepted, robot=run.robot)
+        self.fleet = None
 
     # ------------------------------------------------------------ outputs
     def reject(self, pid: str, code: int, reason: str, total: int) -> None:

@@ -1,0 +1,94 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""A deactivated fleet sim holds its robots: their pick-lists wait; a gone one fails them.
+
+Fleet sim and dispatcher run in this process on one executor (their own context and
+domain), so the pause can be timed without a graph of processes.
+"""
+
+import time
+
+import pytest
+
+
+@pytest.fixture
+def fleet_and_dispatcher(ros_domain, tmp_path):
+    from darkstore_msgs.msg import PickListStatus
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    from darkstore_picker.fleet_dispatcher_node import FleetDispatcherNode
+    from darkstore_sim.env import default_layout
+    from darkstore_sim.fleet_sim_node import FleetSimNode
+    from darkstore_sim.qos import STATUS
+
+    layout = default_layout()
+    path = layout.save(tmp_path / 'layout.json')
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    common = [Parameter('layout_file', value=str(path)), Parameter('robot_count', value=2)]
+    fleet = FleetSimNode(context=context, parameter_overrides=common + [
+        Parameter('autostart', value=False), Parameter('tick_period', value=0.05)])
+    disp = FleetDispatcherNode(context=context, parameter_overrides=common + [
+        Parameter('answer_timeout', value=1.0)])
+    probe = rclpy.create_node('probe', context=context)
+    seen = []
+    probe.create_subscription(PickListStatus, 'pick_list_status', seen.append, STATUS)
+    executor = SingleThreadedExecutor(context=context)
+    for n in (fleet, disp, probe):
+        executor.add_node(n)
+
+    def spin(seconds, until=None):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end and not (until and until()):
+            executor.spin_once(timeout_sec=0.02)
+        return until() if until else True
+
+    try:
+        yield layout, fleet, disp, probe, seen, spin, executor
+    finally:
+        executor.shutdown()
+        for n in (probe, disp, fleet):
+            if n.handle is not None:       # the test may have destroyed the fleet sim
+                n.destroy_node()
+        context.try_shutdown()
+
+
+def test_pick_lists_wait_through_a_deactivation_and_fail_once_the_fleet_sim_is_gone(
+        fleet_and_dispatcher):
+    # The README's way to change planner_* options is deactivate, set, activate; running
+    # pick-lists used to fail with ERROR_TIMEOUT after answer_timeout while the robots
+    # then finished them anyway.
+    from darkstore_msgs.msg import PickList
+    from darkstore_msgs.msg import PickListStatus as S
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    from darkstore_picker.validation import ErrorCode
+    from darkstore_sim.qos import COMMANDS
+
+    layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
+    assert fleet.trigger_configure() == R.SUCCESS and fleet.trigger_activate() == R.SUCCESS
+    pub = probe.create_publisher(PickList, 'pick_list', COMMANDS)
+    assert spin(30, lambda: disp.fleet is not None and disp.alloc is not None
+                and pub.get_subscription_count() > 0)
+    far = sorted(layout.sku_slots, key=lambda s: -layout.sku_slots[s][0])[:6]
+    pub.publish(PickList(id='order-1', skus=far))
+    assert spin(20, lambda: 'order-1' in disp.running)
+    assert fleet.trigger_deactivate() == R.SUCCESS
+    spin(3.0)                                          # three answer_timeouts
+    finals = [m for m in seen if m.state in (S.STATE_FAILED, S.STATE_COMPLETED)]
+    assert finals == [] and 'order-1' in disp.running
+    assert fleet.trigger_activate() == R.SUCCESS
+    assert spin(60, lambda: any(m.pick_list_id == 'order-1' and m.state == S.STATE_COMPLETED
+                                for m in seen)), [(m.pick_list_id, m.state, m.reason)
+                                                  for m in seen]
+    # a fleet sim that is gone: the running pick-list fails with the reason
+    pub.publish(PickList(id='order-2', skus=far))
+    assert spin(20, lambda: 'order-2' in disp.running)
+    executor.remove_node(fleet)
+    fleet.destroy_node()
+    assert spin(30, lambda: any(m.pick_list_id == 'order-2' and m.state == S.STATE_FAILED
+                                for m in seen))
+    failed = next(m for m in seen if m.pick_list_id == 'order-2' and m.state == S.STATE_FAILED)
+    assert failed.error_code == ErrorCode.TIMEOUT and 'no fleet sim' in failed.reason
