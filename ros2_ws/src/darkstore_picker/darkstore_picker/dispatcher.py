@@ -132,6 +132,9 @@ class Dispatcher:
             ``resend_after`` seconds late (a lost command or state), a fresh one when the
             drive reports it failed; past that the pick-list fails (TIMEOUT, HARDWARE).
         resend_after: seconds without an answer before the move is sent again.
+        namespace: the picker node's namespace; with ``robot`` empty the robot is the one
+            of the namespace, named by it (``/store/robot_0``: ``robot_0`` or
+            ``store/robot_0``), as the sim names a robot ``''`` after its namespace.
 
     A robot that reports ``e_stop`` is waited for (no move, no timeout) and the move
     in flight is sent again when it is released.
@@ -145,6 +148,7 @@ class Dispatcher:
     robot: str = ''
     move_retries: int = 0
     resend_after: float = 0.5
+    namespace: str = ''
     paused: bool = False
     e_stopped: bool = False
     resends: int = 0
@@ -201,6 +205,14 @@ class Dispatcher:
         return ids
 
     @property
+    def robot_names(self) -> set[str]:
+        """Names a ``PickList.robot_id`` may give this robot ('' always means it)."""
+        if self.robot:
+            return {'', self.robot}
+        ns = self.namespace.strip('/')
+        return {'', ns, ns.rsplit('/', 1)[-1]}
+
+    @property
     def queue_length(self) -> int:
         """Pick-lists waiting."""
         return len(self._queued)
@@ -210,14 +222,18 @@ class Dispatcher:
                robot_id: str = '') -> Status:
         """Validate and queue a pick-list: ACCEPTED or REJECTED (with the reason).
 
-        ``robot_id`` (``PickList.robot_id``) must be empty or this dispatcher's robot.
+        ``robot_id`` (``PickList.robot_id``) must be empty or name this dispatcher's robot
+        (:attr:`robot_names`).
         """
         verdict = validate_pick_list(pick_id, skus, quantities, self.layout, self.max_items,
                                      self.open_ids)
-        if verdict.ok and robot_id and robot_id != self.robot:
+        if verdict.ok and robot_id not in self.robot_names:
+            name = self.robot or self.namespace.strip('/').rsplit('/', 1)[-1]
+            drives = (f'only robot {name!r}' if name else
+                      'only the unnamed robot of the root namespace: leave robot_id empty')
             verdict = Verdict(ErrorCode.UNKNOWN_ROBOT,
                               f'robot {shown_id(robot_id)!r} does not exist here (this picker '
-                              f'drives {self.robot or "the robot of its namespace"!r})')
+                              f'drives {drives})')
         n = len(skus) if isinstance(skus, (list, tuple)) else 0
         if not verdict.ok:
             return Status(shown_id(pick_id), State.REJECTED, verdict.code, verdict.reason,

@@ -2,8 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """The picker's journal: open pick-lists survive a crash of the picker process. ROS-free.
 
-An append-only JSON-lines file: ``{"op": "open", "id", "skus", "priority"}`` when
-a pick-list is accepted, ``{"op": "final", "id"}`` when it got its final status.
+An append-only JSON-lines file: ``{"op": "open", "id", "skus", "priority",
+"quantities", "deadline", "robot_id"}`` when a pick-list is accepted (``deadline``:
+seconds on the picker's clock, or null for none), ``{"op": "final", "id"}`` when it
+got its final status. Lines of older files without the last three read as no
+quantities, no deadline and no robot named.
 Each line is flushed as it is written, so a killed process (SIGKILL) loses
 nothing the operating system has seen. On start the picker replays the file:
 the pick-lists still open are resubmitted (validated again, then queued) and
@@ -16,6 +19,16 @@ import json
 import os
 from pathlib import Path
 from typing import Any
+
+
+def _entry(pid: str, rec: dict[str, Any]) -> dict[str, Any]:
+    """Return the resumable fields of an ``open`` record (defaults for older files)."""
+    deadline = rec.get('deadline')
+    return {'id': pid, 'skus': [int(s) for s in rec.get('skus', [])],
+            'priority': int(rec.get('priority', 1)),
+            'quantities': [int(q) for q in rec.get('quantities') or []],
+            'deadline': None if deadline is None else float(deadline),
+            'robot_id': str(rec.get('robot_id') or '')}
 
 
 class Journal:
@@ -40,8 +53,10 @@ class Journal:
                 except (ValueError, KeyError, TypeError):
                     continue  # a torn last line from a crash
                 if op == 'open':
-                    open_[pid] = {'id': pid, 'skus': [int(s) for s in rec.get('skus', [])],
-                                  'priority': int(rec.get('priority', 1))}
+                    try:
+                        open_[pid] = _entry(pid, rec)
+                    except (ValueError, TypeError):
+                        continue  # a record this version cannot read: not resumable
                 elif op == 'final':
                     open_.pop(pid, None)
         return list(open_.values())
@@ -53,10 +68,14 @@ class Journal:
                 f.write(json.dumps({'op': 'open', **e}) + '\n')
         os.replace(tmp, self.path)
 
-    def opened(self, pick_id: str, skus: list[int], priority: int) -> None:
-        """Record an accepted pick-list."""
+    def opened(self, pick_id: str, skus: list[int], priority: int,
+               quantities: list[int] | None = None, deadline: float | None = None,
+               robot_id: str = '') -> None:
+        """Record an accepted pick-list (``deadline``: node-clock seconds, None = none)."""
         self._write({'op': 'open', 'id': pick_id, 'skus': [int(s) for s in skus],
-                     'priority': int(priority)})
+                     'priority': int(priority), 'quantities': [int(q) for q in quantities or []],
+                     'deadline': None if deadline is None else float(deadline),
+                     'robot_id': str(robot_id)})
 
     def closed(self, pick_id: str) -> None:
         """Record a final status."""

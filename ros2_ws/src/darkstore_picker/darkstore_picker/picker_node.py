@@ -49,7 +49,7 @@ from darkstore_picker.journal import Journal
 from darkstore_picker.policy import make_policy, PolicyError
 from darkstore_picker.validation import ErrorCode, shown_id
 from darkstore_sim.layout import LayoutError, load_layout
-from darkstore_sim.lifetime import declare_autostart, run_node
+from darkstore_sim.lifetime import declare_autostart, run_node, spin_for, spin_until
 from darkstore_sim.messages import diagnostics, layout_from_msg
 from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import COMMANDS, DIAGNOSTICS, DIAGNOSTICS_TOPIC, LATCHED, STATUS
@@ -117,7 +117,7 @@ class PickerNode(LifecycleNode):
             max_items=int(g('max_items').value), queue_size=int(g('queue_size').value),
             step_cap=int(g('step_cap').value), move_timeout=float(g('move_timeout').value),
             robot=str(g('robot_id').value), move_retries=int(g('move_retries').value),
-            resend_after=float(g('resend_after').value))
+            resend_after=float(g('resend_after').value), namespace=self.get_namespace())
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.status_pub = self.create_publisher(PickListStatus, 'pick_list_status', STATUS)
         self.move_pub = self.create_publisher(Move, 'move', COMMANDS)
@@ -131,6 +131,7 @@ class PickerNode(LifecycleNode):
         self.create_service(SetRobotPaused, 'set_robot_paused', self.on_set_paused)
         self.goals: dict[str, Future] = {}  # pick-list id -> final status, for action goals
         self.feedback: dict[str, object] = {}  # pick-list id -> its goal handle
+        self.executing: dict[bytes, object] = {}  # goal uuid -> handle, while execute_goal runs
         self.action_server = ActionServer(
             self, ExecutePickList, 'execute_pick_list', execute_callback=self.execute_goal,
             goal_callback=lambda _goal: GoalResponse.ACCEPT,
@@ -227,9 +228,10 @@ class PickerNode(LifecycleNode):
         """Resubmit the pick-lists a previous run left open (once a layout is known)."""
         if not self.resume or self.core.layout is None:
             return
-        for entry in self.resume:
-            st = self.core.submit(entry['id'], entry['skus'], [], entry['priority'], None,
-                                  self.now())
+        for entry in self.resume:  # an old journal has no quantities, deadline nor robot_id
+            st = self.core.submit(entry['id'], entry['skus'], entry.get('quantities', []),
+                                  entry['priority'], entry.get('deadline'), self.now(),
+                                  robot_id=entry.get('robot_id', ''))
             if st.state == State.ACCEPTED:
                 st = replace(st, reason='resumed after a picker restart')
             else:
@@ -281,23 +283,26 @@ class PickerNode(LifecycleNode):
             return
         self.on_pick_list(msg)
 
-    def on_pick_list(self, msg: PickList) -> None:
-        """Validate, then ACCEPTED (queued) or REJECTED."""
+    def on_pick_list(self, msg: PickList) -> PickListStatus:
+        """Validate, then ACCEPTED (queued) or REJECTED; return the status published."""
         self.counts['received'] += 1
         if not self.active:
-            self.publish_status(Status(shown_id(msg.id), State.REJECTED, ErrorCode.NOT_ACTIVE,
-                                       'picker_node is not active (lifecycle)',
-                                       picks_total=len(msg.skus), robot=self.core.robot))
-            return
+            return self.publish_status(Status(
+                shown_id(msg.id), State.REJECTED, ErrorCode.NOT_ACTIVE,
+                'picker_node is not active (lifecycle)', picks_total=len(msg.skus),
+                robot=self.core.robot))
         deadline = None
         if msg.deadline.sec or msg.deadline.nanosec:  # a time on this node's clock
             deadline = msg.deadline.sec + msg.deadline.nanosec * 1e-9
         status = self.core.submit(msg.id, list(msg.skus), list(msg.quantities), msg.priority,
                                   deadline, self.now(), robot_id=msg.robot_id)
         if status.state == State.ACCEPTED and self.journal:
-            self.journal.opened(msg.id, list(msg.skus), msg.priority)
-        self.emit([status])
+            self.journal.opened(msg.id, list(msg.skus), msg.priority,
+                                quantities=list(msg.quantities), deadline=deadline,
+                                robot_id=msg.robot_id)
+        answer = self.publish_status(status)
         self.try_start()
+        return answer
 
     def on_state(self, msg: RobotState) -> None:
         """Answer a robot state with the next move or a final status."""
@@ -390,7 +395,7 @@ class PickerNode(LifecycleNode):
     def on_set_paused(self, req: SetRobotPaused.Request,
                       res: SetRobotPaused.Response) -> SetRobotPaused.Response:
         """Service: pause or resume this picker's robot."""
-        if req.robot_id and req.robot_id != self.core.robot:
+        if req.robot_id and req.robot_id not in self.core.robot_names:
             res.success = False
             res.message = (f'robot {shown_id(req.robot_id)!r} does not exist here '
                            f'(this picker drives {self.core.robot or "its namespace robot"!r})')
@@ -404,7 +409,12 @@ class PickerNode(LifecycleNode):
     async def execute_goal(self, goal_handle) -> ExecutePickList.Result:
         """Run an action goal: submit its pick-list, then wait for the final status."""
         msg = goal_handle.request.pick_list
-        done = Future()
+        if goal_handle.is_cancel_requested:  # cancelled before it started: never submitted
+            goal_handle.canceled()
+            return ExecutePickList.Result(status=PickListStatus(
+                pick_list_id=shown_id(msg.id), robot_id=self.core.robot,
+                state=PickListStatus.STATE_CANCELLED, error_code=PickListStatus.ERROR_CANCELLED,
+                reason='goal cancelled by the action client before it started'))
         if msg.id in self.goals:
             status = PickListStatus(pick_list_id=shown_id(msg.id),
                                     state=PickListStatus.STATE_REJECTED,
@@ -412,9 +422,14 @@ class PickerNode(LifecycleNode):
                                     reason='a goal with this id is already running')
             goal_handle.abort()
             return ExecutePickList.Result(status=status)
+        key = bytes(goal_handle.goal_id.uuid)
+        self.executing[key] = goal_handle
+        done = Future()
         self.goals[msg.id] = done
         self.feedback[msg.id] = goal_handle
-        self.on_pick_list(msg)
+        answer = self.on_pick_list(msg)
+        if answer.state == PickListStatus.STATE_REJECTED:
+            self.settle(msg.id, answer)  # by the raw id: the answer echoes shown_id(id)
         status = await done
         if status.state == PickListStatus.STATE_COMPLETED:
             goal_handle.succeed()
@@ -422,13 +437,20 @@ class PickerNode(LifecycleNode):
             goal_handle.canceled()
         else:
             goal_handle.abort()
+        self.executing.pop(key, None)
         return ExecutePickList.Result(status=status)
 
     def on_cancel_goal(self, goal_handle) -> CancelResponse:
-        """Accept an action cancel while the pick-list is open; it ends CANCELLED."""
+        """Accept an action cancel while the goal's pick-list is open; it ends CANCELLED.
+
+        A goal whose execution has not begun yet is accepted too: ``execute_goal`` then
+        ends it CANCELED at once. A pick-list of the same id from the topic is not touched.
+        """
+        if bytes(goal_handle.goal_id.uuid) not in self.executing:
+            return CancelResponse.ACCEPT
         pick_id = goal_handle.request.pick_list.id
-        if pick_id not in self.core.open_ids:
-            return CancelResponse.REJECT
+        if self.feedback.get(pick_id) is not goal_handle or pick_id not in self.core.open_ids:
+            return CancelResponse.REJECT  # its pick-list has ended already
         self.emit(self.core.cancel(pick_id, self.now(), 'goal cancelled by the action client'))
         self.try_start()
         return CancelResponse.ACCEPT
@@ -454,8 +476,13 @@ class PickerNode(LifecycleNode):
             elif isinstance(ev, Status):
                 self.publish_status(ev)
 
-    def publish_status(self, st: Status) -> None:
-        """One PickListStatus; rejections and failures are logged with their reason."""
+    def publish_status(self, st: Status) -> PickListStatus:
+        """Publish one PickListStatus (returned); rejections and failures are logged.
+
+        A final state (COMPLETED, FAILED, CANCELLED) of an action goal's pick-list settles
+        the goal. A REJECTED does not: it answers a submission (``execute_goal`` settles its
+        own), e.g. a topic pick-list that reuses the id of a goal's running one.
+        """
         msg = PickListStatus(pick_list_id=st.pick_id, robot_id=st.robot, state=int(st.state),
                              error_code=int(st.code), reason=st.reason, steps=st.steps,
                              optimal_steps=st.optimal_steps, collisions=st.collisions,
@@ -474,20 +501,30 @@ class PickerNode(LifecycleNode):
         if kind in ('rejected', 'failed'):
             self.get_logger().warning(f'pick-list {shown_id(st.pick_id)!r} {kind} '
                                       f'(code {int(st.code)}): {st.reason}')
-        goal = self.goals.get(st.pick_id)
-        if goal is not None and kind:
-            self.goals.pop(st.pick_id)
-            self.feedback.pop(st.pick_id, None)
+        if kind in ('completed', 'failed', 'cancelled'):
+            self.settle(st.pick_id, msg)
+        return msg
+
+    def settle(self, pick_id: str, msg: PickListStatus) -> None:
+        """Hand a status to the action goal waiting for pick-list ``pick_id`` (raw id), if any."""
+        self.feedback.pop(pick_id, None)
+        goal = self.goals.pop(pick_id, None)
+        if goal is not None and not goal.done():
             goal.set_result(msg)
 
     def shutdown(self) -> None:
-        """Report every open pick-list FAILED/SHUTDOWN before the node goes."""
+        """Report every open pick-list FAILED/SHUTDOWN before the node goes.
+
+        Action goals get that status as their result (aborted): the node spins until
+        every goal has ended (at most about 1 s) so the results reach their clients.
+        """
         if self.context.ok():
+            self.active = False  # nothing starts, and goals not begun yet are REJECTED
             events = self.core.cancel_all(ErrorCode.SHUTDOWN, 'picker shut down', self.now())
-            for goal in list(self.goals.values()):
-                if not goal.done():
-                    goal.cancel()
-            self.emit(events)  # each final status also closes its journal entry
+            self.emit(events)  # each final status closes its journal entry and settles its goal
+            if self.executing:
+                spin_until(self, lambda: not self.executing, 1.0)
+                spin_for(self, 0.1)  # the result responses are sent from executor tasks
             if events:
                 # Reliable readers (clients, the recorder) acknowledge what they got.
                 self.status_pub.wait_for_all_acked(RclDuration(seconds=2.0))
