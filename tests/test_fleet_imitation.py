@@ -352,6 +352,8 @@ def test_checkpoints_are_complete_run_folders_and_the_last_one_is_the_run(tmp_pa
     cards = [json.loads((f / 'model.json').read_text()) for f in folders]
     assert all(c['checkpoint_of'] == 'runs/ck_0' for c in cards)
     assert [c['finetune']['ppo_timesteps'] for c in cards] == [192, 288, 384]
+    walls = [c['finetune']['ppo_wall_s'] for c in cards]     # PPO's own time, rising
+    assert 0 < walls[0] <= walls[1] <= walls[2] <= cards[-1]['train_wall_s']
     assert [c['timesteps'] - c['finetune']['value_warmup'] for c in cards] == [192, 288, 384]
     final = json.loads((run / 'model.json').read_text())
     assert 'checkpoint_of' not in final and final['finetune']['ppo_timesteps'] == 384

@@ -454,12 +454,14 @@ def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: in
     return {'samples': rows[-1]['samples'] if rows else 0, 'iterations': rows}
 
 
-def _checkpoint_callback(every: int, start: int, save: Callable[[Any, int], None]) -> Any:
-    """Return an SB3 callback calling ``save(model, ppo_steps)`` at checkpoints.
+def _checkpoint_callback(every: int, start: int,
+                         save: Callable[[Any, int, float], None]) -> Any:
+    """Return an SB3 callback calling ``save(model, ppo_steps, ppo_wall_s)`` at checkpoints.
 
     It calls at the first rollout start past each multiple of ``every`` PPO steps
-    (``ppo_steps = num_timesteps - start``). The weights at a rollout start are those after
-    the last update, as a run saved at that step count has.
+    (``ppo_steps = num_timesteps - start``; ``ppo_wall_s``: seconds since PPO began). The
+    weights at a rollout start are those after the last update, as a run saved at that
+    step count has.
     """
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -467,11 +469,15 @@ def _checkpoint_callback(every: int, start: int, save: Callable[[Any, int], None
         def __init__(self) -> None:
             super().__init__()
             self.next = every
+            self.t0 = time.perf_counter()
+
+        def _on_training_start(self) -> None:
+            self.t0 = time.perf_counter()
 
         def _on_rollout_start(self) -> None:
             done = int(self.model.num_timesteps) - start
             if done >= self.next:
-                save(self.model, done)
+                save(self.model, done, time.perf_counter() - self.t0)
                 while self.next <= done:
                     self.next += every
 
@@ -481,11 +487,11 @@ def _checkpoint_callback(every: int, start: int, save: Callable[[Any, int], None
 
 
 def finetune(model: Any, steps: int, dcfg: Mapping[str, Any], log: Any = None,
-             save: Callable[[Any, int], None] | None = None) -> dict[str, Any]:
+             save: Callable[[Any, int, float], None] | None = None) -> dict[str, Any]:
     """Stage 2: PPO with the actor frozen for ``value_warmup`` steps, then ``steps`` of all.
 
-    ``save(model, ppo_steps)``, when given with ``checkpoint_every`` > 0, is called at the
-    checkpoints (:func:`_checkpoint_callback`) and once more at the end.
+    ``save(model, ppo_steps, ppo_wall_s)``, when given with ``checkpoint_every`` > 0, is
+    called at the checkpoints (:func:`_checkpoint_callback`) and once more at the end.
     """
     out: dict[str, Any] = {'value_warmup': 0, 'ppo_timesteps': 0}
     params = actor_parameters(model.policy)
@@ -508,7 +514,7 @@ def finetune(model: Any, steps: int, dcfg: Mapping[str, Any], log: Any = None,
     out.update(ppo_timesteps=int(model.num_timesteps) - out['value_warmup'],
                ppo_wall_s=time.perf_counter() - t0)
     if callback is not None:
-        save(model, out['ppo_timesteps'])
+        save(model, out['ppo_timesteps'], out['ppo_wall_s'])
     if log is not None:
         print(json.dumps(out), file=log, flush=True)
     return out
@@ -549,10 +555,10 @@ def train(cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int, out_root: 
         write_model_card(folder / 'model.zip', 'maskable_ppo', 'fleet', int(cfg['max_items']),
                          'fleet', **card, **more)
 
-    def save(m: Any, ppo_steps: int) -> None:
+    def save(m: Any, ppo_steps: int, ppo_wall_s: float) -> None:
         write(run / 'checkpoints' / f'{run.name}_p{ppo_steps}',
               {'value_warmup': int(m.num_timesteps) - int(ppo_steps),
-               'ppo_timesteps': int(ppo_steps)},
+               'ppo_timesteps': int(ppo_steps), 'ppo_wall_s': ppo_wall_s},
               time.perf_counter() - t0)
 
     t0 = time.perf_counter()
