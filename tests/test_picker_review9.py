@@ -274,3 +274,23 @@ def test_cancel_before_the_goal_started_is_accepted_and_ends_it_at_once(make_pic
     g.is_cancel_requested = True
     res = step(co)
     assert res.status.state == S.STATE_CANCELLED and g.ended == ['canceled']
+
+
+def test_an_operator_pause_survives_a_deactivate_activate_cycle(make_picker):
+    # on_activate used to resume the robot whatever an operator had asked
+    from darkstore_msgs.srv import SetRobotPaused
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    node = make_picker()
+    node.active = False
+    assert node.trigger_configure() == R.SUCCESS and node.trigger_activate() == R.SUCCESS
+    assert node.on_set_paused(SetRobotPaused.Request(paused=True),
+                              SetRobotPaused.Response()).success
+    assert node.trigger_deactivate() == R.SUCCESS and node.core.paused
+    # a resume asked while inactive is kept for activate, not applied under the lifecycle
+    assert node.trigger_activate() == R.SUCCESS and node.core.paused
+    assert node.trigger_deactivate() == R.SUCCESS
+    assert node.on_set_paused(SetRobotPaused.Request(paused=False),
+                              SetRobotPaused.Response()).success
+    assert node.core.paused
+    assert node.trigger_activate() == R.SUCCESS and not node.core.paused

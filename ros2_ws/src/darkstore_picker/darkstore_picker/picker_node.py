@@ -156,6 +156,7 @@ class PickerNode(LifecycleNode):
         self.create_timer(0.05, self.on_tick)
         self.create_timer(1.0, self.publish_diagnostics)
         self.active = False
+        self.operator_paused = False  # set_robot_paused, apart from the lifecycle's pause
         declare_autostart(self)
 
     # --------------------------------------------------------- lifecycle
@@ -170,7 +171,8 @@ class PickerNode(LifecycleNode):
         """Take pick-lists and drive the robot (a deactivated run resumes)."""
         result = super().on_activate(state)
         self.active = True
-        self.emit(self.core.set_paused(False, self.now()))
+        # a robot an operator paused (set_robot_paused) stays paused through the cycle
+        self.emit(self.core.set_paused(self.operator_paused, self.now()))
         self.try_start()
         return result
 
@@ -400,7 +402,9 @@ class PickerNode(LifecycleNode):
             res.message = (f'robot {shown_id(req.robot_id)!r} does not exist here '
                            f'(this picker drives {self.core.robot or "its namespace robot"!r})')
             return res
-        self.emit(self.core.set_paused(req.paused, self.now()))
+        self.operator_paused = bool(req.paused)
+        # while the node is inactive the lifecycle keeps the robot paused; activate applies this
+        self.emit(self.core.set_paused(self.operator_paused or not self.active, self.now()))
         res.success, res.message = True, 'paused' if req.paused else 'resumed'
         self.get_logger().info(f'robot {self.core.robot!r} {res.message} by a client')
         self.try_start()
