@@ -109,3 +109,19 @@ def test_decide_thresholds_are_strict_at_the_deciding_count_and_inclusive_elsewh
         decide(_bench({'o': {4: old['o'][4]}, 'n': {4: old['o'][4]}}), ['n'], ['o'])
     with pytest.raises(ValueError, match='validation runs only'):
         decide(_bench({**old, 'n': old['o']}, split='test'), ['n'], ['o'])
+
+
+def test_decide_takes_the_old_side_from_another_benchmark_of_the_same_networks():
+    # rule t: the same networks at another sampling temperature, one benchmark per setting
+    seeds = range(1, 7)
+    at_one = {m: {4: {s: 60.0 for s in seeds}, 8: {s: 90.0 + s for s in seeds}}
+              for m in ('a', 'b')}
+    hotter = {m: {4: {s: 60.0 for s in seeds}, 8: {s: 92.0 + s for s in seeds}}
+              for m in ('a', 'b')}
+    out = decide(_bench(hotter), ['a', 'b'], ['a', 'b'], old_bench=_bench(at_one))
+    assert out['ships'] and out['per_robots']['8']['diff_mean'] == pytest.approx(2.0)
+    assert out['per_robots']['4']['diff_mean'] == pytest.approx(0.0)
+    with pytest.raises(ValueError, match=r"not in the benchmark: \['c'\]"):
+        decide(_bench(hotter), ['a'], ['c'], old_bench=_bench(at_one))
+    with pytest.raises(ValueError, match='validation runs only'):
+        decide(_bench(hotter), ['a'], ['a'], old_bench=_bench(at_one, split='test'))

@@ -95,24 +95,33 @@ def select(benches: Sequence[Mapping[str, Any]], store: str = '13x13',
 
 
 def decide(bench: Mapping[str, Any], new: Sequence[str], old: Sequence[str],
-           deciding: int = 8, store: str = '13x13', variant: str = VARIANT) -> dict[str, Any]:
-    """Return the paired decision of the module docstring; ``ValueError`` if a model is missing."""
-    tables = per_model(bench, store, variant)
-    missing = [m for m in list(new) + list(old) if m not in tables]
+           deciding: int = 8, store: str = '13x13', variant: str = VARIANT,
+           old_bench: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Return the paired decision of the module docstring; ``ValueError`` if a model is missing.
+
+    ``old_bench``: the old side's runs come from this benchmark instead (the same networks
+    run with another setting, e.g. a sampling temperature, on the same order seeds).
+    """
+    new_tables = per_model(bench, store, variant)
+    old_tables = new_tables if old_bench is None else per_model(old_bench, store, variant)
+    missing = ([m for m in new if m not in new_tables]
+               + [m for m in old if m not in old_tables])
     if missing:
         raise ValueError(f'not in the benchmark: {missing}')
-    counts = sorted({n for m in list(new) + list(old) for n in tables[m]})
+    sides = (('new', new, new_tables), ('old', old, old_tables))
+    counts = sorted({n for _, ms, t in sides for m in ms for n in t[m]})
     if deciding not in counts:
         raise ValueError(f'the deciding robot count {deciding} was not run ({counts})')
     result: dict[str, Any] = {'new': list(new), 'old': list(old), 'deciding_robots': deciding,
                               'per_robots': {}}
+    tables = new_tables
     ships = True
     for n in counts:
-        seeds = sorted(set.intersection(*(set(tables[m][n]) for m in list(new) + list(old))))
+        seeds = sorted(set.intersection(*(set(t[m][n]) for _, ms, t in sides for m in ms)))
         if len(seeds) < 2:
             raise ValueError(f'N = {n}: a paired decision needs >= 2 common order seeds')
-        side = {k: np.array([np.mean([tables[m][n][s] for m in ms]) for s in seeds])
-                for k, ms in (('new', new), ('old', old))}
+        side = {k: np.array([np.mean([t[m][n][s] for m in ms]) for s in seeds])
+                for k, ms, t in sides}
         d = side['new'] - side['old']
         se = float(np.std(d, ddof=1) / np.sqrt(len(d)))
         ok = bool(d.mean() > se) if n == deciding else bool(d.mean() >= -se)
@@ -141,6 +150,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     d.add_argument('--new', nargs='+', required=True)
     d.add_argument('--old', nargs='+', required=True)
     d.add_argument('--deciding', type=int, default=8)
+    d.add_argument('--old-bench', type=Path, default=None,
+                   help='the old side from this benchmark (same networks, another setting)')
     for q in (s, d):
         q.add_argument('--store', default='13x13')
         q.add_argument('--out', type=Path, default=None)
@@ -150,7 +161,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             out = select([json.loads(b.read_text()) for b in args.benches], args.store)
         else:
             out = decide(json.loads(args.bench.read_text()), args.new, args.old,
-                         args.deciding, args.store)
+                         args.deciding, args.store,
+                         old_bench=(json.loads(args.old_bench.read_text())
+                                    if args.old_bench else None))
     except (ValueError, OSError, KeyError) as exc:
         print(f'fleet_select: {exc}', file=sys.stderr)
         return 2
