@@ -52,7 +52,7 @@ import numpy as np  # noqa: E402
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_sim.fleet_planners import DEFAULT_SHIELD, PLANNERS  # noqa: E402
 from training.results_io import write_result  # noqa: E402
-from training.splits import list_split  # noqa: E402
+from training.splits import check_order_seeds, list_split  # noqa: E402
 
 VARIANTS = {'mask': 'mappo', 'pibt': 'mappo + pibt shield'}
 """Row name of the learned policy per safety layer (`fleet_planners.SHIELDS`)."""
@@ -195,6 +195,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--bare-stores', nargs='*', default=['13x13'], choices=list(STORES),
                         help='stores on which the bare (unmasked) policy is measured too')
     args = parser.parse_args(argv)
+    try:   # a validation run on test histories (or the reverse) is refused
+        check_order_seeds(args.split, args.eval_seeds)
+    except ValueError as exc:
+        parser.error(str(exc))
     for m in args.models:
         if not (m / 'model.zip').is_file() or not (m / 'model.json').is_file():
             raise SystemExit(f'{m}: no model.zip and model.json '

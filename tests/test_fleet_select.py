@@ -125,3 +125,19 @@ def test_decide_takes_the_old_side_from_another_benchmark_of_the_same_networks()
         decide(_bench(hotter), ['a'], ['c'], old_bench=_bench(at_one))
     with pytest.raises(ValueError, match='validation runs only'):
         decide(_bench(hotter), ['a'], ['a'], old_bench=_bench(at_one, split='test'))
+
+
+def test_a_validation_benchmark_on_test_order_seeds_is_refused():
+    # the split label alone is not enough: a validation run on test histories would leak
+    from training.splits import check_order_seeds
+
+    vals = {'a': {8: {1001: 1.0, 1002: 2.0}}}
+    with pytest.raises(ValueError, match=r'order-history seeds \[1001, 1002\] are not '
+                                         'validation seeds'):
+        select([_bench(vals)])
+    check_order_seeds('test', [1001, 5000])
+    check_order_seeds('validation', [0, 999])
+    with pytest.raises(ValueError, match=r'\[999\] are not test seeds'):
+        check_order_seeds('test', [999, 1001])
+    with pytest.raises(ValueError, match='validation or test'):
+        check_order_seeds('train', [1])

@@ -33,6 +33,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from training.splits import check_order_seeds
+
 VARIANT = 'mappo + pibt shield'
 METRIC = 'pick_lists_per_1000_ticks'
 
@@ -46,6 +48,7 @@ def _runs(bench: Mapping[str, Any], store: str, variant: str) -> list[dict[str, 
     splits = {s.get('split') for s in bench['stores'][store]['setup']}
     if splits != {'validation'}:
         raise ValueError(f'selection reads validation runs only, got splits {sorted(splits)}')
+    check_order_seeds('validation', [r['eval_seed'] for r in runs])
     return runs
 
 

@@ -11,6 +11,12 @@ whatever store, seed or sampler produced it: the training sampler
 never emit a validation or test list, and evaluation draws its lists from the
 validation or test buckets only. Stores are split the same way
 (:func:`darkstore_sim.store_families.store_split`).
+
+The fleet benchmark's order histories (the baskets a store is slotted from and its
+pick-lists drawn from) are seeded: :data:`ORDER_SEED_SPLITS` gives each evaluation
+split its own seed range, and :func:`check_order_seeds` refuses a seed of the other
+split, so a validation run can never reuse a test history (nor the reverse) by a
+forgotten ``--split``.
 """
 
 from __future__ import annotations
@@ -24,6 +30,21 @@ LIST_SPLITS = ('train', 'validation', 'test')
 """Names of the pick-list splits."""
 
 _BOUNDS = {'train': (0, 80), 'validation': (80, 90), 'test': (90, 100)}
+
+ORDER_SEED_SPLITS = {'validation': range(0, 1000), 'test': range(1000, 2**31)}
+"""Order-history seeds of each evaluation split (validation: 0-999; test: 1000 on)."""
+
+
+def check_order_seeds(split: str, seeds: Sequence[int]) -> None:
+    """Refuse order-history seeds outside ``split``'s range (``ValueError`` with the reason)."""
+    if split not in ORDER_SEED_SPLITS:
+        raise ValueError(f'order-history seeds belong to validation or test, not {split!r}')
+    allowed = ORDER_SEED_SPLITS[split]
+    wrong = sorted({int(s) for s in seeds if int(s) not in allowed})
+    if wrong:
+        raise ValueError(f'order-history seeds {wrong} are not {split} seeds '
+                         f'({allowed.start}..{allowed.stop - 1}); validation uses 0..999, '
+                         'test 1000 and above')
 
 
 def list_key(skus: Sequence[int]) -> str:
