@@ -83,6 +83,10 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     for m in args.models:
         card = json.loads((Path(m) / 'model.json').read_text())
         cards[Path(m).name] = {k: v for k, v in card.items() if k != 'config'}
+        # the stores it trained on (the README's "never seen in training" is read from these)
+        env_cfg = next(iter((card.get('config') or {}).values()), {})
+        if 'stores' in env_cfg:
+            cards[Path(m).name]['training_stores'] = sorted(env_cfg['stores'])
     stores: dict[str, Any] = {}
     for name in args.stores:
         spec = STORES[name]

@@ -16,6 +16,7 @@ import statistics
 import sys
 
 RESULTS = Path(__file__).resolve().parent / 'results'
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _load(name: str) -> dict | None:
@@ -536,6 +537,24 @@ def _config_of(card: dict) -> str:
     return 'training/configs/mappo_fleet.yaml'
 
 
+def training_stores(card: dict) -> list[str]:
+    """Return the training stores of a fleet model card (``fleet_train.store_pool`` names).
+
+    Benchmarks since session 9 record them (``training_stores``); for an older JSON they
+    are read from the training config the card's command names (in the repo), whose
+    missing ``stores`` key means the default, ``['13x13']``.
+    """
+    if 'training_stores' in card:
+        return list(card['training_stores'])
+    import yaml
+
+    path = ROOT / _config_of(card)
+    doc = yaml.safe_load(path.read_text()) if path.is_file() else None
+    if not doc:
+        raise ValueError(f'{card.get("command")}: no training config to read its stores from')
+    return list(next(iter(doc.values())).get('stores', ['13x13']))
+
+
 def ppo_steps(card: dict) -> tuple[int, int]:
     """Return a fleet card's (PPO agent-steps, value warm-up steps before them).
 
@@ -568,6 +587,7 @@ def fleet_rl(d: dict) -> list[str]:
     warm = sorted({ppo_steps(c)[1] for c in d['models'].values()} - {0})
     methods = sorted({c.get('method', 'PPO') for c in d['models'].values()})
     configs = sorted({_config_of(c) for c in d['models'].values()})
+    trained_on = sorted({s for c in d['models'].values() for s in training_stores(c)})
     chosen = early_stopping(d['models'])
     out = ['### Learned fleet policy (`python bench/bench_fleet_rl.py --models ...` → '
            '`fleet_rl.json`)', '',
@@ -577,7 +597,8 @@ def fleet_rl(d: dict) -> list[str]:
            + (f' after a value warm-up of {", ".join(f"{x:,}" for x in warm)} (actor frozen)'
               if warm else '') + chosen + ', training seeds '
            f'{", ".join(map(str, seeds))}; a teacher, if any, acts in training only, at run '
-           'time each robot acts on its own observation; trained on 13×13 only, on '
+           f'time each robot acts on its own observation; trained on '
+           f'{", ".join(x.replace("x", "×") for x in trained_on)} only, on '
            'pick-lists of the train bucket of `training.splits`; configuration chosen on the '
            'validation bucket, '
            "`training/EXPERIMENTS.md`) against the planners in `bench_fleet`'s loop and "
@@ -598,7 +619,8 @@ def fleet_rl(d: dict) -> list[str]:
            'the row.']
     for name, sec in d['stores'].items():
         su = sec['setup'][0]
-        out += ['', f'**{su["store"]}**{" (never seen in training)" if name != "13x13" else ""}'
+        unseen = name not in trained_on and 'family-train' not in trained_on
+        out += ['', f'**{su["store"]}**{" (never seen in training)" if unseen else ""}'
                     f' ({su["slots"]} slots, mean {su["mean_lines"]:.1f} lines per pick-list):',
                 '', '| policy | robots | pick-lists / 1,000 ticks | blocked (share) | deadlocks | '
                 'collisions | mask overrides | shield overrides |',

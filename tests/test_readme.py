@@ -86,6 +86,27 @@ def test_fleet_cards_count_ppo_steps_apart_from_the_warm_up():
     assert summarize.early_stopping({'a': {'seed': 0}}) == ''
 
 
+def test_never_seen_in_training_is_read_from_the_models_training_stores():
+    # it was hard-coded: a model trained on 22x31 would still have been called unseen there
+    import copy
+    import json
+
+    import summarize
+
+    cmd = 'python -m training.fleet_imitation --config training/configs/experiments/s8_es.yaml'
+    assert summarize.training_stores({'command': cmd}) == ['13x13']     # from the config
+    assert summarize.training_stores({'training_stores': ['family-train']}) == ['family-train']
+    data = json.loads((ROOT / 'bench/results/fleet_rl.json').read_text())
+    text = '\n'.join(summarize.fleet_rl(data))
+    assert '**22x31 standard** (never seen in training)' in text
+    assert 'trained on 13×13 only' in text
+    both = copy.deepcopy(data)
+    for card in both['models'].values():
+        card['training_stores'] = ['13x13', '22x31']
+    text = '\n'.join(summarize.fleet_rl(both))
+    assert 'never seen in training' not in text and 'trained on 13×13, 22×31 only' in text
+
+
 def test_the_readme_pick_list_examples_name_skus_of_the_default_layout():
     """`ros2 launch` slots generated data by default: the examples must be stored there."""
     from darkstore_slotting.pipeline import run_pipeline, SlottingParams
