@@ -305,13 +305,18 @@ PICKER_ROWS = (('ppo', 'ppo (bare; shipped config, 200k steps = paper budget)'),
                ('dagger_prev_sampled', 'DAgger, previous move in the move logits, sampled at '
                                        'T = {T} (bare network; 1M steps)'),
                ('dagger_prev_2m', 'DAgger, previous move in the move logits (bare network; '
-                                  '2M steps; served as `policy:=dagger`)'),
+                                  '2M steps; mean of the seeds, seed 0 is served as '
+                                  '`policy:=dagger`)'),
                ('dagger_prev_2m_sampled', 'DAgger, previous move in the move logits, sampled '
-                                          'at T = {T} (bare network; 2M steps; served as '
+                                          'at T = {T} (bare network; 2M steps; mean of the '
+                                          'seeds, seed 0 is served as '
                                           '`policy:=dagger_sampled`)'),
                ('ppo_v2_500k', 'ppo v2 (bare; no previous move, 500k steps)'),
-               ('ppo_masked', 'ppo_masked (variant: shelf + revisit masks)'),
-               ('paper', 'paper'), ('distance_rule', 'distance rule (no learning)'),
+               ('ppo_masked', 'ppo_masked (variant: shelf + revisit masks; one network, the '
+                              'shipped `ppo` seed 2)'),
+               ('paper', 'paper (trained on the 13×13 store before the splits existed: '
+                         'paper_13x13 was its training store)'),
+               ('distance_rule', 'distance rule (no learning)'),
                ('nearest', 'nearest'), ('optimal', 'optimal'), ('sshape', 'sshape'),
                ('largest_gap', 'largest_gap'), ('return', 'return'))
 
@@ -353,7 +358,8 @@ def picker(d: dict) -> list[str]:
     """Render the learned-picker section from ``picker.json``."""
     stores = d['stores']
     out = ['### Learned picker (`python bench/bench_picker.py` → `picker.json`)', '',
-           f'Test split only: {len(stores)} test stores never trained on '
+           f'Test split only: {len(stores)} test stores never trained on (except by the '
+           '`paper` row, below) '
            f'({", ".join(s["name"] for s in stores)}), {d["episodes_per_store"]} test '
            'pick-lists per store and row (their SKU sets hash to the test bucket; training '
            'never samples one). Every policy is driven through `darkstore_picker.policy` as '
@@ -604,7 +610,9 @@ def fleet_rl(d: dict) -> list[str]:
            "`training/EXPERIMENTS.md`) against the planners in `bench_fleet`'s loop and "
            f'metrics: {st["ticks"]:,} ticks per run, dispatcher {st["dispatcher"]}, '
            f'pick-lists of the **{st.get("split", "test")}** bucket from generated order '
-           f'histories with seeds {", ".join(map(str, st["eval_seeds"]))}. Planner rows: mean '
+           f'histories with seeds {", ".join(map(str, st["eval_seeds"]))} (on a training '
+           'store a test list is a new set of slots, each of which training visits; only a '
+           'store never trained on tests unseen goals and geometry). Planner rows: mean '
            'over evaluation seeds; policy rows: mean ± std over training seeds of the mean '
            'over evaluation seeds. `mappo` samples its actions (seeded) through the safety '
            f'layer, {st["safety_layer"]}; "mask overrides" = decisions of a robot free to move '
