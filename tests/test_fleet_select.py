@@ -52,6 +52,11 @@ def test_a_test_split_or_a_missing_model_is_refused(tmp_path):
     f = tmp_path / 'b.json'
     f.write_text(json.dumps(_bench(vals, split='test')))
     assert main(['select', str(f)]) == 2
+    # a choice written with --out is stamped like every benchmark JSON
+    f.write_text(json.dumps(_bench({'a': {8: {1: 1.0, 2: 2.0}}}, {'a': _ckpt('runs/a', 5)})))
+    assert main(['select', str(f), '--out', str(tmp_path / 'choice.json')]) == 0
+    doc = json.loads((tmp_path / 'choice.json').read_text())
+    assert 'generated_at' in doc and doc['runs/a']['selected'] == 'a'
 
 
 def test_decide_pairs_by_order_seed_and_applies_both_thresholds():

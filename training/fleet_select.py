@@ -20,7 +20,9 @@ The new side ships if at the deciding robot count ``mean(d) > SE`` and at every 
 
 Run: ``python -m training.fleet_select select runs/s8f/select_0.json ... --out FILE``;
 ``python -m training.fleet_select decide runs/s8f/decide.json --new A B C --old X Y Z``
-(exit 0 either way; the verdict is in the JSON and on stdout).
+(exit 0 either way; the verdict is in the JSON and on stdout). ``--out`` writes through
+:func:`training.results_io.write_result`: atomically, with a top-level ``generated_at``
+beside the runs (since session 9; a reader of a choice skips that key).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from training.results_io import write_result
 from training.splits import check_order_seeds
 
 VARIANT = 'mappo + pibt shield'
@@ -170,10 +173,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, OSError, KeyError) as exc:
         print(f'fleet_select: {exc}', file=sys.stderr)
         return 2
-    text = json.dumps(out, indent=2, sort_keys=True)
-    print(text)
-    if args.out:
-        args.out.write_text(text + '\n')
+    print(json.dumps(out, indent=2, sort_keys=True))
+    if args.out:   # atomic, with generated_at (against the rule's commit time)
+        write_result(args.out, out, indent=2, sort_keys=True)
     return 0
 
 
