@@ -3,7 +3,6 @@
 """The picker node in-process: action goals, shutdown results, journal fields, robot names."""
 
 import json
-import os
 import time
 import types
 
@@ -20,12 +19,12 @@ SKUS = sorted(LAYOUT.sku_slots)[:3]
 
 
 @pytest.fixture
-def make_picker(ros_domain, tmp_path):
+def make_picker(ros_domain, tmp_path, monkeypatch):
     """Build in-process picker nodes on the test's domain (one rclpy init per test)."""
     import rclpy
 
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    os.environ['ROS_HOME'] = str(tmp_path / 'roshome')
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    monkeypatch.setenv('ROS_HOME', str(tmp_path / 'roshome'))
     made = []
 
     def make(*params, ns=''):
