@@ -158,7 +158,9 @@ def test_a_pick_list_submitted_from_the_page_completes(console, page):
     texts = page.evaluate('window.goalTexts')
     assert re.fullmatch(r'result COMPLETED.* · last feedback [0-3]/3 picks · \d+ steps · '
                         r'\(\d+, \d+\)', texts[-1]), texts
-    assert all(t == 'goal accepted' or t.startswith(('feedback ', 'result ')) for t in texts)
+    # '–': the row drawn from pick_list_status before the goal's answer reached the console
+    assert all(t in ('–', 'goal accepted') or t.startswith(('feedback ', 'result '))
+               for t in texts), texts
     page.wait_for_function(
         """() => [...document.querySelectorAll('#audit li')]
         .some((li) => li.textContent.includes('test-operator (operator) submit pick-list'))""",
@@ -342,4 +344,5 @@ def test_a_goal_whose_answer_never_comes_does_not_hang_the_request(console):
 
     while time.monotonic() < deadline and state_of() != 'COMPLETED':
         time.sleep(0.3)
-    assert state_of() == 'COMPLETED', console.log()[-2000:]
+    rows = [r for r in console.get('/api/state')['lists'] if r['id'] == 'frozen-picker']
+    assert state_of() == 'COMPLETED', (rows, console.log()[-2000:])
