@@ -266,14 +266,11 @@ def launch_overrides(robots: int, policy: str | None = None, planner: str | None
 
 def _flag(name: str, value: bool | str | None) -> bool:
     """Return a launch flag (``True``, ``'true'``, ``'1'`` …; ``None`` or ``''``: false)."""
+    from darkstore_sim.planner_plugins import parse_flag
+
     if isinstance(value, bool):
         return value
-    text = (value or '').strip().lower()
-    if text in ('', 'false', '0', 'no', 'off'):
-        return False
-    if text in ('true', '1', 'yes', 'on'):
-        return True
-    raise ValueError(f'{name} must be true or false, got {value!r}')
+    return bool((value or '').strip()) and parse_flag(name, value)
 
 
 def time_overrides(robots: int, nodes: Sequence[str], use_sim_time: bool | str | None = None,

@@ -45,6 +45,16 @@ def planner_names() -> list[str]:
     return sorted(PLANNERS) + sorted(plugin_planners())
 
 
+def parse_flag(name: str, text: str) -> bool:
+    """Return a true/false launch or command-line text (``ValueError`` naming ``name``)."""
+    low = text.strip().lower()
+    if low in ('true', '1', 'yes', 'on'):
+        return True
+    if low in ('false', '0', 'no', 'off'):
+        return False
+    raise ValueError(f'{name} must be true or false, got {text!r}')
+
+
 @dataclass(frozen=True)
 class PlannerOption:
     """One option a planner may take; the fleet sim's parameter ``planner_<name>``.
@@ -86,12 +96,7 @@ class PlannerOption:
         """Return ``text`` (a launch argument, a command-line value) as the option's type."""
         kind = type(self.default)
         if kind is bool:
-            low = text.strip().lower()
-            if low in ('true', '1', 'yes', 'on'):
-                return True
-            if low in ('false', '0', 'no', 'off'):
-                return False
-            raise ValueError(f'{self.parameter} must be true or false, got {text!r}')
+            return parse_flag(self.parameter, text)
         if kind is int:
             try:
                 value = int(text)
