@@ -26,6 +26,10 @@ ROOT = Path(__file__).resolve().parents[1]
 _DOMAINS = itertools.count()
 
 
+SETTLE_S = 1.0
+"""Seconds a client waits after discovering a server before its first request: the
+server's reply writer matches this client a moment after the client sees the server."""
+
 _CLAIMS: list[tuple[int, Any]] = []   # (domain id, open lock file) this process holds
 
 
@@ -174,7 +178,7 @@ class RosClient:
         cli = self.node.create_client(srv_type, name)
         try:
             assert self.spin_until(cli.service_is_ready, timeout=timeout), f'{name} not offered'
-            self.spin_until(lambda: False, timeout=0.5)
+            self.spin_until(lambda: False, timeout=SETTLE_S)
             deadline = time.monotonic() + timeout
             while True:
                 left = deadline - time.monotonic()
@@ -186,6 +190,18 @@ class RosClient:
                 assert idempotent and time.monotonic() < deadline, f'{name} did not answer'
         finally:
             self.node.destroy_client(cli)
+
+    def wait_action_server(self, client: Any, timeout: float) -> bool:
+        """Wait until ``client``'s action server is discovered, then :data:`SETTLE_S` more.
+
+        A goal is a service request: sent the moment ``server_is_ready`` turns true, its
+        answer can be lost the same way as a service's (see :meth:`call`), and a goal is
+        never re-sent. CI saw ``send_goal_async`` never complete in such a gap.
+        """
+        if not self.spin_until(client.server_is_ready, timeout=timeout):
+            return False
+        self.spin_until(lambda: False, timeout=SETTLE_S)
+        return True
 
     def collect(self, msg_type: Any, topic: str, qos: Any = 10) -> list:
         """Subscribe and return the (growing) list of received messages."""

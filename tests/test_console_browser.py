@@ -314,12 +314,40 @@ def test_replay_of_the_bag_reaches_its_last_frame(console, page):
     assert page.evaluate('window.darkstore.replay.index') == 0
 
 
-def test_a_goal_whose_answer_never_comes_does_not_hang_the_request(console):
+def test_a_goal_whose_answer_never_comes_does_not_hang_the_request(console, ros):
     """The picker's action server is discovered but frozen (SIGSTOP): 202 after 5 s, no hang.
 
     DDS can deliver a goal and lose its answer; the pick-list then runs all the same and
-    its row follows ``pick_list_status``.
+    its row follows ``pick_list_status``. A process frozen for 5 s can miss samples whose
+    re-delivery waits for the writer's next heartbeat (seconds): CI saw the first moves
+    after the thaw go unanswered past the picker's 2 s ``move_timeout`` (FAILED, code 20).
+    That is the picker's rule for a silent twin, not the console's, so this test gives
+    the picker a ``move_timeout`` of 15 s (a live parameter) while it runs.
     """
+    import os
+    import signal
+    import time
+
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import GetParameters, SetParameters
+
+    def set_move_timeout(seconds):
+        res = ros.call(SetParameters, '/picker_node/set_parameters', SetParameters.Request(
+            parameters=[Parameter(name='move_timeout', value=ParameterValue(
+                type=ParameterType.PARAMETER_DOUBLE, double_value=seconds))]),
+            idempotent=True)
+        assert res.results[0].successful, res.results[0].reason
+
+    before = ros.call(GetParameters, '/picker_node/get_parameters', GetParameters.Request(
+        names=['move_timeout'])).values[0].double_value
+    set_move_timeout(15.0)
+    try:
+        _frozen_goal_completes(console)
+    finally:
+        set_move_timeout(before)
+
+
+def _frozen_goal_completes(console):
     import os
     import signal
     import time
@@ -345,4 +373,5 @@ def test_a_goal_whose_answer_never_comes_does_not_hang_the_request(console):
     while time.monotonic() < deadline and state_of() != 'COMPLETED':
         time.sleep(0.3)
     rows = [r for r in console.get('/api/state')['lists'] if r['id'] == 'frozen-picker']
-    assert state_of() == 'COMPLETED', (rows, console.log()[-2000:])
+    assert state_of() == 'COMPLETED', ([(r['state'], r.get('reason')) for r in rows],
+                                       (console.work / 'logs' / 'picker_node.log').read_text()[-1500:])

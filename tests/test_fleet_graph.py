@@ -149,7 +149,7 @@ def test_the_fleet_dispatcher_runs_execute_pick_list_goals_with_feedback_and_can
     try:
         assert graph.wait_ready(timeout=120)
         client = ActionClient(ros_client.node, dact.ExecutePickList, 'execute_pick_list')
-        assert ros_client.spin_until(client.server_is_ready, timeout=30)
+        assert ros_client.wait_action_server(client, timeout=30)
         feedback = []
         sent = client.send_goal_async(dact.ExecutePickList.Goal(
             pick_list=dmsg.PickList(id='goal-1', skus=[5, 40, 77])),

@@ -91,7 +91,7 @@ def test_managed_slotting_node_transitions_and_stays_responsive_while_solving(
     assert ros_client.spin_until(lambda: bool(got), timeout=20)
     # A compute_layout goal solves for seconds; meanwhile the node answers at once.
     client = ActionClient(ros_client.node, dact.ComputeLayout, 'compute_layout')
-    assert ros_client.spin_until(client.server_is_ready, timeout=20)
+    assert ros_client.wait_action_server(client, timeout=20)
     feedback = []
     fut = client.send_goal_async(dact.ComputeLayout.Goal(), feedback_callback=feedback.append)
     assert ros_client.spin_until(fut.done, timeout=20)

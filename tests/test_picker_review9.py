@@ -153,6 +153,7 @@ def test_shutdown_hands_the_action_clients_their_final_results(make_picker):
 
     try:
         assert cli.wait_for_server(timeout_sec=20)
+        spin(1.0)  # the picker's reply writers match this client (ros_harness.SETTLE_S)
         gf = cli.send_goal_async(ExecutePickList.Goal(pick_list=PickList(id='order-9',
                                                                          skus=SKUS)))
         assert spin(20, lambda: gf.done() and 'order-9' in picker.goals)

@@ -108,7 +108,7 @@ def test_execute_pick_list_action_feedback_result_and_cancel(graph, ros_client):
     from rclpy.action import ActionClient
 
     client = ActionClient(ros_client.node, dact.ExecutePickList, 'execute_pick_list')
-    assert ros_client.spin_until(client.server_is_ready, timeout=30)
+    assert ros_client.wait_action_server(client, timeout=30)
     feedback = []
 
     def send(pid, skus):

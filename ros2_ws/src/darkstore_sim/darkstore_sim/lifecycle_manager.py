@@ -29,6 +29,12 @@ from darkstore_sim.messages import diagnostics
 from darkstore_sim.params import read_only
 from darkstore_sim.qos import DIAGNOSTICS, DIAGNOSTICS_TOPIC
 
+SETTLE_S = 0.5
+"""Seconds between a service's discovery and the first request to it."""
+GET_STATE_ATTEMPT_S = 2.0
+"""A ``get_state`` query without an answer is sent again after this many seconds: one
+lost reply once held a bring-up for the whole ``transition_timeout`` (120 s)."""
+
 UP = (('configure', Transition.TRANSITION_CONFIGURE, 'inactive'),
       ('activate', Transition.TRANSITION_ACTIVATE, 'active'))
 
@@ -36,8 +42,8 @@ UP = (('configure', Transition.TRANSITION_CONFIGURE, 'inactive'),
 class LifecycleManager(Node):
     """Drives configure/activate of the managed nodes; deactivates them on the way out."""
 
-    def __init__(self) -> None:
-        super().__init__('lifecycle_manager')
+    def __init__(self, **kwargs) -> None:
+        super().__init__('lifecycle_manager', **kwargs)
         self.declare_parameter('node_names', ['slotting_node', 'sim_node', 'picker_node'],
                                read_only('managed nodes in bring-up order'))
         self.declare_parameter('transition_timeout', 120.0, read_only(
@@ -63,19 +69,35 @@ class LifecycleManager(Node):
             f'{self.get_fully_qualified_name()}: lifecycle', 'darkstore_lifecycle', self.ok,
             self.status, {'nodes': ','.join(self.names)}, self.get_clock().now().to_msg()))
 
-    async def _call(self, client, request, timeout: float):
-        """Await a service answer; None when the service is missing or silent."""
+    async def _call(self, client, request, timeout: float, attempt: float | None = None):
+        """Await a service answer; None when the service is missing or silent.
+
+        ``service_is_ready`` turns true once this client's request writer matched the
+        server; the server's reply writer may match this client a moment later, and a
+        request answered in that gap is lost ("failed to send response"). So the first
+        request waits :data:`SETTLE_S` after discovery. An idempotent query passes
+        ``attempt``: it is re-sent every ``attempt`` seconds until ``timeout``.
+        """
         deadline = time.monotonic() + timeout
-        while not client.service_is_ready():
-            if time.monotonic() > deadline:
-                return None
-            await self._sleep(0.1)
-        fut = client.call_async(request)
-        while not fut.done():
-            if time.monotonic() > deadline:
-                return None
-            await self._sleep(0.05)
-        return fut.result()
+        if not client.service_is_ready():
+            while not client.service_is_ready():
+                if time.monotonic() > deadline:
+                    return None
+                await self._sleep(0.1)
+            await self._sleep(SETTLE_S)
+        while True:
+            fut = client.call_async(request)
+            resend = time.monotonic() + (attempt if attempt is not None else timeout)
+            while not fut.done():
+                if time.monotonic() > deadline:
+                    client.remove_pending_request(fut)
+                    return None
+                if time.monotonic() > resend:
+                    client.remove_pending_request(fut)
+                    break
+                await self._sleep(0.05)
+            else:
+                return fut.result()
 
     async def _sleep(self, seconds: float) -> None:
         done = Future()
@@ -90,7 +112,8 @@ class LifecycleManager(Node):
 
     async def state_of(self, name: str) -> str:
         """Return a node's lifecycle state label ('' if it does not answer)."""
-        res = await self._call(self.get[name], GetState.Request(), self.timeout)
+        res = await self._call(self.get[name], GetState.Request(), self.timeout,
+                               attempt=GET_STATE_ATTEMPT_S)
         return res.current_state.label if res is not None else ''
 
     async def _transition(self, name: str, transition: int, target: str):
