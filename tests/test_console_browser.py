@@ -324,10 +324,6 @@ def test_a_goal_whose_answer_never_comes_does_not_hang_the_request(console, ros)
     That is the picker's rule for a silent twin, not the console's, so this test gives
     the picker a ``move_timeout`` of 15 s (a live parameter) while it runs.
     """
-    import os
-    import signal
-    import time
-
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import GetParameters, SetParameters
 
@@ -374,4 +370,5 @@ def _frozen_goal_completes(console):
         time.sleep(0.3)
     rows = [r for r in console.get('/api/state')['lists'] if r['id'] == 'frozen-picker']
     assert state_of() == 'COMPLETED', ([(r['state'], r.get('reason')) for r in rows],
-                                       (console.work / 'logs' / 'picker_node.log').read_text()[-1500:])
+                                       (console.work / 'logs' / 'picker_node.log'
+                                        ).read_text()[-1500:])

@@ -14,7 +14,7 @@ import time
 import pytest
 
 
-class LostReply(Exception):
+class LostReplyError(Exception):
     """Raised by the stand-in's callback: the request was taken, no reply goes out."""
 
 
@@ -41,7 +41,7 @@ def manager_and_node(ros_domain):
         while time.monotonic() < end and not until():
             try:
                 executor.spin_once(timeout_sec=0.02)
-            except LostReply:
+            except LostReplyError:
                 pass
         return until()
 
@@ -58,8 +58,8 @@ class StandIn:
     """A managed node's two lifecycle services, losing the replies listed in ``lose``."""
 
     def __init__(self, context) -> None:
-        import rclpy
         from lifecycle_msgs.srv import ChangeState, GetState
+        import rclpy
 
         self.node = rclpy.create_node('stand_in', context=context)
         self.state = 'unconfigured'
@@ -72,7 +72,7 @@ class StandIn:
         self.calls[kind] += 1
         if self.lose[kind] > 0:
             self.lose[kind] -= 1
-            raise LostReply(kind)
+            raise LostReplyError(kind)
 
     def on_get(self, req, res):
         self._maybe_lose('get_state')
