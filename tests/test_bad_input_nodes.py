@@ -159,3 +159,39 @@ def test_a_tampered_checkpoint_is_refused_with_the_reason(nodes, tmp_path):
                             '-p', f'model_path:={tmp_path / "missing.zip"}', label='p2')
     assert proc.wait(timeout=60) != 0
     assert 'not found' in nodes.log('p2')
+
+
+def test_a_managed_picker_refuses_configure_with_the_reason_and_stays_up(nodes, ros_client,
+                                                                         tmp_path):
+    """Under a lifecycle manager a bad model fails *configure* at once, not a 120 s wait.
+
+    The node stays unconfigured and alive; with a good ``model_path`` set (a live
+    parameter) the next configure succeeds. (Under ``autostart`` it exits with the
+    reason: ``test_a_tampered_checkpoint_is_refused_with_the_reason``.)
+    """
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState, GetState
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    proc = nodes.start_node('darkstore_picker', 'picker_node', '-p', 'autostart:=false',
+                            '-p', 'policy:=ppo', '-p', 'journal_file:=none',
+                            '-p', f'model_path:={tmp_path / "missing.onnx"}')
+    configure = ChangeState.Request(transition=Transition(id=Transition.TRANSITION_CONFIGURE))
+    t0 = time.monotonic()
+    res = ros_client.call(ChangeState, '/picker_node/change_state', configure,
+                          idempotent=False)
+    assert not res.success and time.monotonic() - t0 < 30
+    assert 'configure refused' in nodes.log('picker_node')
+    assert 'not found' in nodes.log('picker_node')
+    state = ros_client.call(GetState, '/picker_node/get_state', GetState.Request())
+    assert state.current_state.label == 'unconfigured' and proc.poll() is None
+    res = ros_client.call(SetParameters, '/picker_node/set_parameters', SetParameters.Request(
+        parameters=[Parameter(name='model_path', value=ParameterValue(
+            type=ParameterType.PARAMETER_STRING, string_value=''))]))
+    assert res.results[0].successful, res.results[0].reason
+    res = ros_client.call(ChangeState, '/picker_node/change_state', configure,
+                          idempotent=False)
+    assert res.success, nodes.log('picker_node')
+    state = ros_client.call(GetState, '/picker_node/get_state', GetState.Request())
+    assert state.current_state.label == 'inactive'

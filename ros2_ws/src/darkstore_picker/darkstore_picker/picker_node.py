@@ -107,10 +107,9 @@ class PickerNode(LifecycleNode):
         self.model_path = str(g('model_path').value)
         self.sample_seed = int(g('sample_seed').value)
         self.start_timeout = float(g('start_timeout').value)
-        try:
-            make_policy(self.policy_name, self.model_path or None, seed=self.sample_seed)
-        except PolicyError as exc:
-            raise SystemExit(f'picker_node: {exc}') from None
+        self.configured = False
+        self.configure_error = ''  # why the last configure failed, for autostart's exit
+        self.topic_layout: tuple | None = None  # a layout that came before configure
         self.core = Dispatcher(
             make_policy=lambda _layout: make_policy(self.policy_name, self.model_path or None,
                                                     seed=self.sample_seed),
@@ -144,27 +143,51 @@ class PickerNode(LifecycleNode):
         self.resume = list(self.journal.recovered) if self.journal else []
         if self.resume:
             self.get_logger().info(f'journal: {len(self.resume)} open pick-lists to resume')
-        path = str(g('layout_file').value)
-        if path:
-            try:
-                layout = load_layout(path)
-            except LayoutError as exc:
-                raise SystemExit(f'picker_node: layout_file rejected: {exc}') from None
-            self.core.set_layout(layout, layout.hash, self.now())
-            self.resume_open()
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
         self.create_timer(0.05, self.on_tick)
         self.create_timer(1.0, self.publish_diagnostics)
         self.active = False
         self.operator_paused = False  # set_robot_paused, apart from the lifecycle's pause
-        declare_autostart(self)
+        declare_autostart(self, exit_on_failure=True)
 
     # --------------------------------------------------------- lifecycle
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Report the configuration (policy, journal and layout_file load at construction)."""
+        """Load the policy and ``layout_file``; FAILURE with the reason if either is bad.
+
+        A lifecycle manager hears the refusal at once (the node stays up, unconfigured:
+        set a good ``policy``/``model_path`` and configure again); with ``autostart``
+        (``ros2 run``) the node exits with the reason. A layout that came on the topic
+        before configure is used now, unless ``layout_file`` names one.
+        """
+        self.configure_error = ''
+        try:
+            make_policy(self.policy_name, self.model_path or None, seed=self.sample_seed)
+        except PolicyError as exc:
+            return self._refuse_configure(str(exc))
+        path = str(self.get_parameter('layout_file').value)
+        if path:
+            try:
+                layout = load_layout(path)
+            except LayoutError as exc:
+                return self._refuse_configure(f'layout_file rejected: {exc}')
+            self.use_layout(layout, layout.hash, f'file {path}')
+        elif self.topic_layout is not None:
+            self.use_layout(*self.topic_layout, 'topic (came before configure)')
+        self.topic_layout = None
+        self.configured = True
         self.get_logger().info(f'picker configured: policy={self.policy_name}, '
                                f'max_items={self.core.max_items}, '
                                f'queue_size={self.core.queue_size}')
+        return TransitionCallbackReturn.SUCCESS
+
+    def _refuse_configure(self, reason: str) -> TransitionCallbackReturn:
+        self.configure_error = reason
+        self.get_logger().error(f'configure refused: {reason}')
+        return TransitionCallbackReturn.FAILURE
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Back to unconfigured; the layout and the queue are kept (configure loads again)."""
+        self.configured = False
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -267,9 +290,16 @@ class PickerNode(LifecycleNode):
         except LayoutError as exc:
             self.get_logger().error(f'layout rejected: {exc}')
             return
-        self.emit(self.core.set_layout(layout, msg.layout_hash, self.now()))
-        self.get_logger().info(f'layout {msg.layout_hash[:12]}: {len(layout.sku_slots)} SKUs in '
-                               f'{len(layout.assignment)} slots')
+        if not self.configured:  # the policy is not checked yet: configure applies it
+            self.topic_layout = (layout, msg.layout_hash)
+            return
+        self.use_layout(layout, msg.layout_hash, 'topic')
+
+    def use_layout(self, layout, layout_hash: str, source: str) -> None:
+        """Hand a valid layout to the dispatcher, resume the journal, start what waits."""
+        self.emit(self.core.set_layout(layout, layout_hash, self.now()))
+        self.get_logger().info(f'layout {layout_hash[:12]} from {source}: '
+                               f'{len(layout.sku_slots)} SKUs in {len(layout.assignment)} slots')
         self.resume_open()
         self.try_start()
 

@@ -82,11 +82,14 @@ def spin_for(node: Node, seconds: float) -> None:
     spin_until(node, lambda: False, seconds)
 
 
-def declare_autostart(node, callback_group=None) -> None:
+def declare_autostart(node, callback_group=None, exit_on_failure: bool = False) -> None:
     """Give a managed node the ``autostart`` parameter: configure and activate itself.
 
     True (the default, for ``ros2 run``): the node goes unconfigured -> inactive ->
     active at start. False: it waits for a lifecycle manager (the bring-up's).
+    ``exit_on_failure``: a failed autostart configure ends the process with the
+    node's ``configure_error`` (a bad parameter it cannot serve without), instead of
+    leaving it unconfigured.
     """
     from rclpy.lifecycle import TransitionCallbackReturn
 
@@ -101,6 +104,9 @@ def declare_autostart(node, callback_group=None) -> None:
         node.destroy_timer(timer)
         if node.trigger_configure() == TransitionCallbackReturn.SUCCESS:
             node.trigger_activate()
+        elif exit_on_failure:
+            raise SystemExit(f'{node.get_name()}: '
+                             f'{getattr(node, "configure_error", "") or "configure failed"}')
 
     timer = node.create_timer(0.0, start, callback_group=callback_group)
 
