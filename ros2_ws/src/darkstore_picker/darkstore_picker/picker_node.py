@@ -157,7 +157,7 @@ class PickerNode(LifecycleNode):
         A lifecycle manager hears the refusal at once (the node stays up, unconfigured:
         set a good ``policy``/``model_path`` and configure again); with ``autostart``
         (``ros2 run``) the node exits with the reason. A layout that came on the topic
-        before configure is used now, unless ``layout_file`` names one.
+        before configure is used now, after ``layout_file`` (the topic replaces the file).
         """
         self.configure_error = ''
         try:
@@ -171,7 +171,7 @@ class PickerNode(LifecycleNode):
             except LayoutError as exc:
                 return self._refuse_configure(f'layout_file rejected: {exc}')
             self.use_layout(layout, layout.hash, f'file {path}')
-        elif self.topic_layout is not None:
+        if self.topic_layout is not None:  # the topic replaces the file, as it does later
             self.use_layout(*self.topic_layout, 'topic (came before configure)')
         self.topic_layout = None
         self.configured = True
