@@ -178,10 +178,12 @@ def test_a_managed_picker_refuses_configure_with_the_reason_and_stays_up(nodes, 
                             '-p', 'policy:=ppo', '-p', 'journal_file:=none',
                             '-p', f'model_path:={tmp_path / "missing.onnx"}')
     configure = ChangeState.Request(transition=Transition(id=Transition.TRANSITION_CONFIGURE))
+    state = ros_client.call(GetState, '/picker_node/get_state', GetState.Request())
+    assert state.current_state.label == 'unconfigured'  # up and discovered
     t0 = time.monotonic()
     res = ros_client.call(ChangeState, '/picker_node/change_state', configure,
                           idempotent=False)
-    assert not res.success and time.monotonic() - t0 < 30
+    assert not res.success and time.monotonic() - t0 < 30  # the answer, not a timeout
     assert 'configure refused' in nodes.log('picker_node')
     assert 'not found' in nodes.log('picker_node')
     state = ros_client.call(GetState, '/picker_node/get_state', GetState.Request())

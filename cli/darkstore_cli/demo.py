@@ -98,7 +98,9 @@ def demo_main(argv: list[str]) -> int:
     graph.start()
     try:
         if not graph.wait_ready():
-            sys.stderr.write(f'darkstore demo: the graph did not come up; see {out / "logs"}\n')
+            why = f' ({graph.bring_up_error})' if graph.bring_up_error else ''
+            sys.stderr.write(f'darkstore demo: the graph did not come up{why}; '
+                             f'see {out / "logs"}\n')
             return 1
         print(f'[4/5] streaming {ns.pick_lists} pick-lists from held-out orders', flush=True)
         stream = subprocess.run(

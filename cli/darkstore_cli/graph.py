@@ -96,6 +96,7 @@ class Graph:
         self.log_dir = log_dir
         self.env = env
         self.procs: dict[str, subprocess.Popen] = {}
+        self.bring_up_error = ''  # the lifecycle manager's report of a refused transition
 
     def command(self, package: str, name: str) -> list[str]:
         """Return the command line of one node, as ``ros2 run`` with ``--ros-args`` would."""
@@ -128,7 +129,9 @@ class Graph:
         Ready means: the picker reports on ``diagnostics`` that it holds the
         layout and has seen the twin with the same layout, and (with a recorder)
         the recorder's subscriptions to ``pick_list``, ``pick_list_status``,
-        ``move`` and ``robot_state`` are discovered.
+        ``move`` and ``robot_state`` are discovered. It returns False at once when
+        a node exits (:meth:`failed`) or the lifecycle manager reports that a node
+        refused its transition (:attr:`bring_up_error`, the manager's words).
         """
         from diagnostic_msgs.msg import DiagnosticArray
         import rclpy
@@ -143,11 +146,14 @@ class Graph:
         if self.robots > 1:
             need = {'pick_list': 1 + rec, 'pick_list_status': rec, 'fleet_state': 1 + rec}
         picker_ready: list[bool] = []
+        self.bring_up_error = ''
 
         def on_diag(msg: DiagnosticArray) -> None:
             for st in msg.status:
                 if st.name == f'{pre}{self.ready_node}: picker' and st.message == 'ready':
                     picker_ready.append(True)
+                elif st.name == f'{pre}lifecycle_manager: lifecycle' and st.level != st.OK:
+                    self.bring_up_error = st.message  # e.g. 'configure picker_node failed'
 
         context = rclpy.Context()
         domain = (self.env or os.environ).get('ROS_DOMAIN_ID')
@@ -159,7 +165,7 @@ class Graph:
         try:
             deadline = time.monotonic() + timeout
             while time.monotonic() < deadline:
-                if self.failed():
+                if self.failed() or self.bring_up_error:
                     return False
                 executor.spin_once(timeout_sec=0.1)
                 if picker_ready and all(node.count_subscribers(pre + t) >= n
@@ -278,6 +284,10 @@ def launch_args(argv: list[str]) -> tuple[argparse.Namespace, dict[str, dict[str
     return ns, overrides
 
 
+class _BringUpFailedError(Exception):
+    """The lifecycle manager reported a refused transition: the launcher stops the graph."""
+
+
 def launch_main(argv: list[str]) -> int:
     """``darkstore launch``: the graph of darkstore.launch.py, until Ctrl-C."""
     ns, overrides = launch_args(argv)
@@ -291,6 +301,10 @@ def launch_main(argv: list[str]) -> int:
     try:
         graph.start()
         if not graph.wait_ready():
+            if graph.bring_up_error:  # a node refused configure/activate: nothing will serve
+                sys.stderr.write(f'darkstore launch: bring-up failed: {graph.bring_up_error}; '
+                                 "see that node's log; stopping\n")
+                raise _BringUpFailedError
             sys.stderr.write(f'darkstore launch: graph not ready (exited: {graph.failed()})\n')
         print(f'darkstore launch: started {", ".join(graph.procs)}; Ctrl-C stops', flush=True)
         while not graph.failed():
@@ -299,6 +313,8 @@ def launch_main(argv: list[str]) -> int:
         return_code = 1
     except KeyboardInterrupt:
         return_code = 0
+    except _BringUpFailedError:
+        return_code = 1
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(sig, signal.SIG_IGN)  # a second signal must not cut the stop short
     graph.stop()

@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import replace
 import os
 from pathlib import Path
+import traceback
 
 from builtin_interfaces.msg import Duration
 from darkstore_msgs.action import ExecutePickList
@@ -157,22 +158,27 @@ class PickerNode(LifecycleNode):
         A lifecycle manager hears the refusal at once (the node stays up, unconfigured:
         set a good ``policy``/``model_path`` and configure again); with ``autostart``
         (``ros2 run``) the node exits with the reason. A layout that came on the topic
-        before configure is used now, after ``layout_file`` (the topic replaces the file).
+        while unconfigured is used now (the topic replaces the file); else the first
+        configure loads ``layout_file``, and one after cleanup keeps the layout held.
         """
         self.configure_error = ''
         try:
             make_policy(self.policy_name, self.model_path or None, seed=self.sample_seed)
         except PolicyError as exc:
             return self._refuse_configure(str(exc))
+        except Exception as exc:  # noqa: BLE001 - rclpy would turn it into a silent ERROR
+            self.get_logger().error(traceback.format_exc().rstrip())
+            return self._refuse_configure(f'policy {self.policy_name!r}: '
+                                          f'{type(exc).__name__}: {exc}')
         path = str(self.get_parameter('layout_file').value)
-        if path:
+        if self.topic_layout is not None:  # the topic replaces the file, as it does later
+            self.use_layout(*self.topic_layout, 'topic (came before configure)')
+        elif path and self.core.layout is None:  # a configure after cleanup keeps its layout
             try:
                 layout = load_layout(path)
             except LayoutError as exc:
                 return self._refuse_configure(f'layout_file rejected: {exc}')
             self.use_layout(layout, layout.hash, f'file {path}')
-        if self.topic_layout is not None:  # the topic replaces the file, as it does later
-            self.use_layout(*self.topic_layout, 'topic (came before configure)')
         self.topic_layout = None
         self.configured = True
         self.get_logger().info(f'picker configured: policy={self.policy_name}, '

@@ -38,6 +38,7 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 _signals = {'count': 0}
 _stop = threading.Event()
+_exit_reason: list[str] = []  # set when the node cannot run (autostart configure failed)
 
 
 def _on_signal(signum: int, frame: object) -> None:
@@ -87,9 +88,10 @@ def declare_autostart(node, callback_group=None, exit_on_failure: bool = False) 
 
     True (the default, for ``ros2 run``): the node goes unconfigured -> inactive ->
     active at start. False: it waits for a lifecycle manager (the bring-up's).
-    ``exit_on_failure``: a failed autostart configure ends the process with the
-    node's ``configure_error`` (a bad parameter it cannot serve without), instead of
-    leaving it unconfigured.
+    ``exit_on_failure``: a failed autostart configure ends the process (through
+    :func:`run_node`, exit status 1, whatever the executor) with the node's
+    ``configure_error`` (a bad parameter it cannot serve without), instead of leaving
+    it unconfigured.
     """
     from rclpy.lifecycle import TransitionCallbackReturn
 
@@ -104,9 +106,10 @@ def declare_autostart(node, callback_group=None, exit_on_failure: bool = False) 
         node.destroy_timer(timer)
         if node.trigger_configure() == TransitionCallbackReturn.SUCCESS:
             node.trigger_activate()
-        elif exit_on_failure:
-            raise SystemExit(f'{node.get_name()}: '
-                             f'{getattr(node, "configure_error", "") or "configure failed"}')
+        elif exit_on_failure:  # run_node stops, cleans up, then exits with this reason
+            _exit_reason.append(f'{node.get_name()}: '
+                                f'{getattr(node, "configure_error", "") or "configure failed"}')
+            _stop.set()
 
     timer = node.create_timer(0.0, start, callback_group=callback_group)
 
@@ -149,3 +152,5 @@ def run_node(factory: Callable[[], N], args: list[str] | None = None,
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
+    if _exit_reason:
+        raise SystemExit(_exit_reason[0])
