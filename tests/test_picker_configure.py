@@ -81,3 +81,29 @@ def test_a_topic_layout_before_configure_waits_for_it_and_replaces_the_file(pick
     assert node.core.layout is None  # not configured: the policy is not checked yet
     assert node.trigger_configure() == R.SUCCESS
     assert node.core.layout_hash == reversed_layout.hash
+
+
+def test_a_configure_after_cleanup_keeps_the_layout_the_topic_gave(picker_with, tmp_path):
+    """The latched topic is delivered once: going back to the file would strand the picker.
+
+    The sim takes the last topic layout again on its configure, so a picker that
+    reloaded ``layout_file`` would hold another layout than the twin and start nothing.
+    """
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    from darkstore_sim.layout import SkuInfo
+    from darkstore_sim.messages import layout_to_msg
+
+    file_layout = default_layout()
+    path = file_layout.save(tmp_path / 'layout.json')
+    n = len(file_layout.store.slots)
+    topic = Layout(file_layout.store, {s.index: SkuInfo(sku=n - s.index, name=f'sku-{n - s.index}')
+                                       for s in file_layout.store.slots}, method='sequential')
+    node = picker_with('policy:=optimal', f'layout_file:={path}')
+    assert node.trigger_configure() == R.SUCCESS
+    assert node.core.layout_hash == file_layout.hash
+    node.on_layout(layout_to_msg(topic))
+    assert node.core.layout_hash == topic.hash  # configured: the topic replaces the file
+    assert node.trigger_cleanup() == R.SUCCESS
+    assert node.trigger_configure() == R.SUCCESS
+    assert node.core.layout_hash == topic.hash
