@@ -11,6 +11,10 @@ import time
 import pytest
 
 
+class LostReplyError(Exception):
+    """Raised by a patched service callback: the request was taken, no reply goes out."""
+
+
 @pytest.fixture
 def fleet_and_dispatcher(ros_domain, tmp_path):
     from darkstore_msgs.msg import PickListStatus
@@ -42,7 +46,10 @@ def fleet_and_dispatcher(ros_domain, tmp_path):
     def spin(seconds, until=None):
         end = time.monotonic() + seconds
         while time.monotonic() < end and not (until and until()):
-            executor.spin_once(timeout_sec=0.02)
+            try:
+                executor.spin_once(timeout_sec=0.02)
+            except LostReplyError:
+                pass  # a service callback the test made lose its reply
         return until() if until else True
 
     try:
@@ -92,3 +99,52 @@ def test_pick_lists_wait_through_a_deactivation_and_fail_once_the_fleet_sim_is_g
                                 for m in seen))
     failed = next(m for m in seen if m.pick_list_id == 'order-2' and m.state == S.STATE_FAILED)
     assert failed.error_code == ErrorCode.TIMEOUT and 'no fleet sim' in failed.reason
+
+
+@pytest.mark.parametrize('lost', ['reply', 'request'])
+def test_a_lost_start_task_answer_still_gives_the_pick_list_one_final_status(
+        fleet_and_dispatcher, lost):
+    """Fast DDS can drop a service reply; the robot then walked a tour nobody followed.
+
+    ``reply``: the fleet sim starts the tour and its answer is lost; the dispatcher
+    takes the tour as started from ``fleet_state``. ``request``: nothing started; after
+    ``answer_timeout`` with the robot idle the dispatcher asks again. Either way the
+    pick-list ends COMPLETED, once.
+    """
+    from darkstore_msgs.msg import PickList
+    from darkstore_msgs.msg import PickListStatus as S
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    from darkstore_sim.qos import COMMANDS
+
+    layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
+    original = fleet.on_start_task
+    calls = []
+
+    def losing(k, req, res):
+        calls.append(req.pick_list_id)
+        if len(calls) > 1:
+            return original(k, req, res)
+        if lost == 'reply':
+            original(k, req, res)
+        raise LostReplyError(lost)
+
+    fleet.on_start_task = losing
+    assert fleet.trigger_configure() == R.SUCCESS and fleet.trigger_activate() == R.SUCCESS
+    pub = probe.create_publisher(PickList, 'pick_list', COMMANDS)
+    assert spin(30, lambda: disp.fleet is not None and disp.alloc is not None
+                and pub.get_subscription_count() > 0)
+    pub.publish(PickList(id='order-1', skus=sorted(layout.sku_slots)[:3]))
+
+    def finals():
+        return [m for m in seen if m.pick_list_id == 'order-1' and m.state in (
+            S.STATE_COMPLETED, S.STATE_FAILED, S.STATE_CANCELLED)]
+
+    assert spin(60, lambda: bool(finals())), [(m.state, m.reason) for m in seen]
+    spin(1.0)
+    got = finals()
+    assert [m.state for m in got] == [S.STATE_COMPLETED], [(m.state, m.reason) for m in got]
+    assert calls == (['order-1'] if lost == 'reply' else ['order-1', 'order-1'])
+    assert [m.state for m in seen if m.pick_list_id == 'order-1'].count(
+        S.STATE_IN_PROGRESS) == 1
+    assert not disp.starting and not disp.running

@@ -66,6 +66,29 @@ class Running:
     picks_at_start: int = 0
 
 
+@dataclass
+class Starting:
+    """A pick-list handed to a robot whose ``start_task`` answer has not come yet."""
+
+    pick_id: str
+    skus: list[int]
+    accepted: float
+    completed_before: int
+    sent_at: float
+    future: Any = None
+
+
+ADOPT_AFTER_S = 0.5
+"""Seconds after which a ``start_task`` without an answer is settled from ``fleet_state``.
+
+Fast DDS can drop a service reply ("failed to send response"): the robot then walks a
+tour the dispatcher never heard had started, and the pick-list never got a final status.
+A reply normally comes within milliseconds; once this long has passed, a robot whose
+``fleet_state`` carries the pick-list is taken as started, and after ``answer_timeout``
+a robot that shows no trace of it gets the ``start_task`` again (the fleet sim refuses
+a second tour on a busy robot, so the request cannot start twice)."""
+
+
 class FleetDispatcherNode(Node):
     """Allocation and the life of every pick-list of a fleet."""
 
@@ -97,7 +120,7 @@ class FleetDispatcherNode(Node):
         self.alloc: Allocator | None = None
         self.skus: dict[str, tuple[list[int], float]] = {}  # queued id -> (skus, accepted)
         self.running: dict[str, Running] = {}
-        self.starting: set[int] = set()
+        self.starting: dict[int, Starting] = {}  # robot -> its start_task in flight
         self.fleet: FleetState | None = None
         self.fleet_seen = 0.0
         self.paused_logged = False   # 'the fleet sim is silent but there' was logged
@@ -179,7 +202,8 @@ class FleetDispatcherNode(Node):
             return
         verdict = self.alloc.submit_skus(self.layout, msg.id, skus, msg.robot_id,
                                          list(msg.quantities), self.max_items,
-                                         open_ids=list(self.running))
+                                         open_ids=list(self.running) + [
+                                             st.pick_id for st in self.starting.values()])
         if not verdict.ok:
             self.reject(msg.id, verdict.code, verdict.reason, len(skus))
             return
@@ -195,6 +219,7 @@ class FleetDispatcherNode(Node):
             return
         self.fleet, self.fleet_seen = msg, self.now()
         self.paused_logged = False
+        self.settle_lost_starts(msg)
         for run in list(self.running.values()):
             r = msg.robots[run.robot]
             self.send_feedback(run, r)
@@ -212,7 +237,7 @@ class FleetDispatcherNode(Node):
         """Hand queued pick-lists to idle robots (``start_task`` of each)."""
         if self.fleet is None or self.alloc is None or not self.alloc.queue:
             return
-        busy = {run.robot for run in self.running.values()} | self.starting
+        busy = {run.robot for run in self.running.values()} | set(self.starting)
         idle = [k for k, r in enumerate(self.fleet.robots)
                 if not r.task_ids and r.mode != FleetRobotState.MODE_PAUSED and k not in busy
                 and self.start[k].service_is_ready()]
@@ -222,29 +247,69 @@ class FleetDispatcherNode(Node):
         for a in self.alloc.assign(idle, cells):
             pid = a.pick_ids[0]
             skus, acc = self.skus.pop(pid)
-            self.starting.add(a.robot)
-            req = StartTask.Request(pick_list_id=pid, skus=skus, layout_hash=self.layout_hash)
-            before = int(self.fleet.robots[a.robot].completed)
-            self.start[a.robot].call_async(req).add_done_callback(
-                lambda fut, pid=pid, skus=skus, acc=acc, k=a.robot, before=before:
-                self.on_started(fut, pid, skus, acc, k, before))
+            st = Starting(pid, skus, acc, int(self.fleet.robots[a.robot].completed), self.now())
+            self.starting[a.robot] = st
+            self.send_start(a.robot, st)
 
-    def on_started(self, fut, pid: str, skus: list[int], acc: float, k: int,
-                   completed_before: int) -> None:
+    def send_start(self, k: int, st: Starting) -> None:
+        """Call ``start_task`` of robot ``k`` for ``st`` (again, if its answer was lost)."""
+        req = StartTask.Request(pick_list_id=st.pick_id, skus=st.skus,
+                                layout_hash=self.layout_hash)
+        st.sent_at = self.now()
+        st.future = self.start[k].call_async(req)
+        st.future.add_done_callback(lambda fut, k=k, st=st: self.on_started(fut, k, st))
+
+    def on_started(self, fut, k: int, st: Starting) -> None:
         """Handle the fleet sim's answer to start_task (the tour started, or was refused)."""
-        self.starting.discard(k)
+        if self.starting.get(k) is not st or fut is not st.future:
+            return  # settled already (from fleet_state, a cancel, or a re-sent request)
+        del self.starting[k]
         res = fut.result()
         if res is None or not res.success:
-            self.final(pid, S.STATE_FAILED, ErrorCode.POLICY,
-                       f'fleet refused: {res.message if res else "no answer"}', len(skus), acc,
-                       robot=k)
+            self.final(st.pick_id, S.STATE_FAILED, ErrorCode.POLICY,
+                       f'fleet refused: {res.message if res else "no answer"}', len(st.skus),
+                       st.accepted, robot=k)
             return
+        self.begin(k, st, int(res.state.steps), (res.state.row, res.state.col))
+
+    def begin(self, k: int, st: Starting, steps: int, cell: tuple[int, int]) -> None:
+        """Follow the tour of ``st`` on robot ``k`` and report it IN_PROGRESS."""
         picks = int(self.fleet.robots[k].picks) if self.fleet is not None else 0
-        self.running[pid] = Running(pid, k, skus, acc, steps_at_start=int(res.state.steps),
-                                    completed_before=completed_before, picks_at_start=picks,
-                                    optimal=self.optimal(skus, (res.state.row, res.state.col)))
-        self.publish(S(pick_list_id=pid, robot_id=self.names[k], state=S.STATE_IN_PROGRESS,
-                       picks_total=len(skus)))
+        self.running[st.pick_id] = Running(
+            st.pick_id, k, st.skus, st.accepted, steps_at_start=steps,
+            completed_before=st.completed_before, picks_at_start=picks,
+            optimal=self.optimal(st.skus, cell))
+        self.publish(S(pick_list_id=st.pick_id, robot_id=self.names[k],
+                       state=S.STATE_IN_PROGRESS, picks_total=len(st.skus)))
+
+    def settle_lost_starts(self, msg: FleetState) -> None:
+        """Settle from ``fleet_state`` each ``start_task`` unanswered for :data:`ADOPT_AFTER_S`."""
+        now = self.now()
+        for k, st in list(self.starting.items()):
+            if now - st.sent_at < ADOPT_AFTER_S:
+                continue
+            r = msg.robots[k]
+            if st.pick_id in r.task_ids:
+                del self.starting[k]
+                self.start[k].remove_pending_request(st.future)
+                self.get_logger().warning(f'no start_task answer for {st.pick_id!r} in '
+                                          f'{now - st.sent_at:.1f} s; fleet_state shows it '
+                                          f'running on {self.names[k]}')
+                self.begin(k, st, int(r.steps), (int(r.row), int(r.col)))
+            elif not r.task_ids and int(r.completed) > st.completed_before:
+                del self.starting[k]  # it started, ran and ended before any word of it
+                self.start[k].remove_pending_request(st.future)
+                self.publish(S(pick_list_id=st.pick_id, robot_id=self.names[k],
+                               state=S.STATE_IN_PROGRESS, picks_total=len(st.skus)))
+                self.final(st.pick_id, S.STATE_COMPLETED, ErrorCode.NONE,
+                           'completed (its start_task answer was lost)', len(st.skus),
+                           st.accepted, robot=k)
+            elif not r.task_ids and now - st.sent_at > self.timeout:
+                self.get_logger().warning(f'no start_task answer for {st.pick_id!r} in '
+                                          f'{self.timeout:.1f} s and {self.names[k]} is idle; '
+                                          'asking again')
+                self.start[k].remove_pending_request(st.future)
+                self.send_start(k, st)
 
     def optimal(self, skus: list[int], start: tuple[int, int]) -> int:
         """Exact shortest tour from ``start`` over the items to the nearest station cell.
@@ -271,6 +336,14 @@ class FleetDispatcherNode(Node):
             skus, acc = self.skus.pop(pid)
             self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, reason, len(skus), acc)
             return True, 'cancelled (was queued)'
+        for k, st in list(self.starting.items()):
+            if st.pick_id == pid:  # in flight: if the tour started, the robot drops it
+                del self.starting[k]
+                self.start[k].remove_pending_request(st.future)
+                self.cancel_clients[k].call_async(CancelPickList.Request(pick_list_id=pid))
+                self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, reason,
+                           len(st.skus), st.accepted, robot=k)
+                return True, f'cancelled on {self.names[k]}'
         if pid in self.running:
             run = self.running.pop(pid)
             self.cancel_clients[run.robot].call_async(CancelPickList.Request(pick_list_id=pid))
@@ -406,8 +479,12 @@ class FleetDispatcherNode(Node):
         for run in list(self.running.values()):
             self.final(run.pick_id, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
                        len(run.skus), run.accepted, robot=run.robot)
+        for k, st in list(self.starting.items()):
+            self.final(st.pick_id, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
+                       len(st.skus), st.accepted, robot=k)
         self.skus.clear()
         self.running.clear()
+        self.starting.clear()
         spin_for(self, 0.2)
 
 
