@@ -146,3 +146,31 @@ def test_a_validation_benchmark_on_test_order_seeds_is_refused():
         check_order_seeds('test', [999, 1001])
     with pytest.raises(ValueError, match='validation or test'):
         check_order_seeds('train', [1])
+
+
+def test_share_scores_each_robot_count_against_prioritized_and_needs_it():
+    from training.fleet_select import REFERENCE
+
+    # a_p1 is ahead at N = 8 in raw throughput, a_p2 at N = 4: share weighs N = 4 more
+    vals = {'a_p1': {4: {1: 58, 2: 58}, 8: {1: 96, 2: 96}},     # mean 77.0
+            'a_p2': {4: {1: 62, 2: 62}, 8: {1: 90, 2: 90}}}     # mean 76.0
+    cards = {'a_p1': _ckpt('runs/a', 100), 'a_p2': _ckpt('runs/a', 200)}
+    bench = _bench(vals, cards)
+    bench['stores']['13x13']['runs'] = [r for r in bench['stores']['13x13']['runs']
+                                        if r['variant'] != REFERENCE]
+    for n, v in ((4, 62.0), (8, 100.0)):
+        for sd in (1, 2):
+            bench['stores']['13x13']['runs'].append(
+                {'model': None, 'robots': n, 'eval_seed': sd, 'variant': REFERENCE,
+                 'pick_lists_per_1000_ticks': v})
+    assert select([bench])['runs/a']['selected'] == 'a_p1'
+    out = select([bench], score_kind='share')['runs/a']
+    # a_p1: (58/62 + 96/100) / 2 = 0.9478; a_p2: (1 + 0.9) / 2 = 0.95
+    assert out['selected'] == 'a_p2' and out['score'] == pytest.approx(0.95)
+    bench['stores']['13x13']['runs'] = [r for r in bench['stores']['13x13']['runs']
+                                        if not (r['variant'] == REFERENCE and r['robots'] == 4
+                                                and r['eval_seed'] == 2)]
+    with pytest.raises(ValueError, match=r'prioritized at N = 4 on order seeds \[2\]'):
+        select([bench], score_kind='share')
+    with pytest.raises(ValueError, match='unknown score'):
+        select([bench], score_kind='median')

@@ -10,7 +10,10 @@ test split (a JSON whose order-history setups are not all ``validation`` is refu
 (``runs/<run>/checkpoints/*``, :mod:`training.fleet_imitation`'s ``checkpoint_every``).
 A checkpoint's *score* is the mean over the robot counts of its pick-lists per 1,000 ticks,
 each averaged over the order seeds; per training run (the card's ``checkpoint_of``) the
-highest score is selected, a tie going to fewer PPO steps.
+highest score is selected, a tie going to fewer PPO steps. ``--score share`` (session 10,
+``runs/s10f/rule_share.txt``) divides each robot count's mean by the ``prioritized``
+planner's on the same benchmark first, so every robot count weighs as a share of the
+planner (raw throughput lets N = 8, about 100 against 63, outweigh N = 4).
 
 ``decide``: the benchmark ran the *new* and the *old* networks (one per training seed
 each) on a fresh sample. Per order seed, each side is averaged over its training seeds;
@@ -65,14 +68,44 @@ def per_model(bench: Mapping[str, Any], store: str = '13x13', variant: str = VAR
     return out
 
 
-def score(table: Mapping[int, Mapping[int, float]]) -> float:
-    """Mean over robot counts of the mean over order seeds."""
-    return float(np.mean([np.mean(list(by_seed.values())) for by_seed in table.values()]))
+SCORES = ('mean', 'share')
+"""Selection scores: raw mean over robot counts, or each count as a share of prioritized."""
+
+REFERENCE = 'prioritized'
+"""The planner whose throughput ``--score share`` divides by."""
+
+
+def score(table: Mapping[int, Mapping[int, float]],
+          reference: Mapping[int, float] | None = None) -> float:
+    """Mean over robot counts of the mean over order seeds (each / ``reference[n]`` if given)."""
+    return float(np.mean([np.mean(list(by_seed.values())) / (reference[n] if reference else 1.0)
+                          for n, by_seed in table.items()]))
+
+
+def reference_means(bench: Mapping[str, Any], store: str, seeds: Mapping[int, Sequence[int]]
+                    ) -> dict[int, float]:
+    """Return the reference planner's mean per robot count over exactly ``seeds[n]``."""
+    by: dict[int, dict[int, float]] = {}
+    for r in bench['stores'][store]['runs']:
+        if r.get('variant') == REFERENCE:
+            by.setdefault(int(r['robots']), {})[int(r['eval_seed'])] = float(r[METRIC])
+    out = {}
+    for n, want in seeds.items():
+        missing = sorted(set(want) - set(by.get(n, {})))
+        if missing:
+            raise ValueError(f'--score share needs {REFERENCE} at N = {n} on order seeds '
+                             f'{missing}; the benchmark has none there')
+        out[n] = float(np.mean([by[n][sd] for sd in want]))
+        if out[n] <= 0:
+            raise ValueError(f'{REFERENCE} completed nothing at N = {n}: no share to take')
+    return out
 
 
 def select(benches: Sequence[Mapping[str, Any]], store: str = '13x13',
-           variant: str = VARIANT) -> dict[str, Any]:
+           variant: str = VARIANT, score_kind: str = 'mean') -> dict[str, Any]:
     """Return, per training run, every checkpoint's score and the selected one."""
+    if score_kind not in SCORES:
+        raise ValueError(f'unknown score {score_kind!r}; choose from {SCORES}')
     groups: dict[str, list[dict[str, Any]]] = {}
     for bench in benches:
         tables = per_model(bench, store, variant)
@@ -82,8 +115,10 @@ def select(benches: Sequence[Mapping[str, Any]], store: str = '13x13',
             card = bench['models'][name]
             ppo = int((card.get('finetune') or {}).get('ppo_timesteps', card.get('timesteps', 0)))
             run = card.get('checkpoint_of', name)
+            ref = (reference_means(bench, store, {n: sorted(by) for n, by in table.items()})
+                   if score_kind == 'share' else None)
             groups.setdefault(run, []).append({
-                'model': name, 'ppo_timesteps': ppo, 'score': score(table),
+                'model': name, 'ppo_timesteps': ppo, 'score': score(table, ref),
                 'grid': sorted((n, sd) for n, by in table.items() for sd in by),
                 'per_robots': {str(n): float(np.mean(list(v.values())))
                                for n, v in sorted(table.items())}})
@@ -151,6 +186,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     sub = p.add_subparsers(dest='cmd', required=True)
     s = sub.add_parser('select', help='per-seed early stopping over checkpoints')
     s.add_argument('benches', nargs='+', type=Path)
+    s.add_argument('--score', choices=SCORES, default='mean',
+                   help="'mean' (raw throughput) or 'share' (of prioritized, per robot count)")
     d = sub.add_parser('decide', help='paired new-vs-old ship decision')
     d.add_argument('bench', type=Path)
     d.add_argument('--new', nargs='+', required=True)
@@ -164,7 +201,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         if args.cmd == 'select':
-            out = select([json.loads(b.read_text()) for b in args.benches], args.store)
+            out = select([json.loads(b.read_text()) for b in args.benches], args.store,
+                         score_kind=args.score)
         else:
             out = decide(json.loads(args.bench.read_text()), args.new, args.old,
                          args.deciding, args.store,
