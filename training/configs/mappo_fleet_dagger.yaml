@@ -1,11 +1,12 @@
 # The fleet policy by imitation: DAgger from the prioritized planner (a teacher at training
 # time only), then optionally PPO. Read by training/fleet_imitation.py (yaml.safe_load);
 # every key but dagger: is training/configs/mappo_fleet.yaml's. The shipped mappo_fleet.onnx is
-# this configuration, seed 1, at the checkpoint chosen on validation (= training/configs/
-# experiments/s8_es.yaml: 6M PPO steps after DAgger with a checkpoint every 500k; each seed's
-# checkpoint is chosen by `python -m training.fleet_select select` on a validation sample,
-# runs/s8f/rule.txt; shipped: s8_es_1_p5504000; training/EXPERIMENTS.md, session 8; session 7
-# shipped the 2M-step network, sessions 5-6 600k).
+# this configuration, seed 0, at the checkpoint chosen on validation (= training/configs/
+# experiments/s9_lam.yaml: 6M PPO steps after DAgger with GAE lambda 0.9 and a checkpoint every
+# 500k; each seed's checkpoint is chosen by `python -m training.fleet_select select --score
+# share` on a validation sample, runs/s10f/rule_share.txt; shipped: s9_lam_0_p5504000;
+# training/EXPERIMENTS.md, session 10; session 8 shipped s8_es_1_p5504000 (lambda 0.5),
+# session 7 the 2M-step network, sessions 5-6 600k).
 darkstore/Fleet-v0:
   name: dagger_fleet            # run folder stem: runs/dagger_fleet_<seed>
   seed: 0                       # seeds the pick-lists, the mixture draws, BC and PPO
@@ -28,7 +29,7 @@ darkstore/Fleet-v0:
   batch_size: 512
   n_epochs: 5
   gamma: 0.98
-  gae_lambda: 0.5
+  gae_lambda: 0.9               # session 10 (runs/s10f/rule_share.txt); session 8: 0.5
   clip_range: 0.2
   ent_coef: 0.01
   vf_coef: 0.5
