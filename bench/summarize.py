@@ -589,7 +589,8 @@ def early_stopping(cards: dict) -> str:
 def fleet_rl(d: dict) -> list[str]:
     st = d['settings']
     seeds = sorted(c['seed'] for c in d['models'].values())
-    steps = sorted({ppo_steps(c)[0] for c in d['models'].values()})
+    by_seed = sorted(d['models'].values(), key=lambda c: c['seed'])
+    steps = [ppo_steps(c)[0] for c in by_seed]   # one per training seed, in seed order
     warm = sorted({ppo_steps(c)[1] for c in d['models'].values()} - {0})
     methods = sorted({c.get('method', 'PPO') for c in d['models'].values()})
     configs = sorted({_config_of(c) for c in d['models'].values()})
@@ -599,7 +600,7 @@ def fleet_rl(d: dict) -> list[str]:
            '`fleet_rl.json`)', '',
            f'Shared-parameter MaskablePPO policy trained by {" / ".join(methods)} '
            f'(`{"`, `".join(configs)}`, '
-           f'{", ".join(f"{x:,}" for x in steps)} agent-steps of PPO'
+           f'{" / ".join(f"{x:,}" for x in steps)} agent-steps of PPO'
            + (f' after a value warm-up of {", ".join(f"{x:,}" for x in warm)} (actor frozen)'
               if warm else '') + chosen + ', training seeds '
            f'{", ".join(map(str, seeds))}; a teacher, if any, acts in training only, at run '

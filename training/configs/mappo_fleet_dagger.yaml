@@ -4,7 +4,8 @@
 # this configuration, seed 0, at the checkpoint chosen on validation (= training/configs/
 # experiments/s9_lam.yaml: 6M PPO steps after DAgger with GAE lambda 0.9 and a checkpoint every
 # 500k; each seed's checkpoint is chosen by `python -m training.fleet_select select --score
-# share` on a validation sample, runs/s10f/rule_share.txt; shipped: s9_lam_0_p5504000;
+# share` on a validation sample (the raw mean picks the same there), runs/s10f/rule_share.txt:
+# session 9's refused lambda-0.9 networks re-tested on fresh samples; shipped: s9_lam_0_p5504000;
 # training/EXPERIMENTS.md, session 10; session 8 shipped s8_es_1_p5504000 (lambda 0.5),
 # session 7 the 2M-step network, sessions 5-6 600k).
 darkstore/Fleet-v0:
