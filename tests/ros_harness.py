@@ -26,6 +26,14 @@ ROOT = Path(__file__).resolve().parents[1]
 _DOMAINS = itertools.count()
 
 
+class LostReplyError(Exception):
+    """Raised by a test's service callback after taking a request: no reply goes out.
+
+    The way tests lose a DDS reply on purpose (Fast DDS drops one when the server's
+    reply writer has not matched the client yet); their spin loops catch it.
+    """
+
+
 SETTLE_S = 1.0
 """Seconds a client waits after discovering a server before its first request: the
 server's reply writer matches this client a moment after the client sees the server."""

@@ -9,10 +9,7 @@ domain), so the pause can be timed without a graph of processes.
 import time
 
 import pytest
-
-
-class LostReplyError(Exception):
-    """Raised by a patched service callback: the request was taken, no reply goes out."""
+from ros_harness import LostReplyError
 
 
 @pytest.fixture

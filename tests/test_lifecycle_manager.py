@@ -12,10 +12,7 @@ its callback raises, so the executor never sends them.
 import time
 
 import pytest
-
-
-class LostReplyError(Exception):
-    """Raised by the stand-in's callback: the request was taken, no reply goes out."""
+from ros_harness import LostReplyError
 
 
 @pytest.fixture
