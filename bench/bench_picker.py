@@ -4,7 +4,8 @@
 
 Every policy runs through :func:`training.evaluate.evaluate_stores` (``Policy.start`` /
 ``Policy.act`` as the picker node drives them, ``DarkStoreEnv`` applying the moves)
-on the test stores (:func:`darkstore_sim.store_families.store_set` ``('test')``,
+on the test stores (``--stores``, default :data:`DEFAULT_STORES`: 50 test stores of
+:func:`darkstore_sim.store_families.store_set`,
 the 13 x 13 paper store among them; never trained on) with test pick-lists
 (:mod:`training.splits`; never trained on), ``--episodes`` lists per store and
 condition: 3 items and 10 items.
@@ -74,13 +75,21 @@ from darkstore_picker.policy import (  # noqa: E402
     ROUTER_POLICIES,
     SAMPLING_TEMPERATURE,
 )
-from darkstore_sim.store_families import store_set  # noqa: E402
-from training.evaluate import DEFAULT_SEED, evaluate_stores, format_table  # noqa: E402
+from training.evaluate import (  # noqa: E402
+    DEFAULT_SEED,
+    evaluate_stores,
+    format_table,
+    resolve_stores,
+)
 from training.results_io import write_result  # noqa: E402
 
 MODELS_DIR = ROOT / 'ros2_ws' / 'src' / 'darkstore_picker' / 'models'
 SEED_DIR = ROOT / 'bench' / 'models'
 CONDITIONS = {'test_3': 3, 'test_10': 10}
+DEFAULT_STORES = 'test:48'
+"""The test stores (``--stores``): the 2 reserved + 48 generated test stores (session 11; the
+named 10-store set is their first ten). 50 stores x 60 lists = 3,000 lists per seed and
+length: at 600 one failure moved a success rate by 0.17 points, too coarse for a 99.9 % aim."""
 SEEDS = (0, 1, 2)
 FIGURES = ('success_rate', 'steps_over_optimal_mean', 'steps_over_optimal_p95',
            'collisions_per_episode')
@@ -152,10 +161,10 @@ def spread(results: list[dict]) -> dict[str, Any]:
 
 def _run_row(job: tuple) -> dict:
     """Evaluate one row on every test store (run in a worker process)."""
-    (cond, items, row, policy_name, model), episodes, seed = job
+    (cond, items, row, policy_name, model), episodes, seed, stores_name = job
     group = re.sub(r'_s\d+$', '', row)
     policy = make_policy(policy_name, model, GROUP_TEMPERATURE.get(group))
-    res = evaluate_stores(policy_name, list(store_set('test')), items, episodes, seed=seed,
+    res = evaluate_stores(policy_name, resolve_stores(stores_name), items, episodes, seed=seed,
                           split='test', policy=policy)
     res['row'] = row
     return res
@@ -218,8 +227,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--out', default=str(ROOT / 'bench' / 'results' / 'picker.json'))
     parser.add_argument('--no-memory', action='store_true', help='skip the picker-node RSS')
     parser.add_argument('--workers', type=int, default=2, help='evaluation processes')
+    parser.add_argument('--stores', default=DEFAULT_STORES,
+                        help='test stores: test (the named set) or test:N (extended to N '
+                             f'generated stores; default {DEFAULT_STORES})')
     args = parser.parse_args(argv)
-    stores = list(store_set('test'))
+    if args.stores.partition(':')[0] != 'test':
+        parser.error(f'--stores {args.stores!r}: the benchmark runs on test stores only')
+    try:
+        stores = resolve_stores(args.stores)
+    except ValueError as exc:
+        parser.error(str(exc))
     t0 = time.perf_counter()
     groups = {tag: seed_models(stem) for tag, stem in GROUPS.items()}
     tasks: list[tuple[str, int, str, str, Path | None]] = []
@@ -233,7 +250,7 @@ def main(argv: list[str] | None = None) -> int:
         tasks.append((cond, items, 'distance_rule', 'distance_rule', None))
         tasks += [(cond, items, name, name, None) for name in ROUTER_POLICIES]
     tasks.sort(key=lambda t: -t[1])  # the long lists first: the two workers end together
-    jobs = [(t, args.episodes, args.seed) for t in tasks]
+    jobs = [(t, args.episodes, args.seed, args.stores) for t in tasks]
     with ProcessPoolExecutor(max_workers=args.workers, mp_context=get_context('fork')) as pool:
         done = list(pool.map(_run_row, jobs))
     table: dict[str, dict[str, Any]] = {cond: {} for cond in CONDITIONS}
@@ -268,6 +285,7 @@ def main(argv: list[str] | None = None) -> int:
         'episodes_per_store': args.episodes,
         'seed': args.seed,
         'split': 'test',
+        'store_set': args.stores,
         'stores': [{'name': fs.name, 'shape': list(fs.store.shape), 'depot': list(fs.store.depot),
                     'slots': len(fs.layout.skus)} for fs in stores],
         'groups': GROUPS,

@@ -40,6 +40,28 @@ def test_named_sets_are_disjoint_deterministic_and_hold_the_paper_store():
     assert len({fs.store.depot for fs in store_set('train')}) > 10
 
 
+def test_larger_sets_extend_the_named_ones_and_stay_in_their_split():
+    from training.evaluate import resolve_stores
+    train = {store_key(fs.store) for fs in store_set('train')}
+    for split, size in (('validation', 40), ('test', 40)):
+        big = store_set(split, size)
+        assert big[:len(store_set(split))] == store_set(split)  # the named set comes first
+        keys = [store_key(fs.store) for fs in big]
+        assert len(set(keys)) == len(keys) == size + (len(RESERVED_TEST) if split == 'test'
+                                                      else 0)
+        assert all(store_split(fs.store) == split for fs in big)
+        assert not set(keys) & train
+        assert store_by_name(big[-1].name) is big[-1]  # a name of the larger set resolves
+        assert [fs.name for fs in resolve_stores(f'{split}:{size}')] == [fs.name for fs in big]
+    assert not ({store_key(fs.store) for fs in store_set('validation', 40)}
+                & {store_key(fs.store) for fs in store_set('test', 40)})
+    for bad in (0, -1, 501, 2.0, True):
+        with pytest.raises(ValueError, match='store set size'):
+            store_set('validation', bad)
+    with pytest.raises(ValueError, match='whole number'):
+        resolve_stores('validation:many')
+
+
 def test_the_training_sampler_never_draws_a_validation_or_test_store():
     held_out = {store_key(fs.store) for s in ('validation', 'test') for fs in store_set(s)}
     raw = set()

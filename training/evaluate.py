@@ -174,9 +174,19 @@ def pick_lists(layout: Layout, items: int, episodes: int, seed: int,
 
 
 def resolve_stores(name: str) -> list[FamilyStore]:
-    """Return the stores of ``--stores``: a set (validation, test), a name or standard."""
+    """Return the stores of ``--stores``: a set, a larger set, a store name or standard.
+
+    A set is ``validation`` or ``test``; a larger set of the same split is ``validation:48``
+    (the named set's stores first, then more of the same fixed sequence; ``test:N`` adds the
+    reserved test stores).
+    """
     if name in EVAL_SPLITS:
         return list(store_set(name))
+    split, sep, size = name.partition(':')
+    if sep and split in EVAL_SPLITS:
+        if not size.isdigit():
+            raise ValueError(f'--stores {name!r}: the size after ":" must be a whole number')
+        return list(store_set(split, int(size)))
     if name == 'train':
         raise ValueError('evaluation never runs on the training stores; use validation or test')
     if name == 'standard':
@@ -420,8 +430,9 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--split', default='test', choices=EVAL_SPLITS,
                         help='pick-list split (validation for model selection, test to report)')
     parser.add_argument('--stores', default='standard',
-                        help='validation or test (the store sets), a store name, or standard '
-                             '(the 13 x 13 paper store)')
+                        help='validation or test (the store sets), validation:N or test:N (a '
+                             'larger set: the named one extended to N generated stores), a '
+                             'store name, or standard (the 13 x 13 paper store)')
     parser.add_argument('--mode', default='no_depot', choices=('no_depot', 'return'))
     parser.add_argument('--max-steps', type=int,
                         help='step cap (default max(100 or 200 above 5 items, 3 x optimal))')

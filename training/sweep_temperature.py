@@ -9,7 +9,7 @@ table. The rule that picks the temperature: no collision on any seed (and, with
 ``--min-success S``, a mean success of at least S at 3 and at 10 items), then the lowest
 mean steps / optimal at 10 items. If no temperature passes, none is chosen (exit status 1).
 Run: ``python -m training.sweep_temperature [--stem v3_200k] [--temperatures 0.2 0.3 0.5 0.7]
-[--episodes 50] [--min-success 0.999]``.
+[--episodes 50] [--min-success 0.999] [--stores validation:48]``.
 """
 
 from __future__ import annotations
@@ -32,9 +32,11 @@ MODELS = ROOT / 'bench' / 'models'
 
 
 def sweep(temperatures: list[float], episodes: int, seeds: list[int], stem: str = 'v3_200k',
-          min_success: float | None = None) -> dict:
+          min_success: float | None = None, stores_name: str = 'validation') -> dict:
     """Return ``{T: {items: [per-seed figures]}}`` and the chosen temperature."""
-    stores = resolve_stores('validation')
+    if stores_name.partition(':')[0] != 'validation':
+        raise ValueError(f'a temperature is chosen on validation stores only, not {stores_name!r}')
+    stores = resolve_stores(stores_name)
     out: dict = {}
     for t in temperatures:
         for items in (3, 10):
@@ -48,6 +50,7 @@ def sweep(temperatures: list[float], episodes: int, seeds: list[int], stem: str 
                 print(t, items, s, row, flush=True)
     pick = choose(out, min_success)
     return {'figures': out, 'chosen': pick, 'stem': stem, 'min_success': min_success,
+            'stores': [fs.name for fs in stores], 'episodes_per_store': episodes,
             'rule': ' '.join(__doc__.split('The rule')[1].split('.\n')[0].split())}
 
 
@@ -76,9 +79,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--stem', default='v3_200k',
                    help='seed models bench/models/<stem>_s<seed>.onnx')
     p.add_argument('--min-success', type=float, help='mean success a temperature must reach')
+    p.add_argument('--stores', default='validation',
+                   help='validation or validation:N (the named set extended to N stores)')
     p.add_argument('--out', type=Path, default=ROOT / 'runs' / 'temperature_sweep.json')
     args = p.parse_args(argv)
-    res = sweep(args.temperatures, args.episodes, args.seeds, args.stem, args.min_success)
+    res = sweep(args.temperatures, args.episodes, args.seeds, args.stem, args.min_success,
+                args.stores)
     print('| T | 3 items: success, steps/opt, coll/ep | 10 items: success, steps/opt, coll/ep |')
     print('|---|---|---|')
     for t, by in res['figures'].items():

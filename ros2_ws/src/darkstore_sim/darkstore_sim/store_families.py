@@ -20,7 +20,8 @@ specs until one falls in the asked split, so a training sampler never produces
 a validation or test store, whichever seed it runs with.
 
 :func:`store_set` returns the named, deterministic set of a split
-(:data:`SET_SIZES` stores, from :data:`FAMILY_SEED`); the test set starts with
+(:data:`SET_SIZES` stores, or any size up to :data:`MAX_SET_SIZE`, from
+:data:`FAMILY_SEED`; a larger set extends a smaller one); the test set starts with
 the reserved stores. :func:`family_layout` stores SKUs ``1..n`` in the real
 (non-blocked) shelf slots in slot order. ROS-free.
 """
@@ -44,6 +45,9 @@ FAMILY_SEED = 20261216
 
 SET_SIZES = {'train': 96, 'validation': 8, 'test': 8}
 """Number of generated stores in each named set (the test set adds the reserved ones)."""
+
+MAX_SET_SIZE = 500
+"""Largest set :func:`store_set` builds (a validation or test set of ``split:N`` stores)."""
 
 ROWS = (9, 21)
 """Inclusive range of store rows the family draws from."""
@@ -211,14 +215,20 @@ def _family_store(spec: StoreSpec) -> FamilyStore:
 
 
 @lru_cache(maxsize=None)
-def store_set(split: str) -> tuple[FamilyStore, ...]:
+def store_set(split: str, size: int | None = None) -> tuple[FamilyStore, ...]:
     """Return the named store set of ``split`` (deterministic; built once per process).
 
-    Sizes are :data:`SET_SIZES`; the test set starts with :data:`RESERVED_TEST`.
-    Stores within a set are distinct.
+    ``size`` generated stores (default :data:`SET_SIZES`); the test set starts with
+    :data:`RESERVED_TEST`. The stores are drawn in one fixed sequence per split, so a
+    larger set extends a smaller one: ``store_set('validation', 48)[:8]`` is
+    ``store_set('validation')``. Stores within a set are distinct.
     """
     if split not in SPLITS:
         raise ValueError(f'unknown split {split!r}; choose from {SPLITS}')
+    if size is None:
+        size = SET_SIZES[split]
+    if not isinstance(size, int) or isinstance(size, bool) or not 1 <= size <= MAX_SET_SIZE:
+        raise ValueError(f'store set size must be an integer in 1..{MAX_SET_SIZE}, got {size!r}')
     rng = np.random.default_rng(np.random.SeedSequence(FAMILY_SEED,
                                                        spawn_key=(SPLITS.index(split),)))
     out: list[FamilyStore] = []
@@ -228,7 +238,7 @@ def store_set(split: str) -> tuple[FamilyStore, ...]:
             fs = _family_store(spec)
             out.append(fs)
             seen.add(store_key(fs.store))
-    target = len(out) + SET_SIZES[split]
+    target = len(out) + size
     while len(out) < target:
         spec = sample_spec(rng, split)
         prefix = {'train': 'tr', 'validation': 'va', 'test': 'te'}[split]
@@ -248,5 +258,13 @@ def store_by_name(name: str) -> FamilyStore:
         for fs in store_set(split):
             if fs.name == name:
                 return fs
+    prefixes = {'va': 'validation', 'te': 'test'}  # a store of a larger set: its index says
+    if name[:2] in prefixes and name[2:4].isdigit():  # which set holds it
+        split = prefixes[name[:2]]
+        size = int(name[2:4]) + 1 - (len(RESERVED_TEST) if split == 'test' else 0)
+        if 1 <= size <= MAX_SET_SIZE:
+            for fs in store_set(split, max(size, SET_SIZES[split])):
+                if fs.name == name:
+                    return fs
     names = [fs.name for s in ('validation', 'test') for fs in store_set(s)]
     raise ValueError(f'unknown store {name!r}; validation and test stores: {names}')
