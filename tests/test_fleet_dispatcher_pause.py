@@ -145,3 +145,53 @@ def test_a_lost_start_task_answer_still_gives_the_pick_list_one_final_status(
     assert [m.state for m in seen if m.pick_list_id == 'order-1'].count(
         S.STATE_IN_PROGRESS) == 1
     assert not disp.starting and not disp.running
+
+
+def test_a_lost_cancel_task_is_sent_again_until_the_robot_drops_the_tour(fleet_and_dispatcher):
+    """A cancel_task used to be sent once: lost, the robot walked a tour reported CANCELLED."""
+    from darkstore_msgs.msg import PickList
+    from darkstore_msgs.msg import PickListStatus as S
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    from darkstore_sim.qos import COMMANDS
+
+    layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
+    original = fleet.on_cancel
+    calls = []
+
+    def losing(k, req, res):
+        calls.append(req.pick_list_id)
+        if len(calls) == 1:
+            raise LostReplyError('request')   # the first cancel never reaches the twin
+        return original(k, req, res)
+
+    fleet.on_cancel = losing
+    assert fleet.trigger_configure() == R.SUCCESS and fleet.trigger_activate() == R.SUCCESS
+    pub = probe.create_publisher(PickList, 'pick_list', COMMANDS)
+    assert spin(30, lambda: disp.fleet is not None and disp.alloc is not None
+                and pub.get_subscription_count() > 0)
+    far = sorted(layout.sku_slots, key=lambda s: -layout.sku_slots[s][0])[:8]
+    pub.publish(PickList(id='order-1', skus=far))
+    assert spin(20, lambda: 'order-1' in disp.running)
+    k = disp.running['order-1'].robot
+    done_before = int(disp.fleet.robots[k].completed)
+    assert disp.cancel('order-1', 'test') == (True, f'cancelled on robot_{k}')
+    # until the robot confirms it dropped the tour, the id is refused, with the reason
+    assert spin(5, lambda: calls == ['order-1'])
+    pub.publish(PickList(id='order-1', skus=far[:2]))
+    assert spin(5, lambda: any(m.pick_list_id == 'order-1' and m.state == S.STATE_REJECTED
+                               for m in seen)), [(m.state, m.reason) for m in seen]
+    refused = next(m for m in seen if m.state == S.STATE_REJECTED)
+    assert 'has not confirmed it dropped the tour' in refused.reason, refused.reason
+    assert spin(10, lambda: fleet.twin.tasks[k] is None), calls
+    assert calls == ['order-1', 'order-1']
+    spin(0.5)
+    assert int(disp.fleet.robots[k].completed) == done_before   # dropped, not walked to the end
+    assert [m.state for m in seen if m.pick_list_id == 'order-1' and m.state in (
+        S.STATE_COMPLETED, S.STATE_FAILED, S.STATE_CANCELLED)] == [S.STATE_CANCELLED]
+    # once the robot has dropped it, the id may be used again
+    pub.publish(PickList(id='order-1', skus=far[:2]))
+    assert spin(30, lambda: any(m.pick_list_id == 'order-1' and m.state == S.STATE_COMPLETED
+                                for m in seen)), ([(m.state, m.reason, m.robot_id) for m in seen],
+                                                 calls, disp.cancelling, k,
+                                                 [list(r.task_ids) for r in disp.fleet.robots])

@@ -88,6 +88,11 @@ A reply normally comes within milliseconds; once this long has passed, a robot w
 a robot that shows no trace of it gets the ``start_task`` again (the fleet sim refuses
 a second tour on a busy robot, so the request cannot start twice)."""
 
+CANCEL_RESEND_S = 1.0
+"""Seconds after which a ``cancel_task`` is sent again while ``fleet_state`` still shows the
+cancelled pick-list on its robot (a lost request, or a tour that started after the cancel)."""
+
+
 
 class FleetDispatcherNode(Node):
     """Allocation and the life of every pick-list of a fleet."""
@@ -121,6 +126,7 @@ class FleetDispatcherNode(Node):
         self.skus: dict[str, tuple[list[int], float]] = {}  # queued id -> (skus, accepted)
         self.running: dict[str, Running] = {}
         self.starting: dict[int, Starting] = {}  # robot -> its start_task in flight
+        self.cancelling: dict[str, tuple[int, float]] = {}  # id -> (robot, cancel_task sent)
         self.fleet: FleetState | None = None
         self.fleet_seen = 0.0
         self.paused_logged = False   # 'the fleet sim is silent but there' was logged
@@ -200,6 +206,13 @@ class FleetDispatcherNode(Node):
             self.reject(msg.id, ErrorCode.QUEUE_FULL, f'queue is full ({self.queue_size})',
                         len(skus))
             return
+        if msg.id in self.cancelling:
+            k, sent = self.cancelling[msg.id]
+            self.reject(msg.id, ErrorCode.DUPLICATE_ID,
+                        f'pick-list id {shown_id(msg.id)!r} was cancelled {self.now() - sent:.1f} '
+                        f's ago and {self.names[k]} has not confirmed it dropped the tour; '
+                        'use another id or send it again later', len(skus))
+            return
         verdict = self.alloc.submit_skus(self.layout, msg.id, skus, msg.robot_id,
                                          list(msg.quantities), self.max_items,
                                          open_ids=list(self.running) + [
@@ -220,6 +233,7 @@ class FleetDispatcherNode(Node):
         self.fleet, self.fleet_seen = msg, self.now()
         self.paused_logged = False
         self.settle_lost_starts(msg)
+        self.follow_cancels(msg)
         for run in list(self.running.values()):
             r = msg.robots[run.robot]
             self.send_feedback(run, r)
@@ -340,17 +354,49 @@ class FleetDispatcherNode(Node):
             if st.pick_id == pid:  # in flight: if the tour started, the robot drops it
                 del self.starting[k]
                 self.start[k].remove_pending_request(st.future)
-                self.cancel_clients[k].call_async(CancelPickList.Request(pick_list_id=pid))
+                self.send_cancel(k, pid)
                 self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, reason,
                            len(st.skus), st.accepted, robot=k)
                 return True, f'cancelled on {self.names[k]}'
         if pid in self.running:
             run = self.running.pop(pid)
-            self.cancel_clients[run.robot].call_async(CancelPickList.Request(pick_list_id=pid))
+            self.send_cancel(run.robot, pid)
             self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, reason,
                        len(run.skus), run.accepted, robot=run.robot)
             return True, f'cancelled on {self.names[run.robot]}'
         return False, f'no open pick-list {shown_id(pid)!r}'
+
+    def send_cancel(self, k: int, pid: str) -> None:
+        """Ask robot ``k`` to drop ``pid``; :meth:`follow_cancels` checks that it did."""
+        entry = (k, self.now())
+        self.cancelling[pid] = entry
+        fut = self.cancel_clients[k].call_async(CancelPickList.Request(pick_list_id=pid))
+        fut.add_done_callback(lambda f, pid=pid, entry=entry: self.on_cancelled(f, pid, entry))
+
+    def on_cancelled(self, fut, pid: str, entry: tuple[int, float]) -> None:
+        """Stop following ``pid`` once a ``cancel_task`` succeeded (the robot dropped the tour)."""
+        res = fut.result()
+        if res is not None and res.success and self.cancelling.get(pid) is entry:
+            del self.cancelling[pid]
+
+    def follow_cancels(self, msg: FleetState) -> None:
+        """Re-send each ``cancel_task`` whose pick-list ``fleet_state`` still shows on its robot.
+
+        A lost request (or a ``start_task`` that reached the fleet sim after the cancel)
+        would leave the robot walking a tour already reported CANCELLED or FAILED, and
+        busy for new work. A pick-list stays followed until a ``cancel_task`` succeeds or
+        its robot has not shown it for ``answer_timeout``; until then a new pick-list with
+        its id is refused (``ERROR_DUPLICATE_ID``, with the reason).
+        """
+        now = self.now()
+        for pid, (k, sent) in list(self.cancelling.items()):
+            if pid not in msg.robots[k].task_ids:
+                if now - sent > self.timeout:
+                    del self.cancelling[pid]
+            elif now - sent >= CANCEL_RESEND_S:
+                self.get_logger().warning(f'{self.names[k]} still runs {shown_id(pid)!r} '
+                                          f'{now - sent:.1f} s after cancel_task; asking again')
+                self.send_cancel(k, pid)
 
     # ------------------------------------------------------------- action
     async def execute_goal(self, goal_handle) -> ExecutePickList.Result:
@@ -423,8 +469,7 @@ class FleetDispatcherNode(Node):
             return
         for run in list(self.running.values()):
             del self.running[run.pick_id]
-            self.cancel_clients[run.robot].call_async(
-                CancelPickList.Request(pick_list_id=run.pick_id))
+            self.send_cancel(run.robot, run.pick_id)
             self.final(run.pick_id, S.STATE_FAILED, ErrorCode.TIMEOUT,
                        f'no fleet_state for {self.timeout:.1f} s and no fleet sim',
                        len(run.skus), run.accepted, robot=run.robot)
