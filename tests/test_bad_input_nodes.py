@@ -85,7 +85,7 @@ def test_bad_layouts_are_rejected_with_a_reason(nodes, ros_client, tmp_path):
     while 'rejected' not in nodes.log('sim_node') and time.monotonic() < deadline:
         time.sleep(0.2)
     assert 'listed twice' in nodes.log('sim_node')
-    cli = ros_client.node.create_client(dsrv.LoadLayout, 'load_layout')
+    cli = ros_client.node.create_client(dsrv.LoadLayout, '/sim_node/load_layout')
     assert ros_client.spin_until(cli.service_is_ready, timeout=30)
     for name, (_, needle) in cases.items():
         fut = cli.call_async(dsrv.LoadLayout.Request(path=str(tmp_path / name)))

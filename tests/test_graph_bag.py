@@ -49,6 +49,15 @@ def logs(tmp_path) -> str:
 def test_whole_graph_streams_pick_lists_and_the_bag_holds_everything(graph, ros_client,
                                                                      tmp_path):
     assert graph.wait_ready(timeout=120), logs(tmp_path)
+    # one server per service name: two (slotting's and the sim's load_layout once) would
+    # both take a call, and the caller sees one answer
+    served: dict[str, list[str]] = {}
+    for name, ns in ros_client.node.get_node_names_and_namespaces():
+        if name in graph.procs:
+            for srv, _ in ros_client.node.get_service_names_and_types_by_node(name, ns):
+                served.setdefault(srv, []).append(name)
+    assert '/load_layout' in served and '/sim_node/load_layout' in served, sorted(served)
+    assert {srv: who for srv, who in served.items() if len(who) > 1} == {}
     statuses = ros_client.collect(S, 'pick_list_status', STATUS)
     pub = ros_client.node.create_publisher(dmsg.PickList, 'pick_list', COMMANDS)
     assert ros_client.spin_until(lambda: pub.get_subscription_count() >= 2, timeout=30)

@@ -14,7 +14,9 @@ robot prefix, empty for the single default robot):
   ``markers`` (``visualization_msgs/MarkerArray``, latched) and
   ``diagnostics`` (``diagnostic_msgs/DiagnosticArray``, 1 Hz);
 * services ``R/start_task`` (``StartTask``), ``R/reset_robot``
-  (``ResetRobot``) and ``load_layout`` (``LoadLayout``).
+  (``ResetRobot``) and ``~/load_layout`` (``LoadLayout``: use a file in this twin
+  only; private, ``/sim_node/load_layout``, because the slotting node's ``load_layout``
+  is the graph's: it publishes the layout that every node, this one too, follows).
 
 ``start_task`` resolves the pick-list once, from the robot's cell: each SKU
 with several facings is targeted at the slot of the shortest route
@@ -155,7 +157,8 @@ class SimNode(LifecycleNode):
                                 lambda req, res, n=name: self.on_start_task(n, req, res))
             self.create_service(ResetRobot, pre + 'reset_robot',
                                 lambda req, res, n=name: self.on_reset(n, req, res))
-        self.create_service(LoadLayout, 'load_layout', self.on_load_layout)
+        # private: two servers of one name would both answer a call (the client shows one)
+        self.create_service(LoadLayout, '~/load_layout', self.on_load_layout)
         self.create_subscription(LayoutMsg, 'layout', self.on_layout_msg, LATCHED)
         rate = float(self.get_parameter('state_rate').value)
         if rate > 0:
