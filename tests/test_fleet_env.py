@@ -169,6 +169,34 @@ def test_line_of_sight_sees_the_first_robot_down_an_aisle_its_wish_and_priority(
         FleetParallelEnv(sight=-1)
 
 
+def test_dwell_wants_shows_which_way_a_picking_robot_will_leave():
+    """Robot 1 picks at (6, 3), then goes to (1, 3): towards robot 0 coming down the aisle."""
+    from darkstore_sim.fleet import FleetTwin
+
+    store = Store.standard()
+    env = FleetParallelEnv(store=store, n_robots=2, sight=12, dwell_wants=True)
+    plain = FleetParallelEnv(store=store, n_robots=2, sight=12)
+    twin = FleetTwin(store, 2, starts=[(2, 3), (6, 3)], pick_ticks=3)
+    face = {cell: next(s.index for s in store.slots if cell in s.faces)
+            for cell in ((10, 3), (6, 3), (1, 3))}
+    twin.assign(0, ['a'], [face[(10, 3)]])
+    twin.assign(1, ['b'], [face[(6, 3)], face[(1, 3)]])
+    twin.tick([Direction.WAIT] * 2)                 # robot 1 starts its pick: it dwells
+    assert twin.dwell[1] > 0
+    got, masks = env.observe_twin(twin)
+    before, masks_before = plain.observe_twin(twin)
+    down = Direction.DOWN
+    sight, sight_before = got[0, -12:].reshape(4, 3), before[0, -12:].reshape(4, 3)
+    assert sight_before[down, 1] == 0 and sight[down, 1] == 1    # now: it will come this way
+    differ = np.flatnonzero(got != before)
+    assert differ.tolist() == [got.shape[1] - 12 + 3 * down + 1]  # nothing else changes
+    np.testing.assert_array_equal(masks, masks_before)
+    twin.tick([Direction.WAIT] * 2)                 # still dwelling; after its last stop's
+    twin.tick([Direction.WAIT] * 2)                 # pick it wants its next stop anyway
+    assert twin.dwell[1] == 0
+    np.testing.assert_array_equal(env.observe_twin(twin)[0], plain.observe_twin(twin)[0])
+
+
 def test_line_of_sight_with_humans_on_the_floor():
     """The human channel and the line of sight are separate columns (they once overlapped)."""
     from darkstore_sim.fleet_env import CHANNELS, N_SCALARS

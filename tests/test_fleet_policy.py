@@ -78,7 +78,8 @@ def test_a_tampered_fleet_policy_is_refused(tmp_path):
 def test_a_training_run_writes_a_card_and_exports_to_an_equal_onnx_policy(tmp_path):
     cfg = load_config({'darkstore/Fleet-v0': {
         'fleets': [3], 'lists_per_env': 40, 'max_ticks': 64, 'n_timesteps': 192,
-        'n_steps': 32, 'batch_size': 32, 'n_epochs': 1, 'net_arch': [16]}})
+        'n_steps': 32, 'batch_size': 32, 'n_epochs': 1, 'net_arch': [16],
+        'dwell_wants': True}})
     run = train(cfg, seed=0, out_root=tmp_path)
     card = json.loads((run / 'model.json').read_text())
     assert card['algo'] == 'maskable_ppo' and card['observation'] == 'fleet'
@@ -87,10 +88,12 @@ def test_a_training_run_writes_a_card_and_exports_to_an_equal_onnx_policy(tmp_pa
     twin = FleetTwin(Store.standard(), 3)
     act = planner.plan(twin)                                  # resets itself on a new twin
     assert act.shape == (3,) and planner.decisions == 3
+    assert planner.env.dwell_wants                            # the card's observation option
     onnx_path = ship_fleet(run, 'tiny', models=tmp_path / 'models')
     assert (tmp_path / 'models' / 'tiny.zip').is_file()
     onnx = FleetPolicyPlanner(onnx_path, deterministic=True)
-    obs = fleet_observations(onnx.window, 2000)
+    assert onnx.dwell_wants
+    obs = fleet_observations(onnx.window, 2000, dwell_wants=True)
     np.testing.assert_allclose(onnx.logits(obs), FleetPolicyPlanner(
         run / 'model.zip', deterministic=True).logits(obs), atol=1e-4)
 

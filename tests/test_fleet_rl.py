@@ -97,6 +97,8 @@ def test_bad_input_is_a_value_error():
         load_config({'darkstore/Fleet-v0': {'n_timestep': 10}})
     with pytest.raises(ValueError):
         load_config({'other': {}})
+    with pytest.raises(ValueError, match='dwell_wants'):
+        load_config({'darkstore/Fleet-v0': {'dwell_wants': 'yes'}})
 
 
 def test_training_lists_are_distinct_slots_of_the_right_sizes():

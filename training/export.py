@@ -134,7 +134,7 @@ def ship_fleet(run: Path, name: str = 'mappo_fleet', models: Path = MODELS) -> P
                                                 + '\n')
         onnx_p = FleetPolicyPlanner(scratch, deterministic=True)
         obs = fleet_observations(torch_p.window, 2000, sight=torch_p.sight,
-                                 intent=torch_p.intent)
+                                 intent=torch_p.intent, dwell_wants=torch_p.dwell_wants)
         same = np.mean(onnx_p.logits(obs).argmax(1) == torch_p.logits(obs).argmax(1))
         if same < 1.0:
             raise PolicyError(f'ONNX and torch disagree on {1 - same:.2%} of fleet observations')
@@ -149,12 +149,12 @@ def ship_fleet(run: Path, name: str = 'mappo_fleet', models: Path = MODELS) -> P
 
 
 def fleet_observations(window: int, count: int, seed: int = 0, sight: int = 0,
-                       intent: int = 0) -> np.ndarray:
+                       intent: int = 0, dwell_wants: bool = False) -> np.ndarray:
     """Return ``count`` observations of 8 robots on 13 x 13 under random legal moves."""
     from darkstore_sim.fleet_env import FleetParallelEnv
 
     env = FleetParallelEnv(n_robots=8, n_items=5, window=window, max_ticks=10**9, sight=sight,
-                           intent=intent)
+                           intent=intent, dwell_wants=dwell_wants)
     obs, infos = env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     out = []

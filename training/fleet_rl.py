@@ -413,18 +413,19 @@ class PolicyPlanner(FleetPolicyPlanner):
         deterministic, masked, seed: as :class:`FleetPolicyPlanner`.
         shield: as :class:`FleetPolicyPlanner`, but ``'mask'`` by default: at training
             time the network's own conflicts are what is measured, not PIBT's answer.
-        window, sight, intent: the observation's view radius, line of sight and intent
-            steps used in training.
+        window, sight, intent, dwell_wants: the observation's view radius, line of
+            sight, intent steps and dwell wants used in training.
     """
 
     def __init__(self, model: Any, deterministic: bool = False, masked: bool = True,
                  seed: int = 0, window: int = 2, shield: str = 'mask', sight: int = 0,
-                 intent: int = 0) -> None:
+                 intent: int = 0, dwell_wants: bool = False) -> None:
         if shield not in SHIELDS:
             raise PolicyError(f'shield must be one of {", ".join(SHIELDS)}, got {shield!r}')
         self.shield = shield
         self.model = model
         self.window, self.sight, self.intent = int(window), int(sight), int(intent)
+        self.dwell_wants = bool(dwell_wants)
         self.obs_size = int(getattr(model.policy, 'actor_obs', model.observation_space.shape[0]))
         expected = fleet_observation_size(self.window, self.sight, self.intent)
         if self.obs_size != expected:

@@ -48,7 +48,8 @@ PPO_KEYS = ('learning_rate', 'n_steps', 'batch_size', 'n_epochs', 'gamma', 'gae_
             'clip_range', 'ent_coef', 'vf_coef', 'max_grad_norm')
 DEFAULTS: dict[str, Any] = {
     'name': 'mappo_fleet', 'seed': 0, 'n_timesteps': 300_000, 'fleets': [4, 8],
-    'max_items': 10, 'max_ticks': 500, 'window': 2, 'sight': 0, 'intent': 0, 'progress': 0.1,
+    'max_items': 10, 'max_ticks': 500, 'window': 2, 'sight': 0, 'intent': 0,
+    'dwell_wants': False, 'progress': 0.1,
     'blocked': 0.0,
     'team': 0.0, 'in_way': 0.0,
     'lists_per_env': 4000, 'stores': ['13x13'],
@@ -75,6 +76,8 @@ def load_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         raise ValueError(f"critic must be one of {CRITICS}, got {cfg['critic']!r}")
     if cfg['shield'] not in SHIELDS:
         raise ValueError(f"shield must be one of {SHIELDS}, got {cfg['shield']!r}")
+    if not isinstance(cfg['dwell_wants'], bool):
+        raise ValueError(f"dwell_wants must be true or false, got {cfg['dwell_wants']!r}")
     if int(cfg['intent']) < 0 or int(cfg['sight']) < 0:
         raise ValueError(f"sight and intent must be >= 0, got {cfg['sight']}, {cfg['intent']}")
     return cfg
@@ -130,7 +133,7 @@ def episode_env(cfg: Mapping[str, Any], store: Store, slots: Sequence[int], n_ro
     """
     return FleetParallelEnv(store=store, n_robots=int(n_robots), max_ticks=int(cfg['max_ticks']),
                             window=int(cfg['window']), sight=int(cfg['sight']),
-                            intent=int(cfg['intent']),
+                            intent=int(cfg['intent']), dwell_wants=bool(cfg['dwell_wants']),
                             pick_lists=training_lists(store, int(cfg['lists_per_env']),
                                                       int(cfg['max_items']), rng, slots))
 

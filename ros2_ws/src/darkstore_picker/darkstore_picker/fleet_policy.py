@@ -141,6 +141,7 @@ class FleetPolicyPlanner:
             self.window = int(cfg['window'])
             self.sight = int(cfg.get('sight', 0))
             self.intent = int(cfg.get('intent', 0))
+            self.dwell_wants = bool(cfg.get('dwell_wants', False))
             self.obs_size = int(self.card.meta['obs_size'])
             expected = fleet_observation_size(self.window, self.sight, self.intent)
         except (KeyError, TypeError, ValueError) as exc:
@@ -169,7 +170,7 @@ class FleetPolicyPlanner:
         """Build the observation tables for the twin's store; zero the counters and the draw."""
         self.env = FleetParallelEnv(store=twin.store, n_robots=twin.n, n_items=1,
                                     window=self.window, sight=self.sight,
-                                    intent=self.intent)
+                                    intent=self.intent, dwell_wants=self.dwell_wants)
         self.rng = np.random.default_rng(self.seed)
         self.decisions = 0
         self.overrides = 0

@@ -43,6 +43,12 @@ Observations
     the straight line of free cells that way (an aisle), up to ``sight`` cells,
     the first robot's closeness (1/distance; 0 for none), whether it wants to
     come this way (towards this robot) and whether it has priority over this one.
+    With ``dwell_wants``, a robot that is picking or dropping (it may only WAIT)
+    "wants" the moves that shorten its way to the stop after this one (its next
+    pick face, or its station after the last pick) instead of none: what the
+    "wants" channels and the line of sight show of it, so that a robot deep in an
+    aisle shows which way it will leave before it moves (its broadcast task, map
+    knowledge). Its own scalars are unchanged.
 Rewards
     +1 per item picked and +1 per pick-list dropped off, -0.01 per tick; each robot
     gets its own.
@@ -122,6 +128,8 @@ class FleetParallelEnv(ParallelEnv):
             module docstring).
         intent: steps K of the other robots' shortest paths shown in the intent
             channel (0: no such channel; see the module docstring).
+        dwell_wants: a robot that is picking or dropping "wants" the moves towards
+            the stop after this one (see the module docstring), not none.
     """
 
     metadata = {'name': 'darkstore_fleet_v0', 'render_modes': ['ansi'], 'is_parallelizable': True}
@@ -130,7 +138,7 @@ class FleetParallelEnv(ParallelEnv):
                  max_ticks: int = 500, window: int = 2, humans: int = 0,
                  pick_lists: Sequence[Sequence[int]] | None = None, pick_ticks: int = 1,
                  drop_ticks: int = 1, render_mode: str | None = None, sight: int = 0,
-                 intent: int = 0) -> None:
+                 intent: int = 0, dwell_wants: bool = False) -> None:
         self.store = store or Store.standard()
         if render_mode not in (None, 'ansi'):
             raise ValueError(f'render_mode must be None or "ansi", got {render_mode!r}')
@@ -140,6 +148,7 @@ class FleetParallelEnv(ParallelEnv):
             raise ValueError('max_ticks must be >= 1, window, sight and intent >= 0')
         self.sight = int(sight)
         self.intent = int(intent)
+        self.dwell_wants = bool(dwell_wants)
         self.render_mode = render_mode
         self.n = int(n_robots)
         self.n_items, self.max_ticks, self.r = int(n_items), int(max_ticks), int(window)
@@ -318,6 +327,11 @@ class FleetParallelEnv(ParallelEnv):
         obs[:, 13] = np.minimum(np.where(has, age, 0), AGE_CAP) / AGE_CAP
         # the moves each robot would like: those that shorten its way (map knowledge)
         wants = (delta < 0) & ~frozen[:, None]                                  # (n, 4)
+        if self.dwell_wants:
+            nxt = self._after_dwell(twin)
+            dw = nxt >= 0
+            if dw.any():
+                wants[dw] = self._delta[self._widx[pos[dw]], self._widx[nxt[dw]]] < 0
         who, d = np.nonzero(wants)
         tgt = nb[pos[who], d]
         # per move direction: the robot there wants to come into my cell
@@ -359,6 +373,20 @@ class FleetParallelEnv(ParallelEnv):
         masks[:, :4] = self._legal[pos] & ~frozen[:, None]
         out = dict(zip(self.agents or self.possible_agents, obs))
         return out, masks
+
+    @staticmethod
+    def _after_dwell(twin: FleetTwin) -> np.ndarray:
+        """Return, per robot, the cell of the stop after the one it dwells at (-1: none).
+
+        Only a robot that is picking or dropping (not paused) and has a stop after this
+        one (the next pick face, or its station after the last pick) gets a cell.
+        """
+        out = np.full(twin.n, -1, dtype=np.int64)
+        for i in np.flatnonzero((twin.dwell > 0) & ~twin.paused).tolist():
+            stops = twin.waypoints(i)
+            if len(stops) > 1:
+                out[i] = stops[1][0]
+        return out
 
     def _intent_window(self, pos: np.ndarray, goal: np.ndarray, frozen: np.ndarray,
                        win: np.ndarray) -> np.ndarray:
