@@ -39,6 +39,19 @@ def test_a_list_for_a_named_robot_waits_for_that_robot():
     assert [(a.robot, a.pick_ids) for a in out] == [(2, ('mine',))]
 
 
+def test_a_higher_priority_list_is_served_first_then_arrival_order():
+    alloc = Allocator(STORE, ROBOTS)
+    assert alloc.submit('low', [slot_at((2, 0))], priority=0).ok
+    assert alloc.submit('normal', [slot_at((3, 0))]).ok
+    assert alloc.submit('urgent', [slot_at((10, 9))], priority=2).ok
+    assert alloc.submit('normal-2', [slot_at((4, 0))], priority=1).ok
+    assert [q.pick_id for q in alloc.ordered()] == ['urgent', 'normal', 'normal-2', 'low']
+    out = alloc.assign([0], [(0, 0)])
+    assert [a.pick_ids for a in out] == [('urgent',)]
+    out = alloc.assign([0, 1, 2], [(0, 0), (0, 1), (0, 2)])
+    assert [a.pick_ids for a in out] == [('normal',), ('normal-2',), ('low',)]
+
+
 def test_bad_input_is_refused_with_the_reason_and_disturbs_nothing():
     alloc = Allocator(STORE, ROBOTS)
     assert alloc.submit('a', [1]).ok

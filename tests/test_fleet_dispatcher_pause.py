@@ -195,3 +195,66 @@ def test_a_lost_cancel_task_is_sent_again_until_the_robot_drops_the_tour(fleet_a
                                 for m in seen)), ([(m.state, m.reason, m.robot_id) for m in seen],
                                                  calls, disp.cancelling, k,
                                                  [list(r.task_ids) for r in disp.fleet.robots])
+
+
+def test_deadline_priority_and_robot_id_are_served_by_the_fleet_dispatcher(fleet_and_dispatcher):
+    """The fleet ignored PickList.deadline and .priority, and lost robot_id on a new layout."""
+    from builtin_interfaces.msg import Time
+    from darkstore_msgs.msg import PickList
+    from darkstore_msgs.msg import PickListStatus as S
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    from darkstore_picker.validation import ErrorCode
+    from darkstore_sim.qos import COMMANDS
+
+    layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
+    assert fleet.trigger_configure() == R.SUCCESS and fleet.trigger_activate() == R.SUCCESS
+    pub = probe.create_publisher(PickList, 'pick_list', COMMANDS)
+    assert spin(30, lambda: disp.fleet is not None and disp.alloc is not None
+                and pub.get_subscription_count() > 0)
+    far = sorted(layout.sku_slots, key=lambda s: -layout.sku_slots[s][0])
+
+    def at(seconds):
+        t = disp.now() + seconds
+        return Time(sec=int(t), nanosec=int((t % 1) * 1e9))
+
+    def final(pid):
+        return next((m for m in seen if m.pick_list_id == pid and m.state in (
+            S.STATE_COMPLETED, S.STATE_FAILED, S.STATE_CANCELLED)), None)
+
+    # both robots busy with long tours, the first with a deadline it cannot meet
+    pub.publish(PickList(id='late', skus=far[:8], deadline=at(1.5)))
+    pub.publish(PickList(id='busy', skus=far[8:16]))
+    assert spin(20, lambda: 'late' in disp.running and 'busy' in disp.running)
+    k = disp.running['late'].robot
+    # queued behind them: a normal one, a high-priority one, and one for robot_1 only
+    pub.publish(PickList(id='normal', skus=far[16:18]))
+    pub.publish(PickList(id='urgent', skus=far[18:20], priority=PickList.PRIORITY_HIGH))
+    pub.publish(PickList(id='mine', skus=far[20:22], robot_id='robot_1'))
+    assert spin(10, lambda: {'normal', 'urgent', 'mine'} <= set(disp.skus))
+    # a new layout re-queues them as they were: robot and priority kept
+    disp.set_layout(layout, disp.layout_hash)      # as on_layout does with a new one
+    queued = {q.pick_id: q for q in disp.alloc.ordered()}
+    assert [q.pick_id for q in disp.alloc.ordered()][0] == 'urgent'
+    assert queued['mine'].robot == 1 and queued['urgent'].priority == PickList.PRIORITY_HIGH
+    assert spin(20, lambda: final('late') is not None)
+    late = final('late')
+    assert late.state == S.STATE_FAILED and late.error_code == ErrorCode.DEADLINE
+    assert late.reason == 'deadline passed' and 0 <= late.picks_done < late.picks_total
+    assert spin(10, lambda: fleet.twin.tasks[k] is None or 'late' not in
+                fleet.twin.tasks[k].task_ids)              # the robot dropped the tour
+    # the freed robot takes the high-priority list first
+    assert spin(20, lambda: any(m.pick_list_id == 'urgent' and m.state == S.STATE_IN_PROGRESS
+                                for m in seen)), [(m.pick_list_id, m.state) for m in seen]
+    started = [m.pick_list_id for m in seen if m.state == S.STATE_IN_PROGRESS
+               and m.pick_list_id in ('normal', 'urgent', 'mine')]
+    assert started[0] == 'urgent', started
+    assert spin(90, lambda: all(final(p) is not None for p in ('busy', 'normal', 'urgent',
+                                                               'mine')))
+    assert final('mine').robot_id == 'robot_1' and final('mine').state == S.STATE_COMPLETED
+    # a queued pick-list whose deadline passes fails too, without a robot
+    pub.publish(PickList(id='q1', skus=far[:8]))
+    pub.publish(PickList(id='q2', skus=far[8:16]))
+    pub.publish(PickList(id='q3', skus=far[16:18], deadline=at(0.5)))
+    assert spin(20, lambda: final('q3') is not None)
+    assert final('q3').error_code == ErrorCode.DEADLINE and final('q3').robot_id == ''

@@ -28,6 +28,8 @@ pick-list again from the robot's own cell when the tour starts.
 
 A pick-list may name the robot that must run it (``PickList.robot_id``); a name
 the fleet does not have is refused (``UNKNOWN_ROBOT``), nothing else disturbed.
+Queued lists are served by priority (``PickList.priority``, larger first), then
+arrival: "oldest" above means the first in that order.
 """
 
 from __future__ import annotations
@@ -54,12 +56,14 @@ class QueuedList:
         slots: slot indices of its items.
         robot: index of the robot that must run it, or -1 for any robot.
         arrived: arrival order (monotonic counter).
+        priority: larger is served sooner (``PickList.priority``).
     """
 
     pick_id: str
     slots: tuple[int, ...]
     robot: int
     arrived: int
+    priority: int = 1
 
 
 @dataclass(frozen=True)
@@ -109,7 +113,8 @@ class Allocator:
         self._arrivals = 0
 
     # ------------------------------------------------------------------ input
-    def submit(self, pick_id: str, slots: Sequence[int], robot_id: str = '') -> Verdict:
+    def submit(self, pick_id: str, slots: Sequence[int], robot_id: str = '',
+               priority: int = 1) -> Verdict:
         """Queue a pick-list of slot indices; refuse an unknown robot or a duplicate id."""
         if robot_id and robot_id not in self.robot_index:
             return Verdict(ErrorCode.UNKNOWN_ROBOT,
@@ -124,19 +129,20 @@ class Allocator:
         if any(not 0 <= s < n for s in slots):
             return Verdict(ErrorCode.UNKNOWN_SKU, f'a slot is outside the {n} slots')
         self.queue[pick_id] = QueuedList(pick_id, slots, self.robot_index.get(robot_id, -1),
-                                         self._arrivals)
+                                         self._arrivals, int(priority))
         self._arrivals += 1
         return Verdict()
 
     def submit_skus(self, layout: Layout, pick_id: str, skus: Sequence[int],
                     robot_id: str = '', quantities: Sequence[int] | None = None,
-                    max_items: int = MAX_EXACT_ITEMS, open_ids: Sequence[str] = ()) -> Verdict:
+                    max_items: int = MAX_EXACT_ITEMS, open_ids: Sequence[str] = (),
+                    priority: int = 1) -> Verdict:
         """Validate a pick-list of SKUs (the one check of ``validation``) and queue it."""
         verdict = validate_pick_list(pick_id, skus, quantities, layout, max_items,
                                      set(open_ids) | set(self.queue))
         if not verdict.ok:
             return verdict
-        return self.submit(pick_id, queue_slots(layout, skus), robot_id)
+        return self.submit(pick_id, queue_slots(layout, skus), robot_id, priority)
 
     def cancel(self, pick_id: str) -> bool:
         """Drop a queued pick-list; return whether it was queued."""
@@ -162,8 +168,12 @@ class Allocator:
                                   tuple(len(q.slots) for q in batch)))
         return out
 
+    def ordered(self) -> list[QueuedList]:
+        """Return the queue in serving order: priority (larger first), then arrival."""
+        return sorted(self.queue.values(), key=lambda q: (-q.priority, q.arrived))
+
     def _oldest_for(self, free: dict[int, Cell]) -> QueuedList | None:
-        for q in self.queue.values():
+        for q in self.ordered():
             if q.robot < 0 or q.robot in free:
                 return q
         return None
@@ -181,7 +191,7 @@ class Allocator:
         while len(batch) + len(added) < self.batch_size:
             best, best_saving = None, 0
             here = self.tour(slots)
-            for q in list(self.queue.values())[:self.window]:
+            for q in self.ordered()[:self.window]:
                 if q.robot >= 0 and q.robot != robot:
                     continue
                 merged = tuple(dict.fromkeys(slots + q.slots))

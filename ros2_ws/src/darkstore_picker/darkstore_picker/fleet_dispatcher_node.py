@@ -3,7 +3,9 @@
 """The fleet dispatcher: the picker side of a fleet. Pick-lists in, robots assigned, statuses out.
 
 It takes pick-lists on the one ``pick_list`` topic (validated by
-:mod:`darkstore_picker.validation`), queues them and hands them to idle robots
+:mod:`darkstore_picker.validation`), queues them (by ``priority``, then arrival; a
+queued pick-list keeps its ``robot_id`` and priority through a layout change) and
+hands them to idle robots
 with :class:`~darkstore_picker.allocation.Allocator` (``allocation``:
 ``nearest``, the first-come nearest-idle-robot baseline; ``batch`` is not
 served over the graph yet: one pick-list per tour). A robot gets its tour
@@ -14,7 +16,8 @@ pick-list ACCEPTED or REJECTED, then IN_PROGRESS (with the robot in
 ``ExecutePickList`` action, runs one pick-list to that status with the robot's
 picks, steps and cell as feedback; cancelling the goal cancels it): COMPLETED (steps walked by the
 robot, and the exact tour over its items to the nearest station as
-``optimal_steps``), CANCELLED (``cancel_pick_list``) or FAILED (``ERROR_TIMEOUT`` when
+``optimal_steps``), CANCELLED (``cancel_pick_list``) or FAILED (``ERROR_DEADLINE`` once its ``deadline``
+on the node clock has passed, queued or on a robot, which then drops it; ``ERROR_TIMEOUT`` when
 the fleet sim is gone, ``ERROR_SHUTDOWN`` on the way out; a deactivated fleet sim
 holds its robots and their pick-lists wait). A pick-list
 naming a robot the fleet does not have is REJECTED with ``ERROR_UNKNOWN_ROBOT``.
@@ -53,6 +56,17 @@ S = PickListStatus
 
 
 @dataclass
+class Queued:
+    """A pick-list waiting for a robot (the allocator holds its slots)."""
+
+    skus: list[int]
+    accepted: float
+    robot_id: str = ''
+    priority: int = 1
+    deadline: float | None = None
+
+
+@dataclass
 class Running:
     """A pick-list a robot is walking."""
 
@@ -64,6 +78,7 @@ class Running:
     completed_before: int = -1
     optimal: int = 0
     picks_at_start: int = 0
+    deadline: float | None = None
 
 
 @dataclass
@@ -76,6 +91,7 @@ class Starting:
     completed_before: int
     sent_at: float
     future: Any = None
+    deadline: float | None = None
 
 
 ADOPT_AFTER_S = 0.5
@@ -123,7 +139,7 @@ class FleetDispatcherNode(Node):
         self.layout = None
         self.layout_hash = ''
         self.alloc: Allocator | None = None
-        self.skus: dict[str, tuple[list[int], float]] = {}  # queued id -> (skus, accepted)
+        self.skus: dict[str, Queued] = {}       # queued id -> what it is
         self.running: dict[str, Running] = {}
         self.starting: dict[int, Starting] = {}  # robot -> its start_task in flight
         self.cancelling: dict[str, tuple[int, float]] = {}  # id -> (robot, cancel_task sent)
@@ -167,13 +183,13 @@ class FleetDispatcherNode(Node):
         """Use a layout; queued pick-lists whose SKUs it lacks fail."""
         self.layout, self.layout_hash = layout, layout_hash or layout.hash
         self.alloc = Allocator(layout.store, self.names)
-        for pid, (skus, acc) in list(self.skus.items()):
-            if all(s in layout.sku_slots for s in skus):
-                self.alloc.submit(pid, queue_slots(layout, skus))
+        for pid, q in list(self.skus.items()):   # re-queued as they were: robot and priority
+            if all(s in layout.sku_slots for s in q.skus):
+                self.alloc.submit(pid, queue_slots(layout, q.skus), q.robot_id, q.priority)
             else:
                 self.skus.pop(pid)
                 self.final(pid, S.STATE_FAILED, ErrorCode.LAYOUT_CHANGED,
-                           'SKUs not in the new layout', len(skus), acc)
+                           'SKUs not in the new layout', len(q.skus), q.accepted)
 
     def on_layout(self, msg: LayoutMsg) -> None:
         """Latched layout from the slotting node."""
@@ -216,11 +232,15 @@ class FleetDispatcherNode(Node):
         verdict = self.alloc.submit_skus(self.layout, msg.id, skus, msg.robot_id,
                                          list(msg.quantities), self.max_items,
                                          open_ids=list(self.running) + [
-                                             st.pick_id for st in self.starting.values()])
+                                             st.pick_id for st in self.starting.values()],
+                                         priority=int(msg.priority))
         if not verdict.ok:
             self.reject(msg.id, verdict.code, verdict.reason, len(skus))
             return
-        self.skus[msg.id] = (skus, self.now())
+        deadline = None
+        if msg.deadline.sec or msg.deadline.nanosec:  # a time on this node's clock
+            deadline = msg.deadline.sec + msg.deadline.nanosec * 1e-9
+        self.skus[msg.id] = Queued(skus, self.now(), msg.robot_id, int(msg.priority), deadline)
         self.publish(S(pick_list_id=msg.id, state=S.STATE_ACCEPTED, picks_total=len(skus),
                        reason=f'queued at position {len(self.skus)}'))
 
@@ -260,8 +280,9 @@ class FleetDispatcherNode(Node):
         cells = [(self.fleet.robots[k].row, self.fleet.robots[k].col) for k in idle]
         for a in self.alloc.assign(idle, cells):
             pid = a.pick_ids[0]
-            skus, acc = self.skus.pop(pid)
-            st = Starting(pid, skus, acc, int(self.fleet.robots[a.robot].completed), self.now())
+            q = self.skus.pop(pid)
+            st = Starting(pid, q.skus, q.accepted, int(self.fleet.robots[a.robot].completed),
+                          self.now(), deadline=q.deadline)
             self.starting[a.robot] = st
             self.send_start(a.robot, st)
 
@@ -292,7 +313,7 @@ class FleetDispatcherNode(Node):
         self.running[st.pick_id] = Running(
             st.pick_id, k, st.skus, st.accepted, steps_at_start=steps,
             completed_before=st.completed_before, picks_at_start=picks,
-            optimal=self.optimal(st.skus, cell))
+            optimal=self.optimal(st.skus, cell), deadline=st.deadline)
         self.publish(S(pick_list_id=st.pick_id, robot_id=self.names[k],
                        state=S.STATE_IN_PROGRESS, picks_total=len(st.skus)))
 
@@ -346,23 +367,26 @@ class FleetDispatcherNode(Node):
 
     def cancel(self, pid: str, reason: str) -> tuple[bool, str]:
         """End an open pick-list CANCELLED (queued: it leaves the queue; running: it stops)."""
+        return self.end(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, reason)
+
+    def end(self, pid: str, state: int, code: int, reason: str) -> tuple[bool, str]:
+        """End an open pick-list with ``state`` (queued: leaves the queue; on a robot: stops)."""
         if pid in self.skus and self.alloc is not None and self.alloc.cancel(pid):
-            skus, acc = self.skus.pop(pid)
-            self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, reason, len(skus), acc)
+            q = self.skus.pop(pid)
+            self.final(pid, state, code, reason, len(q.skus), q.accepted)
             return True, 'cancelled (was queued)'
         for k, st in list(self.starting.items()):
             if st.pick_id == pid:  # in flight: if the tour started, the robot drops it
                 del self.starting[k]
                 self.start[k].remove_pending_request(st.future)
                 self.send_cancel(k, pid)
-                self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, reason,
-                           len(st.skus), st.accepted, robot=k)
+                self.final(pid, state, code, reason, len(st.skus), st.accepted, robot=k)
                 return True, f'cancelled on {self.names[k]}'
         if pid in self.running:
             run = self.running.pop(pid)
             self.send_cancel(run.robot, pid)
-            self.final(pid, S.STATE_CANCELLED, ErrorCode.CANCELLED, reason,
-                       len(run.skus), run.accepted, robot=run.robot)
+            self.final(pid, state, code, reason, len(run.skus), run.accepted, robot=run.robot,
+                       picks=self.picks_of(run))
             return True, f'cancelled on {self.names[run.robot]}'
         return False, f'no open pick-list {shown_id(pid)!r}'
 
@@ -424,10 +448,18 @@ class FleetDispatcherNode(Node):
     def on_cancel_goal(self, goal_handle) -> CancelResponse:
         """Accept an action cancel while the pick-list is open; it ends CANCELLED."""
         pid = goal_handle.request.pick_list.id
-        if pid not in self.skus and pid not in self.running:
+        if pid not in self.skus and pid not in self.running and pid not in {
+                st.pick_id for st in self.starting.values()}:
             return CancelResponse.REJECT
         self.cancel(pid, 'goal cancelled by the action client')
         return CancelResponse.ACCEPT
+
+    def picks_of(self, run: Running) -> int:
+        """Return the picks done of a running pick-list, from the last ``fleet_state``."""
+        if self.fleet is None:
+            return 0
+        done = int(self.fleet.robots[run.robot].picks) - run.picks_at_start
+        return max(0, min(len(run.skus), done))
 
     def send_feedback(self, run: Running, r: FleetRobotState) -> None:
         """Feedback to the action client of a running pick-list, from its robot's state."""
@@ -436,7 +468,7 @@ class FleetDispatcherNode(Node):
             return
         handle.publish_feedback(ExecutePickList.Feedback(
             robot_id=self.names[run.robot],
-            picks_done=max(0, min(len(run.skus), int(r.picks) - run.picks_at_start)),
+            picks_done=self.picks_of(run),
             picks_total=len(run.skus), steps=max(0, int(r.steps) - run.steps_at_start),
             row=int(r.row), col=int(r.col)))
 
@@ -457,6 +489,7 @@ class FleetDispatcherNode(Node):
         cancelled on its robot, so that a fleet sim that comes back does not finish work
         already reported failed.
         """
+        self.fail_late()
         if not (self.running and self.fleet is not None
                 and self.now() - self.fleet_seen > self.timeout):
             return
@@ -472,8 +505,24 @@ class FleetDispatcherNode(Node):
             self.send_cancel(run.robot, run.pick_id)
             self.final(run.pick_id, S.STATE_FAILED, ErrorCode.TIMEOUT,
                        f'no fleet_state for {self.timeout:.1f} s and no fleet sim',
-                       len(run.skus), run.accepted, robot=run.robot)
+                       len(run.skus), run.accepted, robot=run.robot, picks=self.picks_of(run))
         self.fleet = None
+
+    def fail_late(self) -> None:
+        """End every open pick-list whose deadline has passed FAILED/DEADLINE (node clock).
+
+        Queued ones leave the queue; one on a robot is cancelled there (followed like
+        any cancel), as the single-robot picker does.
+        """
+        now = self.now()
+        late = [pid for pid, q in self.skus.items()
+                if q.deadline is not None and now >= q.deadline]
+        late += [st.pick_id for st in self.starting.values()
+                 if st.deadline is not None and now >= st.deadline]
+        late += [pid for pid, run in self.running.items()
+                 if run.deadline is not None and now >= run.deadline]
+        for pid in late:
+            self.end(pid, S.STATE_FAILED, ErrorCode.DEADLINE, 'deadline passed')
 
     # ------------------------------------------------------------ outputs
     def reject(self, pid: str, code: int, reason: str, total: int) -> None:
@@ -484,10 +533,11 @@ class FleetDispatcherNode(Node):
         self.settle(pid, msg)
 
     def final(self, pid: str, state: int, code: int, reason: str, total: int,
-              accepted: float, robot: int = -1, steps: int = 0, optimal: int = 0) -> None:
-        """Publish a final status."""
+              accepted: float, robot: int = -1, steps: int = 0, optimal: int = 0,
+              picks: int = 0) -> None:
+        """Publish a final status (``picks``: those done before it ended, if not COMPLETED)."""
         secs = max(0.0, self.now() - accepted)
-        picks = total if state == S.STATE_COMPLETED else 0
+        picks = total if state == S.STATE_COMPLETED else picks
         msg = S(pick_list_id=pid, robot_id=self.names[robot] if robot >= 0 else '',
                 state=state, error_code=int(code), reason=reason, steps=steps,
                 optimal_steps=optimal, picks_done=picks, picks_total=total,
@@ -518,12 +568,12 @@ class FleetDispatcherNode(Node):
 
     def shutdown(self) -> None:
         """Report every open pick-list FAILED/SHUTDOWN before the node goes."""
-        for pid, (skus, acc) in list(self.skus.items()):
+        for pid, q in list(self.skus.items()):
             self.final(pid, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
-                       len(skus), acc)
+                       len(q.skus), q.accepted)
         for run in list(self.running.values()):
             self.final(run.pick_id, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
-                       len(run.skus), run.accepted, robot=run.robot)
+                       len(run.skus), run.accepted, robot=run.robot, picks=self.picks_of(run))
         for k, st in list(self.starting.items()):
             self.final(st.pick_id, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
                        len(st.skus), st.accepted, robot=k)
