@@ -16,10 +16,10 @@ pick-list ACCEPTED or REJECTED, then IN_PROGRESS (with the robot in
 ``ExecutePickList`` action, runs one pick-list to that status with the robot's
 picks, steps and cell as feedback; cancelling the goal cancels it): COMPLETED (steps walked by the
 robot, and the exact tour over its items to the nearest station as
-``optimal_steps``), CANCELLED (``cancel_pick_list``) or FAILED (``ERROR_DEADLINE`` once its ``deadline``
-on the node clock has passed, queued or on a robot, which then drops it; ``ERROR_TIMEOUT`` when
-the fleet sim is gone, ``ERROR_SHUTDOWN`` on the way out; a deactivated fleet sim
-holds its robots and their pick-lists wait). A pick-list
+``optimal_steps``), CANCELLED (``cancel_pick_list``) or FAILED (``ERROR_DEADLINE`` once
+its ``deadline`` on the node clock has passed, queued or on a robot, which then drops it;
+``ERROR_TIMEOUT`` when the fleet sim is gone, ``ERROR_SHUTDOWN`` on the way out; a
+deactivated fleet sim holds its robots and their pick-lists wait). A pick-list
 naming a robot the fleet does not have is REJECTED with ``ERROR_UNKNOWN_ROBOT``.
 
 Diagnostics: ``<node>: picker`` on ``/diagnostics`` reads ``ready`` once the

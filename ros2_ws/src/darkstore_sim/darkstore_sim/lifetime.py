@@ -51,6 +51,17 @@ def stop_requested() -> int:
     return _signals['count']
 
 
+def end_node(reason: str = '') -> None:
+    """Ask :func:`run_node` to stop after the callback in progress, as a signal would.
+
+    With a ``reason`` (the node cannot do its job) the process then exits with it
+    (status 1) once the node is cleaned up.
+    """
+    if reason:
+        _exit_reason.append(reason)
+    _stop.set()
+
+
 def install_stop_handlers() -> None:
     """Make SIGINT, SIGTERM and SIGHUP set the stop flag (also when inherited as ignored)."""
     for sig in STOP_SIGNALS:
@@ -107,9 +118,8 @@ def declare_autostart(node, callback_group=None, exit_on_failure: bool = False) 
         if node.trigger_configure() == TransitionCallbackReturn.SUCCESS:
             node.trigger_activate()
         elif exit_on_failure:  # run_node stops, cleans up, then exits with this reason
-            _exit_reason.append(f'{node.get_name()}: '
-                                f'{getattr(node, "configure_error", "") or "configure failed"}')
-            _stop.set()
+            end_node(f'{node.get_name()}: '
+                     f'{getattr(node, "configure_error", "") or "configure failed"}')
 
     timer = node.create_timer(0.0, start, callback_group=callback_group)
 

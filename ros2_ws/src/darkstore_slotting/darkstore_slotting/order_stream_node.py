@@ -8,23 +8,25 @@ and publishes ``count`` pick-lists on ``pick_list`` at ``rate`` per second,
 each the stored SKUs of one user's last order (see
 :func:`darkstore_slotting.stream.held_out_pick_lists`). It follows
 ``pick_list_status`` and, with ``exit_when_done``, exits once every pick-list
-has its final status (or ``final_timeout`` passed), logging the tally.
+has its final status (or ``final_timeout`` passed), logging the tally. It sends
+to a single robot's picker or a fleet's dispatcher, whichever the graph has
+(``picker_node_name`` names one to wait for). ``rate`` and ``final_timeout`` are
+on the node clock (sim time with ``use_sim_time``). A transaction log it cannot
+read ends the process with the reason (exit status 1).
 """
 
 from __future__ import annotations
 
 from collections import Counter
 import tempfile
-import time
 
 from darkstore_msgs.msg import Layout as LayoutMsg
 from darkstore_msgs.msg import PickList, PickListStatus
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
+from darkstore_sim.lifetime import end_node, run_node
 from darkstore_sim.params import read_only
-from darkstore_sim.qos import COMMANDS, LATCHED, readers_ready, STATUS
+from darkstore_sim.qos import COMMANDS, LATCHED, PICK_LIST_READERS, readers_ready, STATUS
 from darkstore_slotting.generator import generate_instacart, GeneratorConfig
 from darkstore_slotting.stream import held_out_pick_lists
 from darkstore_slotting.transactions import load_transactions
@@ -36,8 +38,9 @@ FINAL = (PickListStatus.STATE_REJECTED, PickListStatus.STATE_COMPLETED,
 class OrderStreamNode(Node):
     """Publishes pick-lists from orders and tallies their final statuses."""
 
-    def __init__(self) -> None:
-        super().__init__('order_stream_node')
+    def __init__(self, **kwargs) -> None:
+        """Declare the parameters and interfaces; ``kwargs`` go to ``Node`` (tests)."""
+        super().__init__('order_stream_node', **kwargs)
         p = self.declare_parameter
         p('data_dir', '', read_only("transaction log; '' = generated"))
         p('format', 'instacart', read_only("'instacart' or 'csv'"))
@@ -49,9 +52,9 @@ class OrderStreamNode(Node):
         p('max_items', 10, read_only('SKUs per pick-list at most'))
         p('seed', 1, read_only('seed of the order sampling'))
         p('id_prefix', 'order', read_only('pick-list id prefix'))
-        p('picker_node_name', 'picker_node', read_only(
-            'send only once this node and every other discovered reader of '
-            'pick_list (the recorder) are matched'))
+        p('picker_node_name', '', read_only(
+            'send only once this node and every other discovered reader of pick_list (the '
+            "recorder) are matched; '' = a picker_node or a fleet_dispatcher_node"))
         p('min_subscribers', 1, read_only(
             'and at least this many readers matched (2 with a recorder that '
             'must see every pick-list)'))
@@ -75,6 +78,10 @@ class OrderStreamNode(Node):
         """Return a parameter value."""
         return self.get_parameter(name).value
 
+    def now(self) -> float:
+        """Seconds on the node clock (sim time with ``use_sim_time``)."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
     def on_layout(self, msg: LayoutMsg) -> None:
         """Build the stream from the orders once a layout is known."""
         if self.layout_hash:
@@ -83,7 +90,12 @@ class OrderStreamNode(Node):
         stored = {s.sku for s in msg.slots if s.sku >= 0}
         data = self.value('data_dir')
         if data:
-            tx = load_transactions(data, self.value('format'))
+            try:
+                tx = load_transactions(data, self.value('format'))
+            except (OSError, ValueError) as exc:  # TransactionError is a ValueError
+                self.get_logger().error(f'cannot read data_dir {data!r}: {exc}')
+                end_node(f'order_stream_node: data_dir {data!r}: {exc}')
+                return
         else:
             with tempfile.TemporaryDirectory(prefix='darkstore_stream_') as tmp:
                 generate_instacart(tmp, GeneratorConfig(
@@ -102,8 +114,9 @@ class OrderStreamNode(Node):
 
     def tick(self) -> None:
         """Send the next pick-list when due; finish when all are final."""
-        now = time.monotonic()
-        ready = (readers_ready(self, self.pub, 'pick_list', str(self.value('picker_node_name')))
+        now = self.now()
+        need = str(self.value('picker_node_name')) or PICK_LIST_READERS
+        ready = (readers_ready(self, self.pub, 'pick_list', need)
                  and self.pub.get_subscription_count() >= int(self.value('min_subscribers')))
         if self.queue and ready and (
                 now - self.last_send >= self.period):
@@ -123,24 +136,13 @@ class OrderStreamNode(Node):
                     f'stream done: sent {len(self.sent)}, final '
                     f'{ {names[k]: v for k, v in tally.items()} }, '
                     f'without final status {len(self.sent) - len(self.final)}')
+                if self.value('exit_when_done'):
+                    end_node()
 
 
 def main(args: list[str] | None = None) -> None:
-    """Run the stream; exit when done (``exit_when_done``) or on shutdown."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = OrderStreamNode()
-        while rclpy.ok():
-            rclpy.spin_once(node, timeout_sec=0.1)
-            if node.done and node.value('exit_when_done'):
-                break
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    """Run the stream; exit when done (``exit_when_done``) or on a stop signal."""
+    run_node(OrderStreamNode, args)
 
 
 if __name__ == '__main__':
