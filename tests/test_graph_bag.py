@@ -146,3 +146,25 @@ def test_bag_play_republishes_the_recording(ros_domain, ros_client, tmp_path):
         proc.wait(timeout=30)
     time.sleep(0.1)
     assert got == sent
+
+
+def test_the_recorder_records_e_stop_and_the_sim_clock(nodes, ros_client, tmp_path):
+    # both are rows of the README's topic table, and neither was recorded: a HIL bag had no
+    # record of an operator's e-stop, a sim-time bag no /clock
+    from std_msgs.msg import Bool
+
+    from darkstore_sim.qos import LATCHED
+
+    bag = tmp_path / 'hil'
+    layout = default_layout().save(tmp_path / 'layout.json')
+    nodes.start_node('darkstore_bag', 'recorder_node', '-p', f'bag_path:={bag}',
+                     '-p', 'flush_period:=0.2')
+    nodes.start_node('darkstore_sim', 'sim_node', '-p', f'layout_file:={layout}',
+                     '-p', 'publish_clock:=true', '-p', 'use_sim_time:=true')
+    pub = ros_client.node.create_publisher(Bool, 'e_stop', LATCHED)
+    assert ros_client.spin_until(lambda: pub.get_subscription_count() >= 1, timeout=30)
+    pub.publish(Bool(data=True))
+    ros_client.spin_until(lambda: False, timeout=2.0)       # several flush periods
+    nodes.kill('recorder_node')
+    topics = [topic for topic, _, _, _ in iter_raw(bag)]
+    assert '/e_stop' in topics and topics.count('/clock') > 1, sorted(set(topics))

@@ -55,7 +55,8 @@ from darkstore_console.state import status_view
 from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import COMMANDS, LATCHED, TOPICS
 
-KNOWN = {**TOPICS, 'fleet_state': ('darkstore_msgs/msg/FleetState', COMMANDS)}
+KNOWN = {**{k: v for k, v in TOPICS.items() if k not in ('/clock', 'e_stop')},
+         'fleet_state': ('darkstore_msgs/msg/FleetState', COMMANDS)}
 """Topics the console subscribes to at once (relative, or absolute as ``/diagnostics``)."""
 WATCHED = {name.rsplit('/', 1)[-1]: entry for name, entry in KNOWN.items()}
 """The same by base name: found in any namespace by discovery, with type and QoS."""

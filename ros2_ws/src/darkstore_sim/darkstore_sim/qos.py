@@ -41,6 +41,10 @@ DIAGNOSTICS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
                          durability=DurabilityPolicy.VOLATILE)
 """``/diagnostics``: the diagnostic_aggregator convention (absolute name, reliable)."""
 
+CLOCK = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
+                   reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+"""``/clock`` from the sim node (``publish_clock``): what rclpy's time source reads."""
+
 DIAGNOSTICS_TOPIC = '/diagnostics'
 """Absolute on purpose: one aggregator reads every node's status whatever its namespace."""
 
@@ -67,6 +71,8 @@ TOPICS = {
     'pose': ('geometry_msgs/msg/PoseStamped', VISUAL),
     'path': ('nav_msgs/msg/Path', VISUAL),
     'fleet_state': ('darkstore_msgs/msg/FleetState', FLEET),
+    'e_stop': ('std_msgs/msg/Bool', LATCHED),
+    '/clock': ('rosgraph_msgs/msg/Clock', CLOCK),
     DIAGNOSTICS_TOPIC: ('diagnostic_msgs/msg/DiagnosticArray', DIAGNOSTICS),
 }
 """Every darkstore topic (relative name, or absolute where the convention says so) with

@@ -54,7 +54,6 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock as ClockMsg
 from visualization_msgs.msg import MarkerArray
 
@@ -71,6 +70,7 @@ from darkstore_sim.messages import (
 )
 from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import (
+    CLOCK,
     COMMANDS,
     DIAGNOSTICS,
     DIAGNOSTICS_TOPIC,
@@ -180,7 +180,7 @@ class SimNode(LifecycleNode):
     # ------------------------------------------------------------ clock
     def start_clock(self) -> None:
         """Own ``/clock``: sim time advances ``real_time_factor`` x the wall time (steady)."""
-        self.clock_pub = self.create_publisher(ClockMsg, '/clock', QoSProfile(depth=10))
+        self.clock_pub = self.create_publisher(ClockMsg, '/clock', CLOCK)
         self.sim_ns = 0
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.wall_last = self.wall.now().nanoseconds
