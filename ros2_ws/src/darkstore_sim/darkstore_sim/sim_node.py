@@ -249,6 +249,7 @@ class SimNode(LifecycleNode):
             return
         self.layout, self.layout_hash = layout, layout_hash
         self.twin = Twin(layout.store)
+        self.pending.clear()  # a move in flight was for the old twin: it never lands on this one
         free = [c for c in layout.store.walkable_cells if c != layout.store.depot]
         for k, name in enumerate(self.robot_names):
             # The first robot starts at the depot, the others on the next free cells.

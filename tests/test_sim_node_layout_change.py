@@ -1,0 +1,46 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""A new layout gives the sim node a new twin: a move still in flight never lands on it."""
+
+import time
+
+
+def test_a_move_in_flight_is_dropped_when_the_layout_changes(ros_domain, tmp_path):
+    from darkstore_msgs.msg import Move
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+    from rclpy.parameter import Parameter
+
+    from darkstore_sim.env import default_layout
+    from darkstore_sim.sim_node import SimNode
+    from darkstore_sim.store import DELTAS, MOVE_DIRECTIONS
+    from darkstore_sim.store_families import store_set
+
+    layout = default_layout()
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    node = SimNode(context=context, parameter_overrides=[
+        Parameter('autostart', value=False), Parameter('step_period', value=0.3),
+        Parameter('allow_idle_moves', value=True),
+        Parameter('layout_file', value=str(layout.save(tmp_path / 'layout.json')))])
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        assert node.trigger_configure() == R.SUCCESS and node.trigger_activate() == R.SUCCESS
+        start = node.twin.robots[''].cell
+        move = next(d for d in MOVE_DIRECTIONS if node.twin.store.is_walkable(
+            (start[0] + DELTAS[d][0], start[1] + DELTAS[d][1])))
+        node.on_move('', Move(seq=1, direction=int(move)))       # lands in 0.3 s
+        other = store_set('validation')[0].layout
+        node.use_layout(other, other.hash, 'test')               # a new twin meanwhile
+        placed = node.twin.robots[''].cell
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        assert node.twin.robots[''].cell == placed and node.io[''].last_seq == 0
+        assert node.counts['moves'] == 0
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        context.try_shutdown()
