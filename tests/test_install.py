@@ -60,9 +60,9 @@ def test_interface_definitions_installed():
 
 def test_launch_and_config_in_bringup_share():
     share = INSTALL / BRINGUP / 'share' / BRINGUP
-    for sub in ('launch', 'config'):
+    for sub in ('launch', 'config', 'rviz'):
         src = sorted(p.name for p in (ROOT / 'ros2_ws' / 'src' / BRINGUP / sub).glob('*')
-                     if p.suffix in ('.py', '.yaml'))
+                     if p.suffix in ('.py', '.yaml', '.rviz'))
         assert src
         assert sorted(p.name for p in (share / sub).glob('*')) == src
 
@@ -114,3 +114,31 @@ def test_launch_file_declares_documented_arguments_and_every_node():
         for name in console_scripts(pkg):
             if name in nodes:
                 assert (INSTALL / pkg / 'lib' / pkg / name).is_file()
+
+
+def test_the_rviz_view_subscribes_with_the_qos_each_publisher_offers():
+    """RViz2's default (volatile, reliable) misses the latched map and the best-effort poses."""
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+    import yaml
+
+    from darkstore_sim.qos import TOPICS
+
+    view = yaml.safe_load((ROOT / 'ros2_ws' / 'src' / BRINGUP / 'rviz' / 'darkstore.rviz')
+                          .read_text())
+    manager = view['Visualization Manager']
+    assert manager['Global Options']['Fixed Frame'] == 'map'   # the sim node's frame_id
+    seen = {}
+    for display in manager['Displays']:
+        topic = display.get('Topic')
+        if not topic:
+            continue
+        name = topic['Value'].lstrip('/')
+        _, qos = TOPICS[name]
+        latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        best_effort = qos.reliability == ReliabilityPolicy.BEST_EFFORT
+        assert topic['Durability Policy'] == ('Transient Local' if latched else 'Volatile')
+        assert topic['Reliability Policy'] == ('Best Effort' if best_effort else 'Reliable')
+        seen[name] = display['Class']
+    assert seen == {'map': 'rviz_default_plugins/Map',
+                    'markers': 'rviz_default_plugins/MarkerArray',
+                    'pose': 'rviz_default_plugins/Pose', 'path': 'rviz_default_plugins/Path'}
