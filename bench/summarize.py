@@ -357,10 +357,14 @@ def picker_aims(d: dict) -> list[str]:
 def picker(d: dict) -> list[str]:
     """Render the learned-picker section from ``picker.json``."""
     stores = d['stores']
+    names = [s['name'] for s in stores]
+    shown = (', '.join(names) if len(names) <= 12 else
+             f'{", ".join(names[:10])}, … and {len(names) - 10} more of the same family, '
+             f'`--stores {d.get("store_set", "test")}`; every name in `picker.json`')
     out = ['### Learned picker (`python bench/bench_picker.py` → `picker.json`)', '',
            f'Test split only: {len(stores)} test stores never trained on (except by the '
            '`paper` row, below) '
-           f'({", ".join(s["name"] for s in stores)}), {d["episodes_per_store"]} test '
+           f'({shown}), {d["episodes_per_store"]} test '
            'pick-lists per store and row (their SKU sets hash to the test bucket; training '
            'never samples one). Every policy is driven through `darkstore_picker.policy` as '
            'the picker node runs it; steps / optimal is per episode over all episodes '

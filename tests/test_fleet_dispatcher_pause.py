@@ -59,6 +59,25 @@ def fleet_and_dispatcher(ros_domain, tmp_path):
         context.try_shutdown()
 
 
+def bring_up(fleet, disp, probe, spin):
+    """Configure and activate the fleet sim; return a pick_list publisher the dispatcher hears."""
+    from darkstore_msgs.msg import PickList
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    from darkstore_sim.qos import COMMANDS
+
+    assert fleet.trigger_configure() == R.SUCCESS and fleet.trigger_activate() == R.SUCCESS
+    pub = probe.create_publisher(PickList, 'pick_list', COMMANDS)
+    assert spin(30, lambda: disp.fleet is not None and disp.alloc is not None
+                and pub.get_subscription_count() > 0)
+    return pub
+
+
+def far_first(layout):
+    """Return the layout's SKUs, those of the rear rows (the longest tours) first."""
+    return sorted(layout.sku_slots, key=lambda s: -layout.sku_slots[s][0])
+
+
 def test_pick_lists_wait_through_a_deactivation_and_fail_once_the_fleet_sim_is_gone(
         fleet_and_dispatcher):
     # The README's way to change planner_* options is deactivate, set, activate; running
@@ -69,14 +88,10 @@ def test_pick_lists_wait_through_a_deactivation_and_fail_once_the_fleet_sim_is_g
     from rclpy.lifecycle import TransitionCallbackReturn as R
 
     from darkstore_picker.validation import ErrorCode
-    from darkstore_sim.qos import COMMANDS
 
     layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
-    assert fleet.trigger_configure() == R.SUCCESS and fleet.trigger_activate() == R.SUCCESS
-    pub = probe.create_publisher(PickList, 'pick_list', COMMANDS)
-    assert spin(30, lambda: disp.fleet is not None and disp.alloc is not None
-                and pub.get_subscription_count() > 0)
-    far = sorted(layout.sku_slots, key=lambda s: -layout.sku_slots[s][0])[:6]
+    pub = bring_up(fleet, disp, probe, spin)
+    far = far_first(layout)[:6]
     pub.publish(PickList(id='order-1', skus=far))
     assert spin(20, lambda: 'order-1' in disp.running)
     assert fleet.trigger_deactivate() == R.SUCCESS
@@ -110,9 +125,7 @@ def test_a_lost_start_task_answer_still_gives_the_pick_list_one_final_status(
     """
     from darkstore_msgs.msg import PickList
     from darkstore_msgs.msg import PickListStatus as S
-    from rclpy.lifecycle import TransitionCallbackReturn as R
 
-    from darkstore_sim.qos import COMMANDS
 
     layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
     original = fleet.on_start_task
@@ -127,10 +140,7 @@ def test_a_lost_start_task_answer_still_gives_the_pick_list_one_final_status(
         raise LostReplyError(lost)
 
     fleet.on_start_task = losing
-    assert fleet.trigger_configure() == R.SUCCESS and fleet.trigger_activate() == R.SUCCESS
-    pub = probe.create_publisher(PickList, 'pick_list', COMMANDS)
-    assert spin(30, lambda: disp.fleet is not None and disp.alloc is not None
-                and pub.get_subscription_count() > 0)
+    pub = bring_up(fleet, disp, probe, spin)
     pub.publish(PickList(id='order-1', skus=sorted(layout.sku_slots)[:3]))
 
     def finals():
@@ -151,9 +161,7 @@ def test_a_lost_cancel_task_is_sent_again_until_the_robot_drops_the_tour(fleet_a
     """A cancel_task used to be sent once: lost, the robot walked a tour reported CANCELLED."""
     from darkstore_msgs.msg import PickList
     from darkstore_msgs.msg import PickListStatus as S
-    from rclpy.lifecycle import TransitionCallbackReturn as R
 
-    from darkstore_sim.qos import COMMANDS
 
     layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
     original = fleet.on_cancel
@@ -166,11 +174,8 @@ def test_a_lost_cancel_task_is_sent_again_until_the_robot_drops_the_tour(fleet_a
         return original(k, req, res)
 
     fleet.on_cancel = losing
-    assert fleet.trigger_configure() == R.SUCCESS and fleet.trigger_activate() == R.SUCCESS
-    pub = probe.create_publisher(PickList, 'pick_list', COMMANDS)
-    assert spin(30, lambda: disp.fleet is not None and disp.alloc is not None
-                and pub.get_subscription_count() > 0)
-    far = sorted(layout.sku_slots, key=lambda s: -layout.sku_slots[s][0])[:8]
+    pub = bring_up(fleet, disp, probe, spin)
+    far = far_first(layout)[:8]
     pub.publish(PickList(id='order-1', skus=far))
     assert spin(20, lambda: 'order-1' in disp.running)
     k = disp.running['order-1'].robot
@@ -202,17 +207,12 @@ def test_deadline_priority_and_robot_id_are_served_by_the_fleet_dispatcher(fleet
     from builtin_interfaces.msg import Time
     from darkstore_msgs.msg import PickList
     from darkstore_msgs.msg import PickListStatus as S
-    from rclpy.lifecycle import TransitionCallbackReturn as R
 
     from darkstore_picker.validation import ErrorCode
-    from darkstore_sim.qos import COMMANDS
 
     layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
-    assert fleet.trigger_configure() == R.SUCCESS and fleet.trigger_activate() == R.SUCCESS
-    pub = probe.create_publisher(PickList, 'pick_list', COMMANDS)
-    assert spin(30, lambda: disp.fleet is not None and disp.alloc is not None
-                and pub.get_subscription_count() > 0)
-    far = sorted(layout.sku_slots, key=lambda s: -layout.sku_slots[s][0])
+    pub = bring_up(fleet, disp, probe, spin)
+    far = far_first(layout)
 
     def at(seconds):
         t = disp.now() + seconds
