@@ -231,6 +231,12 @@ def main(argv: list[str] | None = None) -> int:
                         help='test stores: test (the named set) or test:N (extended to N '
                              f'generated stores; default {DEFAULT_STORES})')
     args = parser.parse_args(argv)
+    if not args.no_memory:  # fail now, not after the rows: the memory figures run the graph
+        try:
+            import darkstore_msgs.msg  # noqa: F401
+        except ImportError:
+            parser.error('the picker-node memory figures run the ROS graph: start it from a '
+                         "shell after 'source env.sh' (or pass --no-memory)")
     if args.stores.partition(':')[0] != 'test':
         parser.error(f'--stores {args.stores!r}: the benchmark runs on test stores only')
     try:
