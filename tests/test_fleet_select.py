@@ -12,10 +12,15 @@ import pytest
 from training.fleet_select import decide, main, select, VARIANT
 
 
-def _bench(values, cards=None, split='validation'):
-    """values: {model: {robots: {order seed: pick-lists per 1,000 ticks}}}."""
+def _bench(values, cards=None, split='validation', faults=None):
+    """Return a benchmark of ``values``: {model: {robots: {order seed: pick-lists}}}.
+
+    ``faults``: {model: (collisions, deadlocks)} of each of its runs (default none).
+    """
+    faults = faults or {}
     runs = [{'model': m, 'robots': n, 'eval_seed': s, 'variant': VARIANT,
-             'pick_lists_per_1000_ticks': v}
+             'pick_lists_per_1000_ticks': v, 'collisions': faults.get(m, (0, 0))[0],
+             'deadlocks': faults.get(m, (0, 0))[1]}
             for m, by_n in values.items() for n, by_s in by_n.items() for s, v in by_s.items()]
     runs.append({'model': None, 'robots': 8, 'eval_seed': 1, 'variant': 'prioritized',
                  'pick_lists_per_1000_ticks': 999.0})
@@ -174,3 +179,16 @@ def test_share_scores_each_robot_count_against_prioritized_and_needs_it():
         select([bench], score_kind='share')
     with pytest.raises(ValueError, match='unknown score'):
         select([bench], score_kind='median')
+
+
+def test_decide_refuses_a_new_side_that_collides_or_deadlocks():
+    # the rules ship only with 0 collisions and 0 deadlocks; the verdict once read throughput alone
+    old = {'o': {4: {1: 60.0, 2: 61.0, 3: 60.5}, 8: {1: 90.0, 2: 91.0, 3: 92.0}}}
+    new = {'n': {4: {1: 61.0, 2: 62.0, 3: 61.5}, 8: {1: 99.0, 2: 98.0, 3: 99.5}}}
+    assert decide(_bench({**old, **new}), ['n'], ['o'])['ships']
+    for fault in ((1, 0), (0, 2)):
+        out = decide(_bench({**old, **new}, faults={'n': fault}), ['n'], ['o'])
+        assert not out['ships']
+        assert (out['new_collisions'], out['new_deadlocks']) == tuple(3 * 2 * f for f in fault)
+    # the old side's faults are not the new side's
+    assert decide(_bench({**old, **new}, faults={'o': (5, 5)}), ['n'], ['o'])['ships']

@@ -53,6 +53,10 @@ def test_larger_sets_extend_the_named_ones_and_stay_in_their_split():
         assert not set(keys) & train
         assert store_by_name(big[-1].name) is big[-1]  # a name of the larger set resolves
         assert [fs.name for fs in resolve_stores(f'{split}:{size}')] == [fs.name for fs in big]
+    from darkstore_sim.store_families import set_holding
+    assert set_holding('va119_12x13_x0_b0_d3') == ('validation', 120)  # three digits too
+    assert set_holding('te41_9x9_x0_b0_d1') == ('test', 40)             # after the reserved
+    assert set_holding('paper_13x13') is None and set_holding('va999_x') is None
     assert not ({store_key(fs.store) for fs in store_set('validation', 40)}
                 & {store_key(fs.store) for fs in store_set('test', 40)})
     for bad in (0, -1, 501, 2.0, True):

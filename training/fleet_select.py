@@ -19,7 +19,8 @@ planner (raw throughput lets N = 8, about 100 against 63, outweigh N = 4).
 each) on a fresh sample. Per order seed, each side is averaged over its training seeds;
 ``d = new - old`` is paired by order seed and ``SE = std(d, ddof=1) / sqrt(seeds)``.
 The new side ships if at the deciding robot count ``mean(d) > SE`` and at every other
-``mean(d) >= -SE`` (``runs/s8f/rule.txt``).
+``mean(d) >= -SE`` (``runs/s8f/rule.txt``), with no collision and no deadlock in any of
+its runs (the rules' safety clause; checked here since session 11).
 
 Run: ``python -m training.fleet_select select runs/s8f/select_0.json ... --out FILE``;
 ``python -m training.fleet_select decide runs/s8f/decide.json --new A B C --old X Y Z``
@@ -172,7 +173,11 @@ def decide(bench: Mapping[str, Any], new: Sequence[str], old: Sequence[str],
             'old_mean': float(side['old'].mean()), 'diff_mean': float(d.mean()), 'diff_se': se,
             'test': 'mean(d) > SE' if n == deciding else 'mean(d) >= -SE', 'passes': ok,
             'new_per_model': {m: float(np.mean([tables[m][n][s] for s in seeds])) for m in new}}
-    result['ships'] = ships
+    # the rules' safety clause: no collision and no deadlock in any run of the new networks
+    runs = [r for r in _runs(bench, store, variant) if r['model'] in set(new)]
+    result['new_collisions'] = int(sum(int(r['collisions']) for r in runs))
+    result['new_deadlocks'] = int(sum(int(r['deadlocks']) for r in runs))
+    result['ships'] = ships and result['new_collisions'] == 0 and result['new_deadlocks'] == 0
     scores = {m: float(np.mean([result['per_robots'][str(n)]['new_per_model'][m]
                                 for n in counts])) for m in new}
     result['new_best'] = max(new, key=lambda m: (scores[m], -list(new).index(m)))

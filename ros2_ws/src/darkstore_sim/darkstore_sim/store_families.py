@@ -252,19 +252,32 @@ def store_set(split: str, size: int | None = None) -> tuple[FamilyStore, ...]:
     return tuple(out)
 
 
+def set_holding(name: str) -> tuple[str, int] | None:
+    """Return ``(split, size)`` of the smallest generated set that holds store ``name``.
+
+    Names of generated stores are ``va<index>_…`` / ``te<index>_…`` (two digits, three
+    from index 100); ``None`` for any other name or a size beyond :data:`MAX_SET_SIZE`.
+    """
+    prefixes = {'va': 'validation', 'te': 'test'}
+    index = name[2:].split('_', 1)[0]
+    if name[:2] not in prefixes or not index.isdigit():
+        return None
+    split = prefixes[name[:2]]
+    size = int(index) + 1 - (len(RESERVED_TEST) if split == 'test' else 0)
+    return (split, size) if 1 <= size <= MAX_SET_SIZE else None
+
+
 def store_by_name(name: str) -> FamilyStore:
     """Return the store of any named set by its name; ``ValueError`` lists the names."""
     for split in SPLITS:
         for fs in store_set(split):
             if fs.name == name:
                 return fs
-    prefixes = {'va': 'validation', 'te': 'test'}  # a store of a larger set: its index says
-    if name[:2] in prefixes and name[2:4].isdigit():  # which set holds it
-        split = prefixes[name[:2]]
-        size = int(name[2:4]) + 1 - (len(RESERVED_TEST) if split == 'test' else 0)
-        if 1 <= size <= MAX_SET_SIZE:
-            for fs in store_set(split, max(size, SET_SIZES[split])):
-                if fs.name == name:
-                    return fs
+    held = set_holding(name)                  # a store of a larger set: its index says which
+    if held is not None:
+        split, size = held
+        for fs in store_set(split, max(size, SET_SIZES[split])):
+            if fs.name == name:
+                return fs
     names = [fs.name for s in ('validation', 'test') for fs in store_set(s)]
     raise ValueError(f'unknown store {name!r}; validation and test stores: {names}')
