@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+import re
 import statistics
 import sys
 
@@ -325,8 +326,32 @@ PICKER_AIMS = {'test_3': (0.999, 1.02), 'test_10': (0.999, 1.04)}
 """Issue 11's aims for a bare learned policy on the test split: (success, steps / optimal)."""
 
 
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Return the 95 % Wilson score interval of a success rate."""
+    if n <= 0:
+        return 0.0, 1.0
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * ((p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def pooled_success(rows: dict, key: str) -> tuple[int, int] | None:
+    """Return (successes, lists) of a seed group's rows pooled over its seeds."""
+    per = [rows[k] for k in sorted(rows) if re.fullmatch(rf'{re.escape(key)}_s\d+', k)]
+    if not per or any('episodes' not in r for r in per):
+        return None
+    n = sum(int(r['episodes']) for r in per)
+    return sum(round(r['success_rate'] * int(r['episodes'])) for r in per), n
+
+
 def picker_aims(d: dict) -> list[str]:
-    """Return one line per learned row (seed means): which of the test aims it meets."""
+    """Return one line per learned row (seed means): which of the test aims it meets.
+
+    A row that meets them all gets its success pooled over the seeds with a 95 % Wilson
+    interval: the aims are read from point estimates, and the interval says how far that
+    carries (the seeds share their lists, so the true interval is wider still).
+    """
     lines = []
     for key, _ in PICKER_ROWS:
         figures = {c: d['conditions'].get(c, {}).get(key) for c in PICKER_AIMS}
@@ -345,8 +370,19 @@ def picker_aims(d: dict) -> list[str]:
         if nearest and (figures['test_10']['steps_over_optimal_mean']['mean']
                         >= nearest['steps_over_optimal_mean']):
             missed.append('not shorter than nearest at 10')
-        lines.append(f'`{key}`: ' + ('every aim met' if not missed
-                                     else 'missed: ' + ', '.join(missed)))
+        if missed:
+            lines.append(f'`{key}`: missed: ' + ', '.join(missed))
+            continue
+        spans = []
+        for cond in PICKER_AIMS:
+            pooled = pooled_success(d['conditions'].get(cond, {}), key)
+            if pooled:
+                lo, hi = wilson(*pooled)
+                spans.append(f'{100 * pooled[0] / pooled[1]:.2f} % [{100 * lo:.2f}–'
+                             f'{100 * hi:.2f}] of {pooled[1]:,} at {cond.split("_")[1]}')
+        lines.append(f'`{key}`: every aim met as a point estimate'
+                     + (f' (success pooled over seeds, 95 % interval: {", ".join(spans)})'
+                        if spans else ''))
     if not lines:
         return []
     return ['', 'Aims for a bare learned policy on test (issue 11; seed means): ≥ 99.9 % '
