@@ -109,7 +109,6 @@ CANCEL_RESEND_S = 1.0
 cancelled pick-list on its robot (a lost request, or a tour that started after the cancel)."""
 
 
-
 class FleetDispatcherNode(Node):
     """Allocation and the life of every pick-list of a fleet."""
 
@@ -142,7 +141,7 @@ class FleetDispatcherNode(Node):
         self.skus: dict[str, Queued] = {}       # queued id -> what it is
         self.running: dict[str, Running] = {}
         self.starting: dict[int, Starting] = {}  # robot -> its start_task in flight
-        self.cancelling: dict[str, tuple[int, float]] = {}  # id -> (robot, cancel_task sent)
+        self.cancelling: dict[str, tuple[int, float, Any]] = {}  # id -> (robot, sent, future)
         self.fleet: FleetState | None = None
         self.fleet_seen = 0.0
         self.paused_logged = False   # 'the fleet sim is silent but there' was logged
@@ -223,7 +222,7 @@ class FleetDispatcherNode(Node):
                         len(skus))
             return
         if msg.id in self.cancelling:
-            k, sent = self.cancelling[msg.id]
+            k, sent, _ = self.cancelling[msg.id]
             self.reject(msg.id, ErrorCode.DUPLICATE_ID,
                         f'pick-list id {shown_id(msg.id)!r} was cancelled {self.now() - sent:.1f} '
                         f's ago and {self.names[k]} has not confirmed it dropped the tour; '
@@ -392,12 +391,19 @@ class FleetDispatcherNode(Node):
 
     def send_cancel(self, k: int, pid: str) -> None:
         """Ask robot ``k`` to drop ``pid``; :meth:`follow_cancels` checks that it did."""
-        entry = (k, self.now())
-        self.cancelling[pid] = entry
+        self.forget_cancel(pid)
         fut = self.cancel_clients[k].call_async(CancelPickList.Request(pick_list_id=pid))
+        entry = (k, self.now(), fut)
+        self.cancelling[pid] = entry
         fut.add_done_callback(lambda f, pid=pid, entry=entry: self.on_cancelled(f, pid, entry))
 
-    def on_cancelled(self, fut, pid: str, entry: tuple[int, float]) -> None:
+    def forget_cancel(self, pid: str) -> None:
+        """Stop following ``pid``; an unanswered request of it is dropped from the client."""
+        entry = self.cancelling.pop(pid, None)
+        if entry is not None and not entry[2].done():
+            self.cancel_clients[entry[0]].remove_pending_request(entry[2])
+
+    def on_cancelled(self, fut, pid: str, entry: tuple[int, float, Any]) -> None:
         """Stop following ``pid`` once a ``cancel_task`` succeeded (the robot dropped the tour)."""
         res = fut.result()
         if res is not None and res.success and self.cancelling.get(pid) is entry:
@@ -413,10 +419,10 @@ class FleetDispatcherNode(Node):
         its id is refused (``ERROR_DUPLICATE_ID``, with the reason).
         """
         now = self.now()
-        for pid, (k, sent) in list(self.cancelling.items()):
+        for pid, (k, sent, _) in list(self.cancelling.items()):
             if pid not in msg.robots[k].task_ids:
                 if now - sent > self.timeout:
-                    del self.cancelling[pid]
+                    self.forget_cancel(pid)
             elif now - sent >= CANCEL_RESEND_S:
                 self.get_logger().warning(f'{self.names[k]} still runs {shown_id(pid)!r} '
                                           f'{now - sent:.1f} s after cancel_task; asking again')
