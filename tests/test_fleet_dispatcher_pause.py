@@ -258,3 +258,27 @@ def test_deadline_priority_and_robot_id_are_served_by_the_fleet_dispatcher(fleet
     pub.publish(PickList(id='q3', skus=far[16:18], deadline=at(0.5)))
     assert spin(20, lambda: final('q3') is not None)
     assert final('q3').error_code == ErrorCode.DEADLINE and final('q3').robot_id == ''
+
+
+def test_a_start_whose_answer_never_comes_fails_once_the_fleet_sim_is_gone(fleet_and_dispatcher):
+    """A pick-list handed out just before the fleet sim died had no final status, ever."""
+    from darkstore_msgs.msg import PickList
+    from darkstore_msgs.msg import PickListStatus as S
+
+    from darkstore_picker.validation import ErrorCode
+
+    layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
+
+    def lost(k, req, res):
+        raise LostReplyError('request')   # the sim never starts it, and never answers
+
+    fleet.on_start_task = lost
+    pub = bring_up(fleet, disp, probe, spin)
+    pub.publish(PickList(id='orphan', skus=far_first(layout)[:3]))
+    assert spin(20, lambda: any(st.pick_id == 'orphan' for st in disp.starting.values()))
+    executor.remove_node(fleet)
+    fleet.destroy_node()
+    assert spin(30, lambda: any(m.pick_list_id == 'orphan' and m.state == S.STATE_FAILED
+                                for m in seen)), [(m.pick_list_id, m.state) for m in seen]
+    failed = next(m for m in seen if m.pick_list_id == 'orphan' and m.state == S.STATE_FAILED)
+    assert failed.error_code == ErrorCode.TIMEOUT and not disp.starting

@@ -128,15 +128,21 @@ def test_bag_play_republishes_the_recording(ros_domain, ros_client, tmp_path):
     from rclpy.serialization import serialize_message
 
     bag = tmp_path / 'play'
+    from rosgraph_msgs.msg import Clock
+
     writer = BagWriter(bag)
     writer.add_topic('/pick_list_status', 'darkstore_msgs/msg/PickListStatus')
+    writer.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
     sent = []
     for k in range(50):
         msg = S(pick_list_id=f'p{k}', state=S.STATE_COMPLETED, steps=k, optimal_steps=k)
         sent.append(msg)
         writer.write('/pick_list_status', 10**9 + k * 10**6, serialize_message(msg))
+        writer.write('/clock', 10**9 + k * 10**6, serialize_message(Clock()))
     writer.close()
     got = ros_client.collect(S, 'pick_list_status', STATUS)
+    # a recorded /clock is not played back unasked: it would fight the live sim's clock
+    clocks = ros_client.collect(Clock, '/clock', 10)
     proc = subprocess.Popen([sys.executable, '-m', 'darkstore_cli', 'bag', 'play', str(bag),
                              '--rate', '0', '--wait', '3'], env=isolated_env(ros_domain),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -146,6 +152,7 @@ def test_bag_play_republishes_the_recording(ros_domain, ros_client, tmp_path):
         proc.wait(timeout=30)
     time.sleep(0.1)
     assert got == sent
+    assert clocks == []
 
 
 def test_the_recorder_records_e_stop_and_the_sim_clock(nodes, ros_client, tmp_path):

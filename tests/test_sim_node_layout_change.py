@@ -5,6 +5,66 @@
 import time
 
 
+def _sim(ros_domain, tmp_path, step_period):
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+    from rclpy.parameter import Parameter
+
+    from darkstore_sim.env import default_layout
+    from darkstore_sim.sim_node import SimNode
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    node = SimNode(context=context, parameter_overrides=[
+        Parameter('autostart', value=False), Parameter('step_period', value=step_period),
+        Parameter('allow_idle_moves', value=True),
+        Parameter('layout_file', value=str(default_layout().save(tmp_path / 'layout.json')))])
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    assert node.trigger_configure() == R.SUCCESS and node.trigger_activate() == R.SUCCESS
+    return context, node, executor
+
+
+def _free_move(node):
+    from darkstore_sim.store import DELTAS, MOVE_DIRECTIONS
+
+    start = node.twin.robots[''].cell
+    return next(d for d in MOVE_DIRECTIONS if node.twin.store.is_walkable(
+        (start[0] + DELTAS[d][0], start[1] + DELTAS[d][1])))
+
+
+def _spin(executor, seconds):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.02)
+
+
+def test_the_first_move_on_a_new_twin_takes_its_whole_step_period(ros_domain, tmp_path):
+    """The old twin's armed timer must not land the new twin's first move early."""
+    from darkstore_msgs.msg import Move
+
+    from darkstore_sim.store_families import store_set
+
+    context, node, executor = _sim(ros_domain, tmp_path, 4.0)
+    try:
+        t_old = time.monotonic()
+        node.on_move('', Move(seq=1, direction=int(_free_move(node))))   # due at t_old + 4
+        other = store_set('validation')[0].layout
+        node.use_layout(other, other.hash, 'test')
+        t_new = time.monotonic()
+        assert t_new - t_old < 3.0, 'the layout change took too long for this test'
+        node.on_move('', Move(seq=1, direction=int(_free_move(node))))   # due at t_new + 4
+        _spin(executor, t_old + 4.6 - time.monotonic())
+        assert node.counts['moves'] == 0      # the old timer fired and landed nothing
+        _spin(executor, t_new + 4.6 - time.monotonic())
+        assert node.counts['moves'] == 1 and node.io[''].last_seq == 1
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        context.try_shutdown()
+
+
 def test_a_move_in_flight_is_dropped_when_the_layout_changes(ros_domain, tmp_path):
     from darkstore_msgs.msg import Move
     import rclpy

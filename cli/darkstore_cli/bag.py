@@ -80,6 +80,8 @@ def _play(ns: argparse.Namespace) -> int:
     messages = sorted(iter_raw(ns.bag), key=lambda m: m[2])
     if ns.topics:
         messages = [m for m in messages if m[0] in ns.topics]
+    else:  # a recorded /clock would fight the live sim's (or --clock's); ask for it by name
+        messages = [m for m in messages if m[0] != '/clock']
     if not messages:
         sys.stderr.write(f'darkstore bag play: no messages to play in {ns.bag}\n')
         return 2
@@ -141,7 +143,8 @@ def bag_main(argv: list[str]) -> int:
     p.add_argument('bag', type=Path)
     p.add_argument('--rate', type=float, default=1.0, help='speed factor; 0 = as fast as possible')
     p.add_argument('--clock', action='store_true', help='publish /clock from the bag times')
-    p.add_argument('--topics', nargs='*', default=None, help='only these topics')
+    p.add_argument('--topics', nargs='*', default=None,
+                   help='only these topics (a recorded /clock plays only when named here)')
     p.add_argument('--wait', type=float, default=1.0,
                    help='seconds to wait for subscribers before playing')
     p.set_defaults(func=_play)

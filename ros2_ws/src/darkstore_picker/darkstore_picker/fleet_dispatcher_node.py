@@ -270,7 +270,8 @@ class FleetDispatcherNode(Node):
         """Hand queued pick-lists to idle robots (``start_task`` of each)."""
         if self.fleet is None or self.alloc is None or not self.alloc.queue:
             return
-        busy = {run.robot for run in self.running.values()} | set(self.starting)
+        busy = ({run.robot for run in self.running.values()} | set(self.starting)
+                | {k for k, _, _ in self.cancelling.values()})  # until it confirms the drop
         idle = [k for k, r in enumerate(self.fleet.robots)
                 if not r.task_ids and r.mode != FleetRobotState.MODE_PAUSED and k not in busy
                 and self.start[k].service_is_ready()]
@@ -496,7 +497,7 @@ class FleetDispatcherNode(Node):
         already reported failed.
         """
         self.fail_late()
-        if not (self.running and self.fleet is not None
+        if not ((self.running or self.starting) and self.fleet is not None
                 and self.now() - self.fleet_seen > self.timeout):
             return
         if self.count_publishers('fleet_state') > 0:
@@ -512,6 +513,9 @@ class FleetDispatcherNode(Node):
             self.final(run.pick_id, S.STATE_FAILED, ErrorCode.TIMEOUT,
                        f'no fleet_state for {self.timeout:.1f} s and no fleet sim',
                        len(run.skus), run.accepted, robot=run.robot, picks=self.picks_of(run))
+        for pid in [st.pick_id for st in self.starting.values()]:  # their answer never came
+            self.end(pid, S.STATE_FAILED, ErrorCode.TIMEOUT,
+                     f'no fleet_state for {self.timeout:.1f} s and no fleet sim')
         self.fleet = None
 
     def fail_late(self) -> None:
@@ -577,12 +581,15 @@ class FleetDispatcherNode(Node):
         for pid, q in list(self.skus.items()):
             self.final(pid, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
                        len(q.skus), q.accepted)
-        for run in list(self.running.values()):
+        for run in list(self.running.values()):  # the robots stop their tours too
+            self.send_cancel(run.robot, run.pick_id)
             self.final(run.pick_id, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
                        len(run.skus), run.accepted, robot=run.robot, picks=self.picks_of(run))
         for k, st in list(self.starting.items()):
+            self.send_cancel(k, st.pick_id)
             self.final(st.pick_id, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
                        len(st.skus), st.accepted, robot=k)
+        self.alloc = None   # nothing is assigned while the last messages go out
         self.skus.clear()
         self.running.clear()
         self.starting.clear()

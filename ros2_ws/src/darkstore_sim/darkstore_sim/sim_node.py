@@ -390,10 +390,14 @@ class SimNode(LifecycleNode):
         self.apply(name, msg)
 
     def _arm(self, name: str) -> None:
+        armed = self.pending.get(name)
+
         def fire() -> None:
             timer.cancel()
             self.destroy_timer(timer)
-            queue = self.pending.get(name, [])
+            queue = self.pending.get(name)
+            if queue is not armed:  # cleared since (a new layout or task, a deactivation):
+                return              # a move sent after that arms its own full step_period
             if queue:
                 self.apply(name, queue.pop(0))
             if queue:

@@ -10,8 +10,9 @@ each the stored SKUs of one user's last order (see
 ``pick_list_status`` and, with ``exit_when_done``, exits once every pick-list
 has its final status (or ``final_timeout`` passed), logging the tally. It sends
 to a single robot's picker or a fleet's dispatcher, whichever the graph has
-(``picker_node_name`` names one to wait for). ``rate`` and ``final_timeout`` are
-on the node clock (sim time with ``use_sim_time``). A transaction log it cannot
+(``picker_node_name`` names one to wait for). ``rate`` is on the node clock (sim
+time with ``use_sim_time``); ``final_timeout`` is on the wall clock, so that a stream
+ends even if the sim clock stops. A transaction log it cannot
 read ends the process with the reason (exit status 1).
 """
 
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 from collections import Counter
 import tempfile
+import time
 
 from darkstore_msgs.msg import Layout as LayoutMsg
 from darkstore_msgs.msg import PickList, PickListStatus
@@ -69,6 +71,7 @@ class OrderStreamNode(Node):
         self.final: dict[str, PickListStatus] = {}
         self.layout_hash = ''
         self.last_send = 0.0
+        self.last_send_wall = 0.0   # time.monotonic() of the last send (final_timeout)
         self.done = False
         rate = float(self.get_parameter('rate').value)
         self.period = 1.0 / rate if rate > 0 else 0.0
@@ -125,9 +128,11 @@ class OrderStreamNode(Node):
             self.pub.publish(PickList(id=pid, skus=skus, priority=PickList.PRIORITY_NORMAL))
             self.sent[pid] = skus
             self.last_send = now
+            self.last_send_wall = time.monotonic()
         if self.layout_hash and not self.queue and self.sent and not self.done:
             all_final = len(self.final) == len(self.sent)
-            if all_final or now - self.last_send > float(self.value('final_timeout')):
+            waited = time.monotonic() - self.last_send_wall
+            if all_final or waited > float(self.value('final_timeout')):
                 self.done = True
                 tally = Counter(st.state for st in self.final.values())
                 names = {v: k[6:] for k, v in vars(PickListStatus).items()
