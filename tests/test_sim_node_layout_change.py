@@ -46,19 +46,19 @@ def test_the_first_move_on_a_new_twin_takes_its_whole_step_period(ros_domain, tm
 
     from darkstore_sim.store_families import store_set
 
-    context, node, executor = _sim(ros_domain, tmp_path, 4.0)
+    context, node, executor = _sim(ros_domain, tmp_path, 6.0)
     try:
         t_old = time.monotonic()
-        node.on_move('', Move(seq=1, direction=int(_free_move(node))))   # due at t_old + 4
+        node.on_move('', Move(seq=1, direction=int(_free_move(node))))   # due at t_old + 6
         other = store_set('validation')[0].layout
         node.use_layout(other, other.hash, 'test')
         _spin(executor, 1.5)
         t_new = time.monotonic()
-        assert t_new - t_old < 3.0, 'the layout change took too long for this test'
-        node.on_move('', Move(seq=1, direction=int(_free_move(node))))   # due at t_new + 4
-        _spin(executor, t_old + 4.5 - time.monotonic())   # the old timer (t_old + 4) fired,
-        assert node.counts['moves'] == 0                  # the new one (>= t_old + 5.5) not
-        _spin(executor, t_new + 4.6 - time.monotonic())
+        assert t_new - t_old < 5.0, 'the layout change took too long for this test'
+        node.on_move('', Move(seq=1, direction=int(_free_move(node))))   # due at t_new + 6
+        _spin(executor, t_old + 6.5 - time.monotonic())   # the old timer (t_old + 6) fired,
+        assert node.counts['moves'] == 0                  # the new one (>= t_old + 7.5) not
+        _spin(executor, t_new + 6.6 - time.monotonic())
         assert node.counts['moves'] == 1 and node.io[''].last_seq == 1
     finally:
         executor.shutdown()
