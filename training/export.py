@@ -134,7 +134,8 @@ def ship_fleet(run: Path, name: str = 'mappo_fleet', models: Path = MODELS) -> P
                                                 + '\n')
         onnx_p = FleetPolicyPlanner(scratch, deterministic=True)
         obs = fleet_observations(torch_p.window, 2000, sight=torch_p.sight,
-                                 intent=torch_p.intent, dwell_wants=torch_p.dwell_wants)
+                                 intent=torch_p.intent, dwell_wants=torch_p.dwell_wants,
+                                 sequential=torch_p.sequential)
         same = np.mean(onnx_p.logits(obs).argmax(1) == torch_p.logits(obs).argmax(1))
         if same < 1.0:
             raise PolicyError(f'ONNX and torch disagree on {1 - same:.2%} of fleet observations')
@@ -149,20 +150,24 @@ def ship_fleet(run: Path, name: str = 'mappo_fleet', models: Path = MODELS) -> P
 
 
 def fleet_observations(window: int, count: int, seed: int = 0, sight: int = 0,
-                       intent: int = 0, dwell_wants: bool = False) -> np.ndarray:
+                       intent: int = 0, dwell_wants: bool = False,
+                       sequential: bool = False) -> np.ndarray:
     """Return ``count`` observations of 8 robots on 13 x 13 under random legal moves."""
-    from darkstore_sim.fleet_env import FleetParallelEnv
+    from darkstore_sim.fleet_env import decide_in_waves, FleetParallelEnv
 
     env = FleetParallelEnv(n_robots=8, n_items=5, window=window, max_ticks=10**9, sight=sight,
-                           intent=intent, dwell_wants=dwell_wants)
+                           intent=intent, dwell_wants=dwell_wants, sequential=sequential)
     obs, infos = env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     out = []
     while len(out) * env.n < count:
-        out.append(np.stack([obs[a] for a in env.possible_agents]))
-        act = {a: int(np.argmax(rng.random(5) * infos[a]['action_mask']))
-               for a in env.possible_agents}
-        obs, _, _, _, infos = env.step(act)
+        rows = np.stack([obs[a] for a in env.possible_agents])
+        masks = np.stack([infos[a]['action_mask'] for a in env.possible_agents])
+        draw = np.argmax(rng.random((env.n, 5)) * masks, axis=1)
+        if sequential:   # the commitment channel as a robot sees it at its turn
+            decide_in_waves(env, rows, lambda robots, _, d=draw: d[robots])
+        out.append(rows)
+        obs, _, _, _, infos = env.step(dict(zip(env.possible_agents, draw.tolist())))
     return np.concatenate(out)[:count]
 
 

@@ -60,8 +60,8 @@ from training import ensure_workspace_path, ROOT
 ensure_workspace_path()
 
 from darkstore_picker.policy import write_model_card  # noqa: E402
-from darkstore_sim.fleet import FleetTwin  # noqa: E402
-from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
+from darkstore_sim.fleet import FleetTwin, WAIT  # noqa: E402
+from darkstore_sim.fleet_env import decide_in_waves, FleetParallelEnv  # noqa: E402
 from darkstore_sim.fleet_planners import PIBTPlanner, PrioritizedPlanner  # noqa: E402
 from training.fleet_rl import FleetVecEnv  # noqa: E402
 from training.fleet_train import (  # noqa: E402
@@ -315,7 +315,27 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, po
         label = teacher.label(twin)
         free = ~twin.frozen()
         act = label.copy()
-        if policy is not None and beta < 1:
+        if env.sequential:
+            # robots decide in priority order; each row is what its robot saw at its turn
+            # (the commitment channel holds the mixture's actions of the robots before it)
+            learner = policy is not None and beta < 1
+            use_teacher = rng.random(env.n) < beta if learner else np.ones(env.n, dtype=bool)
+            mine = np.full(env.n, WAIT, dtype=np.int64)
+
+            def choose(robots: np.ndarray, rows: np.ndarray, learner: bool = learner,
+                       mine: np.ndarray = mine, masks: np.ndarray = masks,
+                       use: np.ndarray = use_teacher, label: np.ndarray = label
+                       ) -> np.ndarray:
+                if learner:
+                    with torch.no_grad():
+                        lg = actor_logits(policy, torch.as_tensor(rows)).numpy()
+                    mine[robots] = sample_masked(lg.astype(np.float64), masks[robots], rng)
+                return np.where(use[robots], label[robots], mine[robots])
+
+            act = decide_in_waves(env, obs, choose)
+            if learner:
+                agree += int((free & (mine == label)).sum())
+        elif policy is not None and beta < 1:
             with torch.no_grad():
                 lg = actor_logits(policy, torch.as_tensor(obs)).numpy().astype(np.float64)
             mine = sample_masked(lg, masks, rng)
@@ -390,10 +410,13 @@ def make_model(cfg: Mapping[str, Any], seed: int, venv: Any) -> Any:
     from sb3_contrib import MaskablePPO
     import torch.nn as nn
 
+    from training.fleet_rl import SequentialMaskablePPO
+
     acts = {'relu': nn.ReLU, 'tanh': nn.Tanh}
     if cfg['activation_fn'] not in acts:
         raise ValueError(f'activation_fn must be one of {sorted(acts)}')
-    return MaskablePPO('MlpPolicy', venv, seed=seed, device='cpu', verbose=0,
+    algo = SequentialMaskablePPO if cfg.get('sequential') else MaskablePPO
+    return algo('MlpPolicy', venv, seed=seed, device='cpu', verbose=0,
                        policy_kwargs={'net_arch': list(cfg['net_arch']),
                                       'activation_fn': acts[cfg['activation_fn']]},
                        **{k: cfg[k] for k in PPO_KEYS if k in cfg})

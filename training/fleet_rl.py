@@ -50,8 +50,11 @@ from training import ensure_workspace_path
 ensure_workspace_path()
 
 from gymnasium.spaces import Box  # noqa: E402
+from sb3_contrib import MaskablePPO  # noqa: E402
 from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy  # noqa: E402
+from sb3_contrib.common.maskable.utils import get_action_masks  # noqa: E402
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, FlattenExtractor  # noqa
+from stable_baselines3.common.utils import obs_as_tensor  # noqa: E402
 from stable_baselines3.common.vec_env import VecEnv  # noqa: E402
 import torch  # noqa: E402
 from torch import nn  # noqa: E402
@@ -253,6 +256,52 @@ class FleetVecEnv(VecEnv):
         new.np_random = old.np_random    # the episode stream goes on
         return new
 
+    def decide_in_waves(self, obs: np.ndarray,
+                        forward: Callable[[np.ndarray, np.ndarray], tuple[Any, ...]]
+                        ) -> tuple[np.ndarray, list[Any]]:
+        """Decide every agent in priority order within its env (``sequential`` envs).
+
+        As :func:`~darkstore_sim.fleet_env.decide_in_waves`, batched over the parallel
+        envs: wave ``w`` of every env goes through one ``forward(rows, obs_rows)`` call,
+        which returns a tuple whose first item is the rows' actions and whose other
+        items are per-row numbers (e.g. values and log-probabilities). Returns the
+        observations with each agent's commitment channel as it saw it at its turn
+        (a copy) and, per item of ``forward``'s tuple, the values of every sub-env.
+        """
+        if not all(e.sequential for e in self.envs):
+            raise ValueError('decide_in_waves() needs envs built with sequential=True')
+        obs = np.array(obs, dtype=np.float32, copy=True)
+        state = []
+        for env in self.envs:
+            state.append((env.decision_waves(), env.twin.pos.copy(),
+                          np.zeros(env.n, dtype=bool), env.twin.frozen()))
+        outs: list[Any] = []
+        actions = np.full(self.num_envs, 4, dtype=np.int64)
+        for w in range(max(len(st[0]) for st in state)):
+            rows = []
+            for e, env in enumerate(self.envs):
+                waves, nxt, decided, _ = state[e]
+                if w < len(waves):
+                    o = int(self.offsets[e])
+                    env.fill_commitments(obs[o:o + env.n], waves[w], nxt, decided)
+                    rows.append(o + waves[w])
+            idx = np.concatenate(rows)
+            got = forward(idx, obs[idx])
+            if not outs:
+                outs = [np.zeros((self.num_envs,) + np.shape(g)[1:], dtype=np.asarray(g).dtype)
+                        for g in got]
+            for buf, g in zip(outs, got):
+                buf[idx] = np.asarray(g)
+            actions[idx] = outs[0][idx]
+            for e, env in enumerate(self.envs):
+                waves, nxt, decided, frozen = state[e]
+                if w < len(waves):
+                    o, robots = int(self.offsets[e]), waves[w]
+                    nxt[robots] = np.where(frozen[robots], env.twin.pos[robots],
+                                           env.next_cells(actions[o:o + env.n])[robots])
+                    decided[robots] = True
+        return obs, outs
+
     def action_masks(self) -> np.ndarray:
         """Legal actions of every sub-env, shape ``(num_envs, 5)``."""
         return self._masks.copy()
@@ -413,21 +462,23 @@ class PolicyPlanner(FleetPolicyPlanner):
         deterministic, masked, seed: as :class:`FleetPolicyPlanner`.
         shield: as :class:`FleetPolicyPlanner`, but ``'mask'`` by default: at training
             time the network's own conflicts are what is measured, not PIBT's answer.
-        window, sight, intent, dwell_wants: the observation's view radius, line of
-            sight, intent steps and dwell wants used in training.
+        window, sight, intent, dwell_wants, sequential: the observation's view radius,
+            line of sight, intent steps, dwell wants and sequential decisions used in
+            training.
     """
 
     def __init__(self, model: Any, deterministic: bool = False, masked: bool = True,
                  seed: int = 0, window: int = 2, shield: str = 'mask', sight: int = 0,
-                 intent: int = 0, dwell_wants: bool = False) -> None:
+                 intent: int = 0, dwell_wants: bool = False, sequential: bool = False) -> None:
         if shield not in SHIELDS:
             raise PolicyError(f'shield must be one of {", ".join(SHIELDS)}, got {shield!r}')
         self.shield = shield
         self.model = model
         self.window, self.sight, self.intent = int(window), int(sight), int(intent)
         self.dwell_wants = bool(dwell_wants)
+        self.sequential = bool(sequential)
         self.obs_size = int(getattr(model.policy, 'actor_obs', model.observation_space.shape[0]))
-        expected = fleet_observation_size(self.window, self.sight, self.intent)
+        expected = fleet_observation_size(self.window, self.sight, self.intent, self.sequential)
         if self.obs_size != expected:
             raise PolicyError(f'the model observes {self.obs_size} features; the fleet '
                               f'observation with window {self.window}, sight '
@@ -450,3 +501,83 @@ class PolicyPlanner(FleetPolicyPlanner):
                 t = torch.nn.functional.pad(t, (0, full - t.shape[1]))
             dist = self.model.policy.get_distribution(t)
             return dist.distribution.logits.numpy().astype(np.float64)
+
+
+class SequentialMaskablePPO(MaskablePPO):
+    """MaskablePPO whose rollouts decide the robots in priority order (``sequential`` envs).
+
+    :meth:`FleetVecEnv.decide_in_waves` replaces the rollout's one policy pass: within
+    each env, robots decide wave by wave and each sees the next cells of those before
+    it; the buffer stores each robot's observation as it saw it at its turn, so PPO's
+    update recomputes the same log-probabilities. Everything else is MaskablePPO's
+    ``collect_rollouts`` (sb3-contrib 2.x), including the time-limit bootstrap.
+    """
+
+    def _decide(self, venv: FleetVecEnv, obs: np.ndarray, masks: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, Any, Any]:
+        """Return the filled observations, the actions, their values and log-probabilities.
+
+        Each wave needs only the actor: its masked logits and a Gumbel-max draw (an exact
+        sample of the masked softmax, from a generator seeded by the model's seed). One
+        ``evaluate_actions`` pass over the filled observations then gives the buffer its
+        values and log-probabilities.
+        """
+        if getattr(self, '_draws', None) is None:
+            self._draws = np.random.default_rng(self.seed)
+        policy, rng = self.policy, self._draws
+
+        def forward(idx: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray]:
+            feats = policy.extract_features(obs_as_tensor(rows, self.device),
+                                            policy.pi_features_extractor)
+            lg = policy.action_net(policy.mlp_extractor.forward_actor(feats)).cpu().numpy()
+            z = np.where(masks[idx], lg + rng.gumbel(size=lg.shape), -np.inf)
+            return (np.argmax(z, axis=1),)
+
+        with torch.no_grad():
+            filled, (actions,) = venv.decide_in_waves(obs, forward)
+            values, log_probs, _ = policy.evaluate_actions(
+                obs_as_tensor(filled, self.device), torch.as_tensor(actions),
+                action_masks=masks)
+        return filled, actions, values, log_probs
+
+    def collect_rollouts(self, env: Any, callback: Any, rollout_buffer: Any,
+                         n_rollout_steps: int, use_masking: bool = True) -> bool:
+        """Fill ``rollout_buffer`` as MaskablePPO does, the robots deciding in waves."""
+        assert self._last_obs is not None, 'No previous observation was provided'
+        venv = env.unwrapped
+        if not isinstance(venv, FleetVecEnv):
+            raise TypeError('sequential rollouts need a FleetVecEnv')
+        self.policy.set_training_mode(False)
+        n_steps = 0
+        rollout_buffer.reset()
+        callback.on_rollout_start()
+        while n_steps < n_rollout_steps:
+            action_masks = get_action_masks(env)
+            filled, actions, values, log_probs = self._decide(venv, self._last_obs,
+                                                              action_masks)
+            new_obs, rewards, dones, infos = env.step(actions)
+            self.num_timesteps += env.num_envs
+            callback.update_locals(locals())
+            if not callback.on_step():
+                return False
+            self._update_info_buffer(infos, dones)
+            n_steps += 1
+            actions = actions.reshape(-1, 1)
+            for idx, done in enumerate(dones):
+                if (done and infos[idx].get('terminal_observation') is not None
+                        and infos[idx].get('TimeLimit.truncated', False)):
+                    terminal_obs = self.policy.obs_to_tensor(
+                        infos[idx]['terminal_observation'])[0]
+                    with torch.no_grad():
+                        terminal_value = self.policy.predict_values(terminal_obs)[0]
+                    rewards[idx] += self.gamma * terminal_value
+            rollout_buffer.add(filled, actions, rewards, self._last_episode_starts, values,
+                               log_probs, action_masks=action_masks)
+            self._last_obs = new_obs
+            self._last_episode_starts = dones
+        # the last value as the robots see the state at their turn (the draws are
+        # discarded; the env does not step)
+        _, _, values, _ = self._decide(venv, new_obs, get_action_masks(env))
+        rollout_buffer.compute_returns_and_advantage(last_values=values, dones=dones)
+        callback.on_rollout_end()
+        return True

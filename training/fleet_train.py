@@ -40,7 +40,12 @@ from darkstore_picker.policy import write_model_card  # noqa: E402
 from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
 from darkstore_sim.fleet_planners import SHIELDS  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
-from training.fleet_rl import CentralCriticPolicy, CRITICS, FleetVecEnv  # noqa: E402
+from training.fleet_rl import (  # noqa: E402
+    CentralCriticPolicy,
+    CRITICS,
+    FleetVecEnv,
+    SequentialMaskablePPO,
+)
 from training.splits import sample_pick_list  # noqa: E402
 
 ENV_NAME = 'darkstore/Fleet-v0'
@@ -49,7 +54,7 @@ PPO_KEYS = ('learning_rate', 'n_steps', 'batch_size', 'n_epochs', 'gamma', 'gae_
 DEFAULTS: dict[str, Any] = {
     'name': 'mappo_fleet', 'seed': 0, 'n_timesteps': 300_000, 'fleets': [4, 8],
     'max_items': 10, 'max_ticks': 500, 'window': 2, 'sight': 0, 'intent': 0,
-    'dwell_wants': False, 'progress': 0.1,
+    'dwell_wants': False, 'sequential': False, 'progress': 0.1,
     'blocked': 0.0,
     'team': 0.0, 'in_way': 0.0,
     'lists_per_env': 4000, 'stores': ['13x13'],
@@ -76,8 +81,9 @@ def load_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         raise ValueError(f"critic must be one of {CRITICS}, got {cfg['critic']!r}")
     if cfg['shield'] not in SHIELDS:
         raise ValueError(f"shield must be one of {SHIELDS}, got {cfg['shield']!r}")
-    if not isinstance(cfg['dwell_wants'], bool):
-        raise ValueError(f"dwell_wants must be true or false, got {cfg['dwell_wants']!r}")
+    for flag in ('dwell_wants', 'sequential'):
+        if not isinstance(cfg[flag], bool):
+            raise ValueError(f'{flag} must be true or false, got {cfg[flag]!r}')
     if int(cfg['intent']) < 0 or int(cfg['sight']) < 0:
         raise ValueError(f"sight and intent must be >= 0, got {cfg['sight']}, {cfg['intent']}")
     return cfg
@@ -134,6 +140,7 @@ def episode_env(cfg: Mapping[str, Any], store: Store, slots: Sequence[int], n_ro
     return FleetParallelEnv(store=store, n_robots=int(n_robots), max_ticks=int(cfg['max_ticks']),
                             window=int(cfg['window']), sight=int(cfg['sight']),
                             intent=int(cfg['intent']), dwell_wants=bool(cfg['dwell_wants']),
+                            sequential=bool(cfg['sequential']),
                             pick_lists=training_lists(store, int(cfg['lists_per_env']),
                                                       int(cfg['max_items']), rng, slots))
 
@@ -186,7 +193,8 @@ def train(cfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:
         policy = CentralCriticPolicy
         policy_kwargs.update(actor_obs=venv.unwrapped.actor_obs_size,
                              critic_arch=list(cfg['critic_arch']))
-    model = MaskablePPO(policy, venv, seed=seed, device='cpu', verbose=0,
+    algo = SequentialMaskablePPO if cfg['sequential'] else MaskablePPO
+    model = algo(policy, venv, seed=seed, device='cpu', verbose=0,
                         policy_kwargs=policy_kwargs,
                         **{k: cfg[k] for k in PPO_KEYS if k in cfg})
     t0 = time.perf_counter()

@@ -58,7 +58,7 @@ from darkstore_picker.policy import (
     shipped_model_path,
 )
 from darkstore_sim.fleet import FleetTwin, WAIT
-from darkstore_sim.fleet_env import fleet_observation_size, FleetParallelEnv
+from darkstore_sim.fleet_env import decide_in_waves, fleet_observation_size, FleetParallelEnv
 from darkstore_sim.fleet_planners import DEFAULT_SHIELD, PIBTPlanner, SHIELDS
 
 FLEET_MODEL_BASENAME = 'mappo_fleet'
@@ -142,8 +142,10 @@ class FleetPolicyPlanner:
             self.sight = int(cfg.get('sight', 0))
             self.intent = int(cfg.get('intent', 0))
             self.dwell_wants = bool(cfg.get('dwell_wants', False))
+            self.sequential = bool(cfg.get('sequential', False))
             self.obs_size = int(self.card.meta['obs_size'])
-            expected = fleet_observation_size(self.window, self.sight, self.intent)
+            expected = fleet_observation_size(self.window, self.sight, self.intent,
+                                              self.sequential)
         except (KeyError, TypeError, ValueError) as exc:
             raise PolicyError(f'model card of {self.card.path.name} lacks a valid window or '
                               f'obs_size: {exc!r}') from None
@@ -151,7 +153,8 @@ class FleetPolicyPlanner:
             raise PolicyError(f'{self.card.path.name}: its card records observations of size '
                               f'{self.obs_size}, but the fleet observation with window '
                               f'{self.window} and sight {self.sight} has {expected}'
-                              + (f' (intent {self.intent})' if self.intent else ''))
+                              + (f' (intent {self.intent})' if self.intent else '')
+                              + (' (sequential)' if self.sequential else ''))
         self.backend = self.card.backend
         self._actor = (_OnnxActor(self.card.path) if self.backend == 'onnx'
                        else _TorchFleetActor(self.card, self.obs_size))
@@ -170,7 +173,8 @@ class FleetPolicyPlanner:
         """Build the observation tables for the twin's store; zero the counters and the draw."""
         self.env = FleetParallelEnv(store=twin.store, n_robots=twin.n, n_items=1,
                                     window=self.window, sight=self.sight,
-                                    intent=self.intent, dwell_wants=self.dwell_wants)
+                                    intent=self.intent, dwell_wants=self.dwell_wants,
+                                    sequential=self.sequential)
         self.rng = np.random.default_rng(self.seed)
         self.decisions = 0
         self.overrides = 0
@@ -190,8 +194,23 @@ class FleetPolicyPlanner:
         if self.env is None or self.env.store is not twin.store or self.env.n != twin.n:
             self.reset(twin)
         obs, masks = self.env.observe_twin(twin)
-        logits = self.logits(obs) / self.temperature
-        noise = 0.0 if self.deterministic else self.rng.gumbel(size=logits.shape)
+        noise = (np.zeros((twin.n, N_FLEET_ACTIONS)) if self.deterministic
+                 else self.rng.gumbel(size=(twin.n, N_FLEET_ACTIONS)))
+        if self.sequential:
+            # robots decide in priority order, each seeing the next cells of those before
+            # it (fleet_env's commitment channel); a robot broadcasts what it will do
+            # (the masked choice, or its bare draw without the mask)
+            logits = np.zeros((twin.n, N_FLEET_ACTIONS))
+
+            def choose(robots: np.ndarray, rows: np.ndarray) -> np.ndarray:
+                logits[robots] = self.logits(rows) / self.temperature
+                z = logits[robots] + noise[robots]
+                return np.argmax(np.where(masks[robots], z, -np.inf) if self.masked else z,
+                                 axis=1)
+
+            decide_in_waves(self.env, obs, choose)
+        else:
+            logits = self.logits(obs) / self.temperature
         bare = np.argmax(logits + noise, axis=1)
         if not self.masked:
             return bare.astype(np.int64)

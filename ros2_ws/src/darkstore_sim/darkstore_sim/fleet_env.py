@@ -49,6 +49,14 @@ Observations
     "wants" channels and the line of sight show of it, so that a robot deep in an
     aisle shows which way it will leave before it moves (its broadcast task, map
     knowledge). Its own scalars are unchanged.
+    With ``sequential``, one more window channel after those (:data:`COMMIT_CHANNEL`):
+    robots decide one after another in priority order (:meth:`FleetParallelEnv.decision_waves`),
+    and each sees the cells that the robots decided before it will stand on next tick
+    (the cell its chosen move leads to, its own cell for a wait; a robot that cannot move
+    is decided first, on its own cell). ``reset`` and ``step`` return the channel empty
+    (nobody has decided); a decision loop fills it (:meth:`FleetParallelEnv.fill_commitments`,
+    :func:`decide_in_waves`). What a robot sees is the moves its neighbours broadcast
+    before it chose, no planner's answer.
 Rewards
     +1 per item picked and +1 per pick-list dropped off, -0.01 per tick; each robot
     gets its own.
@@ -59,7 +67,7 @@ Pick-lists
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Callable, Sequence
 
 import gymnasium
 import numpy as np
@@ -79,23 +87,27 @@ AGE_CAP = 50
 OPPOSITE = np.array([2, 3, 0, 1], dtype=np.int64)   # DOWN, LEFT, UP, RIGHT
 #: the window channel added after :data:`CHANNELS` with ``intent`` = K > 0
 INTENT_CHANNEL = "cell another robot's shortest path enters within K steps (1 - (t-1)/K at step t)"
+#: the window channel added after the others with ``sequential``
+COMMIT_CHANNEL = 'cell a robot decided before this one will stand on next tick'
 #: per move direction with ``sight`` > 0: closeness, coming this way, has priority
 SIGHT_FEATURES = ('closeness of the first robot in line', 'it wants to come this way',
                   'it has priority')
 
 
-def fleet_observation_size(window: int, sight: int = 0, intent: int = 0) -> int:
+def fleet_observation_size(window: int, sight: int = 0, intent: int = 0,
+                           sequential: bool = False) -> int:
     """Return the length of one robot's observation for a view of radius ``window``.
 
     :data:`N_SCALARS` plus one ``(2r+1)²`` window per channel (:data:`CHANNELS`, and
-    :data:`INTENT_CHANNEL` with ``intent`` > 0 steps), plus ``4 × len(SIGHT_FEATURES)``
+    :data:`INTENT_CHANNEL` with ``intent`` > 0 steps, :data:`COMMIT_CHANNEL` with
+    ``sequential``), plus ``4 × len(SIGHT_FEATURES)``
     with a line of sight (``sight`` > 0 cells); it does not depend on the store or
     the number of robots.
     """
     if int(window) < 0 or int(sight) < 0 or int(intent) < 0:
         raise ValueError(f'window, sight and intent must be >= 0, got {window}, {sight}, '
                          f'{intent}')
-    channels = len(CHANNELS) + (1 if int(intent) else 0)
+    channels = len(CHANNELS) + (1 if int(intent) else 0) + (1 if sequential else 0)
     return (N_SCALARS + channels * (2 * int(window) + 1) ** 2
             + (4 * len(SIGHT_FEATURES) if int(sight) else 0))
 
@@ -130,6 +142,8 @@ class FleetParallelEnv(ParallelEnv):
             channel (0: no such channel; see the module docstring).
         dwell_wants: a robot that is picking or dropping "wants" the moves towards
             the stop after this one (see the module docstring), not none.
+        sequential: robots decide in priority order and see the next cells of those
+            decided before them (the :data:`COMMIT_CHANNEL`; see the module docstring).
     """
 
     metadata = {'name': 'darkstore_fleet_v0', 'render_modes': ['ansi'], 'is_parallelizable': True}
@@ -138,7 +152,7 @@ class FleetParallelEnv(ParallelEnv):
                  max_ticks: int = 500, window: int = 2, humans: int = 0,
                  pick_lists: Sequence[Sequence[int]] | None = None, pick_ticks: int = 1,
                  drop_ticks: int = 1, render_mode: str | None = None, sight: int = 0,
-                 intent: int = 0, dwell_wants: bool = False) -> None:
+                 intent: int = 0, dwell_wants: bool = False, sequential: bool = False) -> None:
         self.store = store or Store.standard()
         if render_mode not in (None, 'ansi'):
             raise ValueError(f'render_mode must be None or "ansi", got {render_mode!r}')
@@ -149,6 +163,7 @@ class FleetParallelEnv(ParallelEnv):
         self.sight = int(sight)
         self.intent = int(intent)
         self.dwell_wants = bool(dwell_wants)
+        self.sequential = bool(sequential)
         self.render_mode = render_mode
         self.n = int(n_robots)
         self.n_items, self.max_ticks, self.r = int(n_items), int(max_ticks), int(window)
@@ -201,7 +216,9 @@ class FleetParallelEnv(ParallelEnv):
         side = 2 * r + 1
         self._step_in_window = (side * side // 2
                                 + np.array([-side, 1, side, -1], dtype=np.int64))  # UP..LEFT
-        self._obs_dim = fleet_observation_size(r, self.sight, self.intent)
+        self._obs_dim = fleet_observation_size(r, self.sight, self.intent, self.sequential)
+        # where the commitment channel starts (after CHANNELS and the intent channel)
+        self._commit_at = N_SCALARS + (len(CHANNELS) + (1 if self.intent else 0)) * self._k
         # ray[cell, d, k]: the k+1-th cell from cell in direction d along free cells, -1 past
         # a wall or shelf (the line of sight)
         ray = np.full((size, 4, max(self.sight, 1)), -1, dtype=np.int64)
@@ -366,6 +383,8 @@ class FleetParallelEnv(ParallelEnv):
             obs[:, c0 + 5 * k:c0 + 6 * k] = 0.0
         if self.intent:
             obs[:, c0 + 6 * k:c0 + 7 * k] = self._intent_window(pos, goal, frozen, win)
+        if self.sequential:
+            obs[:, self._commit_at:self._commit_at + k] = 0.0          # nobody has decided
         if self.sight:
             obs[:, self._obs_dim - 4 * len(SIGHT_FEATURES):] = self._line_of_sight(
                 pos, wants, key)
@@ -373,6 +392,61 @@ class FleetParallelEnv(ParallelEnv):
         masks[:, :4] = self._legal[pos] & ~frozen[:, None]
         out = dict(zip(self.agents or self.possible_agents, obs))
         return out, masks
+
+    # ---------------------------------------------------- sequential decisions
+    def decision_waves(self) -> list[np.ndarray]:
+        """Return the robots that decide, wave by wave, for the twin as it stands.
+
+        The order is the priority (:func:`priority_key`, highest first), robots that
+        cannot move (picking, dropping, paused) ahead of all: they are decided (they
+        wait). A robot's wave is one more than the latest wave of a robot decided before
+        it whose next cell can fall in its window (cells within ``window + 1`` of its own,
+        Chebyshev), else 0: the robots of one wave see nothing of each other's decisions,
+        so deciding a wave at once equals deciding its robots one by one.
+        """
+        twin = self.twin
+        n, cols = self.n, self.store.cols
+        frozen = twin.frozen()
+        key = priority_key(twin)
+        order = sorted(range(n), key=lambda i: (not frozen[i], -int(key[i])))
+        rr, cc = np.divmod(twin.pos, cols)
+        near = np.maximum(np.abs(rr[:, None] - rr[None, :]),
+                          np.abs(cc[:, None] - cc[None, :])) <= self.r + 1
+        wave = np.full(n, -1, dtype=np.int64)
+        for i in order:
+            if frozen[i]:
+                wave[i] = 0
+                continue
+            before = wave[near[i]]
+            wave[i] = int(before.max()) + 1 if (before >= 0).any() else 0
+        return [np.flatnonzero(wave == w) for w in range(int(wave.max()) + 1)] if n else []
+
+    def next_cells(self, actions: np.ndarray) -> np.ndarray:
+        """Return the cell each robot's action leads to: what a decided robot broadcasts.
+
+        Its own cell for a wait or a move off the grid or into a shelf.
+        """
+        pos = self.twin.pos
+        a = np.asarray(actions, dtype=np.int64)
+        tgt = np.where(a < 4, self._nb[pos, np.minimum(a, 3)], -1)
+        return np.where(tgt >= 0, tgt, pos)
+
+    def fill_commitments(self, obs: np.ndarray, robots: np.ndarray, nxt: np.ndarray,
+                         decided: np.ndarray) -> None:
+        """Write the :data:`COMMIT_CHANNEL` of ``robots`` into ``obs`` (``(N, dim)``, in place).
+
+        ``nxt``: every robot's next cell (:meth:`next_cells`); ``decided``: which robots
+        have decided (``robots`` must not be among them).
+        """
+        if not self.sequential:
+            raise ValueError('fill_commitments() needs an env built with sequential=True')
+        robots = np.asarray(robots, dtype=np.int64)
+        if robots.size == 0:
+            return
+        cmap = np.zeros(self._pad_size, dtype=np.float32)
+        cmap[self._pad_of[nxt[decided]]] = 1.0
+        at = self._commit_at
+        obs[robots, at:at + self._k] = cmap[self._win[self.twin.pos[robots]]]
 
     @staticmethod
     def _after_dwell(twin: FleetTwin) -> np.ndarray:
@@ -424,3 +498,28 @@ class FleetParallelEnv(ParallelEnv):
         out[:, :, 2] = any_ & (key[j] > key[:, None])
         return out.reshape(n, -1)
 
+
+
+def decide_in_waves(env: FleetParallelEnv, obs: np.ndarray,
+                    choose: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> np.ndarray:
+    """Return every robot's action, decided in priority order (``env.sequential``).
+
+    ``obs``: the robots' observations ``(N, dim)`` from the env (their
+    :data:`COMMIT_CHANNEL` empty); filled in place, so on return each row is what
+    that robot saw when it chose. ``choose(robots, rows)`` returns the actions of
+    the robots in one wave (:meth:`FleetParallelEnv.decision_waves`) from their
+    observations; a robot that cannot move is asked too (in the first wave) and
+    broadcasts its own cell whatever it answers.
+    """
+    n = env.n
+    acts = np.full(n, WAIT, dtype=np.int64)
+    nxt = env.twin.pos.copy()
+    decided = np.zeros(n, dtype=bool)
+    frozen = env.twin.frozen()
+    for robots in env.decision_waves():
+        env.fill_commitments(obs, robots, nxt, decided)
+        acts[robots] = choose(robots, obs[robots])
+        nxt[robots] = np.where(frozen[robots], env.twin.pos[robots],
+                               env.next_cells(acts)[robots])
+        decided[robots] = True
+    return acts

@@ -1,0 +1,187 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""Sequential fleet decisions: robots decide in priority order and see earlier robots' next cells."""
+
+import json
+
+import numpy as np
+import pytest
+
+from darkstore_sim.fleet import FleetTwin
+from darkstore_sim.fleet_env import (
+    decide_in_waves,
+    fleet_observation_size,
+    FleetParallelEnv,
+    priority_key,
+)
+from darkstore_sim.store import Direction, Store
+from training.fleet_rl import FleetVecEnv, SequentialMaskablePPO
+from training.fleet_train import ENV_NAME, training_lists
+
+STORE = Store.standard()
+
+
+def _rows(env, obs, infos):
+    return (np.stack([obs[a] for a in env.possible_agents]),
+            np.stack([infos[a]['action_mask'] for a in env.possible_agents]).astype(bool))
+
+
+def _one_by_one(env, obs, draw):
+    """The definition: every robot in priority order, frozen robots first."""
+    twin = env.twin
+    frozen, key = twin.frozen(), priority_key(twin)
+    out = obs.copy()
+    nxt, decided = twin.pos.copy(), np.zeros(env.n, dtype=bool)
+    for i in sorted(range(env.n), key=lambda i: (not frozen[i], -int(key[i]))):
+        env.fill_commitments(out, [i], nxt, decided)
+        nxt[i] = twin.pos[i] if frozen[i] else env.next_cells(draw)[i]
+        decided[i] = True
+    return out
+
+
+def test_the_commitment_channel_adds_one_window_and_starts_empty():
+    assert fleet_observation_size(2, sequential=True) == fleet_observation_size(2) + 25 == 193
+    assert fleet_observation_size(2, 12, 3, True) == 18 + 8 * 25 + 12
+    env = FleetParallelEnv(n_robots=4, sequential=True)
+    obs, _ = env.reset(seed=0)
+    rows = np.stack(list(obs.values()))
+    assert rows.shape == (4, 193)
+    np.testing.assert_array_equal(rows[:, env._commit_at:env._commit_at + 25], 0.0)
+    # without it, the observation is the old one, number for number
+    plain = FleetParallelEnv(n_robots=4)
+    base, _ = plain.reset(seed=0)
+    np.testing.assert_array_equal(np.stack(list(base.values())),
+                                  np.delete(rows, np.s_[env._commit_at:env._commit_at + 25], 1))
+    with pytest.raises(ValueError, match='sequential=True'):
+        plain.fill_commitments(np.stack(list(base.values())), [0], plain.twin.pos,
+                               np.zeros(4, dtype=bool))
+
+
+def test_deciding_in_waves_equals_deciding_one_robot_at_a_time():
+    rng = np.random.default_rng(0)
+    env = FleetParallelEnv(n_robots=8, n_items=5, sequential=True,
+                           pick_lists=training_lists(STORE, 80, 10, rng))
+    obs, infos = env.reset(seed=3)
+    waves_seen, lit = [], 0
+    for _ in range(150):
+        rows, masks = _rows(env, obs, infos)
+        draw = np.argmax(rng.random((8, 5)) * masks, axis=1)
+        want = _one_by_one(env, rows, draw)
+        waves = env.decision_waves()
+        waves_seen.append(len(waves))
+        assert sorted(np.concatenate(waves).tolist()) == list(range(8))
+        got = rows.copy()
+        acts = decide_in_waves(env, got, lambda robots, _: draw[robots])
+        np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(acts, draw)
+        lit += int(got[:, env._commit_at:env._commit_at + 25].sum())
+        obs, _, _, _, infos = env.step(dict(zip(env.possible_agents, acts.tolist())))
+    assert lit > 0                      # robots did see their neighbours' decisions
+    assert min(waves_seen) < 8 and max(waves_seen) > 1
+
+
+def test_a_robot_sees_the_cell_a_robot_of_higher_priority_moves_into():
+    # two robots in the front row, two cells apart, the older goal first: the left one
+    # (higher priority) moves right, into the cell between them; the right one sees it
+    twin = FleetTwin(STORE, 2)
+    env = FleetParallelEnv(store=STORE, n_robots=2, sequential=True)
+    row = 0
+    free = [c for r, c in STORE.walkable_cells if r == row]
+    a, b = STORE.cols * row + free[0], STORE.cols * row + free[2]
+    twin.pos[:] = [a, b]
+    twin.occ[:] = -1
+    twin.occ[[a, b]] = [0, 1]
+    slot = 0
+    twin.assign(0, ['x'], [slot])
+    twin.assign(1, ['y'], [slot])
+    twin.goal_since[:] = [0, 5]          # robot 0 has waited longer: it goes first
+    obs, masks = env.observe_twin(twin)
+    assert priority_key(twin)[0] > priority_key(twin)[1]
+    acts = decide_in_waves(env, obs, lambda robots, _: np.full(len(robots), int(Direction.RIGHT)))
+    np.testing.assert_array_equal(acts, [Direction.RIGHT, Direction.RIGHT])
+    win = obs[:, env._commit_at:env._commit_at + 25].reshape(2, 5, 5)
+    assert win[1, 2, 1] == 1.0 and win[1].sum() == 1.0      # just left of robot 1
+    assert win[0].sum() == 0.0                              # robot 0 saw nobody decided
+
+
+def _vec(seq=True, fleets=(3, 5), seed=0):
+    rng = np.random.default_rng(seed)
+    envs = [FleetParallelEnv(store=STORE, n_robots=n, max_ticks=40, sequential=seq,
+                             pick_lists=training_lists(STORE, 40, 10, rng)) for n in fleets]
+    return FleetVecEnv(envs, progress=0.1)
+
+
+def test_the_vec_env_decides_each_env_as_the_env_alone_would():
+    venv = _vec()
+    obs = venv.reset()
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        masks = venv.action_masks()
+        draw = np.argmax(rng.random((venv.num_envs, 5)) * masks, axis=1)
+        filled, (acts,) = venv.decide_in_waves(obs, lambda idx, rows: (draw[idx],))
+        np.testing.assert_array_equal(acts, draw)
+        for e, env in enumerate(venv.envs):
+            o = int(venv.offsets[e])
+            np.testing.assert_array_equal(filled[o:o + env.n],
+                                          _one_by_one(env, obs[o:o + env.n], draw[o:o + env.n]))
+        obs, _, _, _ = venv.step(acts)
+    with pytest.raises(ValueError, match='sequential=True'):
+        _vec(seq=False).decide_in_waves(obs, lambda idx, rows: (draw[idx],))
+
+
+def test_sequential_ppo_stores_what_each_robot_saw_at_its_turn():
+    # after one rollout the buffer's log-probabilities are those the policy gives the
+    # stored observations (with their commitment channels) and actions: PPO's ratio
+    # starts at 1, which it would not if the buffer held the observations before the
+    # decisions
+    import torch
+
+    venv = _vec()
+    model = SequentialMaskablePPO('MlpPolicy', venv, n_steps=16, batch_size=16, n_epochs=1,
+                                  seed=0, device='cpu', policy_kwargs={'net_arch': [16]})
+    _, callback = model._setup_learn(16, None)
+    assert model.collect_rollouts(venv, callback, model.rollout_buffer, 16)
+    buf = model.rollout_buffer
+    obs = torch.as_tensor(buf.observations.reshape(-1, venv.observation_space.shape[0]))
+    acts = torch.as_tensor(buf.actions.reshape(-1))
+    with torch.no_grad():
+        _, logp, _ = model.policy.evaluate_actions(obs, acts,
+                                                   action_masks=buf.action_masks.reshape(-1, 5))
+    np.testing.assert_allclose(logp.numpy(), buf.log_probs.reshape(-1), atol=1e-5)
+    at = venv.envs[0]._commit_at
+    assert buf.observations[..., at:at + 25].sum() > 0
+
+
+def test_a_sequential_run_serves_and_exports(tmp_path):
+    from darkstore_picker.fleet_policy import FleetPolicyPlanner
+    from training.export import ship_fleet
+    from training.fleet_imitation import load_dagger_config, train
+
+    cfg, dcfg = load_dagger_config({ENV_NAME: {
+        'fleets': [3], 'max_ticks': 60, 'lists_per_env': 30, 'net_arch': [32, 32],
+        'n_steps': 32, 'batch_size': 32, 'n_epochs': 1, 'n_timesteps': 96, 'name': 'tiny_seq',
+        'sequential': True, 'dagger': {'iterations': 2, 'epochs': 1, 'value_warmup': 96}}})
+    run = train(cfg, dcfg, 0, tmp_path)
+    card = json.loads((run / 'model.json').read_text())
+    assert card['obs_size'] == 193 and card['config'][ENV_NAME]['sequential'] is True
+    assert card['finetune']['ppo_timesteps'] >= 96
+    pol = FleetPolicyPlanner(run / 'model.zip', seed=0)
+    twin = FleetTwin(STORE, 3)
+    for i in range(3):
+        twin.assign(i, [f'l{i}'], [i])
+    pol.reset(twin)
+    assert pol.sequential and pol.plan(twin).shape == (3,)
+    # the ONNX file decides as the torch run does, tick by tick
+    onnx = ship_fleet(run, 'tiny_seq_fleet', models=tmp_path / 'models')
+    served = FleetPolicyPlanner(onnx, seed=4)
+    torch_p = FleetPolicyPlanner(run / 'model.zip', seed=4)
+    a, b = FleetTwin(STORE, 3), FleetTwin(STORE, 3)
+    for t in (a, b):
+        for i in range(3):
+            t.assign(i, [f'l{i}'], [i, 10 + i])
+    for _ in range(40):
+        x, y = served.plan(a), torch_p.plan(b)
+        np.testing.assert_array_equal(x, y)
+        a.tick(x)
+        b.tick(y)
+    assert served.decisions == torch_p.decisions > 0
