@@ -223,6 +223,22 @@ def test_priority_then_arrival_order():
     assert d.next_job() is None
 
 
+def test_the_accepted_reason_gives_the_place_in_the_serving_order():
+    # the place counts priority first: a later, more urgent pick-list is ahead of the
+    # ones already waiting, and the reason says so (it said the arrival count)
+    d = make()
+    got = [d.submit(pid, [LAYOUT.skus[k]], [], prio, None, 0.0).reason
+           for k, (pid, prio) in enumerate([('a', 0), ('b', 0), ('c', 5), ('d', 0), ('e', 5)])]
+    assert [r.split(' (')[0] for r in got] == [
+        'queued at position 1 of 1', 'queued at position 2 of 2', 'queued at position 1 of 3',
+        'queued at position 4 of 4', 'queued at position 2 of 5']
+    order = []
+    sim = Sim()
+    while d.queue_length:
+        order.append(statuses(run_next(d, sim))[-1].pick_id)
+    assert order == ['c', 'e', 'a', 'b', 'd']
+
+
 def test_duplicate_id_while_queued_pending_running_then_reusable():
     d = make()
     sim = Sim()

@@ -232,6 +232,15 @@ def test_deadline_priority_and_robot_id_are_served_by_the_fleet_dispatcher(fleet
     pub.publish(PickList(id='urgent', skus=far[18:20], priority=PickList.PRIORITY_HIGH))
     pub.publish(PickList(id='mine', skus=far[20:22], robot_id='robot_1'))
     assert spin(10, lambda: {'normal', 'urgent', 'mine'} <= set(disp.skus))
+    # the ACCEPTED reason gives the place in the serving order (priority, then arrival)
+    def accepted():
+        return {m.pick_list_id: m.reason.split(' (')[0] for m in seen
+                if m.state == S.STATE_ACCEPTED}
+
+    assert spin(10, lambda: {'normal', 'urgent', 'mine'} <= set(accepted()))
+    accepted = accepted()
+    assert [accepted[p] for p in ('normal', 'urgent', 'mine')] == [
+        'queued at position 1 of 1', 'queued at position 1 of 2', 'queued at position 3 of 3']
     # a new layout re-queues them as they were: robot and priority kept
     disp.set_layout(layout, disp.layout_hash)      # as on_layout does with a new one
     queued = {q.pick_id: q for q in disp.alloc.ordered()}
@@ -282,3 +291,52 @@ def test_a_start_whose_answer_never_comes_fails_once_the_fleet_sim_is_gone(fleet
                                 for m in seen)), [(m.pick_list_id, m.state) for m in seen]
     failed = next(m for m in seen if m.pick_list_id == 'orphan' and m.state == S.STATE_FAILED)
     assert failed.error_code == ErrorCode.TIMEOUT and not disp.starting
+
+
+class _EarlyGoal:
+    """A goal handle whose execution has not begun (what rclpy hands the cancel callback)."""
+
+    def __init__(self, pick_list):
+        from types import SimpleNamespace
+        import uuid
+
+        self.goal_id = SimpleNamespace(uuid=list(uuid.uuid4().bytes))
+        self.request = SimpleNamespace(pick_list=pick_list)
+        self.is_cancel_requested = False
+        self.ended = None
+
+    def canceled(self):
+        self.ended = 'canceled'
+
+    def succeed(self):
+        self.ended = 'succeeded'
+
+    def abort(self):
+        self.ended = 'aborted'
+
+
+def test_an_action_cancel_before_the_goal_runs_is_accepted_and_never_queued(
+        fleet_and_dispatcher):
+    """The fleet dispatcher rejected a cancel that came before execute_goal had queued it."""
+    from darkstore_msgs.msg import PickList
+    from darkstore_msgs.msg import PickListStatus as S
+    from rclpy.action import CancelResponse
+
+    layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
+    bring_up(fleet, disp, probe, spin)
+    goal = _EarlyGoal(PickList(id='early', skus=far_first(layout)[:2]))
+    assert disp.on_cancel_goal(goal) == CancelResponse.ACCEPT
+    goal.is_cancel_requested = True           # rclpy marks it once the callback accepted
+    run = disp.execute_goal(goal)
+    with pytest.raises(StopIteration) as done:  # it ends at once, before any await
+        run.send(None)
+    status = done.value.value.status
+    assert goal.ended == 'canceled' and status.state == S.STATE_CANCELLED
+    assert status.reason == 'goal cancelled by the action client before it started'
+    spin(1.0)
+    assert 'early' not in disp.skus and 'early' not in disp.running
+    assert not [m for m in seen if m.pick_list_id == 'early']
+    # a goal that runs is cancelled the usual way; one whose pick-list ended is refused
+    late = _EarlyGoal(PickList(id='gone', skus=far_first(layout)[:2]))
+    disp.executing.add(bytes(late.goal_id.uuid))
+    assert disp.on_cancel_goal(late) == CancelResponse.REJECT

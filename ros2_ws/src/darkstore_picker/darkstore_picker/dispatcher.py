@@ -245,8 +245,13 @@ class Dispatcher:
         job = Job(pick_id, list(skus), int(priority), now, deadline)
         self._queued[pick_id] = job
         heapq.heappush(self._queue, (-job.priority, next(self._order), pick_id))
+        # its place in the serving order: every other queued one of at least its priority
+        # (the equal ones arrived earlier) goes first
+        place = 1 + sum(1 for j in self._queued.values()
+                        if j is not job and j.priority >= job.priority)
         return Status(pick_id, State.ACCEPTED, picks_total=n,
-                      reason=f'queued at position {len(self._queued)}', robot=self.robot)
+                      reason=f'queued at position {place} of {len(self._queued)} (served by '
+                             'priority, then arrival)', robot=self.robot)
 
     def _drop(self, pick_id: str) -> None:
         self._queued.pop(pick_id, None)

@@ -160,6 +160,7 @@ class FleetDispatcherNode(Node):
         self.create_service(CancelPickList, 'cancel_pick_list', self.on_cancel)
         self.goals: dict[str, Future] = {}      # pick-list id -> its final status (action goals)
         self.handles: dict[str, object] = {}    # pick-list id -> its goal handle (feedback)
+        self.executing: set[bytes] = set()      # uuids of the goals whose execute_goal began
         self.action_server = ActionServer(
             self, ExecutePickList, 'execute_pick_list', execute_callback=self.execute_goal,
             goal_callback=lambda _goal: GoalResponse.ACCEPT,
@@ -240,8 +241,10 @@ class FleetDispatcherNode(Node):
         if msg.deadline.sec or msg.deadline.nanosec:  # a time on this node's clock
             deadline = msg.deadline.sec + msg.deadline.nanosec * 1e-9
         self.skus[msg.id] = Queued(skus, self.now(), msg.robot_id, int(msg.priority), deadline)
+        place = [q.pick_id for q in self.alloc.ordered()].index(msg.id) + 1
         self.publish(S(pick_list_id=msg.id, state=S.STATE_ACCEPTED, picks_total=len(skus),
-                       reason=f'queued at position {len(self.skus)}'))
+                       reason=f'queued at position {place} of {len(self.skus)} (served by '
+                              'priority, then arrival)'))
 
     def on_fleet(self, msg: FleetState) -> None:
         """Follow every robot: detect completed tours, then assign idle robots."""
@@ -433,6 +436,12 @@ class FleetDispatcherNode(Node):
     async def execute_goal(self, goal_handle) -> ExecutePickList.Result:
         """Run an action goal: submit its pick-list, then wait for its final status."""
         msg = goal_handle.request.pick_list
+        if goal_handle.is_cancel_requested:  # cancelled before it started: never submitted
+            goal_handle.canceled()
+            return ExecutePickList.Result(status=S(
+                pick_list_id=shown_id(msg.id), state=S.STATE_CANCELLED,
+                error_code=int(ErrorCode.CANCELLED),
+                reason='goal cancelled by the action client before it started'))
         if msg.id in self.goals:
             goal_handle.abort()
             return ExecutePickList.Result(status=S(
@@ -440,10 +449,15 @@ class FleetDispatcherNode(Node):
                 error_code=int(ErrorCode.DUPLICATE_ID),
                 reason='a goal with this id is already running'))
         done = Future()
+        key = bytes(goal_handle.goal_id.uuid)
+        self.executing.add(key)
         self.goals[msg.id] = done
         self.handles[msg.id] = goal_handle
         self.on_pick_list(msg)
-        status = await done
+        try:
+            status = await done
+        finally:
+            self.executing.discard(key)
         if status.state == S.STATE_COMPLETED:
             goal_handle.succeed()
         elif status.state == S.STATE_CANCELLED and goal_handle.is_cancel_requested:
@@ -453,8 +467,16 @@ class FleetDispatcherNode(Node):
         return ExecutePickList.Result(status=status)
 
     def on_cancel_goal(self, goal_handle) -> CancelResponse:
-        """Accept an action cancel while the pick-list is open; it ends CANCELLED."""
+        """Accept an action cancel while the pick-list is open; it ends CANCELLED.
+
+        A goal whose execution has not begun yet is accepted too: ``execute_goal`` then
+        ends it CANCELED at once, before its pick-list is queued (as the picker does).
+        """
+        if bytes(goal_handle.goal_id.uuid) not in self.executing:
+            return CancelResponse.ACCEPT
         pid = goal_handle.request.pick_list.id
+        if self.handles.get(pid) is not goal_handle:
+            return CancelResponse.REJECT   # its pick-list has ended already
         if pid not in self.skus and pid not in self.running and pid not in {
                 st.pick_id for st in self.starting.values()}:
             return CancelResponse.REJECT
