@@ -1,6 +1,6 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""Sequential fleet decisions: robots decide in priority order and see earlier robots' next cells."""
+"""Sequential fleet decisions: robots decide in priority order, seeing earlier next cells."""
 
 import json
 
@@ -27,7 +27,7 @@ def _rows(env, obs, infos):
 
 
 def _one_by_one(env, obs, draw):
-    """The definition: every robot in priority order, frozen robots first."""
+    """Decide every robot in priority order, frozen robots first (the definition)."""
     twin = env.twin
     frozen, key = twin.frozen(), priority_key(twin)
     out = obs.copy()
@@ -71,7 +71,7 @@ def test_deciding_in_waves_equals_deciding_one_robot_at_a_time():
         waves_seen.append(len(waves))
         assert sorted(np.concatenate(waves).tolist()) == list(range(8))
         got = rows.copy()
-        acts = decide_in_waves(env, got, lambda robots, _: draw[robots])
+        acts = decide_in_waves(env, got, lambda robots, _, d=draw: d[robots])
         np.testing.assert_array_equal(got, want)
         np.testing.assert_array_equal(acts, draw)
         lit += int(got[:, env._commit_at:env._commit_at + 25].sum())
@@ -118,7 +118,7 @@ def test_the_vec_env_decides_each_env_as_the_env_alone_would():
     for _ in range(30):
         masks = venv.action_masks()
         draw = np.argmax(rng.random((venv.num_envs, 5)) * masks, axis=1)
-        filled, (acts,) = venv.decide_in_waves(obs, lambda idx, rows: (draw[idx],))
+        filled, (acts,) = venv.decide_in_waves(obs, lambda idx, rows, d=draw: (d[idx],))
         np.testing.assert_array_equal(acts, draw)
         for e, env in enumerate(venv.envs):
             o = int(venv.offsets[e])
@@ -126,7 +126,7 @@ def test_the_vec_env_decides_each_env_as_the_env_alone_would():
                                           _one_by_one(env, obs[o:o + env.n], draw[o:o + env.n]))
         obs, _, _, _ = venv.step(acts)
     with pytest.raises(ValueError, match='sequential=True'):
-        _vec(seq=False).decide_in_waves(obs, lambda idx, rows: (draw[idx],))
+        _vec(seq=False).decide_in_waves(obs, lambda idx, rows, d=draw: (d[idx],))
 
 
 def test_sequential_ppo_stores_what_each_robot_saw_at_its_turn():
