@@ -125,6 +125,24 @@ def test_eval_cli_writes_json_per_policy(tmp_path, capsys):
     assert eval_main(['--policy', 'optimal', '--episodes', '0']) == 2
 
 
+def test_eval_refuses_stores_of_another_split_unless_asked(tmp_path, capsys):
+    # validation lists on the 13 x 13 paper store (a test store) mix the splits: refused
+    # with the reason; --mixed-splits runs it and the JSON records the stores' split
+    assert eval_main(['--policy', 'optimal', '--split', 'validation', '--episodes', '2']) == 2
+    err = capsys.readouterr().err
+    assert '--stores standard holds test stores but --split is validation' in err
+    out = tmp_path / 'mixed.json'
+    assert eval_main(['--policy', 'optimal', '--split', 'validation', '--episodes', '2',
+                      '--mixed-splits', '--json', str(out)]) == 0
+    doc = json.loads(out.read_text())['optimal']
+    assert doc['split'] == 'validation' and doc['store_splits'] == ['test']
+    assert eval_main(['--policy', 'optimal', '--stores', 'validation', '--episodes', '1',
+                      '--json', str(out)]) == 2          # validation stores, test lists
+    assert eval_main(['--policy', 'optimal', '--stores', 'validation', '--split',
+                      'validation', '--episodes', '1', '--json', str(out)]) == 0
+    assert json.loads(out.read_text())['optimal']['store_splits'] == ['validation']
+
+
 def test_pick_lists_are_held_out_and_reslotting_permutes_skus():
     layout = default_layout()
     env = make_env({'env_kwargs': {}}, [1, 3])

@@ -73,7 +73,12 @@ from darkstore_picker.policy import (  # noqa: E402
 from darkstore_sim.env import DarkStoreEnv, default_layout  # noqa: E402
 from darkstore_sim.layout import Layout  # noqa: E402
 from darkstore_sim.routers import MAX_EXACT_ITEMS  # noqa: E402
-from darkstore_sim.store_families import FamilyStore, store_by_name, store_set  # noqa: E402
+from darkstore_sim.store_families import (  # noqa: E402
+    FamilyStore,
+    store_by_name,
+    store_set,
+    store_split,
+)
 from training.splits import list_split, sample_pick_list  # noqa: E402
 
 EVAL_STREAM = 0xE7A1
@@ -433,6 +438,10 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
                         help='validation or test (the store sets), validation:N or test:N (a '
                              'larger set: the named one extended to N generated stores), a '
                              'store name, or standard (the 13 x 13 paper store)')
+    parser.add_argument('--mixed-splits', action='store_true',
+                        help='run stores of another split than --split (e.g. validation lists '
+                             'on test stores); refused without it, so that a selection never '
+                             'touches a test store by accident')
     parser.add_argument('--mode', default='no_depot', choices=('no_depot', 'return'))
     parser.add_argument('--max-steps', type=int,
                         help='step cap (default max(100 or 200 above 5 items, 3 x optimal))')
@@ -464,6 +473,12 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         stores = resolve_stores(args.stores)
+        store_splits = sorted({store_split(fs.store) for fs in stores})
+        if store_splits != [args.split] and not args.mixed_splits:
+            raise ValueError(
+                f'--stores {args.stores} holds {" and ".join(store_splits)} stores but '
+                f'--split is {args.split}: select on validation stores and lists, report on '
+                'test stores and lists; give --mixed-splits to run the combination anyway')
         if args.reslot:
             if len(stores) != 1:
                 raise ValueError('--reslot needs one store')
@@ -497,6 +512,8 @@ def eval_main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, OSError) as exc:  # PolicyError is a ValueError
         sys.stderr.write(f'darkstore eval: {exc}\n')
         return 2
+    for r in results:
+        r['store_splits'] = store_splits
     print(format_table(results))
     if args.json:
         Path(args.json).write_text(json.dumps({r['policy']: r for r in results}, indent=2,
