@@ -303,7 +303,12 @@ class _EarlyGoal:
         self.goal_id = SimpleNamespace(uuid=list(uuid.uuid4().bytes))
         self.request = SimpleNamespace(pick_list=pick_list)
         self.is_cancel_requested = False
+        self.is_active = True
         self.ended = None
+        self.feedback = []
+
+    def publish_feedback(self, feedback):
+        self.feedback.append(feedback)
 
     def canceled(self):
         self.ended = 'canceled'
@@ -340,3 +345,46 @@ def test_an_action_cancel_before_the_goal_runs_is_accepted_and_never_queued(
     late = _EarlyGoal(PickList(id='gone', skus=far_first(layout)[:2]))
     disp.executing.add(bytes(late.goal_id.uuid))
     assert disp.on_cancel_goal(late) == CancelResponse.REJECT
+
+
+def test_a_topic_pick_list_reusing_an_open_goals_id_leaves_the_goal_running(
+        fleet_and_dispatcher):
+    """Its REJECTED status ended the action goal while the goal's pick-list ran on."""
+    from darkstore_msgs.msg import PickList
+    from darkstore_msgs.msg import PickListStatus as S
+
+    from darkstore_picker.validation import ErrorCode
+
+    layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
+    pub = bring_up(fleet, disp, probe, spin)
+    goal = _EarlyGoal(PickList(id='shared', skus=far_first(layout)[:6]))
+    disp.executing.clear()
+    run = disp.execute_goal(goal)
+    run.send(None)                                # submitted; now awaits its final status
+    assert 'shared' in disp.goals and not disp.goals['shared'].done()
+    pub.publish(PickList(id='shared', skus=far_first(layout)[6:8]))
+    assert spin(10, lambda: any(m.pick_list_id == 'shared' and m.state == S.STATE_REJECTED
+                                for m in seen))
+    dup = next(m for m in seen if m.state == S.STATE_REJECTED)
+    assert dup.error_code == ErrorCode.DUPLICATE_ID
+    assert not disp.goals['shared'].done() and goal.ended is None   # the goal runs on
+    assert spin(60, lambda: disp.goals.get('shared') is None)       # until its own end
+    with pytest.raises(StopIteration) as done:
+        run.send(None)
+    assert done.value.value.status.state == S.STATE_COMPLETED and goal.ended == 'succeeded'
+
+
+def test_a_goal_whose_submission_raises_is_forgotten(fleet_and_dispatcher):
+    """The goal's id stayed taken (a duplicate for ever) when submitting it raised."""
+    from darkstore_msgs.msg import PickList
+
+    layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
+    bring_up(fleet, disp, probe, spin)
+    goal = _EarlyGoal(PickList(id='boom', skus=far_first(layout)[:2]))
+
+    def broken(msg, goal=None):
+        raise RuntimeError('submission failed')
+    disp.on_pick_list = broken
+    with pytest.raises(RuntimeError, match='submission failed'):
+        disp.execute_goal(goal).send(None)
+    assert 'boom' not in disp.goals and 'boom' not in disp.handles and not disp.executing

@@ -26,17 +26,30 @@ def _rows(env, obs, infos):
             np.stack([infos[a]['action_mask'] for a in env.possible_agents]).astype(bool))
 
 
-def _one_by_one(env, obs, draw):
+def _one_by_one(env, obs, choose):
     """Decide every robot in priority order, frozen robots first (the definition)."""
     twin = env.twin
     frozen, key = twin.frozen(), priority_key(twin)
     out = obs.copy()
+    acts = np.full(env.n, 4, dtype=np.int64)
     nxt, decided = twin.pos.copy(), np.zeros(env.n, dtype=bool)
     for i in sorted(range(env.n), key=lambda i: (not frozen[i], -int(key[i]))):
         env.fill_commitments(out, [i], nxt, decided)
-        nxt[i] = twin.pos[i] if frozen[i] else env.next_cells(draw)[i]
+        acts[i] = choose(np.array([i]), out[[i]])[0]
+        nxt[i] = twin.pos[i] if frozen[i] else env.next_cells(acts)[i]
         decided[i] = True
-    return out
+    return out, acts
+
+
+def _reader(masks, dim, seed=0):
+    """Return a decision that reads the row: a fixed linear score of it."""
+    w = np.random.default_rng(seed).normal(size=(dim, 5))
+
+    def choose(robots, rows):
+        score = 0.1 * rows @ w
+        score[:, :4] -= 5.0 * rows[:, 8:12]     # mostly towards the goal, so robots pick
+        return np.argmax(np.where(masks[robots], score, -np.inf), axis=1)
+    return choose
 
 
 def test_the_commitment_channel_adds_one_window_and_starts_empty():
@@ -57,27 +70,42 @@ def test_the_commitment_channel_adds_one_window_and_starts_empty():
                                np.zeros(4, dtype=bool))
 
 
-def test_deciding_in_waves_equals_deciding_one_robot_at_a_time():
+@pytest.mark.parametrize('pick_ticks', [1, 4])
+def test_deciding_in_waves_equals_deciding_one_robot_at_a_time(pick_ticks):
+    # the decision reads the row, so a row filled late (or not at all) changes it; with
+    # long picks and three robots paused at the start (side by side), robots that cannot
+    # move stand near each other and see each other too
     rng = np.random.default_rng(0)
-    env = FleetParallelEnv(n_robots=8, n_items=5, sequential=True,
+    env = FleetParallelEnv(n_robots=8, n_items=5, sequential=True, pick_ticks=pick_ticks,
                            pick_lists=training_lists(STORE, 80, 10, rng))
     obs, infos = env.reset(seed=3)
-    waves_seen, lit = [], 0
-    for _ in range(150):
+    waves_seen, lit, frozen_pairs = [], 0, 0
+    for t in range(150):
+        if pick_ticks > 1:
+            env.twin.paused[:3] = t < 60
+            obs, masks = env.observe_twin(env.twin)
+            obs = dict(zip(env.possible_agents, obs))
+            infos = {a: {'action_mask': m} for a, m in zip(env.possible_agents, masks)}
         rows, masks = _rows(env, obs, infos)
-        draw = np.argmax(rng.random((8, 5)) * masks, axis=1)
-        want = _one_by_one(env, rows, draw)
+        choose = _reader(masks, rows.shape[1], seed=t)
+        want, want_acts = _one_by_one(env, rows, choose)
         waves = env.decision_waves()
         waves_seen.append(len(waves))
         assert sorted(np.concatenate(waves).tolist()) == list(range(8))
         got = rows.copy()
-        acts = decide_in_waves(env, got, lambda robots, _, d=draw: d[robots])
+        acts = decide_in_waves(env, got, choose)
         np.testing.assert_array_equal(got, want)
-        np.testing.assert_array_equal(acts, draw)
+        np.testing.assert_array_equal(acts, want_acts)
         lit += int(got[:, env._commit_at:env._commit_at + 25].sum())
+        fr = np.flatnonzero(env.twin.frozen())
+        rc = np.stack(np.divmod(env.twin.pos[fr], STORE.cols), axis=1)
+        frozen_pairs += int(any(np.abs(rc[a] - rc[b]).max() <= env.r + 1
+                                for a in range(len(fr)) for b in range(a)))
         obs, _, _, _, infos = env.step(dict(zip(env.possible_agents, acts.tolist())))
     assert lit > 0                      # robots did see their neighbours' decisions
     assert min(waves_seen) < 8 and max(waves_seen) > 1
+    if pick_ticks > 1:
+        assert frozen_pairs > 10
 
 
 def test_a_robot_sees_the_cell_a_robot_of_higher_priority_moves_into():
@@ -114,19 +142,19 @@ def _vec(seq=True, fleets=(3, 5), seed=0):
 def test_the_vec_env_decides_each_env_as_the_env_alone_would():
     venv = _vec()
     obs = venv.reset()
-    rng = np.random.default_rng(1)
-    for _ in range(30):
+    for t in range(30):
         masks = venv.action_masks()
-        draw = np.argmax(rng.random((venv.num_envs, 5)) * masks, axis=1)
-        filled, (acts,) = venv.decide_in_waves(obs, lambda idx, rows, d=draw: (d[idx],))
-        np.testing.assert_array_equal(acts, draw)
+        choose = _reader(masks, obs.shape[1], seed=t)
+        filled, (acts,) = venv.decide_in_waves(obs, lambda idx, rows, c=choose: (c(idx, rows),))
         for e, env in enumerate(venv.envs):
             o = int(venv.offsets[e])
-            np.testing.assert_array_equal(filled[o:o + env.n],
-                                          _one_by_one(env, obs[o:o + env.n], draw[o:o + env.n]))
+            mine = _reader(masks[o:o + env.n], obs.shape[1], seed=t)
+            want, want_acts = _one_by_one(env, obs[o:o + env.n], mine)
+            np.testing.assert_array_equal(filled[o:o + env.n], want)
+            np.testing.assert_array_equal(acts[o:o + env.n], want_acts)
         obs, _, _, _ = venv.step(acts)
     with pytest.raises(ValueError, match='sequential=True'):
-        _vec(seq=False).decide_in_waves(obs, lambda idx, rows, d=draw: (d[idx],))
+        _vec(seq=False).decide_in_waves(obs, lambda idx, rows: (np.zeros(len(idx)),))
 
 
 def test_sequential_ppo_stores_what_each_robot_saw_at_its_turn():
@@ -136,6 +164,8 @@ def test_sequential_ppo_stores_what_each_robot_saw_at_its_turn():
     # decisions
     import torch
 
+    from training.fleet_rl import actor_logits
+
     venv = _vec()
     model = SequentialMaskablePPO('MlpPolicy', venv, n_steps=16, batch_size=16, n_epochs=1,
                                   seed=0, device='cpu', policy_kwargs={'net_arch': [16]})
@@ -144,12 +174,65 @@ def test_sequential_ppo_stores_what_each_robot_saw_at_its_turn():
     buf = model.rollout_buffer
     obs = torch.as_tensor(buf.observations.reshape(-1, venv.observation_space.shape[0]))
     acts = torch.as_tensor(buf.actions.reshape(-1))
+    masks = buf.action_masks.reshape(-1, 5).astype(bool)
     with torch.no_grad():
-        _, logp, _ = model.policy.evaluate_actions(obs, acts,
-                                                   action_masks=buf.action_masks.reshape(-1, 5))
+        _, logp, _ = model.policy.evaluate_actions(obs, acts, action_masks=masks)
     np.testing.assert_allclose(logp.numpy(), buf.log_probs.reshape(-1), atol=1e-5)
     at = venv.envs[0]._commit_at
     assert buf.observations[..., at:at + 25].sum() > 0
+    # without the Gumbel noise each stored action is the masked argmax of the actor on
+    # the stored row: the actions were drawn from the rows the buffer holds
+    class NoNoise:
+        def gumbel(self, size):
+            return np.zeros(size)
+
+    model._draws = NoNoise()
+    assert model.collect_rollouts(venv, callback, model.rollout_buffer, 16)
+    buf = model.rollout_buffer
+    obs = torch.as_tensor(buf.observations.reshape(-1, venv.observation_space.shape[0]))
+    masks = buf.action_masks.reshape(-1, 5).astype(bool)
+    with torch.no_grad():
+        lg = actor_logits(model.policy, obs).numpy()
+    np.testing.assert_array_equal(np.argmax(np.where(masks, lg, -np.inf), axis=1),
+                                  buf.actions.reshape(-1))
+
+
+def test_an_ending_episode_is_bootstrapped_on_what_the_robots_would_see():
+    # the time-limit bootstrap values the last state with its commitment channel filled
+    venv = _vec(fleets=(4,))
+    model = SequentialMaskablePPO('MlpPolicy', venv, n_steps=48, batch_size=48, n_epochs=1,
+                                  seed=0, device='cpu', policy_kwargs={'net_arch': [16]})
+    seen = []
+    fill = model._decide_terminal
+
+    def spy(env, rows, masks):
+        before = rows.copy()
+        fill(env, rows, masks)
+        seen.append((before, rows.copy()))
+    _, callback = model._setup_learn(48, None)
+    model._decide_terminal = spy
+    assert model.collect_rollouts(venv, callback, model.rollout_buffer, 48)   # 40-tick episodes
+    assert len(seen) == 1
+    before, after = seen[0]
+    at = venv.envs[0]._commit_at
+    assert before[:, at:at + 25].sum() == 0 and after[:, at:at + 25].sum() > 0
+    np.testing.assert_array_equal(np.delete(before, np.s_[at:at + 25], 1),
+                                  np.delete(after, np.s_[at:at + 25], 1))
+
+
+def test_sequential_ppo_runs_with_the_central_critic():
+    from training.fleet_rl import CentralCriticPolicy
+
+    rng = np.random.default_rng(0)
+    envs = [FleetParallelEnv(store=STORE, n_robots=3, max_ticks=40, sequential=True,
+                             pick_lists=training_lists(STORE, 40, 10, rng))]
+    venv = FleetVecEnv(envs, critic='central')
+    model = SequentialMaskablePPO(CentralCriticPolicy, venv, n_steps=16, batch_size=16,
+                                  n_epochs=1, seed=0, device='cpu',
+                                  policy_kwargs={'net_arch': [16], 'critic_arch': [16],
+                                                 'actor_obs': venv.actor_obs_size})
+    model.learn(32)
+    assert model.num_timesteps >= 32
 
 
 def test_a_sequential_run_serves_and_exports(tmp_path):

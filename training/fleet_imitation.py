@@ -63,7 +63,7 @@ from darkstore_picker.policy import write_model_card  # noqa: E402
 from darkstore_sim.fleet import FleetTwin, WAIT  # noqa: E402
 from darkstore_sim.fleet_env import decide_in_waves, FleetParallelEnv  # noqa: E402
 from darkstore_sim.fleet_planners import PIBTPlanner, PrioritizedPlanner  # noqa: E402
-from training.fleet_rl import FleetVecEnv  # noqa: E402
+from training.fleet_rl import actor_logits, FleetVecEnv  # noqa: E402
 from training.fleet_train import (  # noqa: E402
     ENV_NAME,
     episode_env,
@@ -251,12 +251,6 @@ def make_teacher(name: str) -> PrioritizedTeacher | PIBTTeacher:
     if name not in TEACHERS:
         raise ValueError(f"teacher must be one of {', '.join(TEACHERS)}, got {name!r}")
     return TEACHERS[name]()
-
-
-def actor_logits(policy: Any, obs: Any) -> Any:
-    """Return the SB3 policy's raw action logits for a torch batch (differentiable)."""
-    features = policy.extract_features(obs, policy.pi_features_extractor)
-    return policy.action_net(policy.mlp_extractor.forward_actor(features))
 
 
 def actor_parameters(policy: Any) -> list[Any]:

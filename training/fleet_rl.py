@@ -53,6 +53,7 @@ from gymnasium.spaces import Box  # noqa: E402
 from sb3_contrib import MaskablePPO  # noqa: E402
 from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy  # noqa: E402
 from sb3_contrib.common.maskable.utils import get_action_masks  # noqa: E402
+from stable_baselines3.common.policies import BaseModel  # noqa: E402
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, FlattenExtractor  # noqa
 from stable_baselines3.common.utils import obs_as_tensor  # noqa: E402
 from stable_baselines3.common.vec_env import VecEnv  # noqa: E402
@@ -63,11 +64,22 @@ from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_picker.policy import PolicyError  # noqa: E402
 from darkstore_sim.fleet import FleetTwin  # noqa: E402
 from darkstore_sim.fleet_env import (  # noqa: E402
+    decide_in_waves,
     fleet_observation_size,
     FleetParallelEnv,
     priority_key,
 )
 from darkstore_sim.fleet_planners import graph_of, PIBTPlanner, SHIELDS  # noqa: E402
+
+
+def actor_logits(policy: Any, obs: Any) -> Any:
+    """Return the SB3 policy's raw action logits for a torch batch (differentiable).
+
+    The actor alone (``pi_features_extractor``, ``policy_net``, ``action_net``), with a
+    shared features extractor or not (:class:`CentralCriticPolicy`).
+    """
+    features = BaseModel.extract_features(policy, obs, policy.pi_features_extractor)
+    return policy.action_net(policy.mlp_extractor.forward_actor(features))
 
 
 class FleetVecEnv(VecEnv):
@@ -138,6 +150,11 @@ class FleetVecEnv(VecEnv):
         self._obs = np.zeros((self.num_envs,) + self.observation_space.shape, dtype=np.float32)
         self._masks = np.ones((self.num_envs, 5), dtype=bool)
         self._actions = np.full(self.num_envs, 4, dtype=np.int64)
+        #: ``decider(env, rows, masks)``: fills a ``sequential`` env's last observations in
+        #: place (its commitment channel) before the env resets, so a time-limit bootstrap
+        #: values the state as the robots would see it at their turn (SequentialMaskablePPO)
+        self.terminal_decider: Callable[[FleetParallelEnv, np.ndarray, np.ndarray], None] | None \
+            = None
 
     def agent_of(self, i: int) -> tuple[int, str]:
         """Return ``(env index, agent name)`` of sub-env ``i``."""
@@ -214,6 +231,9 @@ class FleetVecEnv(VecEnv):
             done = any(truncs.values())
             if done:
                 last = self._full(env, obs)
+                if self.terminal_decider is not None and env.sequential:
+                    self.terminal_decider(env, last, np.stack(
+                        [inf[a]['action_mask'] for a in env.possible_agents]).astype(bool))
                 for k in range(n):
                     infos[o + k] = {'terminal_observation': last[k].copy(),
                                     'TimeLimit.truncated': True}
@@ -509,9 +529,27 @@ class SequentialMaskablePPO(MaskablePPO):
     :meth:`FleetVecEnv.decide_in_waves` replaces the rollout's one policy pass: within
     each env, robots decide wave by wave and each sees the next cells of those before
     it; the buffer stores each robot's observation as it saw it at its turn, so PPO's
-    update recomputes the same log-probabilities. Everything else is MaskablePPO's
-    ``collect_rollouts`` (sb3-contrib 2.x), including the time-limit bootstrap.
+    update recomputes the same log-probabilities. The time-limit bootstrap values an
+    ending episode's last state with its commitment channel filled the same way
+    (:attr:`FleetVecEnv.terminal_decider`). Everything else is MaskablePPO's
+    ``collect_rollouts`` (sb3-contrib 2.x).
     """
+
+    def _draws_rng(self) -> np.random.Generator:
+        if getattr(self, '_draws', None) is None:
+            self._draws = np.random.default_rng(self.seed)
+        return self._draws
+
+    def _draw(self, rows: np.ndarray, masks: np.ndarray) -> np.ndarray:
+        """Sample actions for observation rows: Gumbel-max over the actor's masked logits."""
+        with torch.no_grad():
+            lg = actor_logits(self.policy, obs_as_tensor(rows, self.device)).cpu().numpy()
+        z = np.where(masks, lg + self._draws_rng().gumbel(size=lg.shape), -np.inf)
+        return np.argmax(z, axis=1)
+
+    def _decide_terminal(self, env: FleetParallelEnv, rows: np.ndarray, masks: np.ndarray
+                         ) -> None:
+        decide_in_waves(env, rows, lambda robots, r: self._draw(r, masks[robots]))
 
     def _decide(self, venv: FleetVecEnv, obs: np.ndarray, masks: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray, Any, Any]:
@@ -522,19 +560,13 @@ class SequentialMaskablePPO(MaskablePPO):
         ``evaluate_actions`` pass over the filled observations then gives the buffer its
         values and log-probabilities.
         """
-        if getattr(self, '_draws', None) is None:
-            self._draws = np.random.default_rng(self.seed)
-        policy, rng = self.policy, self._draws
+        policy = self.policy
 
         def forward(idx: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray]:
-            feats = policy.extract_features(obs_as_tensor(rows, self.device),
-                                            policy.pi_features_extractor)
-            lg = policy.action_net(policy.mlp_extractor.forward_actor(feats)).cpu().numpy()
-            z = np.where(masks[idx], lg + rng.gumbel(size=lg.shape), -np.inf)
-            return (np.argmax(z, axis=1),)
+            return (self._draw(rows, masks[idx]),)
 
+        filled, (actions,) = venv.decide_in_waves(obs, forward)
         with torch.no_grad():
-            filled, (actions,) = venv.decide_in_waves(obs, forward)
             values, log_probs, _ = policy.evaluate_actions(
                 obs_as_tensor(filled, self.device), torch.as_tensor(actions),
                 action_masks=masks)
@@ -547,6 +579,7 @@ class SequentialMaskablePPO(MaskablePPO):
         venv = env.unwrapped
         if not isinstance(venv, FleetVecEnv):
             raise TypeError('sequential rollouts need a FleetVecEnv')
+        venv.terminal_decider = self._decide_terminal
         self.policy.set_training_mode(False)
         n_steps = 0
         rollout_buffer.reset()

@@ -36,5 +36,5 @@ darkstore/DarkStore-v0:
   eval_freq: 50000              # EvalCallback period in env steps (training stores, 3 items)
   eval_episodes: 100            # episodes per EvalCallback evaluation
   checkpoint_freq: 250000       # CheckpointCallback period in env steps
-  final_eval_episodes: 0        # validation is darkstore eval --split validation (EXPERIMENTS.md)
+  final_eval_episodes: 0        # validation: darkstore eval --stores validation --split validation
   progress_bar: false           # no progress bar (logs stay readable)

@@ -26,7 +26,7 @@ darkstore/DarkStore-v0:
     max_steps: 50
   eval_freq: 0
   checkpoint_freq: 0
-  final_eval_episodes: 0        # validation is darkstore eval --split validation (EXPERIMENTS.md)
+  final_eval_episodes: 0        # validation: darkstore eval --stores validation --split validation
   progress_bar: false
   imitation:
     iterations: 10              # rollout -> label -> aggregate -> train, ten times

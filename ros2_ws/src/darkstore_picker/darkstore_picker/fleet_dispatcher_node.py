@@ -211,23 +211,28 @@ class FleetDispatcherNode(Node):
             return
         self.on_pick_list(msg)
 
-    def on_pick_list(self, msg: PickList) -> None:
-        """Validate and queue: ACCEPTED or REJECTED with the reason."""
+    def on_pick_list(self, msg: PickList, goal: Any = None) -> None:
+        """Validate and queue: ACCEPTED or REJECTED with the reason.
+
+        ``goal``: the action goal that submits it, if any. A REJECTED status ends only that
+        goal: a topic pick-list that reuses the id of an open goal is refused without
+        touching the goal.
+        """
         self.counts['received'] += 1
         skus = list(msg.skus)
         if self.alloc is None:
-            self.reject(msg.id, ErrorCode.NO_LAYOUT, 'no layout received yet', len(skus))
+            self.reject(msg.id, ErrorCode.NO_LAYOUT, 'no layout received yet', len(skus), goal)
             return
         if len(self.skus) >= self.queue_size:
             self.reject(msg.id, ErrorCode.QUEUE_FULL, f'queue is full ({self.queue_size})',
-                        len(skus))
+                        len(skus), goal)
             return
         if msg.id in self.cancelling:
             k, sent, _ = self.cancelling[msg.id]
             self.reject(msg.id, ErrorCode.DUPLICATE_ID,
                         f'pick-list id {shown_id(msg.id)!r} was cancelled {self.now() - sent:.1f} '
                         f's ago and {self.names[k]} has not confirmed it dropped the tour; '
-                        'use another id or send it again later', len(skus))
+                        'use another id or send it again later', len(skus), goal)
             return
         verdict = self.alloc.submit_skus(self.layout, msg.id, skus, msg.robot_id,
                                          list(msg.quantities), self.max_items,
@@ -235,7 +240,7 @@ class FleetDispatcherNode(Node):
                                              st.pick_id for st in self.starting.values()],
                                          priority=int(msg.priority))
         if not verdict.ok:
-            self.reject(msg.id, verdict.code, verdict.reason, len(skus))
+            self.reject(msg.id, verdict.code, verdict.reason, len(skus), goal)
             return
         deadline = None
         if msg.deadline.sec or msg.deadline.nanosec:  # a time on this node's clock
@@ -453,11 +458,14 @@ class FleetDispatcherNode(Node):
         self.executing.add(key)
         self.goals[msg.id] = done
         self.handles[msg.id] = goal_handle
-        self.on_pick_list(msg)
         try:
+            self.on_pick_list(msg, goal_handle)
             status = await done
         finally:
             self.executing.discard(key)
+            if not done.done():      # it raised before any status: forget the goal
+                self.goals.pop(msg.id, None)
+                self.handles.pop(msg.id, None)
         if status.state == S.STATE_COMPLETED:
             goal_handle.succeed()
         elif status.state == S.STATE_CANCELLED and goal_handle.is_cancel_requested:
@@ -557,12 +565,13 @@ class FleetDispatcherNode(Node):
             self.end(pid, S.STATE_FAILED, ErrorCode.DEADLINE, 'deadline passed')
 
     # ------------------------------------------------------------ outputs
-    def reject(self, pid: str, code: int, reason: str, total: int) -> None:
-        """Publish a REJECTED status."""
+    def reject(self, pid: str, code: int, reason: str, total: int, goal: Any = None) -> None:
+        """Publish a REJECTED status; it ends the action ``goal`` that submitted it, if any."""
         msg = S(pick_list_id=shown_id(pid), state=S.STATE_REJECTED, error_code=int(code),
                 reason=reason, picks_total=total)
         self.publish(msg)
-        self.settle(pid, msg)
+        if goal is not None and self.handles.get(pid) is goal:
+            self.settle(pid, msg)
 
     def final(self, pid: str, state: int, code: int, reason: str, total: int,
               accepted: float, robot: int = -1, steps: int = 0, optimal: int = 0,

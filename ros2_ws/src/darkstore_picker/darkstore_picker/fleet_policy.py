@@ -199,7 +199,8 @@ class FleetPolicyPlanner:
         if self.sequential:
             # robots decide in priority order, each seeing the next cells of those before
             # it (fleet_env's commitment channel); a robot broadcasts what it will do
-            # (the masked choice, or its bare draw without the mask)
+            # (the masked choice, or its bare draw without the mask). A robot without a
+            # pick-list has the lowest priority: only other idle robots see its draw.
             logits = np.zeros((twin.n, N_FLEET_ACTIONS))
 
             def choose(robots: np.ndarray, rows: np.ndarray) -> np.ndarray:

@@ -398,11 +398,11 @@ class FleetParallelEnv(ParallelEnv):
         """Return the robots that decide, wave by wave, for the twin as it stands.
 
         The order is the priority (:func:`priority_key`, highest first), robots that
-        cannot move (picking, dropping, paused) ahead of all: they are decided (they
-        wait). A robot's wave is one more than the latest wave of a robot decided before
-        it whose next cell can fall in its window (cells within ``window + 1`` of its own,
-        Chebyshev), else 0: the robots of one wave see nothing of each other's decisions,
-        so deciding a wave at once equals deciding its robots one by one.
+        cannot move (picking, dropping, paused) ahead of all (they wait). A robot's wave
+        is one more than the latest wave of a robot decided before it whose next cell can
+        fall in its window (cells within ``window + 1`` of its own, Chebyshev), else 0:
+        the robots of one wave see nothing of each other's decisions, so deciding a wave
+        at once equals deciding its robots one by one in that order.
         """
         twin = self.twin
         n, cols = self.n, self.store.cols
@@ -414,9 +414,6 @@ class FleetParallelEnv(ParallelEnv):
                           np.abs(cc[:, None] - cc[None, :])) <= self.r + 1
         wave = np.full(n, -1, dtype=np.int64)
         for i in order:
-            if frozen[i]:
-                wave[i] = 0
-                continue
             before = wave[near[i]]
             wave[i] = int(before.max()) + 1 if (before >= 0).any() else 0
         return [np.flatnonzero(wave == w) for w in range(int(wave.max()) + 1)] if n else []
@@ -508,7 +505,7 @@ def decide_in_waves(env: FleetParallelEnv, obs: np.ndarray,
     :data:`COMMIT_CHANNEL` empty); filled in place, so on return each row is what
     that robot saw when it chose. ``choose(robots, rows)`` returns the actions of
     the robots in one wave (:meth:`FleetParallelEnv.decision_waves`) from their
-    observations; a robot that cannot move is asked too (in the first wave) and
+    observations; a robot that cannot move is asked too (ahead of the others) and
     broadcasts its own cell whatever it answers.
     """
     n = env.n
