@@ -1,13 +1,13 @@
 # The fleet policy by imitation: DAgger from the prioritized planner (a teacher at training
 # time only), then optionally PPO. Read by training/fleet_imitation.py (yaml.safe_load);
 # every key but dagger: is training/configs/mappo_fleet.yaml's. The shipped mappo_fleet.onnx is
-# this configuration, seed 0, at the checkpoint chosen on validation (= training/configs/
-# experiments/s9_lam.yaml: 6M PPO steps after DAgger with GAE lambda 0.9 and a checkpoint every
-# 500k; each seed's checkpoint is chosen by `python -m training.fleet_select select --score
-# share` on a validation sample (the raw mean picks the same there), runs/s10f/rule_share.txt:
-# session 9's refused lambda-0.9 networks re-tested on fresh samples; shipped: s9_lam_0_p5504000;
-# training/EXPERIMENTS.md, session 10; session 8 shipped s8_es_1_p5504000 (lambda 0.5),
-# session 7 the 2M-step network, sessions 5-6 600k).
+# this configuration, seed 1, at the checkpoint chosen on validation (= training/configs/
+# experiments/s12_seq.yaml: sequential decisions in priority order, 6M PPO steps after DAgger
+# with GAE lambda 0.9 and a checkpoint every 500k; each seed's checkpoint is chosen by
+# `python -m training.fleet_select select --score share` on a validation sample; rule
+# runs/s12f/rule.txt; shipped: s12_seq_1_p5002240; training/EXPERIMENTS.md, session 12;
+# session 10 shipped s9_lam_0_p5504000 (all robots at once), session 8 s8_es_1_p5504000
+# (lambda 0.5), session 7 the 2M-step network, sessions 5-6 600k).
 darkstore/Fleet-v0:
   name: dagger_fleet            # run folder stem: runs/dagger_fleet_<seed>
   seed: 0                       # seeds the pick-lists, the mixture draws, BC and PPO
@@ -18,6 +18,7 @@ darkstore/Fleet-v0:
   stores: ['13x13']             # training stores (fleet_train.store_pool)
   max_ticks: 500                # ticks per episode
   window: 2                     # local view radius: the 168-number observation
+  sequential: true              # decide in priority order; a 25-number commitment window more
   progress: 0.1                 # stage 2 reward terms, as mappo_fleet.yaml
   blocked: 0.05
   in_way: 0.0
