@@ -718,8 +718,8 @@ def fleet_rl(d: dict) -> list[str]:
         shield = f' (shield `{sh["shield"]}`)' if sh.get('shield') else ''
         out += ['', f'The shipped `mappo_fleet.onnx` as the fleet sim runs it{shield}, '
                     f'{sh["store"]}, N = {sh["robots"]}, {sh["ticks"]} ticks: onnxruntime '
-                    f'{sh["onnx"]["plan_ms_mean"]:.3f} ms per tick (observation and one '
-                    f'forward pass for every robot), torch {sh["torch"]["plan_ms_mean"]:.3f} '
+                    f'{sh["onnx"]["plan_ms_mean"]:.3f} ms per tick (the observations and '
+                    f'the network for every robot), torch {sh["torch"]["plan_ms_mean"]:.3f} '
                     f'ms; {sh["onnx"]["pick_lists"]} and {sh["torch"]["pick_lists"]} '
                     'pick-lists delivered (the same seeded draws).']
     return out
