@@ -50,7 +50,8 @@ def test_onnx_and_torch_choose_the_same_action_on_10000_recorded_observations():
     torch_p = FleetPolicyPlanner(shipped_model_path('mappo_fleet').with_suffix('.zip'),
                                  deterministic=True)
     assert torch_p.backend == 'torch'
-    obs = fleet_observations(onnx.window, 10_000, seed=3)
+    obs = fleet_observations(onnx.window, 10_000, seed=3, sight=onnx.sight, intent=onnx.intent,
+                             dwell_wants=onnx.dwell_wants, sequential=onnx.sequential)
     assert obs.shape == (10_000, onnx.obs_size)
     a, b = onnx.logits(obs), torch_p.logits(obs)
     assert (a.argmax(1) == b.argmax(1)).all()
@@ -160,12 +161,21 @@ def test_the_plug_in_refuses_a_model_that_cannot_apply_with_the_reason(tmp_path)
     card = json.loads(wide.with_suffix('.json').read_text())
     card['config']['darkstore/Fleet-v0']['window'] = 3
     wide.with_suffix('.json').write_text(json.dumps(card))
-    with pytest.raises(ValueError, match='observations of size 168.*window 3 and sight 0 has 312'):
+    from darkstore_sim.fleet_env import fleet_observation_size
+
+    cfg = card['config']['darkstore/Fleet-v0']
+    shipped = card['obs_size']
+    assert shipped == fleet_observation_size(2, cfg.get('sight', 0), cfg.get('intent', 0),
+                                             cfg.get('sequential', False))
+    three = fleet_observation_size(3, cfg.get('sight', 0), cfg.get('intent', 0),
+                                   cfg.get('sequential', False))
+    with pytest.raises(ValueError, match=f'observations of size {shipped}.*window 3 and sight 0 '
+                                         f'has {three}'):
         make_planner('mappo', {'model_path': str(wide)})
     card['config']['darkstore/Fleet-v0']['window'] = 3
-    card['obs_size'] = 312                                          # card agrees, graph not
+    card['obs_size'] = three                                        # card agrees, graph not
     wide.with_suffix('.json').write_text(json.dumps(card))
-    with pytest.raises(ValueError, match='takes observations of size 168'):
+    with pytest.raises(ValueError, match=f'takes observations of size {shipped}'):
         make_planner('mappo', {'model_path': str(wide)})
 
 
