@@ -268,3 +268,58 @@ def test_a_sequential_run_serves_and_exports(tmp_path):
         a.tick(x)
         b.tick(y)
     assert served.decisions == torch_p.decisions > 0
+
+
+def test_consistent_rows_leave_out_exactly_the_rows_that_saw_a_deviation():
+    # the same rollout with and without the filter (it draws nothing): the kept rows are
+    # the full rows minus those counted inconsistent; with the teacher driving, none is
+    import torch
+
+    from training.fleet_imitation import (
+        _saw_a_deviation,
+        collect,
+        load_dagger_config,
+        make_model,
+        PrioritizedTeacher,
+    )
+
+    def env():
+        rng = np.random.default_rng(0)
+        return FleetParallelEnv(store=STORE, n_robots=6, max_ticks=80, sequential=True,
+                                pick_lists=training_lists(STORE, 60, 10, rng))
+    torch.manual_seed(0)
+    cfg, _ = load_dagger_config({ENV_NAME: {'fleets': [6], 'net_arch': [32, 32],
+                                            'sequential': True}})
+    model = make_model(cfg, 0, _vec())
+    runs = [collect(env(), PrioritizedTeacher(), model.policy, 0.3,
+                    np.random.default_rng(1), seed=5, consistent_rows=c) for c in (False, True)]
+    full, kept = runs
+    assert full['inconsistent'] == 0 < kept['inconsistent']
+    assert len(kept['labels']) == len(full['labels']) - kept['inconsistent']
+    assert kept['lists'] == full['lists'] and kept['ticks'] == full['ticks']
+    driven = collect(env(), PrioritizedTeacher(), None, 1.0, np.random.default_rng(1), seed=5,
+                     consistent_rows=True)
+    assert driven['inconsistent'] == 0
+    with pytest.raises(ValueError, match='sequential'):
+        collect(FleetParallelEnv(n_robots=2), PrioritizedTeacher(), None, 1.0,
+                np.random.default_rng(0), seed=0, consistent_rows=True)
+    with pytest.raises(ValueError, match='needs sequential: true'):
+        load_dagger_config({ENV_NAME: {'dagger': {'consistent_rows': True}}})
+    # the rule itself: robot 1 sees robot 0 (decided first) move next to it, off the plan
+    e = FleetParallelEnv(store=STORE, n_robots=2, sequential=True)
+    twin = FleetTwin(STORE, 2)
+    free_cells = [c for r, c in STORE.walkable_cells if r == 0]
+    a, b = free_cells[0], free_cells[2]
+    twin.pos[:] = [a, b]
+    twin.occ[:] = -1
+    twin.occ[[a, b]] = [0, 1]
+    twin.assign(0, ['x'], [0])
+    twin.assign(1, ['y'], [0])
+    twin.goal_since[:] = [0, 5]
+    e.observe_twin(twin)
+    free = np.ones(2, dtype=bool)
+    right, wait = int(Direction.RIGHT), 4
+    np.testing.assert_array_equal(_saw_a_deviation(e, np.array([right, wait]),
+                                                   np.array([wait, wait]), free), [False, True])
+    np.testing.assert_array_equal(_saw_a_deviation(e, np.array([right, wait]),
+                                                   np.array([right, right]), free), [False, False])

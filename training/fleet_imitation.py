@@ -85,6 +85,9 @@ DAGGER_DEFAULTS: dict[str, Any] = {
     'value_warmup': 40_000,       # stage 2: agent-steps of PPO with the actor frozen first
     'drop_unplanned': False,      # leave out robots the teacher holds no plan for (search failed;
                                   # prioritized only: PIBTTeacher always decides, drops none)
+    'consistent_rows': False,     # sequential only: leave out a robot's row when a robot it saw
+                                  # decide before it did not take the teacher's action (the
+                                  # label, the teacher's joint plan, assumes it did)
     'lr_decay': 'constant',       # stage 2 PPO step size: LR_DECAYS
     'checkpoint_every': 0,        # stage 2: save a checkpoint run folder every this many PPO steps
 }
@@ -146,6 +149,10 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
         raise ValueError('bc_lr must be > 0')
     if cfg['critic'] != 'local':
         raise ValueError('fleet_imitation trains the local-critic MlpPolicy only')
+    if not isinstance(dcfg['consistent_rows'], bool):
+        raise ValueError(f"consistent_rows must be true or false, got {dcfg['consistent_rows']!r}")
+    if dcfg['consistent_rows'] and not cfg['sequential']:
+        raise ValueError('consistent_rows needs sequential: true (rows see earlier decisions)')
     return cfg, dcfg
 
 
@@ -277,7 +284,7 @@ def sample_masked(logits: np.ndarray, masks: np.ndarray, rng: np.random.Generato
 def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, policy: Any,
             beta: float,
             rng: np.random.Generator, seed: int, drop_unplanned: bool = False,
-            shield: str = 'mask') -> dict[str, Any]:
+            shield: str = 'mask', consistent_rows: bool = False) -> dict[str, Any]:
     """Roll out one episode with the β-mixture; return the labelled free-robot samples.
 
     ``policy``: an SB3 policy (the learner) or ``None`` (β is then taken as 1). Returns
@@ -289,10 +296,16 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, po
     (:meth:`PrioritizedTeacher.planned`; counted in ``unplanned``; PIBT never gives
     up). ``shield``
     ``'pibt'``: the mixture's actions reach the twin through the PIBT shield, as in
-    stage 2 and at run time (the labels stay the teacher's).
+    stage 2 and at run time (the labels stay the teacher's). ``consistent_rows``
+    (sequential envs): also leave out a robot whose row shows the next cell of a robot
+    decided before it (in its window) that did not take the teacher's action: the label
+    is the teacher's joint plan, which assumes that robot followed it (counted in
+    ``inconsistent``).
     """
     import torch
 
+    if consistent_rows and not env.sequential:
+        raise ValueError('consistent_rows needs a sequential env (rows see earlier decisions)')
     obs_d, infos = env.reset(seed=seed)
     teacher.reset(env.twin, seed=seed)
     guard = None
@@ -301,7 +314,7 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, po
         guard.reset(env.twin)
     agents = env.possible_agents
     xs, ms, ys = [], [], []
-    agree = free_total = teacher_acts = illegal = unplanned = 0
+    agree = free_total = teacher_acts = illegal = unplanned = inconsistent = 0
     while env.agents:
         twin = env.twin
         obs = np.stack([obs_d[a] for a in agents])
@@ -340,6 +353,10 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, po
         legal = masks[np.arange(env.n), label]
         keep = free & legal
         illegal += int((free & ~legal).sum())
+        if consistent_rows:
+            bad = free & _saw_a_deviation(env, act, label, free)
+            inconsistent += int(bad.sum())
+            keep &= ~bad
         if drop_unplanned:
             gap = free & ~teacher.planned(twin)
             unplanned += int(gap.sum())
@@ -358,8 +375,31 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, po
             'teacher_share': teacher_acts / max(free_total, 1),
             'learner_agree': (agree / free_total if policy is not None and beta < 1
                               and free_total else None),
-            'illegal_labels': illegal, 'unplanned': unplanned,
+            'illegal_labels': illegal, 'unplanned': unplanned, 'inconsistent': inconsistent,
             'collisions': int(twin.collisions.sum())}
+
+
+def _saw_a_deviation(env: FleetParallelEnv, act: np.ndarray, label: np.ndarray,
+                     free: np.ndarray) -> np.ndarray:
+    """Return, per robot, whether it saw a robot decided before it leave the teacher's plan.
+
+    Robot ``j`` was seen by robot ``i`` when it decided in an earlier wave
+    (:meth:`~darkstore_sim.fleet_env.FleetParallelEnv.decision_waves`, the order
+    :func:`~darkstore_sim.fleet_env.decide_in_waves` used) and its next cell lies in ``i``'s
+    window; it left the plan when it was free to move and its action is not its label.
+    """
+    twin = env.twin
+    wave = np.zeros(env.n, dtype=np.int64)
+    for w, robots in enumerate(env.decision_waves()):
+        wave[robots] = w
+    nxt = np.where(free, env.next_cells(act), twin.pos)
+    ri, ci = np.divmod(twin.pos, env.store.cols)
+    rj, cj = np.divmod(nxt, env.store.cols)
+    in_view = np.maximum(np.abs(ri[:, None] - rj[None, :]),
+                         np.abs(ci[:, None] - cj[None, :])) <= env.r
+    seen = in_view & (wave[None, :] < wave[:, None])
+    off = free & (act != label)
+    return (seen & off[None, :]).any(axis=1)
 
 
 def train_bc(policy: Any, optimizer: Any, obs: np.ndarray, masks: np.ndarray,
@@ -441,7 +481,8 @@ def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: in
                 store, slots = pool[int(rng.integers(len(pool)))]
                 env = episode_env(cfg, store, slots, int(n), rng)
                 eps.append(collect(env, teacher, policy, beta, rng, int(rng.integers(2**31)),
-                                   bool(dcfg['drop_unplanned']), str(cfg['shield'])))
+                                   bool(dcfg['drop_unplanned']), str(cfg['shield']),
+                                   bool(dcfg['consistent_rows'])))
         new = {k: np.concatenate([e[k] for e in eps]) for k in data}
         held = agreement(policy, new['obs'], new['masks'], new['labels'])
         for k in data:
@@ -463,6 +504,7 @@ def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: in
                                                 for k, v in per_n.items()},
                'illegal_labels': int(sum(e['illegal_labels'] for e in eps)),
                'unplanned': int(sum(e['unplanned'] for e in eps)),
+               'inconsistent': int(sum(e['inconsistent'] for e in eps)),
                'collisions': int(sum(e['collisions'] for e in eps)),
                'wall_s': time.perf_counter() - t0}
         rows.append(row)
