@@ -145,7 +145,7 @@ def test_the_vec_env_decides_each_env_as_the_env_alone_would():
     for t in range(30):
         masks = venv.action_masks()
         choose = _reader(masks, obs.shape[1], seed=t)
-        filled, (acts,) = venv.decide_in_waves(obs, lambda idx, rows, c=choose: (c(idx, rows),))
+        filled, acts = venv.decide_in_waves(obs, choose)
         for e, env in enumerate(venv.envs):
             o = int(venv.offsets[e])
             mine = _reader(masks[o:o + env.n], obs.shape[1], seed=t)
@@ -154,7 +154,7 @@ def test_the_vec_env_decides_each_env_as_the_env_alone_would():
             np.testing.assert_array_equal(acts[o:o + env.n], want_acts)
         obs, _, _, _ = venv.step(acts)
     with pytest.raises(ValueError, match='sequential=True'):
-        _vec(seq=False).decide_in_waves(obs, lambda idx, rows: (np.zeros(len(idx)),))
+        _vec(seq=False).decide_in_waves(obs, lambda idx, rows: np.zeros(len(idx)))
 
 
 def test_sequential_ppo_stores_what_each_robot_saw_at_its_turn():

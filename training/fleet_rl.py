@@ -277,16 +277,14 @@ class FleetVecEnv(VecEnv):
         return new
 
     def decide_in_waves(self, obs: np.ndarray,
-                        forward: Callable[[np.ndarray, np.ndarray], tuple[Any, ...]]
-                        ) -> tuple[np.ndarray, list[Any]]:
+                        choose: Callable[[np.ndarray, np.ndarray], np.ndarray]
+                        ) -> tuple[np.ndarray, np.ndarray]:
         """Decide every agent in priority order within its env (``sequential`` envs).
 
         As :func:`~darkstore_sim.fleet_env.decide_in_waves`, batched over the parallel
-        envs: wave ``w`` of every env goes through one ``forward(rows, obs_rows)`` call,
-        which returns a tuple whose first item is the rows' actions and whose other
-        items are per-row numbers (e.g. values and log-probabilities). Returns the
-        observations with each agent's commitment channel as it saw it at its turn
-        (a copy) and, per item of ``forward``'s tuple, the values of every sub-env.
+        envs: wave ``w`` of every env goes through one ``choose(rows, obs_rows)`` call,
+        which returns the actions of those sub-envs. Returns the observations with each
+        agent's commitment channel as it saw it at its turn (a copy) and the actions.
         """
         if not all(e.sequential for e in self.envs):
             raise ValueError('decide_in_waves() needs envs built with sequential=True')
@@ -295,7 +293,6 @@ class FleetVecEnv(VecEnv):
         for env in self.envs:
             state.append((env.decision_waves(), env.twin.pos.copy(),
                           np.zeros(env.n, dtype=bool), env.twin.frozen()))
-        outs: list[Any] = []
         actions = np.full(self.num_envs, 4, dtype=np.int64)
         for w in range(max(len(st[0]) for st in state)):
             rows = []
@@ -306,13 +303,7 @@ class FleetVecEnv(VecEnv):
                     env.fill_commitments(obs[o:o + env.n], waves[w], nxt, decided)
                     rows.append(o + waves[w])
             idx = np.concatenate(rows)
-            got = forward(idx, obs[idx])
-            if not outs:
-                outs = [np.zeros((self.num_envs,) + np.shape(g)[1:], dtype=np.asarray(g).dtype)
-                        for g in got]
-            for buf, g in zip(outs, got):
-                buf[idx] = np.asarray(g)
-            actions[idx] = outs[0][idx]
+            actions[idx] = choose(idx, obs[idx])
             for e, env in enumerate(self.envs):
                 waves, nxt, decided, frozen = state[e]
                 if w < len(waves):
@@ -320,7 +311,7 @@ class FleetVecEnv(VecEnv):
                     nxt[robots] = np.where(frozen[robots], env.twin.pos[robots],
                                            env.next_cells(actions[o:o + env.n])[robots])
                     decided[robots] = True
-        return obs, outs
+        return obs, actions
 
     def action_masks(self) -> np.ndarray:
         """Legal actions of every sub-env, shape ``(num_envs, 5)``."""
@@ -560,14 +551,10 @@ class SequentialMaskablePPO(MaskablePPO):
         ``evaluate_actions`` pass over the filled observations then gives the buffer its
         values and log-probabilities.
         """
-        policy = self.policy
-
-        def forward(idx: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray]:
-            return (self._draw(rows, masks[idx]),)
-
-        filled, (actions,) = venv.decide_in_waves(obs, forward)
+        filled, actions = venv.decide_in_waves(
+            obs, lambda idx, rows: self._draw(rows, masks[idx]))
         with torch.no_grad():
-            values, log_probs, _ = policy.evaluate_actions(
+            values, log_probs, _ = self.policy.evaluate_actions(
                 obs_as_tensor(filled, self.device), torch.as_tensor(actions),
                 action_masks=masks)
         return filled, actions, values, log_probs
