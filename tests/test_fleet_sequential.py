@@ -323,3 +323,59 @@ def test_consistent_rows_leave_out_exactly_the_rows_that_saw_a_deviation():
                                                    np.array([wait, wait]), free), [False, True])
     np.testing.assert_array_equal(_saw_a_deviation(e, np.array([right, wait]),
                                                    np.array([right, right]), free), [False, False])
+
+
+def test_the_committed_teacher_labels_around_the_moves_decided_before():
+    # with the teacher driving nobody deviates: the labels and the rollout are the
+    # prioritized teacher's; with a learner, a relabelled robot's label never walks into
+    # the cell a robot decided before it committed to, and some labels do change
+    import torch
+
+    from training.fleet_imitation import (
+        collect,
+        CommittedTeacher,
+        load_dagger_config,
+        make_model,
+        PrioritizedTeacher,
+    )
+
+    def env():
+        rng = np.random.default_rng(0)
+        return FleetParallelEnv(store=STORE, n_robots=6, max_ticks=80, sequential=True,
+                                pick_lists=training_lists(STORE, 60, 10, rng))
+    runs = [collect(env(), t, None, 1.0, np.random.default_rng(1), seed=5)
+            for t in (PrioritizedTeacher(), CommittedTeacher())]
+    np.testing.assert_array_equal(runs[0]['labels'], runs[1]['labels'])
+    assert runs[0]['lists'] == runs[1]['lists'] > 0
+
+    torch.manual_seed(0)
+    cfg, _ = load_dagger_config({ENV_NAME: {'fleets': [6], 'net_arch': [32, 32],
+                                            'sequential': True}})
+    model = make_model(cfg, 0, _vec())
+    teacher = CommittedTeacher()
+    e = env()
+    seen = {'relabelled': 0}
+    relabel = teacher.relabel
+
+    def checked(twin, robots, chosen, decided, nxt):
+        out = relabel(twin, robots, chosen, decided, nxt)
+        if teacher.replanned > seen.get('replanned', 0):
+            seen['replanned'] = teacher.replanned
+            acts = chosen.copy()
+            acts[robots] = out
+            mine = e.next_cells(acts)
+            taken = set(nxt[decided].tolist())
+            for r in robots.tolist():
+                if mine[r] != twin.pos[r]:      # a move, not a wait
+                    assert mine[r] not in taken, (r, mine[r], taken)
+            seen['relabelled'] += len(robots)
+        return out
+    teacher.relabel = checked
+    run = collect(e, teacher, model.policy, 0.3, np.random.default_rng(1), seed=5)
+    assert seen['relabelled'] > 0 and teacher.replanned > 0 and teacher.changed > 0
+    assert run['illegal_labels'] == 0 and run['collisions'] == 0
+    with pytest.raises(ValueError, match='sequential'):
+        collect(FleetParallelEnv(n_robots=2), CommittedTeacher(), None, 1.0,
+                np.random.default_rng(0), seed=0)
+    with pytest.raises(ValueError, match='needs sequential: true'):
+        load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'committed'}}})

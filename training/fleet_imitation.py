@@ -10,7 +10,9 @@ training time only** (``dagger: teacher:``, :data:`TEACHERS`): ``prioritized`` (
 :class:`darkstore_sim.fleet_planners.PrioritizedPlanner`, cooperative A* over a
 space-time reservation table of the *whole* fleet; :class:`PrioritizedTeacher`) or
 ``pibt`` (:class:`darkstore_sim.fleet_planners.PIBTPlanner`, one reactive step per
-tick from the robots' cells, goals and goal ages; :class:`PIBTTeacher`). The teacher
+tick from the robots' cells, goals and goal ages; :class:`PIBTTeacher`) or, for sequential
+envs, ``committed`` (prioritized, replanned before each wave around the moves the robots
+decided before it made; :class:`CommittedTeacher`). The teacher
 sees the whole store; the robot never does, at run time the policy acts on its own
 observation alone, as before.
 
@@ -61,8 +63,12 @@ ensure_workspace_path()
 
 from darkstore_picker.policy import write_model_card  # noqa: E402
 from darkstore_sim.fleet import FleetTwin, WAIT  # noqa: E402
-from darkstore_sim.fleet_env import decide_in_waves, FleetParallelEnv  # noqa: E402
-from darkstore_sim.fleet_planners import PIBTPlanner, PrioritizedPlanner  # noqa: E402
+from darkstore_sim.fleet_env import decide_in_waves, FleetParallelEnv, priority_key  # noqa: E402
+from darkstore_sim.fleet_planners import (  # noqa: E402
+    human_view,
+    PIBTPlanner,
+    PrioritizedPlanner,
+)
 from training.fleet_rl import actor_logits, FleetVecEnv  # noqa: E402
 from training.fleet_train import (  # noqa: E402
     ENV_NAME,
@@ -153,6 +159,9 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
         raise ValueError(f"consistent_rows must be true or false, got {dcfg['consistent_rows']!r}")
     if dcfg['consistent_rows'] and not cfg['sequential']:
         raise ValueError('consistent_rows needs sequential: true (rows see earlier decisions)')
+    if getattr(TEACHERS[dcfg['teacher']], 'per_wave', False) and not cfg['sequential']:
+        raise ValueError(f"teacher {dcfg['teacher']} needs sequential: true (it labels each "
+                         'wave given the moves decided before it)')
     return cfg, dcfg
 
 
@@ -249,11 +258,133 @@ class PIBTTeacher:
         return np.ones(twin.n, dtype=bool)
 
 
-TEACHERS: dict[str, Any] = {'prioritized': PrioritizedTeacher, 'pibt': PIBTTeacher}
+class CommittedTeacher:
+    """The prioritized teacher, told the moves decided before each wave.
+
+    For sequential envs (``sequential: true``) only. The joint plan of
+    :class:`PrioritizedTeacher` assumes every robot follows it; once the learner drives,
+    the robots decided before a robot often did not, and its row shows their real next
+    cells (the commitment channel) beside a label that ignores them. This teacher plans
+    around what the robot saw:
+
+    * :meth:`label`, once per tick before the first wave: :class:`PrioritizedTeacher`'s
+      labels (the planner's reserved plans, replanned when a robot is off them). They
+      are the labels of the first wave.
+    * :meth:`relabel`, before each later wave: when robots decided so far are free and
+      did not take their labels, they are replanned from the cells they committed to
+      (held at the next tick), then every robot with a task not decided yet, in the
+      decision order
+      (:func:`~darkstore_sim.fleet_env.priority_key`); the wave's labels are the first
+      steps of those plans. If one of these searches fails, the reservations go back
+      to what they were and the labels stay the joint plan's (counted in
+      :attr:`fallbacks`; :attr:`replanned` counts the waves that were relabelled and
+      :attr:`changed` the labels that differ from the joint plan's). A robot decided
+      before whose own search fails from its committed cell holds just that cell at
+      the next tick (:attr:`held`) and the robots after it plan around it.
+
+    The replanned paths stay the planner's plans, so a robot that then follows them is
+    on plan at the next tick.
+    """
+
+    name = 'committed'
+    per_wave = True
+
+    def __init__(self, **planner_kwargs: Any) -> None:
+        self.base = PrioritizedTeacher(**planner_kwargs)
+        self.planner = self.base.planner
+        self.replanned = self.fallbacks = self.held = self.changed = 0
+
+    def reset(self, twin: FleetTwin, seed: int | None = None) -> None:
+        """Forget every plan: a new twin (episode). ``seed`` is ignored, as for prioritized."""
+        self.base.reset(twin, seed)
+        self.replanned = self.fallbacks = self.held = self.changed = 0
+        self._label = np.full(twin.n, WAIT, dtype=np.int64)
+        self._seen = np.zeros(twin.n, dtype=bool)
+
+    def label(self, twin: FleetTwin) -> np.ndarray:
+        """Return the prioritized teacher's labels for the tick (the first wave's)."""
+        self._label = self.base.label(twin)
+        self._seen = np.zeros(twin.n, dtype=bool)
+        frozen = twin.frozen()
+        key = priority_key(twin)
+        self._order = sorted(range(twin.n), key=lambda i: (not frozen[i], -int(key[i])))
+        held, ahead = human_view(twin)
+        self._avoid = held | ahead
+        return self._label.copy()
+
+    def relabel(self, twin: FleetTwin, robots: np.ndarray, chosen: np.ndarray,
+                decided: np.ndarray, nxt: np.ndarray) -> np.ndarray:
+        """Return the labels of ``robots`` given the moves decided so far.
+
+        ``chosen``: every robot's action (meaningful where ``decided``); ``nxt``: the
+        cell each decided robot broadcasts (:meth:`FleetParallelEnv.next_cells`, its own
+        cell when it cannot move).
+        """
+        p = self.planner
+        now = int(twin.tick_count)
+        new = decided & ~self._seen & ~twin.frozen() & (chosen != self._label)
+        self._seen |= decided
+        if new.any() and now >= p.wait_until:
+            redo = [i for i in self._order if new[i]]
+            # robots without a task keep their cells reserved, as in the planner
+            later = [i for i in self._order if not decided[i] and twin.goal[i] >= 0]
+            table = p.table
+            saved = ({c: dict(v) for c, v in table.at.items()}, dict(table.forever),
+                     {k: list(v) for k, v in table.keys.items()}, [list(x) for x in p.plans],
+                     p.start.copy())
+            for i in redo + later:
+                table.release(i)
+            ok = True
+            for i in redo:
+                if not p._plan_robot(twin, i, now, self._avoid, first=int(nxt[i])):
+                    ok = self._hold(i, now, int(twin.pos[i]), int(nxt[i]))
+                    if not ok:
+                        break
+            ok = ok and all([p._plan_robot(twin, i, now, self._avoid) for i in later])
+            if ok:
+                self.replanned += 1
+                for i in later:
+                    plan = p.plans[i]
+                    step = int(p.graph._dir(plan[0], plan[1])) if len(plan) > 1 else WAIT
+                    self.changed += int(step != self._label[i])
+                    self._label[i] = step
+            else:
+                self.fallbacks += 1
+                table.at, table.forever, table.keys, p.plans, p.start = saved
+        return self._label[np.asarray(robots, dtype=np.int64)].copy()
+
+    def _hold(self, i: int, now: int, cell: int, nxt: int) -> bool:
+        """Reserve only what robot ``i`` committed to (its cell now, ``nxt`` next tick).
+
+        The fallback when no plan goes on from ``nxt``: the robots after it still plan
+        around the move it made. False if even that clashes.
+        """
+        p = self.planner
+        p.table.release(i)
+        if not (p.table.free(now, cell, i) and p.table.move_free(now, cell, nxt, i)):
+            return False
+        p.table.reserve(i, now, cell)
+        p.table.reserve(i, now + 1, nxt)
+        p.plans[i], p.start[i] = [cell, nxt], now
+        self.held += 1
+        return True
+
+    def planned(self, twin: FleetTwin) -> np.ndarray:
+        """As :meth:`PrioritizedTeacher.planned`: which robots hold a plan."""
+        return self.base.planned(twin)
+
+
+TEACHER_COUNTS = {'relabelled_waves': 'replanned', 'changed_labels': 'changed',
+                  'relabel_fallbacks': 'fallbacks', 'held_commitments': 'held'}
+"""Per-episode counts of :class:`CommittedTeacher` in :func:`collect`'s result and the
+DAgger log (key → teacher attribute)."""
+
+TEACHERS: dict[str, Any] = {'prioritized': PrioritizedTeacher, 'pibt': PIBTTeacher,
+                             'committed': CommittedTeacher}
 """DAgger teachers by ``dagger: teacher:`` name (``'prioritized'`` by default)."""
 
 
-def make_teacher(name: str) -> PrioritizedTeacher | PIBTTeacher:
+def make_teacher(name: str) -> PrioritizedTeacher | PIBTTeacher | CommittedTeacher:
     """Return the teacher called ``name``; ``ValueError`` naming the choices otherwise."""
     if name not in TEACHERS:
         raise ValueError(f"teacher must be one of {', '.join(TEACHERS)}, got {name!r}")
@@ -306,6 +437,10 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, po
 
     if consistent_rows and not env.sequential:
         raise ValueError('consistent_rows needs a sequential env (rows see earlier decisions)')
+    per_wave = bool(getattr(teacher, 'per_wave', False))
+    if per_wave and not env.sequential:
+        raise ValueError(f'the {teacher.name} teacher needs a sequential env (it labels each '
+                         'wave given the moves decided before it)')
     obs_d, infos = env.reset(seed=seed)
     teacher.reset(env.twin, seed=seed)
     guard = None
@@ -328,16 +463,25 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, po
             learner = policy is not None and beta < 1
             use_teacher = rng.random(env.n) < beta if learner else np.ones(env.n, dtype=bool)
             mine = np.full(env.n, WAIT, dtype=np.int64)
+            chosen = np.full(env.n, WAIT, dtype=np.int64)
+            decided = np.zeros(env.n, dtype=bool)
 
             def choose(robots: np.ndarray, rows: np.ndarray, learner: bool = learner,
                        mine: np.ndarray = mine, masks: np.ndarray = masks,
-                       use: np.ndarray = use_teacher, label: np.ndarray = label
+                       use: np.ndarray = use_teacher, label: np.ndarray = label,
+                       chosen: np.ndarray = chosen, decided: np.ndarray = decided
                        ) -> np.ndarray:
+                if per_wave:   # the teacher's answer given the moves decided so far
+                    label[robots] = teacher.relabel(env.twin, robots, chosen, decided,
+                                                    env.next_cells(chosen))
                 if learner:
                     with torch.no_grad():
                         lg = actor_logits(policy, torch.as_tensor(rows)).numpy()
                     mine[robots] = sample_masked(lg.astype(np.float64), masks[robots], rng)
-                return np.where(use[robots], label[robots], mine[robots])
+                out = np.where(use[robots], label[robots], mine[robots])
+                chosen[robots] = out
+                decided[robots] = True
+                return out
 
             act = decide_in_waves(env, obs, choose)
             if learner:
@@ -376,6 +520,9 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, po
             'learner_agree': (agree / free_total if policy is not None and beta < 1
                               and free_total else None),
             'illegal_labels': illegal, 'unplanned': unplanned, 'inconsistent': inconsistent,
+            # the committed teacher's counts (0 for the others): waves relabelled, labels
+            # changed from the joint plan's, failed replans (joint labels kept), held cells
+            **{k: int(getattr(teacher, a, 0)) for k, a in TEACHER_COUNTS.items()},
             'collisions': int(twin.collisions.sum())}
 
 
@@ -505,6 +652,7 @@ def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: in
                'illegal_labels': int(sum(e['illegal_labels'] for e in eps)),
                'unplanned': int(sum(e['unplanned'] for e in eps)),
                'inconsistent': int(sum(e['inconsistent'] for e in eps)),
+               **{k: int(sum(e[k] for e in eps)) for k in TEACHER_COUNTS},
                'collisions': int(sum(e['collisions'] for e in eps)),
                'wall_s': time.perf_counter() - t0}
         rows.append(row)

@@ -127,7 +127,7 @@ def graph_of(store: Store) -> Graph:
     return Graph(store)
 
 
-def _human_view(twin: FleetTwin) -> tuple[set[int], set[int]]:
+def human_view(twin: FleetTwin) -> tuple[set[int], set[int]]:
     """Return the cells humans hold and the cells they are stepping into."""
     if not twin.humans:
         return set(), set()
@@ -230,7 +230,7 @@ class PIBTPlanner:
         changed = goal != self.last_goal
         self.prio = np.where(changed | (goal < 0) | (twin.pos == goal), self.base, self.prio + 1)
         self.last_goal = goal.copy()
-        held, ahead = _human_view(twin)
+        held, ahead = human_view(twin)
         blocked = held | ahead
         self._goal = [int(x) if x >= 0 else pos[i] for i, x in enumerate(goal.tolist())]
         self._pos = pos
@@ -453,20 +453,32 @@ class PrioritizedPlanner:
                 heapq.heappush(heap, (f + t0, -(t + 1), next(counter), v, t + 1))
         return None
 
-    def _plan_robot(self, twin: FleetTwin, i: int, now: int, avoid: set[int]) -> bool:
-        """Plan and reserve robot ``i``'s whole remaining task; False if a leg fails."""
+    def _plan_robot(self, twin: FleetTwin, i: int, now: int, avoid: set[int],
+                    first: int | None = None) -> bool:
+        """Plan and reserve robot ``i``'s whole remaining task; False if a leg fails.
+
+        ``first``: the cell robot ``i`` is known to stand on at ``now + 1`` (a move it
+        has already committed to); the search then starts there, one tick later.
+        """
         table = self.table
         table.release(i)
         cell = int(twin.pos[i])
         stops = twin.waypoints(i)
-        if not stops:
+        lead = [cell] if first is None else [cell, int(first)]
+        if first is not None and not (table.free(now, cell, i)
+                                      and table.move_free(now, cell, int(first), i)):
             self.plans[i], self.start[i] = [cell], now
-            if table.free_from(now, cell, i):
-                table.reserve_from(i, now, cell)
+            return False
+        if not stops:
+            self.plans[i], self.start[i] = lead, now
+            if table.free_from(now + len(lead) - 1, lead[-1], i):
+                if first is not None:
+                    table.reserve(i, now, cell)
+                table.reserve_from(i, now + len(lead) - 1, lead[-1])
                 return True
             return False
-        path, t = [cell], now
-        pinned = bool(twin.dwell[i] > 0)
+        path, t = lead, now + len(lead) - 1
+        pinned = bool(twin.dwell[i] > 0) and first is None
         for k, (goal, dwell) in enumerate(stops):
             found = self._astar(i, path[-1], t, goal, dwell, k == len(stops) - 1, avoid, 3,
                                 pinned and k == 0)
@@ -506,7 +518,7 @@ class PrioritizedPlanner:
         """Follow the reserved plans; plan robots with new tasks; replan when off plan."""
         now = twin.tick_count
         n = twin.n
-        held, ahead = _human_view(twin)
+        held, ahead = human_view(twin)
         avoid = held | ahead
         off = False
         for i in range(n):
