@@ -354,25 +354,33 @@ def test_the_committed_teacher_labels_around_the_moves_decided_before():
     model = make_model(cfg, 0, _vec())
     teacher = CommittedTeacher()
     e = env()
-    seen = {'relabelled': 0}
+    seen = {'checked': 0, 'tick': -1}
     relabel = teacher.relabel
 
     def checked(twin, robots, chosen, decided, nxt):
+        before = (teacher.fallbacks, teacher.held)
         out = relabel(twin, robots, chosen, decided, nxt)
-        if teacher.replanned > seen.get('replanned', 0):
-            seen['replanned'] = teacher.replanned
+        if teacher.held > before[1] and teacher.fallbacks == before[0]:
+            assert teacher.planner.pending     # a held robot makes the planner replan
+        if teacher.fallbacks == before[0]:
+            # every deviation so far is planned around: no label of this wave moves into
+            # a cell a robot decided before committed to, or swaps with one
             acts = chosen.copy()
             acts[robots] = out
             mine = e.next_cells(acts)
             taken = set(nxt[decided].tolist())
             for r in robots.tolist():
-                if mine[r] != twin.pos[r]:      # a move, not a wait
-                    assert mine[r] not in taken, (r, mine[r], taken)
-            seen['relabelled'] += len(robots)
+                if mine[r] == twin.pos[r]:
+                    continue
+                assert mine[r] not in taken, (r, mine[r], taken)
+                assert not any(twin.pos[j] == mine[r] and nxt[j] == twin.pos[r]
+                               for j in np.flatnonzero(decided)), r
+            seen['checked'] += len(robots)
         return out
     teacher.relabel = checked
     run = collect(e, teacher, model.policy, 0.3, np.random.default_rng(1), seed=5)
-    assert seen['relabelled'] > 0 and teacher.replanned > 0 and teacher.changed > 0
+    assert seen['checked'] > 0 and teacher.replanned > 0 and teacher.changed > 0
+    assert run['changed_labels'] == teacher.changed and run['relabel_fallbacks'] > 0
     assert run['illegal_labels'] == 0 and run['collisions'] == 0
     with pytest.raises(ValueError, match='sequential'):
         collect(FleetParallelEnv(n_robots=2), CommittedTeacher(), None, 1.0,

@@ -273,14 +273,16 @@ class CommittedTeacher:
     * :meth:`relabel`, before each later wave: when robots decided so far are free and
       did not take their labels, they are replanned from the cells they committed to
       (held at the next tick), then every robot with a task not decided yet, in the
-      decision order
+      decision order (then in the planner's random restart orders while one fails)
       (:func:`~darkstore_sim.fleet_env.priority_key`); the wave's labels are the first
       steps of those plans. If one of these searches fails, the reservations go back
       to what they were and the labels stay the joint plan's (counted in
-      :attr:`fallbacks`; :attr:`replanned` counts the waves that were relabelled and
-      :attr:`changed` the labels that differ from the joint plan's). A robot decided
-      before whose own search fails from its committed cell holds just that cell at
-      the next tick (:attr:`held`) and the robots after it plan around it.
+      :attr:`fallbacks`, and tried again before the next wave; :attr:`replanned` counts
+      the waves that were relabelled and :attr:`changed` the free robots' labels that
+      differ from the joint plan's). A robot decided before whose own search fails from
+      its committed cell holds just that cell at the next tick (:attr:`held`), the
+      robots after it plan around it, and the planner replans everyone at the next tick.
+      Robots that dwell or have no task keep their reservations, as in the planner.
 
     The replanned paths stay the planner's plans, so a robot that then follows them is
     on plan at the next tick.
@@ -304,8 +306,10 @@ class CommittedTeacher:
     def label(self, twin: FleetTwin) -> np.ndarray:
         """Return the prioritized teacher's labels for the tick (the first wave's)."""
         self._label = self.base.label(twin)
+        self._joint = self._label.copy()
         self._seen = np.zeros(twin.n, dtype=bool)
-        frozen = twin.frozen()
+        self._frozen = twin.frozen()
+        frozen = self._frozen
         key = priority_key(twin)
         self._order = sorted(range(twin.n), key=lambda i: (not frozen[i], -int(key[i])))
         held, ahead = human_view(twin)
@@ -318,46 +322,71 @@ class CommittedTeacher:
 
         ``chosen``: every robot's action (meaningful where ``decided``); ``nxt``: the
         cell each decided robot broadcasts (:meth:`FleetParallelEnv.next_cells`, its own
-        cell when it cannot move).
+        cell when it cannot move). A deviation that could not be planned around (a
+        fallback, or the planner's backoff) is tried again before the next wave.
         """
         p = self.planner
         now = int(twin.tick_count)
-        new = decided & ~self._seen & ~twin.frozen() & (chosen != self._label)
-        self._seen |= decided
+        robots = np.asarray(robots, dtype=np.int64)
+        free = ~self._frozen
+        new = decided & ~self._seen & free & (chosen != self._label)
+        self._seen |= decided & ~new
         if new.any() and now >= p.wait_until:
             redo = [i for i in self._order if new[i]]
-            # robots without a task keep their cells reserved, as in the planner
-            later = [i for i in self._order if not decided[i] and twin.goal[i] >= 0]
+            # robots without a task or dwelling keep their cells reserved, as in the planner
+            later = [i for i in self._order
+                     if not decided[i] and free[i] and twin.goal[i] >= 0]
             table = p.table
             saved = ({c: dict(v) for c, v in table.at.items()}, dict(table.forever),
                      {k: list(v) for k, v in table.keys.items()}, [list(x) for x in p.plans],
                      p.start.copy())
             for i in redo + later:
                 table.release(i)
-            ok = True
+            ok, held = True, 0
             for i in redo:
-                if not p._plan_robot(twin, i, now, self._avoid, first=int(nxt[i])):
-                    ok = self._hold(i, now, int(twin.pos[i]), int(nxt[i]))
+                first = int(nxt[i])
+                if first in self._avoid:      # a human is there: the twin will refuse the move
+                    first = int(twin.pos[i])
+                if not p._plan_robot(twin, i, now, self._avoid, first=first):
+                    ok = self._hold(i, now, int(twin.pos[i]), first)
+                    held += 1
                     if not ok:
                         break
-            ok = ok and all([p._plan_robot(twin, i, now, self._avoid) for i in later])
+            if ok and later:
+                # the robots after them: the decision order, then the planner's random restarts
+                committed = {c: dict(v) for c, v in table.at.items()}, dict(table.forever), \
+                    {k: list(v) for k, v in table.keys.items()}
+                orders = [later] + [list(p.rng.permutation(later)) for _ in range(p.restarts)]
+                for k, order in enumerate(orders):
+                    if k:
+                        table.at, table.forever, table.keys = (
+                            {c: dict(v) for c, v in committed[0].items()}, dict(committed[1]),
+                            {r: list(v) for r, v in committed[2].items()})
+                    ok = all([p._plan_robot(twin, i, now, self._avoid) for i in order])
+                    if ok:
+                        break
             if ok:
-                self.replanned += 1
+                self._seen |= new
+                self.replanned += int(bool(later))
+                self.held += held
+                if held:
+                    p.pending = True   # a held robot has no plan past t + 1: replan next tick
                 for i in later:
                     plan = p.plans[i]
-                    step = int(p.graph._dir(plan[0], plan[1])) if len(plan) > 1 else WAIT
-                    self.changed += int(step != self._label[i])
-                    self._label[i] = step
+                    self._label[i] = int(p.graph._dir(plan[0], plan[1])) if len(plan) > 1 \
+                        else WAIT
             else:
                 self.fallbacks += 1
                 table.at, table.forever, table.keys, p.plans, p.start = saved
-        return self._label[np.asarray(robots, dtype=np.int64)].copy()
+        self.changed += int(((self._label[robots] != self._joint[robots]) & free[robots]).sum())
+        return self._label[robots].copy()
 
     def _hold(self, i: int, now: int, cell: int, nxt: int) -> bool:
         """Reserve only what robot ``i`` committed to (its cell now, ``nxt`` next tick).
 
         The fallback when no plan goes on from ``nxt``: the robots after it still plan
-        around the move it made. False if even that clashes.
+        around the move it made (and the planner replans everyone at the next tick).
+        False if even that clashes.
         """
         p = self.planner
         p.table.release(i)
@@ -366,7 +395,6 @@ class CommittedTeacher:
         p.table.reserve(i, now, cell)
         p.table.reserve(i, now + 1, nxt)
         p.plans[i], p.start[i] = [cell, nxt], now
-        self.held += 1
         return True
 
     def planned(self, twin: FleetTwin) -> np.ndarray:
