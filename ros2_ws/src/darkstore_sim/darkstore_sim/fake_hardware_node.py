@@ -24,6 +24,7 @@ Randomness comes from ``seed``, so a run is repeatable.
 from __future__ import annotations
 
 import random
+from typing import Any
 
 from darkstore_msgs.msg import Move, RobotState
 from rclpy.executors import SingleThreadedExecutor
@@ -38,8 +39,9 @@ from darkstore_sim.sim_node import SimNode
 class FakeHardwareNode(SimNode):
     """The sim node's interface with a robot's timing, lost commands, failures and e-stop."""
 
-    def __init__(self) -> None:
-        super().__init__('fake_hardware_node')
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare the fault parameters; ``kwargs`` go to ``LifecycleNode`` (tests)."""
+        super().__init__('fake_hardware_node', **kwargs)
         p = self.declare_parameter
         p('move_time', 0.2, live('seconds a move takes', float_range=(0.0, 60.0)))
         p('move_jitter', 0.05, live('uniform jitter of a move, seconds',
@@ -50,7 +52,7 @@ class FakeHardwareNode(SimNode):
                                  float_range=(0.0, 1.0)))
         p('seed', 0, read_only('seed of the fault draws'))
         self.rng = random.Random(int(self.get_parameter('seed').value))
-        self.in_motion: dict[int, object] = {}
+        self.in_motion: dict[tuple[str, int], object] = {}   # (robot, seq) -> arrival timer
         self.faults = {'dropped': 0, 'failed': 0, 'e_stop_refused': 0}
         self.create_subscription(Bool, 'e_stop', self.on_e_stop, LATCHED)
 
@@ -82,7 +84,8 @@ class FakeHardwareNode(SimNode):
     def apply(self, name: str, msg: Move) -> None:
         """Drop, fail or perform the move after its travel time."""
         io = self.io[name]
-        if msg.seq <= io.last_seq or msg.seq in self.in_motion:
+        key = (name, int(msg.seq))   # each robot numbers its own moves
+        if msg.seq <= io.last_seq or key in self.in_motion:
             return  # a re-send of a move done or under way
         draw = self.rng.random()
         if draw < self.value('drop_rate'):
@@ -97,14 +100,14 @@ class FakeHardwareNode(SimNode):
         delay = max(0.0, self.value('move_time') + self.rng.uniform(-jitter, jitter))
 
         def arrive() -> None:
-            timer = self.in_motion.pop(msg.seq, None)
+            timer = self.in_motion.pop(key, None)
             if timer is None:
                 return  # stopped by an e-stop
             timer.cancel()
             self.destroy_timer(timer)
             SimNode.apply(self, name, msg)
 
-        self.in_motion[msg.seq] = self.create_timer(delay, arrive)
+        self.in_motion[key] = self.create_timer(delay, arrive)
 
     def publish_diagnostics(self) -> None:
         """Publish the sim's counters plus the faults injected."""
