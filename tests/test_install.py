@@ -36,6 +36,18 @@ def test_executables_under_lib_pkg(pkg):
         assert path.is_file() and os.access(path, os.X_OK), path
 
 
+@pytest.mark.parametrize('pkg', PY_PACKAGES)
+def test_each_executable_runs_its_own_packages_code(pkg):
+    # `ros2 run PKG X` must not need another package: a script pointing at a module of
+    # another package fails with ModuleNotFoundError after `colcon build --packages-up-to PKG`
+    text = (ROOT / 'ros2_ws' / 'src' / pkg / 'setup.py').read_text()
+    targets = {line.split('=')[0].strip().strip("'"): line.split('=')[1].split(':')[0].strip()
+               for line in text.splitlines() if ':main' in line}
+    assert targets
+    for name, module in targets.items():
+        assert module.split('.')[0] == pkg, f'{pkg} installs {name} from {module}'
+
+
 @pytest.mark.parametrize('pkg', PY_PACKAGES + ['darkstore_msgs', BRINGUP])
 def test_package_in_ament_index(pkg):
     from ament_index_python.packages import get_package_share_directory

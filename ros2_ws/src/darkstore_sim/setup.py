@@ -28,7 +28,6 @@ setup(
             'lifecycle_manager = darkstore_sim.lifecycle_manager:main',
             'fake_hardware_node = darkstore_sim.fake_hardware_node:main',
             'fleet_sim_node = darkstore_sim.fleet_sim_node:main',
-            'recorder_node = darkstore_bag.recorder_node:main',
         ],
     },
 )
