@@ -355,6 +355,27 @@ def test_deadline_already_passed_at_start_fails_before_moving():
     assert moves(events) == []
 
 
+def test_deadline_fails_a_queued_and_an_e_stopped_pick_list_on_the_clock():
+    # the robot's states reach only the running pick-list: a queued one behind a long run,
+    # or one whose robot is e-stopped, must still fail at its deadline, on the tick
+    d = make()
+    sim = Sim()
+    _, events = start_one(d, sim, skus=(88,), now=1.0, deadline=50.0)
+    d.submit('late', [3], [], 1, 2.0, 1.0)
+    d.submit('fine', [5], [], 1, None, 1.0)
+    assert final_statuses(d.on_tick(1.9)) == []
+    out = d.on_tick(2.0)
+    assert [(s.pick_id, s.state, s.code, s.reason) for s in out] == [
+        ('late', State.FAILED, ErrorCode.DEADLINE, 'deadline passed while queued')]
+    assert d.open_ids == {'a', 'fine'}
+    assert d.on_state(replace(sim.view(), e_stop=True), 3.0) == []
+    assert d.on_tick(49.0) == []
+    out = d.on_tick(50.0)
+    assert [(s.pick_id, s.state, s.code, s.reason) for s in out] == [
+        ('a', State.FAILED, ErrorCode.DEADLINE, 'deadline passed during the e-stop')]
+    assert d.active is None and d.open_ids == {'fine'}
+
+
 def test_layout_change_with_active_and_queued_jobs():
     d = make()
     sim = Sim()

@@ -24,6 +24,6 @@ uint8 PRIORITY_NORMAL=1
 uint8 PRIORITY_HIGH=2
 uint8 priority 1
 
-# Optional deadline; a zero time means none. A pick-list still running at its
-# deadline ends FAILED with ERROR_DEADLINE.
+# Optional deadline on the picker's clock; a zero time means none. A pick-list
+# still queued or running at its deadline ends FAILED with ERROR_DEADLINE.
 builtin_interfaces/Time deadline

@@ -412,10 +412,33 @@ class Dispatcher:
         return self.on_state(view, now, fresh=True)
 
     def on_tick(self, now: float) -> list[Status | MoveCommand]:
-        """Clock tick: re-send a move whose answer is late; fail when the twin went silent."""
+        """Clock tick: deadlines; re-send a move whose answer is late; fail a silent twin.
+
+        A pick-list whose ``deadline`` has passed fails (DEADLINE) here whether it is
+        queued, running, paused or e-stopped: the robot's states alone would reach a
+        queued one only at its start, and a stopped one never.
+        """
+        out: list[Status | MoveCommand] = self._expire(now)
         job = self.active
         if job is None or self.paused or self.e_stopped:
-            return []
+            return out
+        return out + self._on_late(job, now)
+
+    def _expire(self, now: float) -> list[Status | MoveCommand]:
+        out: list[Status | MoveCommand] = []
+        for job in [j for j in self._queued.values()
+                    if j.deadline is not None and now >= j.deadline]:
+            self._drop(job.pick_id)
+            out.append(self._final(job, State.FAILED, ErrorCode.DEADLINE,
+                                   'deadline passed while queued', now))
+        job = self.active
+        if job is not None and job.deadline is not None and now >= job.deadline:
+            why = ('deadline passed during the e-stop' if self.e_stopped else
+                   'deadline passed while paused' if self.paused else 'deadline passed')
+            out.append(self._final(job, State.FAILED, ErrorCode.DEADLINE, why, now))
+        return out
+
+    def _on_late(self, job: Job, now: float) -> list[Status | MoveCommand]:
         late = now - self.waiting_since
         if (self.last_move is not None and self.resends < self.move_retries
                 and late > self.resend_after * (self.resends + 1) and late <= self.move_timeout):
