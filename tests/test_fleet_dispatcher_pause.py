@@ -113,6 +113,39 @@ def test_pick_lists_wait_through_a_deactivation_and_fail_once_the_fleet_sim_is_g
     assert failed.error_code == ErrorCode.TIMEOUT and 'no fleet sim' in failed.reason
 
 
+def test_a_pick_list_arriving_while_the_fleet_sim_is_deactivated_waits_for_it(
+        fleet_and_dispatcher):
+    # a race: the last fleet_state before the deactivation shows idle robots, so the
+    # dispatcher hands a pick-list out that the fleet sim then refuses as not active,
+    # which used to end it FAILED (assign() by hand is that fleet_state's call)
+    from darkstore_msgs.msg import PickList
+    from darkstore_msgs.msg import PickListStatus as S
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
+    pub = bring_up(fleet, disp, probe, spin)
+    assert fleet.trigger_deactivate() == R.SUCCESS
+    refused = []
+    original = fleet.on_start_task
+
+    def counting(k, req, res):
+        out = original(k, req, res)
+        refused.append(out.message)
+        return out
+    fleet.on_start_task = counting
+    pub.publish(PickList(id='order-1', skus=sorted(layout.sku_slots)[:3]))
+    assert spin(10, lambda: 'order-1' in disp.skus or bool(refused))
+    disp.assign()
+    assert spin(10, lambda: bool(refused)), 'the dispatcher never tried the deactivated sim'
+    spin(1.0)
+    finals = [m for m in seen if m.state in (S.STATE_FAILED, S.STATE_COMPLETED)]
+    assert finals == [] and 'order-1' in disp.skus, [(m.state, m.reason) for m in finals]
+    assert fleet.trigger_activate() == R.SUCCESS
+    assert spin(60, lambda: any(m.pick_list_id == 'order-1' and m.state == S.STATE_COMPLETED
+                                for m in seen)), [(m.pick_list_id, m.state, m.reason)
+                                                  for m in seen]
+
+
 @pytest.mark.parametrize('lost', ['reply', 'request'])
 def test_a_lost_start_task_answer_still_gives_the_pick_list_one_final_status(
         fleet_and_dispatcher, lost):

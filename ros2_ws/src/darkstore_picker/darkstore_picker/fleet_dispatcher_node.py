@@ -47,7 +47,7 @@ from darkstore_picker.allocation import Allocator, queue_slots
 from darkstore_picker.validation import ErrorCode, shown_id
 from darkstore_sim.layout import LayoutError, load_layout
 from darkstore_sim.lifetime import run_node, spin_for
-from darkstore_sim.messages import diagnostics, layout_from_msg
+from darkstore_sim.messages import diagnostics, layout_from_msg, refused_as_inactive
 from darkstore_sim.params import read_only
 from darkstore_sim.qos import COMMANDS, DIAGNOSTICS, DIAGNOSTICS_TOPIC, FLEET, LATCHED, STATUS
 from darkstore_sim.routers import optimal_length
@@ -92,6 +92,7 @@ class Starting:
     sent_at: float
     future: Any = None
     deadline: float | None = None
+    queued: Queued | None = None   # as it waited (robot_id, priority): a refusal requeues it
 
 
 ADOPT_AFTER_S = 0.5
@@ -290,7 +291,7 @@ class FleetDispatcherNode(Node):
             pid = a.pick_ids[0]
             q = self.skus.pop(pid)
             st = Starting(pid, q.skus, q.accepted, int(self.fleet.robots[a.robot].completed),
-                          self.now(), deadline=q.deadline)
+                          self.now(), deadline=q.deadline, queued=q)
             self.starting[a.robot] = st
             self.send_start(a.robot, st)
 
@@ -308,12 +309,26 @@ class FleetDispatcherNode(Node):
             return  # settled already (from fleet_state, a cancel, or a re-sent request)
         del self.starting[k]
         res = fut.result()
+        if (res is not None and not res.success and refused_as_inactive(res.message)
+                and self.alloc is not None):
+            # the fleet sim was deactivated meanwhile: the pick-list waits at the head of
+            # the queue for a robot of the active fleet, as queued ones do
+            self.requeue_refused(st)
+            return
         if res is None or not res.success:
             self.final(st.pick_id, S.STATE_FAILED, ErrorCode.POLICY,
                        f'fleet refused: {res.message if res else "no answer"}', len(st.skus),
                        st.accepted, robot=k)
             return
         self.begin(k, st, int(res.state.steps), (res.state.row, res.state.col))
+
+    def requeue_refused(self, st: Starting) -> None:
+        """Queue again a pick-list the fleet sim refused only for not being active."""
+        q = st.queued or Queued(st.skus, st.accepted, deadline=st.deadline)
+        self.skus[st.pick_id] = q
+        self.alloc.submit(st.pick_id, queue_slots(self.layout, q.skus), q.robot_id, q.priority)
+        self.get_logger().warning(f'start_task for {st.pick_id!r} refused: the fleet sim is '
+                                  'not active; it waits in the queue')
 
     def begin(self, k: int, st: Starting, steps: int, cell: tuple[int, int]) -> None:
         """Follow the tour of ``st`` on robot ``k`` and report it IN_PROGRESS."""

@@ -30,6 +30,7 @@ from dataclasses import replace
 import os
 from pathlib import Path
 import traceback
+from typing import Any
 
 from builtin_interfaces.msg import Duration
 from darkstore_msgs.action import ExecutePickList
@@ -51,7 +52,7 @@ from darkstore_picker.policy import make_policy, PolicyError
 from darkstore_picker.validation import ErrorCode, shown_id
 from darkstore_sim.layout import LayoutError, load_layout
 from darkstore_sim.lifetime import declare_autostart, run_node, spin_for, spin_until
-from darkstore_sim.messages import diagnostics, layout_from_msg
+from darkstore_sim.messages import diagnostics, layout_from_msg, refused_as_inactive
 from darkstore_sim.params import live, read_only
 from darkstore_sim.qos import COMMANDS, DIAGNOSTICS, DIAGNOSTICS_TOPIC, LATCHED, STATUS
 
@@ -59,8 +60,9 @@ from darkstore_sim.qos import COMMANDS, DIAGNOSTICS, DIAGNOSTICS_TOPIC, LATCHED,
 class PickerNode(LifecycleNode):
     """Adapter between the dispatcher and the ROS graph."""
 
-    def __init__(self) -> None:
-        super().__init__('picker_node')
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare the parameters and interfaces; ``kwargs`` go to ``LifecycleNode`` (tests)."""
+        super().__init__('picker_node', **kwargs)
         p = self.declare_parameter
         p('policy', 'ppo', live(
             "'ppo' (the learned policy, most probable move), 'ppo_sampled' (the same network "
@@ -405,6 +407,14 @@ class PickerNode(LifecycleNode):
         self.starting = None
         now = self.now()
         res = fut.result()
+        if res is not None and not res.success and refused_as_inactive(res.message):
+            # the sim is deactivated, not the pick-list wrong: keep it queued and wait for
+            # the sim's next robot_state (it publishes again once active)
+            self.twin_hash = ''
+            self.core.requeue(job)
+            self.get_logger().warning(f'start_task for {job.pick_id!r} refused: '
+                                      f'{res.message}; it waits for the sim')
+            return
         if res is None or not res.success:
             self.emit(self.core.fail_start(job, res.message if res else 'no response', now))
             self.try_start()

@@ -67,7 +67,14 @@ from visualization_msgs.msg import MarkerArray
 from darkstore_sim.fleet import FleetTwin, WAIT
 from darkstore_sim.layout import Layout, LayoutError, load_layout
 from darkstore_sim.lifetime import declare_autostart, run_node
-from darkstore_sim.messages import diagnostics, layout_from_msg, markers, occupancy_grid, pose_msg
+from darkstore_sim.messages import (
+    diagnostics,
+    layout_from_msg,
+    markers,
+    NOT_ACTIVE,
+    occupancy_grid,
+    pose_msg,
+)
 from darkstore_sim.params import inactive_only, live, read_only
 from darkstore_sim.planner_plugins import (
     ignored_options,
@@ -284,8 +291,11 @@ class FleetSimNode(LifecycleNode):
     def on_start_task(self, k: int, req: StartTask.Request,
                       res: StartTask.Response) -> StartTask.Response:
         """Give robot ``k`` its next tour (one pick-list)."""
-        if not self.active or self.twin is None:
-            res.success, res.message = False, 'fleet_sim_node is not active or has no layout'
+        if not self.active:
+            res.success, res.message = False, f'fleet_sim_node is {NOT_ACTIVE}'
+            return res
+        if self.twin is None:
+            res.success, res.message = False, 'fleet_sim_node has no layout'
             return res
         if req.layout_hash and req.layout_hash != self.layout_hash:
             res.success, res.message = False, 'layout mismatch'

@@ -27,6 +27,16 @@ from darkstore_sim.layout import Layout, layout_from_message_fields, SCHEMA_VERS
 from darkstore_sim.store import Cell, cell_to_xy, CellType, Store
 from darkstore_sim.twin import RobotTwin
 
+NOT_ACTIVE = 'not active (lifecycle): retry after activation'
+"""End of a ``StartTask`` refusal from a sim that is not active (``sim_node``,
+``fleet_sim_node``): nothing is wrong with the pick-list, so a caller keeps it queued and
+waits for the sim to come back (:func:`refused_as_inactive`)."""
+
+
+def refused_as_inactive(message: str) -> bool:
+    """Return whether a ``StartTask`` refusal only says that the sim is not active."""
+    return message.endswith(NOT_ACTIVE)
+
 
 def layout_to_msg(layout: Layout, stamp: Time | None = None, frame_id: str = 'map') -> LayoutMsg:
     """Build the ``Layout`` message of a layout (hash and objective included)."""

@@ -63,6 +63,7 @@ from darkstore_sim.messages import (
     diagnostics,
     layout_from_msg,
     markers,
+    NOT_ACTIVE,
     occupancy_grid,
     pose_msg,
     robot_state_msg,
@@ -303,7 +304,7 @@ class SimNode(LifecycleNode):
                       res: StartTask.Response) -> StartTask.Response:
         """Service: begin a pick-list on one robot."""
         if not self.active:
-            res.success, res.message = False, 'sim_node is not active'
+            res.success, res.message = False, f'sim_node is {NOT_ACTIVE}'
             return res
         if self.twin is None or self.layout is None:
             res.success, res.message = False, 'no layout loaded'
