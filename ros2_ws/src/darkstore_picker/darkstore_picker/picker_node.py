@@ -214,9 +214,17 @@ class PickerNode(LifecycleNode):
         return super().on_deactivate(state)
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Nothing beyond the stop handler's final statuses."""
+        """The lifecycle ``shutdown``: every open pick-list ends FAILED/SHUTDOWN, driving stops.
+
+        The node stays up (finalized) until the process ends, so its queue must not
+        wait for a stop handler that may be long in coming; lifecycle publishers stop.
+        """
         self.active = False
-        return TransitionCallbackReturn.SUCCESS
+        now = self.now()
+        self.core.set_paused(True, now)
+        self.emit(self.core.cancel_all(ErrorCode.SHUTDOWN, 'picker_node shut down (lifecycle)',
+                                       now))
+        return super().on_deactivate(state)   # disables the lifecycle publishers
 
     # ------------------------------------------------------- parameters
     def on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:

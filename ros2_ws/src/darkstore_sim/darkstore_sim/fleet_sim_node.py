@@ -239,6 +239,15 @@ class FleetSimNode(LifecycleNode):
         self.active = False
         return super().on_deactivate(state)
 
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop ticking and serving for good (finalized); the publishers stop.
+
+        rclpy's default only reports success: the node went on ticking, publishing
+        ``fleet_state`` and starting tours after ``ros2 lifecycle set ... shutdown``.
+        """
+        self.active = False
+        return super().on_deactivate(state)   # disables the lifecycle publishers
+
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Forget the twin and the planner (configure builds both again)."""
         self.layout, self.layout_hash, self.twin = None, '', None

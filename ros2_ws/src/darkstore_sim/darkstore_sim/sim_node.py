@@ -237,9 +237,10 @@ class SimNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Stop serving."""
+        """Stop serving for good (finalized): moves in flight are dropped, publishers stop."""
         self.active = False
-        return TransitionCallbackReturn.SUCCESS
+        self.pending.clear()
+        return super().on_deactivate(state)   # disables the lifecycle publishers
 
     # ----------------------------------------------------------- layout
     def use_layout(self, layout: Layout, layout_hash: str, source: str) -> None:

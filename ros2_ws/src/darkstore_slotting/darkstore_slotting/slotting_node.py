@@ -142,9 +142,9 @@ class SlottingNode(LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """Nothing to release beyond what destroy_node does."""
+        """Stop publishing for good (finalized); the rest goes with destroy_node."""
         self.active = False
-        return TransitionCallbackReturn.SUCCESS
+        return super().on_deactivate(state)   # disables the lifecycle publishers
 
     # ------------------------------------------------------------- work
     def slotting_params(self, data_dir: str, fmt: str, n_skus: int) -> SlottingParams:
