@@ -856,3 +856,17 @@ def test_a_pick_list_completes_at_the_nearer_extra_facing(answered):
     assert done.state == State.COMPLETED and done.picks_done == 2
     assert done.steps == done.optimal_steps == 16 == sim.robot.steps
     assert EXTRA in sim.robot.picked and layout.sku_slot[SKU] not in sim.robot.picked
+
+
+def test_statuses_name_the_robot_of_the_namespace_when_robot_id_is_empty():
+    # PickListStatus.robot_id is empty only for the robot of the root namespace: under
+    # namespace:=robot1 a bag or a console must tell which robot did the work
+    sim = Sim()
+    d = make(namespace='/store/robot1')
+    assert d.submit('a', [70], [], 1, None, 0.0).robot == 'robot1'
+    job = d.next_job()
+    events = d.start(job, sim.start_task(job), 1.0)
+    assert {s.robot for s in statuses(events)} == {'robot1'}
+    assert d.submit('b', [3], [], 1, None, 0.0, robot_id='nobody').robot == 'robot1'
+    assert make().submit('a', [70], [], 1, None, 0.0).robot == ''
+    assert make(robot='r7', namespace='/x').submit('a', [70], [], 1, None, 0.0).robot == 'r7'

@@ -105,3 +105,28 @@ def test_a_move_in_flight_is_dropped_when_the_layout_changes(ros_domain, tmp_pat
         executor.shutdown()
         node.destroy_node()
         context.try_shutdown()
+
+
+def test_robot_state_names_the_robot_of_a_namespaced_sim(ros_domain, tmp_path):
+    # RobotState.robot_id: the robot's namespace without slashes; empty only at the root
+    import rclpy
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+    from rclpy.parameter import Parameter
+
+    from darkstore_sim.env import default_layout
+    from darkstore_sim.sim_node import SimNode
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    path = str(default_layout().save(tmp_path / 'layout.json'))
+    nodes = [SimNode(context=context, namespace=ns, parameter_overrides=[
+        Parameter('autostart', value=False), Parameter('layout_file', value=path)])
+        for ns in ('/store/robot1', '/')]
+    try:
+        for node in nodes:
+            assert node.trigger_configure() == R.SUCCESS and node.trigger_activate() == R.SUCCESS
+        assert [node.publish_state('').robot_id for node in nodes] == ['robot1', '']
+    finally:
+        for node in nodes:
+            node.destroy_node()
+        context.try_shutdown()

@@ -205,6 +205,14 @@ class Dispatcher:
         return ids
 
     @property
+    def name(self) -> str:
+        """The robot's name in statuses: ``robot``, else the last part of the namespace.
+
+        Empty only for the robot of the root namespace (``PickListStatus.robot_id``).
+        """
+        return self.robot or self.namespace.strip('/').rsplit('/', 1)[-1]
+
+    @property
     def robot_names(self) -> set[str]:
         """Names a ``PickList.robot_id`` may give this robot ('' always means it)."""
         if self.robot:
@@ -228,7 +236,7 @@ class Dispatcher:
         verdict = validate_pick_list(pick_id, skus, quantities, self.layout, self.max_items,
                                      self.open_ids)
         if verdict.ok and robot_id not in self.robot_names:
-            name = self.robot or self.namespace.strip('/').rsplit('/', 1)[-1]
+            name = self.name
             drives = (f'only robot {name!r}' if name else
                       'only the unnamed robot of the root namespace: leave robot_id empty')
             verdict = Verdict(ErrorCode.UNKNOWN_ROBOT,
@@ -237,11 +245,11 @@ class Dispatcher:
         n = len(skus) if isinstance(skus, (list, tuple)) else 0
         if not verdict.ok:
             return Status(shown_id(pick_id), State.REJECTED, verdict.code, verdict.reason,
-                          picks_total=n, robot=self.robot)
+                          picks_total=n, robot=self.name)
         if len(self._queued) >= self.queue_size:
             return Status(pick_id, State.REJECTED, ErrorCode.QUEUE_FULL,
                           f'queue is full ({self.queue_size} waiting)', picks_total=n,
-                          robot=self.robot)
+                          robot=self.name)
         job = Job(pick_id, list(skus), int(priority), now, deadline)
         self._queued[pick_id] = job
         heapq.heappush(self._queue, (-job.priority, next(self._order), pick_id))
@@ -251,7 +259,7 @@ class Dispatcher:
                         if j is not job and j.priority >= job.priority)
         return Status(pick_id, State.ACCEPTED, picks_total=n,
                       reason=f'queued at position {place} of {len(self._queued)} (served by '
-                             'priority, then arrival)', robot=self.robot)
+                             'priority, then arrival)', robot=self.name)
 
     def _drop(self, pick_id: str) -> None:
         self._queued.pop(pick_id, None)
@@ -454,7 +462,7 @@ class Dispatcher:
                 reason: str = '') -> Status:
         return Status(job.pick_id, state, code, reason, job.steps, job.optimal_steps,
                       job.collisions, job.picks_done, len(job.skus), now - job.accepted_at,
-                      self.robot)
+                      self.name)
 
     def _final(self, job: Job, state: State, code: ErrorCode, reason: str,
                now: float) -> Status:

@@ -338,7 +338,7 @@ class PickerNode(LifecycleNode):
             return self.publish_status(Status(
                 shown_id(msg.id), State.REJECTED, ErrorCode.NOT_ACTIVE,
                 'picker_node is not active (lifecycle)', picks_total=len(msg.skus),
-                robot=self.core.robot))
+                robot=self.core.name))
         deadline = None
         if msg.deadline.sec or msg.deadline.nanosec:  # a time on this node's clock
             deadline = msg.deadline.sec + msg.deadline.nanosec * 1e-9
@@ -453,14 +453,16 @@ class PickerNode(LifecycleNode):
         """Service: pause or resume this picker's robot."""
         if req.robot_id and req.robot_id not in self.core.robot_names:
             res.success = False
+            drives = (repr(self.core.name) if self.core.name
+                      else 'the unnamed robot of the root namespace')
             res.message = (f'robot {shown_id(req.robot_id)!r} does not exist here '
-                           f'(this picker drives {self.core.robot or "its namespace robot"!r})')
+                           f'(this picker drives {drives})')
             return res
         self.operator_paused = bool(req.paused)
         # while the node is inactive the lifecycle keeps the robot paused; activate applies this
         self.emit(self.core.set_paused(self.operator_paused or not self.active, self.now()))
         res.success, res.message = True, 'paused' if req.paused else 'resumed'
-        self.get_logger().info(f'robot {self.core.robot!r} {res.message} by a client')
+        self.get_logger().info(f'robot {self.core.name!r} {res.message} by a client')
         self.try_start()
         return res
 
@@ -470,7 +472,7 @@ class PickerNode(LifecycleNode):
         if goal_handle.is_cancel_requested:  # cancelled before it started: never submitted
             goal_handle.canceled()
             return ExecutePickList.Result(status=PickListStatus(
-                pick_list_id=shown_id(msg.id), robot_id=self.core.robot,
+                pick_list_id=shown_id(msg.id), robot_id=self.core.name,
                 state=PickListStatus.STATE_CANCELLED, error_code=PickListStatus.ERROR_CANCELLED,
                 reason='goal cancelled by the action client before it started'))
         if msg.id in self.goals:
@@ -520,7 +522,7 @@ class PickerNode(LifecycleNode):
         if handle is None or not handle.is_active:
             return
         handle.publish_feedback(ExecutePickList.Feedback(
-            robot_id=self.core.robot, picks_done=len(view.picked),
+            robot_id=self.core.name, picks_done=len(view.picked),
             picks_total=len(job.skus), steps=view.steps, row=view.cell[0], col=view.cell[1]))
 
     # --------------------------------------------------------- outputs

@@ -432,6 +432,8 @@ class SimNode(LifecycleNode):
         state = robot_state_msg(robot, self.layout, io.last_seq, io.last_result,
                                 self.layout_hash, stamp, self.frame_id)
         state.e_stop = self.e_stop
+        if not state.robot_id:   # the robot of the node's namespace is named after it
+            state.robot_id = self.get_namespace().strip('/').rsplit('/', 1)[-1]
         io.state_pub.publish(state)
         io.pose_pub.publish(pose_msg(robot.cell, stamp, self.frame_id, self.resolution))
         path = Path()
