@@ -214,7 +214,7 @@ class PickerNode(LifecycleNode):
         return super().on_deactivate(state)
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """The lifecycle ``shutdown``: every open pick-list ends FAILED/SHUTDOWN, driving stops.
+        """End every open pick-list FAILED/SHUTDOWN and stop driving (lifecycle ``shutdown``).
 
         The node stays up (finalized) until the process ends, so its queue must not
         wait for a stop handler that may be long in coming; lifecycle publishers stop.

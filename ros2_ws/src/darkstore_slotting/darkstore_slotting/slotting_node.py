@@ -86,8 +86,10 @@ PARAMS: dict[str, tuple[Any, str]] = {
 class SlottingNode(LifecycleNode):
     """Publishes the latched layout; recomputes or reloads it on request."""
 
-    def __init__(self) -> None:
-        super().__init__('slotting_node')
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare the parameters and interfaces; ``kwargs`` go to ``LifecycleNode`` (tests)."""
+        super().__init__('slotting_node', **kwargs)
+        self.configured = False   # a layout asked for before configure would be replaced
         for name, (default, text) in PARAMS.items():
             self.declare_parameter(name, default, read_only(text))
         self.group = ReentrantCallbackGroup()
@@ -121,6 +123,7 @@ class SlottingNode(LifecycleNode):
         except (LayoutError, ValueError) as exc:
             self.get_logger().error(f'configure failed, no layout: {exc}')
             return TransitionCallbackReturn.FAILURE
+        self.configured = True
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -139,6 +142,7 @@ class SlottingNode(LifecycleNode):
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Forget the layout (configure computes or loads it again)."""
         self.layout, self.layout_hash = None, ''
+        self.configured = False
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -175,9 +179,12 @@ class SlottingNode(LifecycleNode):
         out = self.param('output_file')
         if out:
             layout.save(out)
-        self.layout = layout
+        self.layout, self.layout_hash = layout, layout.hash   # what every answer reports
         if self.active:
             self.publish(layout, source)
+        else:
+            self.get_logger().info(f'layout {layout.hash[:12]} from {source} is kept: it is '
+                                   'published when the node is activated')
 
     def publish(self, layout: Layout, source: str) -> None:
         """Publish a layout on the latched topic."""
@@ -190,6 +197,8 @@ class SlottingNode(LifecycleNode):
 
     def _recompute(self, data_dir: str, fmt: str, n_skus: int, progress=None
                    ) -> tuple[bool, str, float, float]:
+        if not self.configured:
+            return False, NOT_CONFIGURED, 0.0, 0.0
         try:
             report = self.compute(data_dir, fmt or self.param('format'),
                                   int(n_skus) or int(self.param('n_skus')), progress)
@@ -198,8 +207,9 @@ class SlottingNode(LifecycleNode):
             return False, str(exc), 0.0, 0.0
         solver = report.get('solver', {})
         objective = float(report.get('objective', {}).get('total') or 0.0)
+        later = '' if self.active else 'published when the node is activated; '
         message = (f'{len(self.layout.sku_slots)} SKUs slotted in {len(self.layout.assignment)} '
-                   f'slots; solver {solver}')[:500]
+                   f'slots; {later}solver {solver}')[:500]
         return True, message, objective, float(solver.get('gap') or 0.0)
 
     def on_recompute(self, req: RecomputeLayout.Request,
@@ -232,14 +242,22 @@ class SlottingNode(LifecycleNode):
 
     def on_load(self, req: LoadLayout.Request, res: LoadLayout.Response) -> LoadLayout.Response:
         """Service: publish a ready layout.json."""
+        if not self.configured:
+            res.success, res.message, res.layout_hash = False, NOT_CONFIGURED, self.layout_hash
+            return res
         try:
             self.use(load_layout(req.path), source=req.path)
         except LayoutError as exc:
             res.success, res.message, res.layout_hash = False, str(exc), self.layout_hash
             return res
         res.success, res.layout_hash = True, self.layout_hash
-        res.message = f'{len(self.layout.sku_slots)} SKUs in {len(self.layout.assignment)} slots'
+        res.message = (f'{len(self.layout.sku_slots)} SKUs in {len(self.layout.assignment)} slots'
+                       + ('' if self.active else '; published when the node is activated'))
         return res
+
+
+NOT_CONFIGURED = ('slotting_node is not configured: its configure loads layout_file or slots '
+                  'data_dir and would replace this layout; configure first')
 
 
 def main(args: list[str] | None = None) -> None:
