@@ -5,7 +5,8 @@
 Generic: subscriptions are raw (``raw=True``), no per-type code; a topic's type
 comes from the graph (or from :data:`darkstore_sim.qos.TOPICS`). Topics are
 discovered every ``discovery_period`` seconds, so nodes that start late, or
-robots in other namespaces, are recorded too. Chunks are flushed every
+robots in namespaces below the recorder's (a fleet's ``robot_k/``), are recorded too;
+another store's graph in a sibling namespace of the same domain is not. Chunks are flushed every
 ``flush_period`` seconds (:class:`darkstore_bag.bag.BagWriter`).
 
 Shutdown: the recorder outlives the nodes it records. On SIGINT/SIGTERM/SIGHUP
@@ -20,6 +21,7 @@ logged at the end.
 from __future__ import annotations
 
 import importlib
+from pathlib import Path
 import time
 from typing import Any
 
@@ -44,6 +46,24 @@ RECORDABLE_PACKAGES = ('darkstore_msgs', 'std_msgs', 'geometry_msgs', 'nav_msgs'
                        'visualization_msgs', 'diagnostic_msgs', 'rosgraph_msgs')
 
 
+ABSOLUTE_TOPICS = frozenset(t for t in TOPICS if t.startswith('/'))
+"""Topics recorded from any namespace: the absolute ones of the table (clock, diagnostics)."""
+
+
+def default_bag_path(namespace: str = '/') -> str:
+    """Return ``bags/darkstore_[<namespace>_]<date>_<time>``, made unique if it exists.
+
+    Two recorders started in the same second (two stores' launches) get two bags.
+    """
+    ns = namespace.strip('/').replace('/', '_')
+    base = time.strftime(f'bags/darkstore_{ns + "_" if ns else ""}%Y%m%d_%H%M%S')
+    path, k = base, 1
+    while Path(path).exists():
+        k += 1
+        path = f'{base}_{k}'
+    return path
+
+
 def message_class(msgtype: str) -> Any:
     """Import the Python class of ``pkg/msg/Type``."""
     pkg, kind, name = msgtype.split('/')
@@ -60,21 +80,22 @@ def bag_qos(profile: QoSProfile):
 class RecorderNode(Node):
     """Subscribes raw to every matching topic and writes the bag."""
 
-    def __init__(self) -> None:
-        super().__init__('recorder_node')
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare the parameters, open the bag; ``kwargs`` go to ``Node`` (tests)."""
+        super().__init__('recorder_node', **kwargs)
         p = self.declare_parameter
         p('bag_path', '', read_only("bag folder to create; '' = bags/darkstore_<date>_<time>"))
         p('topics', [''], read_only(
             "topic names (relative or absolute) to record; [''] = every topic "
-            'whose base name is a darkstore topic, in any namespace'))
+            "whose base name is a darkstore topic, in the recorder's namespace and below "
+            '(a fleet: robot_k/...), plus the absolute /clock and /diagnostics'))
         p('discovery_period', 0.5, read_only('seconds between scans'))
         p('flush_period', 1.0, read_only(
             'seconds between chunk flushes (the most a crash can lose)'))
         p('shutdown_grace', 10.0, read_only(
             'on a stop signal, seconds to go on recording while other nodes '
             'still publish on recorded topics (their last messages reach the bag)'))
-        path = self.get_parameter('bag_path').value or time.strftime(
-            'bags/darkstore_%Y%m%d_%H%M%S')
+        path = self.get_parameter('bag_path').value or default_bag_path(self.get_namespace())
         wanted = [t for t in self.get_parameter('topics').value if t]
         self.wanted = {self.resolve_topic_name(t) for t in wanted}
         typestore()  # fail now, clearly, if the message definitions are missing
@@ -97,7 +118,11 @@ class RecorderNode(Node):
             return False
         if self.wanted:
             return topic in self.wanted
-        return profile_of(topic) is not None and topic != '/rosout'
+        if profile_of(topic) is None or topic == '/rosout':
+            return False
+        # another store's graph in the same domain is not this run's (its ids would merge)
+        scope = self.get_namespace().rstrip('/')
+        return not scope or topic.startswith(scope + '/') or topic in ABSOLUTE_TOPICS
 
     def discover(self) -> None:
         """Subscribe to new matching topics."""

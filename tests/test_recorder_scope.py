@@ -1,0 +1,48 @@
+# Copyright 2026 The darkstore authors.
+# SPDX-License-Identifier: Apache-2.0
+"""The recorder records its own graph: its namespace and below, plus /clock and /diagnostics."""
+
+import time
+
+
+def test_a_namespaced_recorder_leaves_out_a_sibling_stores_topics(ros_domain, tmp_path,
+                                                                  monkeypatch):
+    # two stores in one domain (namespace:=store1, namespace:=store2): each bag got the
+    # other's statuses, and analysis merged pick-lists of equal ids
+    from darkstore_msgs.msg import PickListStatus
+    import rclpy
+    from rclpy.parameter import Parameter
+    from rosgraph_msgs.msg import Clock
+
+    from darkstore_bag.recorder_node import default_bag_path, RecorderNode
+    from darkstore_sim.qos import CLOCK, STATUS
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    rec = RecorderNode(context=context, namespace='/store1', parameter_overrides=[
+        Parameter('bag_path', value=str(tmp_path / 'bag'))])
+    other = rclpy.create_node('other', context=context)
+    pubs = [other.create_publisher(PickListStatus, t, STATUS) for t in (
+        '/store2/pick_list_status', '/store1/robot_0/pick_list_status',
+        '/store1x/pick_list_status')]
+    pubs.append(other.create_publisher(Clock, '/clock', CLOCK))
+    try:
+        end = time.monotonic() + 10
+        while time.monotonic() < end and '/store1/robot_0/pick_list_status' not in rec.subs:
+            rec.discover()
+            time.sleep(0.1)
+        assert '/store1/robot_0/pick_list_status' in rec.subs
+        assert '/store1/pick_list_status' in rec.subs and '/clock' in rec.subs
+        assert '/store2/pick_list_status' not in rec.subs
+        assert '/store1x/pick_list_status' not in rec.subs
+    finally:
+        rec.bag.close()
+        for n in (other, rec):
+            n.destroy_node()
+        context.try_shutdown()
+    monkeypatch.chdir(tmp_path)   # two recorders started in one second get two bags
+    first = default_bag_path('/store1')
+    assert first.startswith('bags/darkstore_store1_')
+    (tmp_path / first).mkdir(parents=True)
+    second = default_bag_path('/store1')
+    assert second != first and not (tmp_path / second).exists()
