@@ -27,8 +27,8 @@ node stays up and takes a better value.
 
 Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names):
 
-* subscribes ``layout`` (latched) unless ``layout_file`` is set, and
-  ``robot_k/move``;
+* subscribes ``layout`` (latched; a layout on it replaces one loaded from
+  ``layout_file``) and ``robot_k/move``;
 * publishes ``fleet_state`` (``darkstore_msgs/FleetState``: every robot's cell,
   mode, tasks, counters) and ``robot_k/robot_state`` every tick, ``robot_k/pose``,
   ``map`` and ``markers`` (latched), ``/diagnostics`` (1 Hz: ticks, blocked

@@ -5,8 +5,8 @@
 Topics (relative, so a namespace per robot or per store works; ``R/`` is the
 robot prefix, empty for the single default robot):
 
-* subscribes ``layout`` (``darkstore_msgs/Layout``, latched) unless
-  ``layout_file`` is set, and ``R/move`` (``darkstore_msgs/Move``);
+* subscribes ``layout`` (``darkstore_msgs/Layout``, latched; a layout on it
+  replaces one loaded from ``layout_file``) and ``R/move`` (``darkstore_msgs/Move``);
 * publishes ``R/robot_state`` (``darkstore_msgs/RobotState``) after every
   move, task start and at ``state_rate`` Hz, ``R/pose``
   (``geometry_msgs/PoseStamped``), ``R/path`` (``nav_msgs/Path``, the trail of

@@ -18,10 +18,12 @@ the next activation); *cleanup* forgets the layout. With ``autostart`` (the
 default, for ``ros2 run``) the node configures and activates itself; the
 bring-up's lifecycle manager starts it with ``autostart:=false`` and drives it.
 
-Long work never blocks the node: solving runs on a worker thread of a
-multi-threaded executor, and every service and the action are served from
-their own reentrant callback group, so ``load_layout``, ``get_state`` and
-parameter requests are answered while a solve runs. A failure (missing file or
+A recompute (``recompute_layout``, ``compute_layout``) never blocks the node: it
+runs on a worker thread of a multi-threaded executor, and every service and the
+action are served from their own reentrant callback group, so ``load_layout``,
+``get_state`` and parameter requests are answered meanwhile. The solve of
+*configure* is the transition itself: lifecycle and parameter requests wait for
+it (as for any lifecycle transition). A failure (missing file or
 column, infeasible slotting) is reported with its reason; the node keeps
 running and keeps the last good layout.
 """
