@@ -100,7 +100,9 @@ class FleetSimNode(LifecycleNode):
         """Declare the parameters and interfaces; ``kwargs`` go to ``LifecycleNode`` (tests)."""
         super().__init__('fleet_sim_node', **kwargs)
         p = self.declare_parameter
-        p('layout_file', '', read_only("layout.json; '' waits for the latched `layout` topic"))
+        p('layout_file', '', read_only(
+            "layout.json; '' waits for the latched `layout` topic "
+            '(a layout on it replaces the file)'))
         p('robot_count', 3, read_only('robots robot_0 ... robot_{N-1}', int_range=(1, 256)))
         p('planner', 'pibt', live(f'fleet planner: {", ".join(planner_names())}'))
         for opt in PLANNER_OPTIONS:

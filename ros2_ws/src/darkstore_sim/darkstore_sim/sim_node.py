@@ -103,7 +103,8 @@ class SimNode(LifecycleNode):
         self.e_stop = False  # a robot driver's emergency stop (fake_hardware_node sets it)
         p = self.declare_parameter
         p('layout_file', '', read_only(
-            "layout.json to load on configure; '' waits for the latched `layout` topic"))
+            "layout.json to load on configure; '' waits for the latched `layout` topic "
+            '(a layout on it replaces the file)'))
         p('robots', [''], read_only(
             "robot names; each gets topics under its name ('' = the node's "
             'namespace itself, the single-robot default)'))
