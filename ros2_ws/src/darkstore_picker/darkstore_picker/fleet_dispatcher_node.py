@@ -39,6 +39,7 @@ from darkstore_msgs.msg import Layout as LayoutMsg
 from darkstore_msgs.srv import CancelPickList, StartTask
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.duration import Duration as RclDuration
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rclpy.task import Future
@@ -635,11 +636,16 @@ class FleetDispatcherNode(Node):
             self.send_cancel(k, st.pick_id)
             self.final(st.pick_id, S.STATE_FAILED, ErrorCode.SHUTDOWN, 'dispatcher shut down',
                        len(st.skus), st.accepted, robot=k)
+        ended = bool(self.skus or self.running or self.starting)
         self.alloc = None   # nothing is assigned while the last messages go out
         self.skus.clear()
         self.running.clear()
         self.starting.clear()
         spin_for(self, 0.2)
+        if ended and self.context.ok():
+            # reliable readers (clients, the recorder) acknowledge the final statuses, as
+            # the picker waits for them: a long queue is not cut off by the exit
+            self.status_pub.wait_for_all_acked(RclDuration(seconds=2.0))
 
 
 def main(args: list[str] | None = None) -> None:
