@@ -230,3 +230,21 @@ def latched_qos() -> Any:
 
     return QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def spinner(executor: Any, tolerate: tuple[type[BaseException], ...] = ()) -> Any:
+    """Return ``spin(seconds, until=None)`` for in-process tests of nodes on ``executor``.
+
+    It spins for ``seconds`` or until ``until()`` holds and returns ``until()`` (``True``
+    without one); exceptions of the ``tolerate`` types raised by a callback are ignored
+    (e.g. :class:`LostReplyError`, a reply the test made lose).
+    """
+    def spin(seconds: float, until: Any = None) -> bool:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end and not (until and until()):
+            try:
+                executor.spin_once(timeout_sec=0.02)
+            except tolerate:
+                pass
+        return until() if until else True
+    return spin

@@ -6,10 +6,9 @@ Fleet sim and dispatcher run in this process on one executor (their own context 
 domain), so the pause can be timed without a graph of processes.
 """
 
-import time
 
 import pytest
-from ros_harness import LostReplyError
+from ros_harness import LostReplyError, spinner
 
 
 @pytest.fixture
@@ -40,14 +39,7 @@ def fleet_and_dispatcher(ros_domain, tmp_path):
     for n in (fleet, disp, probe):
         executor.add_node(n)
 
-    def spin(seconds, until=None):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end and not (until and until()):
-            try:
-                executor.spin_once(timeout_sec=0.02)
-            except LostReplyError:
-                pass  # a service callback the test made lose its reply
-        return until() if until else True
+    spin = spinner(executor, tolerate=(LostReplyError,))   # a reply the test made lose
 
     try:
         yield layout, fleet, disp, probe, seen, spin, executor

@@ -139,6 +139,13 @@ def _vec(seq=True, fleets=(3, 5), seed=0):
     return FleetVecEnv(envs, progress=0.1)
 
 
+def _six_robots():
+    """Return a seeded sequential 6-robot episode of 80 ticks (the DAgger collection tests)."""
+    rng = np.random.default_rng(0)
+    return FleetParallelEnv(store=STORE, n_robots=6, max_ticks=80, sequential=True,
+                            pick_lists=training_lists(STORE, 60, 10, rng))
+
+
 def test_the_vec_env_decides_each_env_as_the_env_alone_would():
     venv = _vec()
     obs = venv.reset()
@@ -283,22 +290,18 @@ def test_consistent_rows_leave_out_exactly_the_rows_that_saw_a_deviation():
         PrioritizedTeacher,
     )
 
-    def env():
-        rng = np.random.default_rng(0)
-        return FleetParallelEnv(store=STORE, n_robots=6, max_ticks=80, sequential=True,
-                                pick_lists=training_lists(STORE, 60, 10, rng))
     torch.manual_seed(0)
     cfg, _ = load_dagger_config({ENV_NAME: {'fleets': [6], 'net_arch': [32, 32],
                                             'sequential': True}})
     model = make_model(cfg, 0, _vec())
-    runs = [collect(env(), PrioritizedTeacher(), model.policy, 0.3,
+    runs = [collect(_six_robots(), PrioritizedTeacher(), model.policy, 0.3,
                     np.random.default_rng(1), seed=5, consistent_rows=c) for c in (False, True)]
     full, kept = runs
     assert full['inconsistent'] == 0 < kept['inconsistent']
     assert len(kept['labels']) == len(full['labels']) - kept['inconsistent']
     assert kept['lists'] == full['lists'] and kept['ticks'] == full['ticks']
-    driven = collect(env(), PrioritizedTeacher(), None, 1.0, np.random.default_rng(1), seed=5,
-                     consistent_rows=True)
+    driven = collect(_six_robots(), PrioritizedTeacher(), None, 1.0, np.random.default_rng(1),
+                     seed=5, consistent_rows=True)
     assert driven['inconsistent'] == 0
     with pytest.raises(ValueError, match='sequential'):
         collect(FleetParallelEnv(n_robots=2), PrioritizedTeacher(), None, 1.0,
@@ -339,11 +342,7 @@ def test_the_committed_teacher_labels_around_the_moves_decided_before():
         PrioritizedTeacher,
     )
 
-    def env():
-        rng = np.random.default_rng(0)
-        return FleetParallelEnv(store=STORE, n_robots=6, max_ticks=80, sequential=True,
-                                pick_lists=training_lists(STORE, 60, 10, rng))
-    runs = [collect(env(), t, None, 1.0, np.random.default_rng(1), seed=5)
+    runs = [collect(_six_robots(), t, None, 1.0, np.random.default_rng(1), seed=5)
             for t in (PrioritizedTeacher(), CommittedTeacher())]
     np.testing.assert_array_equal(runs[0]['labels'], runs[1]['labels'])
     assert runs[0]['lists'] == runs[1]['lists'] > 0
@@ -353,7 +352,7 @@ def test_the_committed_teacher_labels_around_the_moves_decided_before():
                                             'sequential': True}})
     model = make_model(cfg, 0, _vec())
     teacher = CommittedTeacher()
-    e = env()
+    e = _six_robots()
     seen = {'checked': 0, 'tick': -1}
     relabel = teacher.relabel
 

@@ -5,7 +5,7 @@
 Sim and picker run in this process on one executor (their own context and domain).
 """
 
-import time
+from ros_harness import spinner
 
 
 def test_pick_lists_queued_while_the_sim_is_deactivated_wait_and_then_complete(
@@ -40,11 +40,7 @@ def test_pick_lists_queued_while_the_sim_is_deactivated_wait_and_then_complete(
     for n in (sim, picker, probe):
         executor.add_node(n)
 
-    def spin(seconds, until=None):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end and not (until and until()):
-            executor.spin_once(timeout_sec=0.02)
-        return until() if until else True
+    spin = spinner(executor)
 
     def finals():
         return {m.pick_list_id: m for m in seen
