@@ -127,8 +127,11 @@ def test_a_pick_list_arriving_while_the_fleet_sim_is_deactivated_waits_for_it(
     fleet.on_start_task = counting
     pub.publish(PickList(id='order-1', skus=sorted(layout.sku_slots)[:3]))
     assert spin(10, lambda: 'order-1' in disp.skus or bool(refused))
+    turn = disp.alloc.queue['order-1'].arrived
     disp.assign()
     assert spin(10, lambda: bool(refused)), 'the dispatcher never tried the deactivated sim'
+    spin(0.5)
+    assert disp.alloc.queue['order-1'].arrived == turn     # back in its turn, not last
     spin(1.0)
     finals = [m for m in seen if m.state in (S.STATE_FAILED, S.STATE_COMPLETED)]
     assert finals == [] and 'order-1' in disp.skus, [(m.state, m.reason) for m in finals]
@@ -136,6 +139,27 @@ def test_a_pick_list_arriving_while_the_fleet_sim_is_deactivated_waits_for_it(
     assert spin(60, lambda: any(m.pick_list_id == 'order-1' and m.state == S.STATE_COMPLETED
                                 for m in seen)), [(m.pick_list_id, m.state, m.reason)
                                                   for m in seen]
+
+
+def test_a_shut_down_fleet_sim_fails_the_running_pick_list_instead_of_holding_it(
+        fleet_and_dispatcher):
+    # `ros2 lifecycle set /fleet_sim_node shutdown` cannot be undone: the dispatcher must not
+    # wait for an activate as it does for a deactivation
+    from darkstore_msgs.msg import PickList
+    from darkstore_msgs.msg import PickListStatus as S
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    from darkstore_picker.validation import ErrorCode
+
+    layout, fleet, disp, probe, seen, spin, executor = fleet_and_dispatcher
+    pub = bring_up(fleet, disp, probe, spin)
+    pub.publish(PickList(id='order-1', skus=far_first(layout)[:6]))
+    assert spin(20, lambda: 'order-1' in disp.running)
+    assert fleet.trigger_shutdown() == R.SUCCESS
+    assert spin(30, lambda: any(m.pick_list_id == 'order-1' and m.state == S.STATE_FAILED
+                                for m in seen)), [(m.state, m.reason) for m in seen]
+    failed = next(m for m in seen if m.pick_list_id == 'order-1' and m.state == S.STATE_FAILED)
+    assert failed.error_code == ErrorCode.TIMEOUT
 
 
 @pytest.mark.parametrize('lost', ['reply', 'request'])

@@ -25,6 +25,7 @@ def test_a_shut_down_fleet_sim_stops_ticking_and_refuses_tours(context, tmp_path
 
     from darkstore_sim.env import default_layout
     from darkstore_sim.fleet_sim_node import FleetSimNode
+    from darkstore_sim.messages import refused_as_inactive
 
     layout = default_layout()
     node = FleetSimNode(context=context, parameter_overrides=[
@@ -46,10 +47,12 @@ def test_a_shut_down_fleet_sim_stops_ticking_and_refuses_tours(context, tmp_path
         ticks = node.twin.tick_count
         spin(0.5)
         assert node.twin.tick_count == ticks, 'the finalized fleet sim kept ticking'
-        assert not node.fleet_pub.is_activated
+        # no fleet_state publisher is left, so a dispatcher stops waiting for an activate
+        assert node.count_publishers('fleet_state') == 0
         res = node.on_start_task(0, StartTask.Request(
             pick_list_id='late', skus=sorted(layout.sku_slots)[:2]), StartTask.Response())
-        assert not res.success
+        assert not res.success and 'shut down' in res.message
+        assert not refused_as_inactive(res.message)     # not worth a retry
     finally:
         executor.shutdown()
         node.destroy_node()

@@ -27,10 +27,15 @@ def test_a_namespaced_recorder_leaves_out_a_sibling_stores_topics(ros_domain, tm
         '/store1x/pick_list_status')]
     pubs.append(other.create_publisher(Clock, '/clock', CLOCK))
     try:
+        # the recorder has seen every topic of the graph before the checks (a topic not
+        # discovered yet would pass the "not recorded" checks for nothing)
+        want = {'/store2/pick_list_status', '/store1/robot_0/pick_list_status',
+                '/store1x/pick_list_status', '/clock'}
         end = time.monotonic() + 10
-        while time.monotonic() < end and '/store1/robot_0/pick_list_status' not in rec.subs:
-            rec.discover()
+        while time.monotonic() < end and not want <= {
+                t for t, _ in rec.get_topic_names_and_types()}:
             time.sleep(0.1)
+        rec.discover()
         assert '/store1/robot_0/pick_list_status' in rec.subs
         assert '/store1/pick_list_status' in rec.subs and '/clock' in rec.subs
         assert '/store2/pick_list_status' not in rec.subs

@@ -3,7 +3,7 @@
 
 std_msgs/Header header
 
-# Robot name (its namespace without slashes; empty for the root namespace).
+# Robot name (the last part of its namespace; empty for the root namespace).
 string robot_id
 
 # Current cell, (row, col) of the store grid.

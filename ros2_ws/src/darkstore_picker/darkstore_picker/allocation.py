@@ -114,8 +114,12 @@ class Allocator:
 
     # ------------------------------------------------------------------ input
     def submit(self, pick_id: str, slots: Sequence[int], robot_id: str = '',
-               priority: int = 1) -> Verdict:
-        """Queue a pick-list of slot indices; refuse an unknown robot or a duplicate id."""
+               priority: int = 1, arrived: int | None = None) -> Verdict:
+        """Queue a pick-list of slot indices; refuse an unknown robot or a duplicate id.
+
+        ``arrived``: its place in the arrival order when it comes back (a start the fleet
+        refused), so that it keeps its turn; by default it arrives now.
+        """
         if robot_id and robot_id not in self.robot_index:
             return Verdict(ErrorCode.UNKNOWN_ROBOT,
                            f'robot {robot_id!r} does not exist (fleet: '
@@ -128,9 +132,11 @@ class Allocator:
             return Verdict(ErrorCode.EMPTY, 'pick-list has no items')
         if any(not 0 <= s < n for s in slots):
             return Verdict(ErrorCode.UNKNOWN_SKU, f'a slot is outside the {n} slots')
+        if arrived is None:
+            arrived = self._arrivals
+            self._arrivals += 1
         self.queue[pick_id] = QueuedList(pick_id, slots, self.robot_index.get(robot_id, -1),
-                                         self._arrivals, int(priority))
-        self._arrivals += 1
+                                         int(arrived), int(priority))
         return Verdict()
 
     def submit_skus(self, layout: Layout, pick_id: str, skus: Sequence[int],

@@ -94,6 +94,7 @@ class Starting:
     future: Any = None
     deadline: float | None = None
     queued: Queued | None = None   # as it waited (robot_id, priority): a refusal requeues it
+    arrived: int | None = None     # its place in the allocator's arrival order
 
 
 ADOPT_AFTER_S = 0.5
@@ -288,11 +289,12 @@ class FleetDispatcherNode(Node):
         if not idle:
             return
         cells = [(self.fleet.robots[k].row, self.fleet.robots[k].col) for k in idle]
+        arrived = {pid: q.arrived for pid, q in self.alloc.queue.items()}
         for a in self.alloc.assign(idle, cells):
             pid = a.pick_ids[0]
             q = self.skus.pop(pid)
             st = Starting(pid, q.skus, q.accepted, int(self.fleet.robots[a.robot].completed),
-                          self.now(), deadline=q.deadline, queued=q)
+                          self.now(), deadline=q.deadline, queued=q, arrived=arrived.get(pid))
             self.starting[a.robot] = st
             self.send_start(a.robot, st)
 
@@ -312,8 +314,8 @@ class FleetDispatcherNode(Node):
         res = fut.result()
         if (res is not None and not res.success and refused_as_inactive(res.message)
                 and self.alloc is not None):
-            # the fleet sim was deactivated meanwhile: the pick-list waits at the head of
-            # the queue for a robot of the active fleet, as queued ones do
+            # the fleet sim was deactivated meanwhile: the pick-list goes back to the queue
+            # in its turn (its arrival kept) and waits for the fleet to be active again
             self.requeue_refused(st)
             return
         if res is None or not res.success:
@@ -324,12 +326,17 @@ class FleetDispatcherNode(Node):
         self.begin(k, st, int(res.state.steps), (res.state.row, res.state.col))
 
     def requeue_refused(self, st: Starting) -> None:
-        """Queue again a pick-list the fleet sim refused only for not being active."""
+        """Queue again, in its turn, a pick-list the fleet sim refused for not being active."""
         q = st.queued or Queued(st.skus, st.accepted, deadline=st.deadline)
+        if not all(s in self.layout.sku_slots for s in q.skus):   # the layout changed meanwhile
+            self.final(st.pick_id, S.STATE_FAILED, ErrorCode.LAYOUT_CHANGED,
+                       'SKUs not in the new layout', len(q.skus), q.accepted)
+            return
+        self.alloc.submit(st.pick_id, queue_slots(self.layout, q.skus), q.robot_id, q.priority,
+                          arrived=st.arrived)
         self.skus[st.pick_id] = q
-        self.alloc.submit(st.pick_id, queue_slots(self.layout, q.skus), q.robot_id, q.priority)
         self.get_logger().warning(f'start_task for {st.pick_id!r} refused: the fleet sim is '
-                                  'not active; it waits in the queue')
+                                  'not active; it waits in the queue, in its turn')
 
     def begin(self, k: int, st: Starting, steps: int, cell: tuple[int, int]) -> None:
         """Follow the tour of ``st`` on robot ``k`` and report it IN_PROGRESS."""

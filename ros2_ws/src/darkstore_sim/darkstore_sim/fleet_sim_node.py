@@ -127,6 +127,7 @@ class FleetSimNode(LifecycleNode):
         # the last valid latched `layout` message (a cleanup forgets the twin, not the topic)
         self.topic_layout: tuple[Layout, str] | None = None
         self.active = False
+        self.finalized = False   # after the lifecycle shutdown: nothing will start again
         self.override: dict[int, Move] = {}
         self.last_seq = [0] * self.n
         self.counts = {'ticks': 0, 'deadlocks': 0, 'overrides': 0, 'rejected': 0,
@@ -247,8 +248,12 @@ class FleetSimNode(LifecycleNode):
         rclpy's default only reports success: the node went on ticking, publishing
         ``fleet_state`` and starting tours after ``ros2 lifecycle set ... shutdown``.
         """
-        self.active = False
-        return super().on_deactivate(state)   # disables the lifecycle publishers
+        self.active, self.finalized = False, True
+        result = super().on_deactivate(state)   # disables the lifecycle publishers
+        # no fleet_state publisher left: a dispatcher fails the running pick-lists at once
+        # instead of waiting for an activate that cannot come
+        self.destroy_lifecycle_publisher(self.fleet_pub)
+        return result
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Forget the twin and the planner (configure builds both again)."""
@@ -303,7 +308,9 @@ class FleetSimNode(LifecycleNode):
                       res: StartTask.Response) -> StartTask.Response:
         """Give robot ``k`` its next tour (one pick-list)."""
         if not self.active:
-            res.success, res.message = False, f'fleet_sim_node is {NOT_ACTIVE}'
+            res.success = False
+            res.message = ('fleet_sim_node is shut down (finalized)' if self.finalized
+                           else f'fleet_sim_node is {NOT_ACTIVE}')
             return res
         if self.twin is None:
             res.success, res.message = False, 'fleet_sim_node has no layout'

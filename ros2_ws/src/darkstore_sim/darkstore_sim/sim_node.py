@@ -136,6 +136,7 @@ class SimNode(LifecycleNode):
         self.robot_names = names
 
         self.active = False
+        self.finalized = False   # after the lifecycle shutdown: nothing will start again
         self.layout: Layout | None = None
         self.layout_hash = ''
         self.twin: Twin | None = None
@@ -239,7 +240,7 @@ class SimNode(LifecycleNode):
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Stop serving for good (finalized): moves in flight are dropped, publishers stop."""
-        self.active = False
+        self.active, self.finalized = False, True
         self.pending.clear()
         return super().on_deactivate(state)   # disables the lifecycle publishers
 
@@ -306,7 +307,9 @@ class SimNode(LifecycleNode):
                       res: StartTask.Response) -> StartTask.Response:
         """Service: begin a pick-list on one robot."""
         if not self.active:
-            res.success, res.message = False, f'sim_node is {NOT_ACTIVE}'
+            res.success = False
+            res.message = ('sim_node is shut down (finalized)' if self.finalized
+                           else f'sim_node is {NOT_ACTIVE}')
             return res
         if self.twin is None or self.layout is None:
             res.success, res.message = False, 'no layout loaded'

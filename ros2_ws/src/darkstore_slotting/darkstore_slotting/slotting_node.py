@@ -21,11 +21,12 @@ bring-up's lifecycle manager starts it with ``autostart:=false`` and drives it.
 A recompute (``recompute_layout``, ``compute_layout``) never blocks the node: it
 runs on a worker thread of a multi-threaded executor, and every service and the
 action are served from their own reentrant callback group, so ``load_layout``,
-``get_state`` and parameter requests are answered meanwhile. The solve of
-*configure* is the transition itself: lifecycle and parameter requests wait for
-it (as for any lifecycle transition). A failure (missing file or
-column, infeasible slotting) is reported with its reason; the node keeps
-running and keeps the last good layout.
+``get_state`` and parameter requests are answered meanwhile. A *configure* that a
+client triggers (the lifecycle manager, ``ros2 lifecycle set``) solves inside the
+transition, so lifecycle and parameter requests wait for it; under ``autostart`` the
+configure runs from a timer of the reentrant group and they are answered. A failure
+(missing file or column, infeasible slotting) is reported with its reason; the node
+keeps running and keeps the last good layout.
 """
 
 from __future__ import annotations
