@@ -337,9 +337,7 @@ class CommittedTeacher:
             later = [i for i in self._order
                      if not decided[i] and free[i] and twin.goal[i] >= 0]
             table = p.table
-            saved = ({c: dict(v) for c, v in table.at.items()}, dict(table.forever),
-                     {k: list(v) for k, v in table.keys.items()}, [list(x) for x in p.plans],
-                     p.start.copy())
+            saved = table.snapshot(), [list(x) for x in p.plans], p.start.copy()
             for i in redo + later:
                 table.release(i)
             ok, held = True, 0
@@ -354,14 +352,11 @@ class CommittedTeacher:
                         break
             if ok and later:
                 # the robots after them: the decision order, then the planner's random restarts
-                committed = {c: dict(v) for c, v in table.at.items()}, dict(table.forever), \
-                    {k: list(v) for k, v in table.keys.items()}
+                committed = table.snapshot()
                 orders = [later] + [list(p.rng.permutation(later)) for _ in range(p.restarts)]
                 for k, order in enumerate(orders):
                     if k:
-                        table.at, table.forever, table.keys = (
-                            {c: dict(v) for c, v in committed[0].items()}, dict(committed[1]),
-                            {r: list(v) for r, v in committed[2].items()})
+                        table.restore(committed)
                     ok = all([p._plan_robot(twin, i, now, self._avoid) for i in order])
                     if ok:
                         break
@@ -377,7 +372,8 @@ class CommittedTeacher:
                         else WAIT
             else:
                 self.fallbacks += 1
-                table.at, table.forever, table.keys, p.plans, p.start = saved
+                table.restore(saved[0])
+                p.plans, p.start = saved[1], saved[2]
         self.changed += int(((self._label[robots] != self._joint[robots]) & free[robots]).sum())
         return self._label[robots].copy()
 

@@ -357,6 +357,18 @@ class ReservationTable:
         self.forever.clear()
         self.keys.clear()
 
+    def snapshot(self) -> tuple:
+        """Return a copy of every reservation, for :meth:`restore` (a trial replan)."""
+        return ({c: dict(v) for c, v in self.at.items()}, dict(self.forever),
+                {k: list(v) for k, v in self.keys.items()})
+
+    def restore(self, state: tuple) -> None:
+        """Put back the reservations of a :meth:`snapshot` (which stays usable)."""
+        at, forever, keys = state
+        self.at = {c: dict(v) for c, v in at.items()}
+        self.forever = dict(forever)
+        self.keys = {k: list(v) for k, v in keys.items()}
+
 
 class PrioritizedPlanner:
     """Prioritized planning: cooperative A* over a space-time reservation table.
