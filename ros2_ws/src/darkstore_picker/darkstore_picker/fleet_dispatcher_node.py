@@ -94,6 +94,7 @@ class Starting:
     future: Any = None
     deadline: float | None = None
     queued: Queued | None = None   # as it waited (robot_id, priority): a refusal requeues it
+                                   # (assign() always sets it)
     arrived: int | None = None     # its place in the allocator's arrival order
 
 
@@ -327,7 +328,7 @@ class FleetDispatcherNode(Node):
 
     def requeue_refused(self, st: Starting) -> None:
         """Queue again, in its turn, a pick-list the fleet sim refused for not being active."""
-        q = st.queued or Queued(st.skus, st.accepted, deadline=st.deadline)
+        q = st.queued
         if not all(s in self.layout.sku_slots for s in q.skus):   # the layout changed meanwhile
             self.final(st.pick_id, S.STATE_FAILED, ErrorCode.LAYOUT_CHANGED,
                        'SKUs not in the new layout', len(q.skus), q.accepted)
