@@ -105,6 +105,9 @@ class FakeHardwareNode(SimNode):
                 return  # stopped by an e-stop
             timer.cancel()
             self.destroy_timer(timer)
+            robot = self.twin.robots.get(name) if self.twin is not None else None
+            if robot is None or (msg.pick_list_id and robot.task_id != msg.pick_list_id):
+                return  # its pick-list ended while it travelled (another task or layout now)
             SimNode.apply(self, name, msg)
 
         self.in_motion[key] = self.create_timer(delay, arrive)
