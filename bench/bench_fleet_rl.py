@@ -56,7 +56,8 @@ from darkstore_sim.fleet_planners import DEFAULT_SHIELD, PLANNERS  # noqa: E402
 from training.results_io import write_result  # noqa: E402
 from training.splits import check_order_seeds, list_split  # noqa: E402
 
-VARIANTS = {'mask': 'mappo', 'pibt': 'mappo + pibt shield'}
+VARIANTS = {'mask': 'mappo', 'pibt': 'mappo + pibt shield',
+            'pibt_ranked': 'mappo + ranked pibt shield'}
 """Row name of the learned policy per safety layer (`fleet_planners.SHIELDS`)."""
 METRICS = ('pick_lists_per_1000_ticks', 'blocked_share', 'refused_share', 'deadlocks',
            'collisions', 'cycle_ticks_mean', 'plan_ms_mean')
@@ -195,9 +196,10 @@ def main(argv: list[str] | None = None) -> int:
                         help='sampling temperature of the learned policy (1: as trained)')
     parser.add_argument('--deterministic', action='store_true',
                         help="the policy's most likely action instead of a seeded sample")
-    parser.add_argument('--shields', nargs='+', default=list(VARIANTS), choices=list(VARIANTS),
+    parser.add_argument('--shields', nargs='+', default=['mask', 'pibt'], choices=list(VARIANTS),
                         help="the policy's safety layers to measure (mask: the action mask; "
-                             'pibt: the mask, then PIBT resolving conflicts)')
+                             'pibt: the mask, then PIBT resolving conflicts; pibt_ranked: '
+                             "the same with the policy's order of moves after its choice)")
     parser.add_argument('--bare-stores', nargs='*', default=['13x13'], choices=list(STORES),
                         help='stores on which the bare (unmasked) policy is measured too')
     args = parser.parse_args(argv)

@@ -137,6 +137,24 @@ def test_decide_takes_the_old_side_from_another_benchmark_of_the_same_networks()
         decide(_bench(hotter), ['a'], ['a'], old_bench=_bench(at_one, split='test'))
 
 
+def test_decide_takes_the_old_side_from_another_row_of_the_same_benchmark():
+    # the same networks through two safety layers in one benchmark
+    seeds = range(1, 7)
+    pibt = {m: {4: {s: 60.0 for s in seeds}, 8: {s: 90.0 + s for s in seeds}} for m in 'ab'}
+    ranked = {m: {4: {s: 59.0 for s in seeds}, 8: {s: 93.0 + s for s in seeds}} for m in 'ab'}
+    bench = _bench(pibt)
+    other = _bench(ranked)
+    for r in other['stores']['13x13']['runs']:
+        if r['variant'] == VARIANT:
+            r['variant'] = 'mappo + ranked pibt shield'
+            bench['stores']['13x13']['runs'].append(r)
+    out = decide(bench, ['a', 'b'], ['a', 'b'], variant='mappo + ranked pibt shield',
+                 old_variant=VARIANT)
+    assert out['per_robots']['8']['diff_mean'] == pytest.approx(3.0)
+    assert out['per_robots']['4']['diff_mean'] == pytest.approx(-1.0)
+    assert not out['ships']                            # N = 4 below by more than its SE (0)
+
+
 def test_a_validation_benchmark_on_test_order_seeds_is_refused():
     # the split label alone is not enough: a validation run on test histories would leak
     from training.splits import check_order_seeds

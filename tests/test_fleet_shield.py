@@ -67,11 +67,42 @@ def test_the_shield_gives_the_cell_to_the_robot_of_higher_priority():
     assert twin.conflicts(before) == 0 and twin.pos[0] == 2
 
 
-def test_the_policy_with_the_pibt_shield_counts_what_the_shield_changed():
+def test_a_ranking_orders_every_candidate_not_only_the_first():
+    # robot 1's first choice is robot 0's cell (robot 0 stays, with priority): without a
+    # ranking PIBT then walks it towards its goal; with one it takes its second choice
+    store = Store.standard()
+    twin = FleetTwin(store, 2, starts=[(0, 2), (0, 3)])
+    twin.assign(1, ['t'], [2])                         # a shelf to its right: away from robot 0
+    left, wait = int(Direction.LEFT), WAIT
+
+    def plan(ranking):
+        pibt = PIBTPlanner(seed=0)
+        pibt.reset(twin)
+        pibt.base[:] = [0.9, 0.1]
+        return pibt.plan(twin, first=np.array([wait, left]), ranking=ranking)
+    assert plan(None)[1] not in (left, wait)           # PIBT's own order after the first
+    rank = np.full((2, 5), -1)
+    rank[1] = [2, 3, 4, 0, 1]     # places of UP, RIGHT, DOWN, LEFT, WAIT: LEFT, then WAIT
+    act = plan(rank)
+    assert act[0] == wait and act[1] == wait
+    with pytest.raises(ValueError, match='5 places per robot'):
+        plan(np.zeros((1, 5), dtype=int))
+
+
+def test_training_refuses_the_run_time_only_ranked_shield():
+    from training.fleet_train import ENV_NAME, load_config
+
+    assert load_config({ENV_NAME: {'shield': 'pibt'}})['shield'] == 'pibt'
+    with pytest.raises(ValueError, match='shield must be one of'):
+        load_config({ENV_NAME: {'shield': 'pibt_ranked'}})
+
+
+@pytest.mark.parametrize('shield', ['pibt', 'pibt_ranked'])
+def test_the_policy_with_the_pibt_shield_counts_what_the_shield_changed(shield):
     store = Store.standard()
     twin = FleetTwin(store, 8)
-    planner = make_planner('mappo', {'shield': 'pibt', 'seed': 3})
-    assert planner.shield == 'pibt'
+    planner = make_planner('mappo', {'shield': shield, 'seed': 3})
+    assert planner.shield == shield
     planner.reset(twin)
     rng = np.random.default_rng(2)
     for _ in range(300):
@@ -87,7 +118,7 @@ def test_the_policy_with_the_pibt_shield_counts_what_the_shield_changed():
     # (no robot is idle here: the loop hands out lists at once)
     assert counts['idle_waits'] == 0
     assert counts['overrides'] <= counts['mask_overrides'] + counts['shield_overrides']
-    with pytest.raises(PolicyError, match='shield must be one of mask, pibt'):
+    with pytest.raises(PolicyError, match='shield must be one of mask, pibt, pibt_ranked'):
         FleetPolicyPlanner(shield='cbs')
 
 

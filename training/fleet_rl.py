@@ -69,7 +69,12 @@ from darkstore_sim.fleet_env import (  # noqa: E402
     FleetParallelEnv,
     priority_key,
 )
-from darkstore_sim.fleet_planners import graph_of, PIBTPlanner, SHIELDS  # noqa: E402
+from darkstore_sim.fleet_planners import (  # noqa: E402
+    graph_of,
+    PIBTPlanner,
+    SHIELDS,
+    TRAINING_SHIELDS,
+)
 
 
 def actor_logits(policy: Any, obs: Any) -> Any:
@@ -112,8 +117,8 @@ class FleetVecEnv(VecEnv):
                  critic: str = 'local', shield: str = 'mask') -> None:
         if not envs:
             raise ValueError('FleetVecEnv needs at least one FleetParallelEnv')
-        if shield not in SHIELDS:
-            raise ValueError(f'shield must be one of {SHIELDS}, got {shield!r}')
+        if shield not in TRAINING_SHIELDS:
+            raise ValueError(f'shield must be one of {TRAINING_SHIELDS}, got {shield!r}')
         self.shield = shield
         self._shields: list[PIBTPlanner | None] = [None] * len(envs)
         spaces = {e.observation_space(e.possible_agents[0]).shape for e in envs}

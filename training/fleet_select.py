@@ -138,14 +138,18 @@ def select(benches: Sequence[Mapping[str, Any]], store: str = '13x13',
 
 def decide(bench: Mapping[str, Any], new: Sequence[str], old: Sequence[str],
            deciding: int = 8, store: str = '13x13', variant: str = VARIANT,
-           old_bench: Mapping[str, Any] | None = None) -> dict[str, Any]:
+           old_bench: Mapping[str, Any] | None = None,
+           old_variant: str | None = None) -> dict[str, Any]:
     """Return the paired decision of the module docstring; ``ValueError`` if a model is missing.
 
     ``old_bench``: the old side's runs come from this benchmark instead (the same networks
     run with another setting, e.g. a sampling temperature, on the same order seeds).
+    ``old_variant``: the old side is this row of the benchmark instead (the same networks
+    through another safety layer, e.g. ``'mappo + pibt shield'`` against a new shield's).
     """
     new_tables = per_model(bench, store, variant)
-    old_tables = new_tables if old_bench is None else per_model(old_bench, store, variant)
+    old_tables = (new_tables if old_bench is None and old_variant in (None, variant)
+                  else per_model(old_bench or bench, store, old_variant or variant))
     missing = ([m for m in new if m not in new_tables]
                + [m for m in old if m not in old_tables])
     if missing:
@@ -200,6 +204,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     d.add_argument('--deciding', type=int, default=8)
     d.add_argument('--old-bench', type=Path, default=None,
                    help='the old side from this benchmark (same networks, another setting)')
+    d.add_argument('--variant', default=VARIANT,
+                   help=f'the benchmark row of the new side (default {VARIANT!r})')
+    d.add_argument('--old-variant', default=None,
+                   help='the row of the old side (default: --variant)')
     for q in (s, d):
         q.add_argument('--store', default='13x13')
         q.add_argument('--out', type=Path, default=None)
@@ -210,9 +218,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                          score_kind=args.score)
         else:
             out = decide(json.loads(args.bench.read_text()), args.new, args.old,
-                         args.deciding, args.store,
+                         args.deciding, args.store, variant=args.variant,
                          old_bench=(json.loads(args.old_bench.read_text())
-                                    if args.old_bench else None))
+                                    if args.old_bench else None),
+                         old_variant=args.old_variant)
     except (ValueError, OSError, KeyError) as exc:
         print(f'fleet_select: {exc}', file=sys.stderr)
         return 2

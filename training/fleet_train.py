@@ -38,7 +38,7 @@ ensure_workspace_path()
 
 from darkstore_picker.policy import write_model_card  # noqa: E402
 from darkstore_sim.fleet_env import FleetParallelEnv  # noqa: E402
-from darkstore_sim.fleet_planners import SHIELDS  # noqa: E402
+from darkstore_sim.fleet_planners import TRAINING_SHIELDS  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
 from training.fleet_rl import (  # noqa: E402
     CentralCriticPolicy,
@@ -79,8 +79,8 @@ def load_config(path: str | Path | Mapping[str, Any]) -> dict[str, Any]:
         raise ValueError('max_items must be >= 1')
     if cfg['critic'] not in CRITICS:
         raise ValueError(f"critic must be one of {CRITICS}, got {cfg['critic']!r}")
-    if cfg['shield'] not in SHIELDS:
-        raise ValueError(f"shield must be one of {SHIELDS}, got {cfg['shield']!r}")
+    if cfg['shield'] not in TRAINING_SHIELDS:
+        raise ValueError(f"shield must be one of {TRAINING_SHIELDS}, got {cfg['shield']!r}")
     for flag in ('dwell_wants', 'sequential'):
         if not isinstance(cfg[flag], bool):
             raise ValueError(f'{flag} must be true or false, got {cfg[flag]!r}')

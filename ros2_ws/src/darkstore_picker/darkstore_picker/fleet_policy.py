@@ -181,7 +181,7 @@ class FleetPolicyPlanner:
         self.mask_overrides = 0
         self.shield_overrides = 0
         self.idle_waits = 0
-        if self.shield == 'pibt':
+        if self.shield in ('pibt', 'pibt_ranked'):
             self._pibt = PIBTPlanner(seed=self.seed)
             self._pibt.reset(twin)
 
@@ -218,14 +218,21 @@ class FleetPolicyPlanner:
         choice = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
         free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
         act = first = choice
-        if self.shield == 'pibt':
+        if self.shield in ('pibt', 'pibt_ranked'):
             # a robot without a pick-list asks PIBT to wait: training never has one (the env
             # hands out the next list at once), so the network's draw there is noise, and
             # PIBT still pushes it aside for a robot that needs its cell. (With the mask
             # alone it keeps its draw: nothing else would move it out of another's way.)
             idle = (twin.goal < 0) & (choice != WAIT)
             first = np.where(idle, WAIT, choice)
-            act = self._pibt.plan(twin, first=first)
+            ranking = None
+            if self.shield == 'pibt_ranked':
+                # every move in the policy's order of the same draw (masked moves last): the
+                # first is `choice`; an idle robot keeps WAIT, then PIBT's order
+                z = np.where(masks, logits + noise, -np.inf)
+                ranking = np.argsort(np.argsort(-z, axis=1, kind='stable'), axis=1)
+                ranking[twin.goal < 0] = -1
+            act = self._pibt.plan(twin, first=first, ranking=ranking)
             self.idle_waits += int((free & idle).sum())
         self.decisions += int(free.sum())
         self.overrides += int((free & (act != bare)).sum())

@@ -158,9 +158,14 @@ class IndependentPlanner:
 
 
 # ------------------------------------------------------------------------ PIBT
-SHIELDS = ('mask', 'pibt')
-"""Safety layers of a learned fleet policy: the action mask alone, or the mask then PIBT
-(:meth:`PIBTPlanner.plan` with the policy's moves as first choices)."""
+SHIELDS = ('mask', 'pibt', 'pibt_ranked')
+"""Safety layers of a learned fleet policy: the action mask alone; the mask then PIBT
+(:meth:`PIBTPlanner.plan` with the policy's moves as first choices, PIBT's cost-to-go
+order after them); or ``pibt_ranked``, the same with the policy's own order of every
+move after the first (``ranking``: CS-PIBT with the learned preferences, Veerapaneni et
+al., ICAPS 2024). ``pibt_ranked`` is a run-time layer only (training takes mask or pibt)."""
+TRAINING_SHIELDS = ('mask', 'pibt')
+"""The safety layers a fleet training run can put between its draws and the twin."""
 DEFAULT_SHIELD = 'pibt'
 """The learned fleet policy's safety layer unless told otherwise (chosen on validation:
 training/EXPERIMENTS.md, session 6)."""
@@ -206,12 +211,16 @@ class PIBTPlanner:
         self.prio = self.base.copy()
         self.last_goal = np.full(twin.n, -2, dtype=np.int64)
 
-    def plan(self, twin: FleetTwin, first: np.ndarray | None = None) -> np.ndarray:
+    def plan(self, twin: FleetTwin, first: np.ndarray | None = None,
+             ranking: np.ndarray | None = None) -> np.ndarray:
         """Decide every robot's next cell with PIBT; return the moves that reach them.
 
         ``first`` (one Direction per robot) puts that move at the head of each robot's
         candidates, the rest in PIBT's own order (cost-to-go): PIBT as a collision
         shield for another policy's choices (CS-PIBT, Veerapaneni et al., ICAPS 2024).
+        ``ranking`` (``(N, 5)``, the place of each Direction in a robot's preference, 0
+        first; a row of -1: none) orders all of that robot's candidates instead, ties
+        and unranked rows in PIBT's order; with both, ``ranking`` decides where given.
         Priorities, inheritance and the no-swap rule are unchanged, so the result is as
         collision-free as PIBT's own; a robot keeps its choice unless a robot of higher
         priority needs the cell (or the choice is a swap, a shelf or a human's cell).
@@ -222,6 +231,12 @@ class PIBTPlanner:
                 raise ValueError(f'first must hold one move per robot ({twin.n}), '
                                  f'got shape {first.shape}')
         self._first = first
+        if ranking is not None:
+            ranking = np.asarray(ranking, dtype=np.int64)
+            if ranking.shape != (twin.n, 5):
+                raise ValueError(f'ranking must hold 5 places per robot ({twin.n}), '
+                                 f'got shape {ranking.shape}')
+        self._ranking = ranking
         g = self.graph
         n = twin.n
         pos = twin.pos.tolist()
@@ -258,10 +273,17 @@ class PIBTPlanner:
         dist = g.dist
         occupied = self._owner_now
         f = -1 if self._first is None else int(self._first[i])
-        cands = [(int(d) != f, int(dist[g.widx[c], gi]), c in occupied, k, c)
-                 for k, (c, d) in enumerate(g.nbrs[here])]
+        rank = None if self._ranking is None or self._ranking[i, 0] < 0 else self._ranking[i]
+        if rank is None:
+            cands = [(int(d) != f, int(dist[g.widx[c], gi]), c in occupied, k, c)
+                     for k, (c, d) in enumerate(g.nbrs[here])]
+            stay_first = f != WAIT
+        else:
+            cands = [(int(rank[int(d)]), int(dist[g.widx[c], gi]), c in occupied, k, c)
+                     for k, (c, d) in enumerate(g.nbrs[here])]
+            stay_first = int(rank[WAIT])
         stay_cost = int(dist[g.widx[here], gi]) + (1000 if i in self._leave else 0)
-        cands.append((f != WAIT or i in self._leave, stay_cost, False, 9, here))
+        cands.append((99 if i in self._leave else stay_first, stay_cost, False, 9, here))
         cands.sort()
         for *_, v in cands:
             if v in self._owner_next or v == parent_cell or v in self._blocked:

@@ -129,9 +129,10 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
     PlannerOption('shield', DEFAULT_SHIELD, (
         "mappo's safety layer: 'pibt' (the action mask, then PIBT takes every robot's "
         'choice as its first preference and resolves the conflicts between robots: CS-PIBT; '
-        "chosen on validation) or 'mask' (the env's action mask alone: no move into a shelf, "
-        'off the grid or while picking); the overrides are counted on /diagnostics; other '
-        'planners ignore it'),
+        "chosen on validation), 'pibt_ranked' (the same, with the policy's whole order of "
+        "moves after its first choice instead of PIBT's) or 'mask' (the env's action mask "
+        'alone: no move into a shelf, off the grid or while picking); the overrides are '
+        'counted on /diagnostics; other planners ignore it'),
         choices=SHIELDS),
 )
 """The options of :func:`make_planner` and the fleet sim's ``planner_*`` parameters."""
