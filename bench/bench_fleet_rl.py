@@ -32,6 +32,7 @@ Run: ``python bench/bench_fleet_rl.py --models runs/mappo_fleet_0 runs/mappo_fle
 from __future__ import annotations
 
 import argparse
+from concurrent.futures import ProcessPoolExecutor
 import json
 from pathlib import Path
 import platform
@@ -63,10 +64,22 @@ METRICS = ('pick_lists_per_1000_ticks', 'blocked_share', 'refused_share', 'deadl
            'collisions', 'cycle_ticks_mean', 'plan_ms_mean')
 
 
+def lookahead_variant(spec: str) -> tuple[str, int, int]:
+    """Return ``(row name, ticks, rollouts)`` of a ``--lookahead`` spec ``H:K`` (pibt shield)."""
+    try:
+        h, k = (int(x) for x in spec.split(':'))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'a look-ahead is TICKS:ROLLOUTS, got {spec!r}') from None
+    if h < 1 or k < 2:
+        raise argparse.ArgumentTypeError(f'a look-ahead needs TICKS >= 1 and ROLLOUTS >= 2, '
+                                         f'got {spec!r}')
+    return f'{VARIANTS[DEFAULT_SHIELD]} + look-ahead {h}x{k}', h, k
+
+
 def _row(r: dict[str, Any]) -> dict[str, Any]:
     keep = {k: r[k] for k in ('planner', 'robots', 'ticks', 'pick_lists', 'blocked_share',
                               'refused_share', 'deadlocks', 'collisions', 'cycle_ticks_mean',
-                              'plan_ms_mean', 'unresolved_deadlock_at_end')}
+                              'plan_ms_mean', 'plan_ms_p99', 'unresolved_deadlock_at_end')}
     keep['pick_lists_per_1000_ticks'] = 1000 * r['pick_lists_per_tick']
     return keep
 
@@ -77,6 +90,44 @@ def _mean(rows: list[dict[str, Any]]) -> dict[str, float]:
         vals = [r[k] for r in rows if r.get(k) is not None]
         out[k] = float(np.mean(vals)) if vals else None
     return out
+
+
+def _seed_runs(name: str, es: int, args: argparse.Namespace, models: dict[str, Path]
+               ) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """Every run of one store and order seed: ``(setup, rows)``."""
+    spec = STORES[name]
+    per_seed: list[dict[str, Any]] = []
+    layout, lists, info = slotted_store(spec['rows'], spec['cols'], es, args.orders)
+    lists = [x for x in lists if list_split(x) == args.split]
+    setup = dict(info, eval_seed=es, split=args.split, split_lists=len(lists))
+    store = layout.store
+    for n in args.robots:
+        for planner in PLANNERS:
+            r = _row(run_fleet(store, lists, planner, n, 0, args.ticks, 1e9, es))
+            per_seed.append(dict(r, eval_seed=es, model=None, variant=planner))
+            print(name, es, json.dumps(per_seed[-1]), flush=True)
+        for mname, model in models.items():
+            variants = [(VARIANTS[sh], True, sh, 0, 2) for sh in args.shields]
+            variants += [(v, True, DEFAULT_SHIELD, h, k) for v, h, k in args.lookahead]
+            if name in args.bare_stores:
+                variants.append(('mappo (bare)', False, 'mask', 0, 2))
+            for variant, masked, shield, ahead, rollouts in variants:
+                pol = FleetPolicyPlanner(model, masked=masked, seed=es,
+                                         temperature=args.temperature, shield=shield,
+                                         deterministic=args.deterministic,
+                                         lookahead=ahead, rollouts=rollouts)
+                r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
+                r.update(eval_seed=es, model=mname, variant=variant,
+                         decisions=pol.decisions, overrides=pol.overrides,
+                         mask_overrides=pol.mask_overrides,
+                         shield_overrides=pol.shield_overrides,
+                         idle_waits=pol.idle_waits,
+                         lookahead_overrides=pol.lookahead_overrides,
+                         override_share=(pol.overrides / pol.decisions
+                                         if pol.decisions else None))
+                per_seed.append(r)
+                print(name, es, json.dumps(r), flush=True)
+    return setup, per_seed
 
 
 def evaluate(args: argparse.Namespace) -> dict[str, Any]:
@@ -92,39 +143,17 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
             cards[Path(m).name]['training_stores'] = sorted(env_cfg['stores'])
     stores: dict[str, Any] = {}
     for name in args.stores:
-        spec = STORES[name]
-        per_seed: list[dict[str, Any]] = []
-        setups = []
-        for es in args.eval_seeds:
-            layout, lists, info = slotted_store(spec['rows'], spec['cols'], es, args.orders)
-            lists = [x for x in lists if list_split(x) == args.split]
-            setups.append(dict(info, eval_seed=es, split=args.split, split_lists=len(lists)))
-            store = layout.store
-            for n in args.robots:
-                for planner in PLANNERS:
-                    r = _row(run_fleet(store, lists, planner, n, 0, args.ticks, 1e9, es))
-                    per_seed.append(dict(r, eval_seed=es, model=None, variant=planner))
-                    print(name, es, json.dumps(per_seed[-1]), flush=True)
-                for mname, model in models.items():
-                    variants = [(VARIANTS[sh], True, sh) for sh in args.shields]
-                    if name in args.bare_stores:
-                        variants.append(('mappo (bare)', False, 'mask'))
-                    for variant, masked, shield in variants:
-                        pol = FleetPolicyPlanner(model, masked=masked, seed=es,
-                                                 temperature=args.temperature, shield=shield,
-                                                 deterministic=args.deterministic)
-                        r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
-                        r.update(eval_seed=es, model=mname, variant=variant,
-                                 decisions=pol.decisions, overrides=pol.overrides,
-                                 mask_overrides=pol.mask_overrides,
-                                 shield_overrides=pol.shield_overrides,
-                                 idle_waits=pol.idle_waits,
-                                 override_share=(pol.overrides / pol.decisions
-                                                 if pol.decisions else None))
-                        per_seed.append(r)
-                        print(name, es, json.dumps(r), flush=True)
+        units = [(name, es, args, models) for es in args.eval_seeds]
+        if args.jobs > 1:   # one order seed per worker process (each single-threaded)
+            with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+                done = list(pool.map(_seed_runs, *zip(*units)))
+        else:
+            done = [_seed_runs(*u) for u in units]
+        setups = [setup for setup, _ in done]
+        per_seed = [r for _, rows in done for r in rows]
         summary = []
-        variants = list(PLANNERS) + [VARIANTS[sh] for sh in args.shields] + ['mappo (bare)']
+        learned = [VARIANTS[sh] for sh in args.shields] + [v for v, _, _ in args.lookahead]
+        variants = list(PLANNERS) + learned + ['mappo (bare)']
         for n in args.robots:
             for v in variants:
                 rows = [r for r in per_seed if r['robots'] == n and r['variant'] == v]
@@ -142,7 +171,7 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                     s[k + '_std'] = float(np.std(vals)) if len(vals) > 1 else None
                 s['deadlocks_total'] = int(sum(r['deadlocks'] for r in rows))
                 s['collisions_total'] = int(sum(r['collisions'] for r in rows))
-                if v in VARIANTS.values():
+                if v in learned:
                     dec = sum(r['decisions'] for r in rows)
                     s['overrides'] = int(sum(r['overrides'] for r in rows))
                     s['mask_overrides'] = int(sum(r['mask_overrides'] for r in rows))
@@ -150,6 +179,10 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                     s['shield_overrides'] = int(sum(r['shield_overrides'] for r in rows))
                     s['shield_override_share'] = s['shield_overrides'] / dec if dec else None
                     s['idle_waits'] = int(sum(r.get('idle_waits', 0) for r in rows))
+                    s['lookahead_overrides'] = int(sum(r.get('lookahead_overrides', 0)
+                                                       for r in rows))
+                    s['lookahead_override_share'] = (s['lookahead_overrides'] / dec if dec
+                                                     else None)
                     s['decisions'] = int(dec)
                     s['override_share'] = s['overrides'] / dec if dec else None
                 summary.append(s)
@@ -200,6 +233,13 @@ def main(argv: list[str] | None = None) -> int:
                         help="the policy's safety layers to measure (mask: the action mask; "
                              'pibt: the mask, then PIBT resolving conflicts; pibt_ranked: '
                              "the same with the policy's order of moves after its choice)")
+    parser.add_argument('--lookahead', nargs='*', default=[], type=lookahead_variant,
+                        metavar='TICKS:ROLLOUTS',
+                        help='rows of the pibt-shielded policy with the look-ahead layer '
+                             '(FleetPolicyPlanner lookahead / rollouts), one per spec')
+    parser.add_argument('--jobs', type=int, default=1,
+                        help='worker processes, one order seed each (plan_ms then shares '
+                             'the cores: time with --jobs 1)')
     parser.add_argument('--bare-stores', nargs='*', default=['13x13'], choices=list(STORES),
                         help='stores on which the bare (unmasked) policy is measured too')
     args = parser.parse_args(argv)
@@ -225,6 +265,7 @@ def main(argv: list[str] | None = None) -> int:
                                      "while picking or dropping); with the pibt shield, then "
                                      "PIBT with each robot's masked move as its first choice",
                      'shields': {VARIANTS[sh]: sh for sh in args.shields},
+                     'lookahead': {v: {'ticks': h, 'rollouts': k} for v, h, k in args.lookahead},
                      'command': 'python bench/bench_fleet_rl.py ' + ' '.join(
                          str(a) for a in (argv if argv is not None else sys.argv[1:]))},
     }

@@ -289,3 +289,60 @@ def test_one_robot_on_the_fleet_twin_walks_like_the_single_robot_twin():
             assert fleet.cells()[0] == res.cell
             assert not out['collided'][0] and not res.collided
             assert bool(out['completed']) == (k == len(route.moves) - 1) == single.robots['r'].done
+
+
+# ------------------------------------------------------------ look-ahead support
+def _busy(store, n, humans=0, seed=0):
+    twin = FleetTwin(store, n, humans=humans, seed=seed)
+    rng = np.random.default_rng(seed)
+    for i in range(n):
+        twin.assign(i, [f'l{i}'], [int(s) for s in rng.choice(len(store.slots), 4, replace=False)])
+    return twin
+
+
+def _state(twin):
+    return (twin.pos.tolist(), twin.goal.tolist(), twin.dwell.tolist(), twin.phase.tolist(),
+            twin.picks.tolist(), twin.tick_count, len(twin.completed),
+            [None if t is None else t.next_stop for t in twin.tasks],
+            twin.human_cells.tolist(), [list(h.plan) for h in twin.humans])
+
+
+def test_a_fork_plays_on_without_touching_its_twin_and_the_same_moves_give_the_same_run():
+    store = Store.standard()
+    twin = _busy(store, 4, humans=2, seed=5)
+    planner = make_planner('pibt')
+    planner.reset(twin)
+    for _ in range(15):
+        twin.tick(planner.plan(twin))
+    frozen_state = _state(twin)
+    fork = twin.fork()
+    assert fork.store is twin.store and fork.completed == []
+    moves = []
+    for _ in range(60):     # the fork runs on: picks, drop-offs, humans' random detours
+        moves.append(planner.plan(fork))
+        fork.tick(moves[-1])
+    assert _state(twin) == frozen_state
+    assert fork.tick_count == twin.tick_count + 60 and fork.picks.sum() > twin.picks.sum()
+    again = twin.fork()
+    for m in moves:
+        again.tick(m)
+    assert _state(again) == _state(fork)
+    fork.cancel(0)       # tasks are the fork's own too
+    fork.assign(0, ['x'], [0])
+    fork.pause(1)
+    assert _state(twin) == frozen_state and not twin.paused.any()
+
+
+def test_remaining_work_falls_by_one_each_tick_a_lone_robot_walks_its_tour():
+    store = Store.standard()
+    twin = FleetTwin(store, 1)
+    twin.assign(0, ['x'], [3, 17, 40])
+    planner = make_planner('pibt')
+    planner.reset(twin)
+    work = [int(twin.remaining_work()[0])]
+    while twin.tasks[0] is not None:
+        twin.tick(planner.plan(twin))
+        work.append(int(twin.remaining_work()[0]))
+    assert work[-1] == 0 and len(work) > 10
+    assert np.diff(work).tolist() == [-1] * (len(work) - 1)
+    assert FleetTwin(store, 3).remaining_work().tolist() == [0, 0, 0]

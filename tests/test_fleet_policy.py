@@ -222,3 +222,55 @@ def test_an_idle_robot_waits_under_the_shield_and_never_blocks_a_working_one():
     bare.reset(twin)
     assert any((bare.plan(twin) != WAIT).any() for _ in range(10))
     assert bare.idle_waits == 0
+
+
+def test_the_look_ahead_plays_its_best_scored_draw_and_leaves_the_twin_as_it_was():
+    from darkstore_sim.planner_plugins import planner_counters
+
+    store = Store.standard()
+    twin = FleetTwin(store, 8)
+    planner = FleetPolicyPlanner(seed=2, lookahead=6, rollouts=5)
+    planner.reset(twin)
+    scored = []
+    score = planner._score
+
+    def recording(*args):
+        scored.append((args[1].copy(), score(*args)))
+        return scored[-1][1]
+
+    planner._score = recording
+    lists = training_lists(store, 80, 4, np.random.default_rng(2))
+    fed = played = 0
+    for _ in range(80):
+        for i in twin.idle():
+            twin.assign(i, [f'l{fed}'], lists[fed % len(lists)])
+            fed += 1
+        before = (twin.pos.copy(), twin.goal.copy(), twin.dwell.copy(), twin.tick_count,
+                  [None if t is None else t.next_stop for t in twin.tasks])
+        scored.clear()
+        act = planner.plan(twin)
+        assert planner.env.twin is twin
+        after = (twin.pos, twin.goal, twin.dwell, twin.tick_count,
+                 [None if t is None else t.next_stop for t in twin.tasks])
+        assert all(np.array_equal(a, b) for a, b in zip(before[:3], after[:3]))
+        assert before[3:] == after[3:]
+        if scored:
+            played += 1
+            assert len(scored) >= 2 and len({a.tobytes() for a, _ in scored}) == len(scored)
+            best = max(s for _, s in scored)
+            first_best = next(a for a, s in scored if s == best)   # ties keep the own draw
+            assert np.array_equal(act, first_best)
+        twin.tick(act)
+    c = planner_counters(planner)
+    assert played == planner.lookahead_ticks > 10 and c['lookahead_overrides'] > 0
+    assert c['overrides'] <= sum(c[k] for k in FleetPolicyPlanner.counters)
+    assert twin.collisions.sum() == 0
+
+
+def test_a_look_ahead_that_cannot_apply_is_refused_with_the_reason():
+    for kwargs, reason in (({'lookahead': -1}, 'lookahead must be'),
+                           ({'lookahead': 65}, 'lookahead must be'),
+                           ({'lookahead': 4, 'rollouts': 1}, 'rollouts >= 2'),
+                           ({'lookahead': 4, 'masked': False}, 'bare policy')):
+        with pytest.raises(PolicyError, match=reason):
+            FleetPolicyPlanner(**kwargs)

@@ -210,3 +210,21 @@ def test_decide_refuses_a_new_side_that_collides_or_deadlocks():
         assert (out['new_collisions'], out['new_deadlocks']) == tuple(3 * 2 * f for f in fault)
     # the old side's faults are not the new side's
     assert decide(_bench({**old, **new}, faults={'o': (5, 5)}), ['n'], ['o'])['ships']
+
+
+def test_decide_compares_the_networks_with_a_planner_row_by_its_name():
+    # `--old prioritized --old-variant prioritized`: the planner's rows have no model
+    seeds = range(1, 7)
+    bench = _bench({m: {4: {s: 60.0 + s for s in seeds}, 8: {s: 100.0 + s for s in seeds}}
+                    for m in 'ab'})
+    runs = [r for r in bench['stores']['13x13']['runs'] if r['variant'] != 'prioritized']
+    runs += [{'model': None, 'robots': n, 'eval_seed': s, 'variant': 'prioritized',
+              'pick_lists_per_1000_ticks': v + s} for n, v in ((4, 61.0), (8, 98.0))
+             for s in seeds]
+    bench['stores']['13x13']['runs'] = runs
+    out = decide(bench, ['a', 'b'], ['prioritized'], old_variant='prioritized')
+    assert out['per_robots']['8']['diff_mean'] == pytest.approx(2.0)
+    assert out['per_robots']['4']['diff_mean'] == pytest.approx(-1.0)
+    assert not out['ships']
+    with pytest.raises(ValueError, match='not in the benchmark'):
+        decide(bench, ['a', 'b'], ['pibt'], old_variant='prioritized')

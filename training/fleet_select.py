@@ -61,10 +61,16 @@ def _runs(bench: Mapping[str, Any], store: str, variant: str) -> list[dict[str, 
 
 def per_model(bench: Mapping[str, Any], store: str = '13x13', variant: str = VARIANT
               ) -> dict[str, dict[int, dict[int, float]]]:
-    """Return ``{model: {robots: {order seed: pick-lists per 1,000 ticks}}}``."""
+    """Return ``{model: {robots: {order seed: pick-lists per 1,000 ticks}}}``.
+
+    A planner's rows (no model) are under the planner's name.
+    """
     out: dict[str, dict[int, dict[int, float]]] = {}
     for r in _runs(bench, store, variant):
-        out.setdefault(r['model'], {}).setdefault(int(r['robots']), {})[int(r['eval_seed'])] = \
+        # a planner's rows (no model) go under the planner's name: `--old prioritized`
+        # with `--old-variant prioritized` compares the networks with that planner
+        key = r['model'] or r['variant']
+        out.setdefault(key, {}).setdefault(int(r['robots']), {})[int(r['eval_seed'])] = \
             float(r[METRIC])
     return out
 

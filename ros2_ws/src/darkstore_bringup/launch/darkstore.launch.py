@@ -5,14 +5,14 @@
 ``ros2 launch darkstore_bringup darkstore.launch.py [namespace:=store1] [policy:=optimal]
 [layout_file:=/path/layout.json] [record:=true] [bag_path:=bags/run1] [robots:=4]
 [planner:=pibt] [planner_model_path:=run/model.onnx] [planner_seed:=3]
-[planner_deterministic:=false] [planner_shield:=pibt] [use_sim_time:=true]
-[publish_clock:=true]``. With ``robots`` above 1 the
+[planner_deterministic:=false] [planner_shield:=pibt] [planner_lookahead:=0]
+[planner_rollouts:=8] [use_sim_time:=true] [publish_clock:=true]``. With ``robots`` above 1 the
 fleet sim (robots ``robot_0`` … in their own namespaces, the fleet planner) and the fleet
 dispatcher replace the sim and the picker; ``policy:=ppo`` then means the
 learned fleet policy (``planner:=mappo``), and a single-robot policy such as a
 router is refused with the reason
 (:func:`darkstore_picker.fleet_policy.launch_overrides`). The ``planner_*`` arguments are the
-fleet sim's planner options (``mappo`` takes all four); left empty, the
+fleet sim's planner options (``mappo`` takes all six); left empty, the
 parameter file's values stand.
 (``darkstore launch`` does the same from the same parameter file where
 ``ros2 launch`` is not installed.)

@@ -59,7 +59,13 @@ from darkstore_picker.policy import (
 )
 from darkstore_sim.fleet import FleetTwin, WAIT
 from darkstore_sim.fleet_env import decide_in_waves, fleet_observation_size, FleetParallelEnv
-from darkstore_sim.fleet_planners import DEFAULT_SHIELD, PIBTPlanner, SHIELDS
+from darkstore_sim.fleet_planners import (
+    DEFAULT_SHIELD,
+    LOOKAHEAD_ROLLOUTS,
+    LOOKAHEAD_TICKS,
+    PIBTPlanner,
+    SHIELDS,
+)
 
 FLEET_MODEL_BASENAME = 'mappo_fleet'
 """Stem of the shipped fleet policy in ``share/darkstore_picker/models``."""
@@ -121,18 +127,35 @@ class FleetPolicyPlanner:
             policy as trained (colder draws jam N = 8 sooner: training/EXPERIMENTS.md).
         shield: the safety layer, one of :data:`~darkstore_sim.fleet_planners.SHIELDS`;
             :data:`~darkstore_sim.fleet_planners.DEFAULT_SHIELD` (``'pibt'``) by default.
+        lookahead: ticks of the look-ahead layer (0: off, the default): each tick the fleet
+            plays the best of ``rollouts`` draws of the policy (through the safety layer),
+            each scored by the work it gets done in ``lookahead`` ticks played out with the
+            policy on a fork of the twin (:meth:`_look_ahead`). A centralised planning
+            layer over the policy (it reads the whole twin), named and counted
+            (``lookahead_overrides``), never part of the bare policy.
+        rollouts: candidate draws per tick of the look-ahead (>= 2 with ``lookahead``).
     """
 
     name = LEARNED_FLEET_PLANNER
-    counters = ('mask_overrides', 'shield_overrides', 'idle_waits')
+    counters = ('mask_overrides', 'shield_overrides', 'idle_waits', 'lookahead_overrides')
 
     def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
                  masked: bool = True, seed: int = 0, temperature: float = 1.0,
-                 shield: str = DEFAULT_SHIELD) -> None:
+                 shield: str = DEFAULT_SHIELD, lookahead: int = 0, rollouts: int = 8) -> None:
         if not np.isfinite(temperature) or temperature <= 0:
             raise PolicyError(f'temperature must be a finite number > 0, got {temperature}')
         if shield not in SHIELDS:
             raise PolicyError(f'shield must be one of {", ".join(SHIELDS)}, got {shield!r}')
+        (lo, hi), (few, most) = LOOKAHEAD_TICKS, LOOKAHEAD_ROLLOUTS
+        if not lo <= int(lookahead) <= hi:
+            raise PolicyError(f'lookahead must be {lo} (off) … {hi} ticks, got {lookahead}')
+        if int(lookahead) and not few <= int(rollouts) <= most:
+            raise PolicyError(f'a look-ahead needs rollouts >= {few} candidate draws (at most '
+                              f'{most}), got {rollouts}')
+        if int(lookahead) and not masked:
+            raise PolicyError('the look-ahead is a layer over the safety layer; the bare policy '
+                              '(masked=False) has none')
+        self.lookahead, self.rollouts = int(lookahead), int(rollouts)
         self.shield = shield
         self.temperature = float(temperature)
         self.card = load_model_card(model_path or shipped_model_path(FLEET_MODEL_BASENAME))
@@ -166,8 +189,11 @@ class FleetPolicyPlanner:
         self.env: FleetParallelEnv | None = None
         self.decisions = 0
         self.overrides = 0
+        self.mask_overrides = 0
         self.shield_overrides = 0
         self.idle_waits = 0
+        self.lookahead_overrides = 0
+        self.lookahead_ticks = 0
 
     def reset(self, twin: FleetTwin) -> None:
         """Build the observation tables for the twin's store; zero the counters and the draw."""
@@ -176,11 +202,15 @@ class FleetPolicyPlanner:
                                     intent=self.intent, dwell_wants=self.dwell_wants,
                                     sequential=self.sequential)
         self.rng = np.random.default_rng(self.seed)
+        self._look_rng = np.random.default_rng([self.seed, 1])
         self.decisions = 0
         self.overrides = 0
         self.mask_overrides = 0
         self.shield_overrides = 0
         self.idle_waits = 0
+        self.lookahead_overrides = 0
+        self.lookahead_ticks = 0
+        self._pibt: PIBTPlanner | None = None
         if self.shield in ('pibt', 'pibt_ranked'):
             self._pibt = PIBTPlanner(seed=self.seed)
             self._pibt.reset(twin)
@@ -189,13 +219,16 @@ class FleetPolicyPlanner:
         """Return the action logits ``(N, 5)`` for observations ``(N, obs_size)``."""
         return np.asarray(self._actor.logits(obs), dtype=np.float64)
 
-    def plan(self, twin: FleetTwin) -> np.ndarray:
-        """Return one Direction per robot; count decisions where the safety layer changed it."""
-        if self.env is None or self.env.store is not twin.store or self.env.n != twin.n:
-            self.reset(twin)
+    def _decide(self, twin: FleetTwin, noise: np.ndarray, pibt: PIBTPlanner | None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Return ``(act, bare, choice, first, idle)`` for one draw ``noise`` ``(N, 5)``.
+
+        ``act`` is what the robots do (through the safety layer; ``pibt`` is the PIBT
+        planner it uses, advanced by the call), ``bare`` the policy's draw without the
+        mask, ``choice`` the masked draw, ``first`` what PIBT was handed and ``idle`` the
+        robots whose draw PIBT got as WAIT (no pick-list).
+        """
         obs, masks = self.env.observe_twin(twin)
-        noise = (np.zeros((twin.n, N_FLEET_ACTIONS)) if self.deterministic
-                 else self.rng.gumbel(size=(twin.n, N_FLEET_ACTIONS)))
         if self.sequential:
             # robots decide in priority order, each seeing the next cells of those before
             # it (fleet_env's commitment channel); a robot broadcasts what it will do
@@ -214,11 +247,11 @@ class FleetPolicyPlanner:
             logits = self.logits(obs) / self.temperature
         bare = np.argmax(logits + noise, axis=1)
         if not self.masked:
-            return bare.astype(np.int64)
+            return bare, bare, bare, bare, np.zeros(twin.n, dtype=bool)
         choice = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
-        free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
         act = first = choice
-        if self.shield in ('pibt', 'pibt_ranked'):
+        idle = np.zeros(twin.n, dtype=bool)
+        if pibt is not None:
             # a robot without a pick-list asks PIBT to wait: training never has one (the env
             # hands out the next list at once), so the network's draw there is noise, and
             # PIBT still pushes it aside for a robot that needs its cell. (With the mask
@@ -232,12 +265,73 @@ class FleetPolicyPlanner:
                 z = np.where(masks, logits + noise, -np.inf)
                 ranking = np.argsort(np.argsort(-z, axis=1, kind='stable'), axis=1)
                 ranking[twin.goal < 0] = -1
-            act = self._pibt.plan(twin, first=first, ranking=ranking)
+            act = pibt.plan(twin, first=first, ranking=ranking)
+        return act, bare, choice, first, idle
+
+    def _draw(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        return (np.zeros((n, N_FLEET_ACTIONS)) if self.deterministic
+                else rng.gumbel(size=(n, N_FLEET_ACTIONS)))
+
+    def _look_ahead(self, twin: FleetTwin, own: np.ndarray, pibt: PIBTPlanner | None,
+                    after: PIBTPlanner | None) -> np.ndarray:
+        """Return the best of ``rollouts`` candidate moves of the fleet by ``lookahead`` ticks.
+
+        Candidate 0 is ``own`` (the draw this tick would play without look-ahead); the
+        others are fresh draws of the policy through the same safety layer (``pibt``: the
+        PIBT planner as it was before this tick), duplicates dropped. Each candidate is
+        played on a fork of the twin, then the policy (and layer; ``after``: PIBT as
+        it is after this tick) drives ``lookahead - 1`` more ticks with the same draws for
+        every candidate. The score is the work done: the drop of the fleet's
+        :meth:`~darkstore_sim.fleet.FleetTwin.remaining_work`. Ties keep ``own``.
+        """
+        cands = [own]
+        seen = {own.tobytes()}
+        for _ in range(self.rollouts - 1):
+            act = self._decide(twin, self._draw(self._look_rng, twin.n),
+                               None if pibt is None else pibt.fork())[0]
+            if act.tobytes() not in seen:
+                seen.add(act.tobytes())
+                cands.append(act)
+        if len(cands) == 1:
+            return own
+        self.lookahead_ticks += 1
+        draws = [self._draw(self._look_rng, twin.n) for _ in range(self.lookahead - 1)]
+        best, best_score = own, None
+        for act in cands:
+            score = self._score(twin, act, draws, after)
+            if best_score is None or score > best_score:
+                best, best_score = act, score
+        return best
+
+    def _score(self, twin: FleetTwin, act: np.ndarray, draws: Sequence[np.ndarray],
+               after: PIBTPlanner | None) -> int:
+        """Return the work done by playing ``act``, then the policy on ``draws``, on a fork."""
+        sim = twin.fork()
+        shield = None if after is None else after.fork()
+        sim.tick(act)
+        for noise in draws:
+            sim.tick(self._decide(sim, noise, shield)[0])
+        return int(twin.remaining_work().sum()) - int(sim.remaining_work().sum())
+
+    def plan(self, twin: FleetTwin) -> np.ndarray:
+        """Return one Direction per robot; count decisions where the safety layer changed it."""
+        if self.env is None or self.env.store is not twin.store or self.env.n != twin.n:
+            self.reset(twin)
+        pibt = self._pibt if self.masked else None
+        before = None if pibt is None or not self.lookahead else pibt.fork()
+        act, bare, choice, first, idle = self._decide(twin, self._draw(self.rng, twin.n), pibt)
+        own = act
+        if self.lookahead:
+            act = self._look_ahead(twin, own, before, pibt)
+            self.env.observe_twin(twin)     # the env observes the real twin again
+        free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
+        if self.masked:
+            self.decisions += int(free.sum())
+            self.overrides += int((free & (act != bare)).sum())
+            self.mask_overrides += int((free & (choice != bare)).sum())
+            self.shield_overrides += int((free & (own != first)).sum())
             self.idle_waits += int((free & idle).sum())
-        self.decisions += int(free.sum())
-        self.overrides += int((free & (act != bare)).sum())
-        self.mask_overrides += int((free & (choice != bare)).sum())
-        self.shield_overrides += int((free & (act != first)).sum())
+            self.lookahead_overrides += int((free & (act != own)).sum())
         return act.astype(np.int64)
 
 

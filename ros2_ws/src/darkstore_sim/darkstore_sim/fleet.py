@@ -69,7 +69,8 @@ and reported until progress resumes.
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field
+import copy
+from dataclasses import dataclass, field, replace
 from enum import IntEnum
 from typing import Sequence
 
@@ -449,6 +450,45 @@ class FleetTwin:
         if self.dwell[robot] > 0:
             out[0] = (out[0][0], int(self.dwell[robot]))
         return out
+
+    def remaining_work(self) -> np.ndarray:
+        """Return, per robot, the ticks its task still needs on an empty store (0 when idle).
+
+        The shortest walk through its remaining :meth:`waypoints` plus every dwell there:
+        each tick a robot moves along such a walk or dwells lowers it by one, so the drop of
+        the fleet's sum over a stretch of ticks is the work done in it (the look-ahead's
+        score, :class:`darkstore_picker.fleet_policy.FleetPolicyPlanner`).
+        """
+        out = np.zeros(self.n, dtype=np.int64)
+        dm = self.store.distance_matrix
+        index = self.store.cell_index
+        for i in range(self.n):
+            here = index(self.cell(self.pos[i]))
+            total = 0
+            for cell, dwell in self.waypoints(i):
+                there = index(self.cell(cell))
+                total += int(dm[here, there]) + int(dwell)
+                here = there
+            out[i] = total
+        return out
+
+    def fork(self) -> 'FleetTwin':
+        """Return a copy to look ahead on: the same store, its own state from here on.
+
+        Ticking, assigning or pausing the copy leaves this twin as it is (and the other
+        way round); the copy draws the humans' next moves from a copy of this twin's
+        random state. Its list of completions starts empty.
+        """
+        new = copy.copy(self)
+        for name, value in vars(self).items():
+            if isinstance(value, np.ndarray) and value.flags.writeable:
+                setattr(new, name, value.copy())
+        new.tasks = [None if t is None else replace(t, stops=list(t.stops)) for t in self.tasks]
+        new.completed = []
+        new.detector = copy.copy(self.detector)
+        new.rng = copy.deepcopy(self.rng)
+        new.humans = [replace(h, plan=deque(h.plan)) for h in self.humans]
+        return new
 
     def _choose_station(self, frm: int, robot: int) -> int:
         """Pick the drop-off station: the nearest, penalised by robots already bound there."""

@@ -33,6 +33,7 @@ Planners are found and built by name, with their options, in
 
 from __future__ import annotations
 
+import copy
 from functools import lru_cache
 import heapq
 import itertools
@@ -169,6 +170,10 @@ TRAINING_SHIELDS = ('mask', 'pibt')
 DEFAULT_SHIELD = 'pibt'
 """The learned fleet policy's safety layer unless told otherwise (chosen on validation:
 training/EXPERIMENTS.md, session 6)."""
+LOOKAHEAD_TICKS = (0, 64)
+"""The learned fleet policy's look-ahead in ticks, off (0) … longest."""
+LOOKAHEAD_ROLLOUTS = (2, 64)
+"""Candidate draws per tick of a look-ahead, fewest … most."""
 
 
 class PIBTPlanner:
@@ -210,6 +215,12 @@ class PIBTPlanner:
         self.base = self.rng.random(twin.n) / 2
         self.prio = self.base.copy()
         self.last_goal = np.full(twin.n, -2, dtype=np.int64)
+
+    def fork(self) -> 'PIBTPlanner':
+        """Return a copy with this planner's priorities, to plan on a forked twin."""
+        new = copy.copy(self)
+        new.prio, new.last_goal = self.prio.copy(), self.last_goal.copy()
+        return new
 
     def plan(self, twin: FleetTwin, first: np.ndarray | None = None,
              ranking: np.ndarray | None = None) -> np.ndarray:

@@ -23,7 +23,14 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from darkstore_sim.fleet_planners import DEFAULT_SHIELD, FleetPlanner, PLANNERS, SHIELDS
+from darkstore_sim.fleet_planners import (
+    DEFAULT_SHIELD,
+    FleetPlanner,
+    LOOKAHEAD_ROLLOUTS,
+    LOOKAHEAD_TICKS,
+    PLANNERS,
+    SHIELDS,
+)
 
 PLUGIN_GROUP = 'darkstore.fleet_planners'
 """Entry-point group of planner plug-ins (like pluginlib): ``name = module:Class``.
@@ -134,6 +141,15 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
         'alone: no move into a shelf, off the grid or while picking); the overrides are '
         'counted on /diagnostics; other planners ignore it'),
         choices=SHIELDS),
+    PlannerOption('lookahead', 0, (
+        'mappo: ticks of the look-ahead layer, 0 = off: each tick the fleet plays the best of '
+        'planner_rollouts draws of the policy through its shield, each scored by the work '
+        'the fleet gets done in that many ticks played on with the policy on a copy of the '
+        'twin; a centralised planning layer over the policy, its changed decisions counted '
+        'on /diagnostics; other planners ignore it'), int_range=LOOKAHEAD_TICKS),
+    PlannerOption('rollouts', 8, (
+        'mappo: candidate draws per tick of the look-ahead (with planner_lookahead > 0); '
+        'other planners ignore it'), int_range=LOOKAHEAD_ROLLOUTS),
 )
 """The options of :func:`make_planner` and the fleet sim's ``planner_*`` parameters."""
 
