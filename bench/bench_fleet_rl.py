@@ -243,6 +243,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--bare-stores', nargs='*', default=['13x13'], choices=list(STORES),
                         help='stores on which the bare (unmasked) policy is measured too')
     args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f'--jobs must be >= 1, got {args.jobs}')
+    names = [v for v, _, _ in args.lookahead]
+    if len(set(names)) != len(names):
+        parser.error('--lookahead names a look-ahead twice')
     try:   # a validation run on test histories (or the reverse) is refused
         check_order_seeds(args.split, args.eval_seeds)
     except ValueError as exc:
@@ -266,6 +271,7 @@ def main(argv: list[str] | None = None) -> int:
                                      "PIBT with each robot's masked move as its first choice",
                      'shields': {VARIANTS[sh]: sh for sh in args.shields},
                      'lookahead': {v: {'ticks': h, 'rollouts': k} for v, h, k in args.lookahead},
+                     'jobs': args.jobs,
                      'command': 'python bench/bench_fleet_rl.py ' + ' '.join(
                          str(a) for a in (argv if argv is not None else sys.argv[1:]))},
     }

@@ -626,6 +626,14 @@ def early_stopping(cards: dict) -> str:
             '`python -m training.fleet_select select`)')
 
 
+def _ahead_cells(r: dict, ahead: dict) -> str:
+    """Return a fleet row's look-ahead override share and plan time (only with look-ahead rows)."""
+    if not ahead:
+        return ''
+    share = _pct(r['lookahead_override_share']) if r['variant'] in ahead else '–'
+    return f' {share} | {r["plan_ms_mean"]:.2f} |'
+
+
 def fleet_rl(d: dict) -> list[str]:
     st = d['settings']
     seeds = sorted(c['seed'] for c in d['models'].values())
@@ -666,14 +674,27 @@ def fleet_rl(d: dict) -> list[str]:
            'another move than its masked choice. `mappo (bare)` has no mask: its illegal moves '
            'are shelf bumps (collisions). Deadlocks and collisions are totals over all runs of '
            'the row.']
+    ahead = st.get('lookahead') or {}
+    if ahead:
+        out[-1] += (' `mappo + pibt shield + look-ahead HxK` is the same policy and shield with '
+                    'the look-ahead layer (`planner_lookahead` H, `planner_rollouts` K): each '
+                    'tick the best of K draws of the policy through the shield, each scored by '
+                    'the work the fleet gets done when that draw and then the policy play H ticks '
+                    'on a copy of the twin; a centralised planning layer (it reads the whole '
+                    'twin, as `prioritized` does), not the robots\' own decisions. "look-ahead '
+                    'overrides" = decisions it changed from the tick\'s own draw through the '
+                    'shield; "plan ms" = mean time per tick for the whole fleet'
+                    + (f' ({st["jobs"]} benchmark processes on the 2 cores)'
+                       if st.get('jobs', 1) > 1 else '') + '.')
     for name, sec in d['stores'].items():
         su = sec['setup'][0]
         unseen = name not in trained_on and 'family-train' not in trained_on
         out += ['', f'**{su["store"]}**{" (never seen in training)" if unseen else ""}'
                     f' ({su["slots"]} slots, mean {su["mean_lines"]:.1f} lines per pick-list):',
                 '', '| policy | robots | pick-lists / 1,000 ticks | blocked (share) | deadlocks | '
-                'collisions | mask overrides | shield overrides |',
-                '|---|---|---|---|---|---|---|---|']
+                'collisions | mask overrides | shield overrides |'
+                + (' look-ahead overrides | plan ms |' if ahead else ''),
+                '|---|---|---|---|---|---|---|---|' + ('---|---|' if ahead else '')]
         for r in sec['summary']:
             ov = sh = '–'
             share = r.get('mask_override_share', r.get('override_share'))
@@ -684,7 +705,7 @@ def fleet_rl(d: dict) -> list[str]:
             rate = _pm_seeds(r, 'pick_lists_per_1000_ticks')
             out.append(f'| {r["variant"]} | {r["robots"]} | {rate}'
                        f' | {_pm_seeds(r, "blocked_share", ".3f")} | {r["deadlocks_total"]} | '
-                       f'{r["collisions_total"]} | {ov} | {sh} |')
+                       f'{r["collisions_total"]} | {ov} | {sh} |' + _ahead_cells(r, ahead))
         aims = []
         for n in sorted({r['robots'] for r in sec['summary']}):
             rows = [r for r in sec['summary'] if r['robots'] == n]

@@ -45,6 +45,7 @@ def test_order_seeds_in_worker_processes_give_the_same_rows_and_look_ahead_rows_
     assert 0 < ahead[0]['lookahead_overrides'] <= ahead[0]['decisions']
     assert body['settings']['lookahead'] == {
         'mappo + pibt shield + look-ahead 6x4': {'ticks': 6, 'rollouts': 4}}
-    for bad in ('6', '0:4', '6:1', 'a:b'):
+    for bad in (['--lookahead', '6'], ['--lookahead', '0:4'], ['--lookahead', '6:1'],
+                ['--lookahead', 'a:b'], ['--lookahead', '6:4', '6:4'], ['--jobs', '0']):
         with pytest.raises(SystemExit):
-            bench_fleet_rl.main(common[:-3] + ['--lookahead', bad])
+            bench_fleet_rl.main(common[:-3] + bad)

@@ -346,3 +346,17 @@ def test_remaining_work_falls_by_one_each_tick_a_lone_robot_walks_its_tour():
     assert work[-1] == 0 and len(work) > 10
     assert np.diff(work).tolist() == [-1] * (len(work) - 1)
     assert FleetTwin(store, 3).remaining_work().tolist() == [0, 0, 0]
+
+
+def test_a_fork_for_planning_sees_only_where_people_stand_and_step_next():
+    store = Store.standard()
+    twin = _busy(store, 3, humans=3, seed=2)
+    for _ in range(4):
+        twin.tick([W] * 3)
+    assert all(len(h.plan) > 1 for h in twin.humans)
+    mine = np.random.default_rng(99)
+    fork = twin.fork(observed_only=True, rng=mine)
+    assert fork.rng is mine
+    assert [list(h.plan) for h in fork.humans] == [list(h.plan)[:1] for h in twin.humans]
+    assert fork.human_next().tolist() == twin.human_next().tolist()
+    assert all(len(h.plan) > 1 for h in twin.humans)      # the twin keeps its people's routes

@@ -262,8 +262,9 @@ def test_the_look_ahead_plays_its_best_scored_draw_and_leaves_the_twin_as_it_was
             assert np.array_equal(act, first_best)
         twin.tick(act)
     c = planner_counters(planner)
-    assert played == planner.lookahead_ticks > 10 and c['lookahead_overrides'] > 0
-    assert c['overrides'] <= sum(c[k] for k in FleetPolicyPlanner.counters)
+    assert played == c['lookahead_ticks'] > 10 and c['lookahead_overrides'] > 0
+    # `overrides` stays the safety layer's (of the tick's own draw)
+    assert c['overrides'] <= c['mask_overrides'] + c['shield_overrides'] + c['idle_waits']
     assert twin.collisions.sum() == 0
 
 
@@ -271,6 +272,7 @@ def test_a_look_ahead_that_cannot_apply_is_refused_with_the_reason():
     for kwargs, reason in (({'lookahead': -1}, 'lookahead must be'),
                            ({'lookahead': 65}, 'lookahead must be'),
                            ({'lookahead': 4, 'rollouts': 1}, 'rollouts >= 2'),
-                           ({'lookahead': 4, 'masked': False}, 'bare policy')):
+                           ({'lookahead': 4, 'masked': False}, 'bare policy'),
+                           ({'lookahead': 4, 'deterministic': True}, 'sampled draws')):
         with pytest.raises(PolicyError, match=reason):
             FleetPolicyPlanner(**kwargs)

@@ -8,6 +8,7 @@ parameter sets are called directly, so no DDS discovery is waited for.
 
 import json
 import shutil
+import time
 
 import pytest
 
@@ -254,3 +255,34 @@ def test_a_latched_layout_is_used_again_after_cleanup_and_configure(ros_domain, 
                 node.destroy_node()
     finally:
         context.try_shutdown()
+
+
+def test_the_look_ahead_is_an_option_checked_counted_and_a_slow_tick_is_logged(make_node, capfd):
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    node = make_node(planner='mappo', planner_lookahead=6, planner_rollouts=4, robot_count=4)
+    assert node.trigger_configure() == R.SUCCESS
+    assert (node.planner.lookahead, node.planner.rollouts) == (6, 4)
+    res = set_param(node, 'planner_lookahead', 65)
+    assert not res.successful and 'out of range. Min: 0, Max: 64' in res.reason
+    res = set_param(node, 'planner_rollouts', 1)
+    assert not res.successful and 'out of range. Min: 2, Max: 64' in res.reason
+    assert set_param(node, 'tick_period', 0.001).successful
+    assert node.trigger_activate() == R.SUCCESS
+    plan = node.planner.plan
+
+    def slow(twin):                     # a planner slower than the tick (a long look-ahead)
+        time.sleep(0.005)
+        return plan(twin)
+
+    node.planner.plan = slow
+    for _ in range(3):
+        node.tick()
+    assert 'longer than tick_period (1 ms)' in capfd.readouterr().err
+    node.planner.plan = plan
+    assert node.diagnostic_values()['planner_lookahead_overrides'] == 0   # no task: one draw
+    assert node.trigger_deactivate() == R.SUCCESS
+    assert node.trigger_cleanup() == R.SUCCESS
+    res = set_param(node, 'planner_deterministic', True)         # a look-ahead needs draws
+    assert not res.successful and 'the look-ahead chooses between sampled draws' in res.reason
+    assert node.get_parameter('planner_deterministic').value is False

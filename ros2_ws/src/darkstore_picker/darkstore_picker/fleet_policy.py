@@ -40,6 +40,14 @@ idle_waits``. With the mask alone an idle robot keeps its draw (nothing else wou
 out of another robot's way). ``masked=False`` is
 the bare policy (a masked move becomes a shelf bump in the twin, counted as a
 collision).
+
+An optional look-ahead layer (``lookahead``, off by default) over the safety layer plays the
+best of several draws, each scored on a fork of the twin (:meth:`FleetPolicyPlanner._look_ahead`);
+it reads the whole twin (every robot's task, as ``prioritized`` does; of the people only
+what a planner sees), so it is a centralised planning layer, not the robots' own decisions.
+``overrides`` stays the safety layer's count (of the tick's own draw); the decisions the
+look-ahead changed from that draw are ``lookahead_overrides``, over ``lookahead_ticks``
+ticks where it had more than one candidate.
 """
 
 from __future__ import annotations
@@ -112,8 +120,8 @@ class FleetPolicyPlanner:
     """The learned fleet policy as a planner: ``reset(twin)``, ``plan(twin) -> intents``.
 
     The fleet sim builds it with its ``planner_model_path``, ``planner_seed``,
-    ``planner_deterministic`` and ``planner_shield`` parameters
-    (:data:`darkstore_sim.planner_plugins.PLANNER_OPTIONS`).
+    ``planner_deterministic``, ``planner_shield``, ``planner_lookahead`` and
+    ``planner_rollouts`` parameters (:data:`darkstore_sim.planner_plugins.PLANNER_OPTIONS`).
     A model is refused (:class:`PolicyError`) when its file fails its digest, its card
     is not a fleet card, or the observation size of card, window and graph disagree.
 
@@ -137,7 +145,8 @@ class FleetPolicyPlanner:
     """
 
     name = LEARNED_FLEET_PLANNER
-    counters = ('mask_overrides', 'shield_overrides', 'idle_waits', 'lookahead_overrides')
+    counters = ('mask_overrides', 'shield_overrides', 'idle_waits', 'lookahead_overrides',
+                'lookahead_ticks')
 
     def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
                  masked: bool = True, seed: int = 0, temperature: float = 1.0,
@@ -155,6 +164,9 @@ class FleetPolicyPlanner:
         if int(lookahead) and not masked:
             raise PolicyError('the look-ahead is a layer over the safety layer; the bare policy '
                               '(masked=False) has none')
+        if int(lookahead) and deterministic:
+            raise PolicyError('the look-ahead chooses between sampled draws; the most likely '
+                              'action (deterministic) gives only one')
         self.lookahead, self.rollouts = int(lookahead), int(rollouts)
         self.shield = shield
         self.temperature = float(temperature)
@@ -283,6 +295,11 @@ class FleetPolicyPlanner:
         it is after this tick) drives ``lookahead - 1`` more ticks with the same draws for
         every candidate. The score is the work done: the drop of the fleet's
         :meth:`~darkstore_sim.fleet.FleetTwin.remaining_work`. Ties keep ``own``.
+
+        The forks keep only what a planner sees of the people (where each stands and steps
+        next; their later lists come from one draw of the planner's own per tick, the same
+        for every candidate), and nobody hands out pick-lists in them: a robot that finishes
+        within the horizon waits there, and its work counts up to the drop-off.
         """
         cands = [own]
         seen = {own.tobytes()}
@@ -296,22 +313,27 @@ class FleetPolicyPlanner:
             return own
         self.lookahead_ticks += 1
         draws = [self._draw(self._look_rng, twin.n) for _ in range(self.lookahead - 1)]
+        people = int(self._look_rng.integers(2**63)) if twin.humans else 0
+        start = int(twin.remaining_work().sum())
         best, best_score = own, None
         for act in cands:
-            score = self._score(twin, act, draws, after)
+            score = self._score(twin, act, draws, after, start, people)
             if best_score is None or score > best_score:
                 best, best_score = act, score
         return best
 
     def _score(self, twin: FleetTwin, act: np.ndarray, draws: Sequence[np.ndarray],
-               after: PIBTPlanner | None) -> int:
-        """Return the work done by playing ``act``, then the policy on ``draws``, on a fork."""
-        sim = twin.fork()
+               after: PIBTPlanner | None, start: int, people: int) -> int:
+        """Return the work done by playing ``act``, then the policy on ``draws``, on a fork.
+
+        ``start``: the twin's summed remaining work; ``people``: seeds the fork's people.
+        """
+        sim = twin.fork(observed_only=True, rng=np.random.default_rng(people))
         shield = None if after is None else after.fork()
         sim.tick(act)
         for noise in draws:
             sim.tick(self._decide(sim, noise, shield)[0])
-        return int(twin.remaining_work().sum()) - int(sim.remaining_work().sum())
+        return start - int(sim.remaining_work().sum())
 
     def plan(self, twin: FleetTwin) -> np.ndarray:
         """Return one Direction per robot; count decisions where the safety layer changed it."""
@@ -323,11 +345,11 @@ class FleetPolicyPlanner:
         own = act
         if self.lookahead:
             act = self._look_ahead(twin, own, before, pibt)
-            self.env.observe_twin(twin)     # the env observes the real twin again
+            self.env.twin = twin            # the env observes the real twin again
         free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
         if self.masked:
             self.decisions += int(free.sum())
-            self.overrides += int((free & (act != bare)).sum())
+            self.overrides += int((free & (own != bare)).sum())   # the safety layer's
             self.mask_overrides += int((free & (choice != bare)).sum())
             self.shield_overrides += int((free & (own != first)).sum())
             self.idle_waits += int((free & idle).sum())

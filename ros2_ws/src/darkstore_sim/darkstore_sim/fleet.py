@@ -455,9 +455,10 @@ class FleetTwin:
         """Return, per robot, the ticks its task still needs on an empty store (0 when idle).
 
         The shortest walk through its remaining :meth:`waypoints` plus every dwell there:
-        each tick a robot moves along such a walk or dwells lowers it by one, so the drop of
-        the fleet's sum over a stretch of ticks is the work done in it (the look-ahead's
-        score, :class:`darkstore_picker.fleet_policy.FleetPolicyPlanner`).
+        each tick a robot moves along such a walk or dwells lowers it by one, a step off it
+        raises it by one, and a wait leaves it. So the drop of the fleet's sum over a stretch
+        of ticks is its net progress (the look-ahead's score,
+        :class:`darkstore_picker.fleet_policy.FleetPolicyPlanner`).
         """
         out = np.zeros(self.n, dtype=np.int64)
         dm = self.store.distance_matrix
@@ -472,12 +473,20 @@ class FleetTwin:
             out[i] = total
         return out
 
-    def fork(self) -> 'FleetTwin':
+    def fork(self, observed_only: bool = False,
+             rng: np.random.Generator | None = None) -> 'FleetTwin':
         """Return a copy to look ahead on: the same store, its own state from here on.
 
         Ticking, assigning or pausing the copy leaves this twin as it is (and the other
-        way round); the copy draws the humans' next moves from a copy of this twin's
-        random state. Its list of completions starts empty.
+        way round). Its list of completions starts empty.
+
+        Args:
+            observed_only: the people keep only what a planner sees of them (where each
+                stands and the cell each steps into next, :meth:`human_next`), not their
+                routes; past that they walk new random lists in the copy.
+            rng: the copy's random state for the people's lists and detours; by default a
+                copy of this twin's (then an exact copy replays this twin's future; a
+                planner passes its own generator, so it does not learn those draws).
         """
         new = copy.copy(self)
         for name, value in vars(self).items():
@@ -486,8 +495,9 @@ class FleetTwin:
         new.tasks = [None if t is None else replace(t, stops=list(t.stops)) for t in self.tasks]
         new.completed = []
         new.detector = copy.copy(self.detector)
-        new.rng = copy.deepcopy(self.rng)
-        new.humans = [replace(h, plan=deque(h.plan)) for h in self.humans]
+        new.rng = copy.deepcopy(self.rng) if rng is None else rng
+        new.humans = [replace(h, plan=deque(list(h.plan)[:1] if observed_only else h.plan))
+                      for h in self.humans]
         return new
 
     def _choose_station(self, frm: int, robot: int) -> int:

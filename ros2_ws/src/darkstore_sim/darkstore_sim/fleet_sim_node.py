@@ -16,7 +16,7 @@ decides *how* robots walk.
 The planner is built at configure from ``planner`` and its options, the
 ``planner_*`` parameters (:data:`~darkstore_sim.planner_plugins.PLANNER_OPTIONS`:
 ``planner_model_path``, ``planner_seed``, ``planner_deterministic``,
-``planner_shield``); each
+``planner_shield``, ``planner_lookahead``, ``planner_rollouts``); each
 planner takes the options its constructor names and ignores the others.
 ``planner`` is live (a new planner takes over at the next tick); the options
 apply while the node is not active (set while unconfigured or inactive, or read
@@ -34,7 +34,8 @@ Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names
   ``map`` and ``markers`` (latched), ``/diagnostics`` (1 Hz: ticks, blocked
   waits, collisions, deadlocks, ``overrides`` by ``Move`` messages, and for a
   planner with a safety layer ``planner_decisions``, ``planner_overrides`` and
-  ``planner_override_share``, for ``prioritized`` ``planner_replans``,
+  ``planner_override_share`` (``mappo``: also ``planner_shield_overrides`` and, with its
+  look-ahead, ``planner_lookahead_overrides``), for ``prioritized`` ``planner_replans``,
   ``planner_failures`` and ``planner_full_replans``,
   :func:`~darkstore_sim.planner_plugins.planner_counters`);
 * services ``robot_k/start_task`` (``StartTask``: the robot's next tour; refused
@@ -280,7 +281,10 @@ class FleetSimNode(LifecycleNode):
                                f'{getattr(self.planner, "name", None)}'
                                + (f' (shield {self.planner.shield})'
                                   if isinstance(getattr(self.planner, 'shield', None), str)
-                                  else ''))
+                                  else '')
+                               + (f', look-ahead {self.planner.lookahead} ticks x '
+                                  f'{self.planner.rollouts} draws'
+                                  if getattr(self.planner, 'lookahead', 0) else ''))
         if self.active:
             self.publish_layout_views()
 
@@ -381,6 +385,13 @@ class FleetSimNode(LifecycleNode):
                                     throttle_duration_sec=5.0)
             intents = [WAIT] * self.n
         plan_ms = (time.perf_counter() - t0) * 1e3
+        period_ms = 1e3 * float(self.get_parameter('tick_period').value)
+        if plan_ms > period_ms:
+            self.get_logger().warning(
+                f'planner {getattr(self.planner, "name", "?")} took {plan_ms:.0f} ms, longer '
+                f'than tick_period ({period_ms:.0f} ms): the fleet ticks slower than asked '
+                '(a lighter planner, a shorter planner_lookahead or fewer planner_rollouts, '
+                'or a longer tick_period)', throttle_duration_sec=10.0)
         for k, msg in self.override.items():
             intents[k] = int(msg.direction)
             self.last_seq[k] = msg.seq
