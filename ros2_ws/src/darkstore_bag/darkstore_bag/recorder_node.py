@@ -37,6 +37,7 @@ from darkstore_sim.qos import (
     COMMANDS,
     DIAGNOSTICS,
     DIAGNOSTICS_TOPIC,
+    in_namespace,
     profile_of,
     recording_qos,
     TOPICS,
@@ -44,10 +45,6 @@ from darkstore_sim.qos import (
 
 RECORDABLE_PACKAGES = ('darkstore_msgs', 'std_msgs', 'geometry_msgs', 'nav_msgs',
                        'visualization_msgs', 'diagnostic_msgs', 'rosgraph_msgs')
-
-
-ABSOLUTE_TOPICS = frozenset(t for t in TOPICS if t.startswith('/'))
-"""Topics recorded from any namespace: the absolute ones of the table (clock, diagnostics)."""
 
 
 def default_bag_path(namespace: str = '/') -> str:
@@ -121,8 +118,7 @@ class RecorderNode(Node):
         if profile_of(topic) is None or topic == '/rosout':
             return False
         # another store's graph in the same domain is not this run's (its ids would merge)
-        scope = self.get_namespace().rstrip('/')
-        return not scope or topic.startswith(scope + '/') or topic in ABSOLUTE_TOPICS
+        return in_namespace(topic, self.get_namespace())
 
     def discover(self) -> None:
         """Subscribe to new matching topics."""

@@ -2,8 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """The console node: the web console and the Foxglove server, fed by what the graph publishes.
 
-The node subscribes raw (CDR bytes) to every darkstore topic in any namespace
-(discovered every ``discovery_period`` seconds, as the recorder does): the bytes
+The node subscribes raw (CDR bytes) to every darkstore topic in its namespace and below, and
+the absolute ones (discovered every ``discovery_period`` seconds, with the recorder's rule:
+another store's graph in a sibling namespace of the domain is not shown): the bytes
 go to the Foxglove server unchanged, and ``layout``, ``robot_state``,
 ``fleet_state``, ``pick_list_status`` and ``diagnostics`` are decoded and handed
 to the web server's asyncio loop with ``loop.call_soon_threadsafe``. The rclpy
@@ -53,13 +54,13 @@ from darkstore_console.replay import KINDS
 from darkstore_console.server import ConsoleServer, ServerConfig
 from darkstore_console.state import status_view
 from darkstore_sim.params import live, read_only
-from darkstore_sim.qos import COMMANDS, LATCHED, TOPICS
+from darkstore_sim.qos import COMMANDS, in_namespace, LATCHED, TOPICS
 
 KNOWN = {**{k: v for k, v in TOPICS.items() if k not in ('/clock', 'e_stop')},
          'fleet_state': ('darkstore_msgs/msg/FleetState', COMMANDS)}
 """Topics the console subscribes to at once (relative, or absolute as ``/diagnostics``)."""
 WATCHED = {name.rsplit('/', 1)[-1]: entry for name, entry in KNOWN.items()}
-"""The same by base name: found in any namespace by discovery, with type and QoS."""
+"""The same by base name: found by discovery in the console's namespaces, with type and QoS."""
 
 LIVE_DEPTH = 10
 """Reader queue of the high-rate topics: the console wants the newest sample, never a
@@ -96,8 +97,8 @@ GOAL_ANSWER_S = 5.0
 class ConsoleNode(Node):
     """Subscriptions, service clients and the bridge to the web server's loop."""
 
-    def __init__(self) -> None:
-        super().__init__('console_node')
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('console_node', **kwargs)
         p = self.declare_parameter
         p('host', '127.0.0.1', read_only(
             'address the web console binds to (127.0.0.1: this machine only)'))
@@ -155,10 +156,18 @@ class ConsoleNode(Node):
         self.create_timer(float(self.get_parameter('discovery_period').value), self.discover)
 
     def discover(self) -> None:
-        """Subscribe to darkstore topics that appeared in any namespace."""
+        """Subscribe to darkstore topics that appeared in this store's namespaces.
+
+        The console's namespace and below, and the absolute topics
+        (:func:`darkstore_sim.qos.in_namespace`, the recorder's rule): another store's graph in
+        a sibling namespace of the same domain is not shown (its robots would merge with this
+        store's by name). At the root it watches every namespace.
+        """
         for topic, types in self.get_topic_names_and_types():
             base = topic.rsplit('/', 1)[-1]
             if topic in self.subs or not types or base not in WATCHED:
+                continue
+            if not in_namespace(topic, self.get_namespace()):
                 continue
             if types[0] == WATCHED[base][0]:
                 self.subscribe(topic, types[0])

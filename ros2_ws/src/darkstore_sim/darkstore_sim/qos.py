@@ -79,6 +79,21 @@ TOPICS = {
 its type and QoS: the README table's source."""
 
 
+ABSOLUTE_TOPICS = frozenset(t for t in TOPICS if t.startswith('/'))
+"""The absolute topics of the table (clock, diagnostics): one per domain, any namespace's."""
+
+
+def in_namespace(topic: str, namespace: str) -> bool:
+    """Return whether a node in ``namespace`` takes ``topic`` as its own store's.
+
+    Its namespace and below (a fleet's ``robot_k/``), and the absolute topics; at the root,
+    every topic. Another store's graph in a sibling namespace of the same domain is not
+    (its ids would merge with this one's): the recorder's and the console's rule.
+    """
+    scope = namespace.rstrip('/')
+    return not scope or topic.startswith(scope + '/') or topic in ABSOLUTE_TOPICS
+
+
 def profile_of(topic: str) -> QoSProfile | None:
     """Return the QoS of a darkstore topic given its full name in any namespace, or None."""
     if topic in TOPICS:
