@@ -8,12 +8,12 @@ import time
 def test_a_namespaced_console_leaves_out_a_sibling_stores_robots(ros_domain, tmp_path):
     # two stores in one domain (namespace:=s1, namespace:=s2): the console keyed robots by
     # robot_id, so /s2/robot1 merged into /s1/robot1's row
+    from darkstore_console.console_node import ConsoleNode
     from darkstore_msgs.msg import RobotState
     from diagnostic_msgs.msg import DiagnosticArray
     import rclpy
     from rclpy.parameter import Parameter
 
-    from darkstore_console.console_node import ConsoleNode
     from darkstore_sim.qos import COMMANDS, DIAGNOSTICS, in_namespace
 
     context = rclpy.Context()
