@@ -1,6 +1,6 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""The console shows its own store: its namespace and below, plus /diagnostics (the recorder's rule)."""
+"""The console shows its own store: its namespace and below, plus /diagnostics."""
 
 import time
 
