@@ -166,7 +166,8 @@ class FleetPolicyPlanner:
                               '(masked=False) has none')
         if int(lookahead) and deterministic:
             raise PolicyError('the look-ahead chooses between sampled draws; the most likely '
-                              'action (deterministic) gives only one')
+                              'action (deterministic) gives only one: turn the look-ahead off '
+                              '(lookahead 0, the fleet sim: planner_lookahead 0) with it')
         self.lookahead, self.rollouts = int(lookahead), int(rollouts)
         self.shield = shield
         self.temperature = float(temperature)
