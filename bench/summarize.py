@@ -743,6 +743,11 @@ def fleet_rl(d: dict) -> list[str]:
                     f'the network for every robot), torch {sh["torch"]["plan_ms_mean"]:.3f} '
                     f'ms; {sh["onnx"]["pick_lists"]} and {sh["torch"]["pick_lists"]} '
                     'pick-lists delivered (the same seeded draws).']
+        la = sh.get('onnx_lookahead')
+        if la:
+            out[-1] += (f' With the look-ahead it is served with ({la["ticks"]} ticks × '
+                        f'{la["rollouts"]} draws), onnxruntime: {la["plan_ms_mean"]:.1f} ms per '
+                        f'tick (p99 {la["plan_ms_p99"]:.1f} ms), {la["pick_lists"]} pick-lists.')
     return out
 
 
