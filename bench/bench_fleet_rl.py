@@ -53,6 +53,7 @@ from bench_fleet import run_fleet, slotted_store, STORES  # noqa: E402
 import numpy as np  # noqa: E402
 
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
+from darkstore_sim.fleet_env import DISTANCE_CHANGE  # noqa: E402
 from darkstore_sim.fleet_planners import DEFAULT_SHIELD, PLANNERS  # noqa: E402
 from training.results_io import write_result  # noqa: E402
 from training.splits import check_order_seeds, list_split  # noqa: E402
@@ -76,6 +77,40 @@ def lookahead_variant(spec: str) -> tuple[str, int, int]:
     return f'{VARIANTS[DEFAULT_SHIELD]} + look-ahead {h}x{k}', h, k
 
 
+class DistanceRule:
+    """The one-line rule as logits: ``beta`` per step a move shortens the walk to the goal.
+
+    A baseline actor for :class:`FleetPolicyPlanner` in place of the network: moves that
+    shorten the way get ``+beta``, moves that lengthen it ``-beta``, WAIT (and an illegal
+    move) 0, read from the observation's :data:`DISTANCE_CHANGE` scalars. Sampled with the
+    same Gumbel draws, through the same shield and look-ahead: what those layers do with a
+    base that learned nothing.
+    """
+
+    def __init__(self, beta: float) -> None:
+        self.beta = float(beta)
+
+    def logits(self, obs: np.ndarray) -> np.ndarray:
+        """Return the rule's logits ``(N, 5)`` for observations ``(N, obs_size)``."""
+        out = np.zeros((obs.shape[0], 5))
+        out[:, :4] = -self.beta * obs[:, DISTANCE_CHANGE]
+        return out
+
+
+def rule_variant(beta: float, ahead: tuple[str, int, int] | None = None) -> str:
+    """Return the row name of the distance rule (through the pibt shield, and a look-ahead)."""
+    return (f'distance rule β={beta:g} + pibt shield'
+            + (f' + look-ahead {ahead[1]}x{ahead[2]}' if ahead else ''))
+
+
+def rule_planner(beta: float, seed: int, lookahead: int = 0, rollouts: int = 2
+                 ) -> FleetPolicyPlanner:
+    """Return the distance rule as a fleet planner (the shipped card's observation)."""
+    pol = FleetPolicyPlanner(None, seed=seed, lookahead=lookahead, rollouts=rollouts)
+    pol._actor = DistanceRule(beta)
+    return pol
+
+
 def _row(r: dict[str, Any]) -> dict[str, Any]:
     keep = {k: r[k] for k in ('planner', 'robots', 'ticks', 'pick_lists', 'blocked_share',
                               'refused_share', 'deadlocks', 'collisions', 'cycle_ticks_mean',
@@ -92,6 +127,14 @@ def _mean(rows: list[dict[str, Any]]) -> dict[str, float]:
     return out
 
 
+def _counts(pol: FleetPolicyPlanner) -> dict[str, Any]:
+    """Return a learned (or rule) planner's decision counters for its row."""
+    return {'decisions': pol.decisions, 'overrides': pol.overrides,
+            'mask_overrides': pol.mask_overrides, 'shield_overrides': pol.shield_overrides,
+            'idle_waits': pol.idle_waits, 'lookahead_overrides': pol.lookahead_overrides,
+            'override_share': pol.overrides / pol.decisions if pol.decisions else None}
+
+
 def _seed_runs(name: str, es: int, args: argparse.Namespace, models: dict[str, Path]
                ) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     """Every run of one store and order seed: ``(setup, rows)``."""
@@ -106,6 +149,15 @@ def _seed_runs(name: str, es: int, args: argparse.Namespace, models: dict[str, P
             r = _row(run_fleet(store, lists, planner, n, 0, args.ticks, 1e9, es))
             per_seed.append(dict(r, eval_seed=es, model=None, variant=planner))
             print(name, es, json.dumps(per_seed[-1]), flush=True)
+        for beta in args.rule_betas:
+            for ahead in [None, *args.lookahead]:
+                h, k = (ahead[1], ahead[2]) if ahead else (0, 2)
+                pol = rule_planner(beta, es, h, k)
+                r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
+                r.update(eval_seed=es, model=None, variant=rule_variant(beta, ahead),
+                         **_counts(pol))
+                per_seed.append(r)
+                print(name, es, json.dumps(r), flush=True)
         for mname, model in models.items():
             variants = [(VARIANTS[sh], True, sh, 0, 2) for sh in args.shields]
             variants += [(v, True, DEFAULT_SHIELD, h, k) for v, h, k in args.lookahead]
@@ -117,14 +169,7 @@ def _seed_runs(name: str, es: int, args: argparse.Namespace, models: dict[str, P
                                          deterministic=args.deterministic,
                                          lookahead=ahead, rollouts=rollouts)
                 r = _row(run_fleet(store, lists, pol, n, 0, args.ticks, 1e9, es))
-                r.update(eval_seed=es, model=mname, variant=variant,
-                         decisions=pol.decisions, overrides=pol.overrides,
-                         mask_overrides=pol.mask_overrides,
-                         shield_overrides=pol.shield_overrides,
-                         idle_waits=pol.idle_waits,
-                         lookahead_overrides=pol.lookahead_overrides,
-                         override_share=(pol.overrides / pol.decisions
-                                         if pol.decisions else None))
+                r.update(eval_seed=es, model=mname, variant=variant, **_counts(pol))
                 per_seed.append(r)
                 print(name, es, json.dumps(r), flush=True)
     return setup, per_seed
@@ -152,8 +197,10 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
         setups = [setup for setup, _ in done]
         per_seed = [r for _, rows in done for r in rows]
         summary = []
-        learned = [VARIANTS[sh] for sh in args.shields] + [v for v, _, _ in args.lookahead]
-        variants = list(PLANNERS) + learned + ['mappo (bare)']
+        rules = [rule_variant(b, a) for b in args.rule_betas for a in [None, *args.lookahead]]
+        learned = ([VARIANTS[sh] for sh in args.shields] + [v for v, _, _ in args.lookahead]
+                   + rules)
+        variants = list(PLANNERS) + rules + learned[:len(learned) - len(rules)] + ['mappo (bare)']
         for n in args.robots:
             for v in variants:
                 rows = [r for r in per_seed if r['robots'] == n and r['variant'] == v]
@@ -237,6 +284,9 @@ def main(argv: list[str] | None = None) -> int:
                         metavar='TICKS:ROLLOUTS',
                         help='rows of the pibt-shielded policy with the look-ahead layer '
                              '(FleetPolicyPlanner lookahead / rollouts), one per spec')
+    parser.add_argument('--rule-betas', nargs='*', type=float, default=[],
+                        help='rows of the one-line distance rule (DistanceRule, sampled at '
+                             'each beta) through the pibt shield and each --lookahead')
     parser.add_argument('--jobs', type=int, default=1,
                         help='worker processes, one order seed each (plan_ms then shares '
                              'the cores: time with --jobs 1)')
@@ -272,6 +322,7 @@ def main(argv: list[str] | None = None) -> int:
                      'shields': {VARIANTS[sh]: sh for sh in args.shields},
                      'lookahead': {v: {'ticks': h, 'rollouts': k} for v, h, k in args.lookahead},
                      'jobs': args.jobs,
+                     'rule_betas': args.rule_betas,
                      'command': 'python bench/bench_fleet_rl.py ' + ' '.join(
                          str(a) for a in (argv if argv is not None else sys.argv[1:]))},
     }

@@ -630,7 +630,8 @@ def _ahead_cells(r: dict, ahead: dict) -> str:
     """Return a fleet row's look-ahead override share and plan time (only with look-ahead rows)."""
     if not ahead:
         return ''
-    share = _pct(r['lookahead_override_share']) if r['variant'] in ahead else '–'
+    share = (_pct(r['lookahead_override_share']) if 'look-ahead' in r['variant']
+             and r.get('lookahead_override_share') is not None else '–')
     return f' {share} | {r["plan_ms_mean"]:.2f} |'
 
 
@@ -684,6 +685,12 @@ def fleet_rl(d: dict) -> list[str]:
                     'twin, as `prioritized` does), not the robots\' own decisions. "look-ahead '
                     'overrides" = decisions it changed from the tick\'s own draw through the '
                     'shield; "plan ms" = mean time per tick for the whole fleet'
+                    + ('. `distance rule β=B` rows put the one-line rule (each move scored '
+                       '+B when it shortens the way to the goal, −B when it lengthens it, 0 '
+                       "for waiting, sampled with the same draws) in the network's place, "
+                       'through the same shield and look-ahead: what those layers do with a '
+                       'base that learned nothing; they count among the planners'
+                       if st.get('rule_betas') else '')
                     + (f' ({st["jobs"]} benchmark processes on the 2 cores)'
                        if st.get('jobs', 1) > 1 else '') + '.')
     for name, sec in d['stores'].items():

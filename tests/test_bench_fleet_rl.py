@@ -33,7 +33,7 @@ def test_order_seeds_in_worker_processes_give_the_same_rows_and_look_ahead_rows_
     shutil.copyfile(src.with_suffix('.json'), run / 'model.json')
     common = ['--models', str(run), '--ticks', '60', '--orders', '400', '--robots', '6',
               '--eval-seeds', '901', '902', '--split', 'validation', '--stores', '13x13',
-              '--shields', 'pibt', '--lookahead', '6:4', '--bare-stores']
+              '--shields', 'pibt', '--rule-betas', '2', '--lookahead', '6:4', '--bare-stores']
     assert bench_fleet_rl.main(common + ['--out', str(tmp_path / 'one.json')]) == 0
     assert bench_fleet_rl.main(common + ['--jobs', '2', '--out', str(tmp_path / 'two.json')]) == 0
     one, two = _rows(tmp_path / 'one.json'), _rows(tmp_path / 'two.json')
@@ -43,6 +43,10 @@ def test_order_seeds_in_worker_processes_give_the_same_rows_and_look_ahead_rows_
              if s['variant'] == 'mappo + pibt shield + look-ahead 6x4']
     assert len(ahead) == 1 and ahead[0]['decisions'] > 0
     assert 0 < ahead[0]['lookahead_overrides'] <= ahead[0]['decisions']
+    rows = {s['variant']: s for s in body['stores']['13x13']['summary']}
+    rule = rows['distance rule β=2 + pibt shield + look-ahead 6x4']
+    assert rule['training_seeds'] == 0 and rule['decisions'] > 0
+    assert rows['distance rule β=2 + pibt shield']['lookahead_overrides'] == 0
     assert body['settings']['lookahead'] == {
         'mappo + pibt shield + look-ahead 6x4': {'ticks': 6, 'rollouts': 4}}
     for bad in (['--lookahead', '6'], ['--lookahead', '0:4'], ['--lookahead', '6:1'],

@@ -79,6 +79,9 @@ from darkstore_sim.store import Store
 
 #: per-robot scalars before the window channels (see the module docstring)
 N_SCALARS = 18
+#: where the scalars hold, per move direction (UP, RIGHT, DOWN, LEFT), the change of walking
+#: distance to the goal (-1, 0, +1): the one-line rule's input
+DISTANCE_CHANGE = slice(8, 12)
 #: the window's channels, in order
 CHANNELS = ('wall or shelf', 'robot', 'robot that cannot move', 'robot of higher priority',
             'cell another robot wants to enter', 'human')
@@ -339,7 +342,7 @@ class FleetParallelEnv(ParallelEnv):
         obs[:, 6] = twin.phase == 2
         obs[:, 7] = frozen
         delta = self._delta[self._widx[pos], self._widx[gsafe]] * has[:, None]   # (n, 4)
-        obs[:, 8:12] = delta
+        obs[:, DISTANCE_CHANGE] = delta
         obs[:, 12] = twin.last_blocked
         obs[:, 13] = np.minimum(np.where(has, age, 0), AGE_CAP) / AGE_CAP
         # the moves each robot would like: those that shorten its way (map knowledge)
