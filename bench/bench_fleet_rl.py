@@ -261,8 +261,9 @@ def shipped_backends(args: argparse.Namespace) -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> int:
     """Run the evaluation and write the JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--models', nargs='+', type=Path, required=True,
-                        help='run folders of training.fleet_train (model.zip + model.json)')
+    parser.add_argument('--models', nargs='*', type=Path, default=[],
+                        help='run folders of training.fleet_train (model.zip + model.json); '
+                             'none: the planners and the --rule-betas rows only')
     parser.add_argument('--out', type=Path, default=ROOT / 'bench/results/fleet_rl.json')
     parser.add_argument('--ticks', type=int, default=2000)
     parser.add_argument('--orders', type=int, default=3000)
@@ -293,6 +294,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--bare-stores', nargs='*', default=['13x13'], choices=list(STORES),
                         help='stores on which the bare (unmasked) policy is measured too')
     args = parser.parse_args(argv)
+    if not args.models and not args.rule_betas:
+        parser.error('give --models, --rule-betas or both')
     if args.jobs < 1:
         parser.error(f'--jobs must be >= 1, got {args.jobs}')
     names = [v for v, _, _ in args.lookahead]
