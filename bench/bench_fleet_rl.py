@@ -6,9 +6,9 @@ Writes ``bench/results/fleet_rl.json``. The loop, dispatcher and every metric ar
 :func:`bench_fleet.run_fleet`'s (nearest idle robot, every robot kept busy,
 deadlock K = 50, collisions = shelf bumps + rule violations found by an
 independent check of every tick). Each store is slotted by frequency from a
-generated order history whose seed is an *evaluation seed* (default 1013 … 1018, from session
-12, runs/s12f/rule.txt; 1007 … 1012 in sessions 10–11; 1001 … 1006 until session 10, looked at
-by sessions 3–9, runs/s9f/rule_test.txt):
+generated order history whose seed is an *evaluation seed* (default 1019 … 1024, from session
+14, runs/s14f/rule.txt; 1013 … 1018 in sessions 12–13; 1007 … 1012 in sessions 10–11;
+1001 … 1006 until session 10, looked at by sessions 3–9, runs/s9f/rule_test.txt):
 only the lists of the ``--split`` bucket of :mod:`training.splits` are served
 (keyed on their slots; ``validation`` for model selection, ``test`` for the
 README), and the training only ever draws ``train`` lists
@@ -23,10 +23,15 @@ decisions where the mask changed the bare policy's action are counted) and
 ``mappo + pibt shield`` (the mask, then PIBT takes each robot's sampled move as
 its first choice and resolves the conflicts; the decisions it changed are counted
 as ``shield_overrides``) and ``mappo (bare)`` (no mask: an illegal move is a
-shelf bump, a collision; on the ``--bare-stores``, 13 × 13 by default).
+shelf bump, a collision; on the ``--bare-stores``, 13 × 13 by default), and
+``mappo + pibt shield + look-ahead HxK`` per ``--lookahead H:K`` (by default the one the
+fleet sim serves, :data:`~darkstore_sim.fleet_planners.DEFAULT_LOOKAHEAD`; the decisions it
+changed are ``lookahead_overrides``). ``--rule-betas`` adds the one-line distance rule
+(:class:`DistanceRule`) in the network's place, through the pibt shield and each look-ahead.
 Figures are means over evaluation seeds, then mean ± std over training seeds.
 
-Run: ``python bench/bench_fleet_rl.py --models runs/mappo_fleet_0 runs/mappo_fleet_1 ...``.
+Run: ``python bench/bench_fleet_rl.py --models runs/mappo_fleet_0 runs/mappo_fleet_1 ...
+[--jobs 2]``.
 """
 
 from __future__ import annotations
@@ -54,7 +59,7 @@ import numpy as np  # noqa: E402
 
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_sim.fleet_env import DISTANCE_CHANGE  # noqa: E402
-from darkstore_sim.fleet_planners import DEFAULT_SHIELD, PLANNERS  # noqa: E402
+from darkstore_sim.fleet_planners import DEFAULT_LOOKAHEAD, DEFAULT_SHIELD, PLANNERS  # noqa: E402
 from training.results_io import write_result  # noqa: E402
 from training.splits import check_order_seeds, list_split  # noqa: E402
 
@@ -255,6 +260,11 @@ def shipped_backends(args: argparse.Namespace) -> dict[str, Any]:
         pol = FleetPolicyPlanner(path, seed=es)
         r = run_fleet(layout.store, lists, pol, 8, 0, 500, 1e9, es)
         out[backend] = {'plan_ms_mean': r['plan_ms_mean'], 'pick_lists': r['pick_lists']}
+    for _, h, k in args.lookahead[:1]:   # as the fleet sim serves it by default
+        pol = FleetPolicyPlanner(onnx, seed=es, lookahead=h, rollouts=k)
+        r = run_fleet(layout.store, lists, pol, 8, 0, 500, 1e9, es)
+        out['onnx_lookahead'] = {'ticks': h, 'rollouts': k, 'plan_ms_mean': r['plan_ms_mean'],
+                                 'plan_ms_p99': r['plan_ms_p99'], 'pick_lists': r['pick_lists']}
     return out
 
 
@@ -268,7 +278,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--ticks', type=int, default=2000)
     parser.add_argument('--orders', type=int, default=3000)
     parser.add_argument('--robots', nargs='+', type=int, default=[4, 8])
-    parser.add_argument('--eval-seeds', nargs='+', type=int, default=list(range(1013, 1019)))
+    parser.add_argument('--eval-seeds', nargs='+', type=int, default=list(range(1019, 1025)))
     parser.add_argument('--split', choices=('validation', 'test'), default='test',
                         help='which bucket of training.splits the pick-lists come from '
                              '(model selection: validation; the README: test)')
@@ -281,7 +291,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="the policy's safety layers to measure (mask: the action mask; "
                              'pibt: the mask, then PIBT resolving conflicts; pibt_ranked: '
                              "the same with the policy's order of moves after its choice)")
-    parser.add_argument('--lookahead', nargs='*', default=[], type=lookahead_variant,
+    parser.add_argument('--lookahead', nargs='*', type=lookahead_variant,
+                        default=[lookahead_variant('{}:{}'.format(*DEFAULT_LOOKAHEAD))],
                         metavar='TICKS:ROLLOUTS',
                         help='rows of the pibt-shielded policy with the look-ahead layer '
                              '(FleetPolicyPlanner lookahead / rollouts), one per spec')

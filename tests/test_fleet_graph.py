@@ -71,6 +71,8 @@ def test_three_robots_every_pick_list_one_final_status_no_collision(ros_domain, 
         assert int(last['planner_decisions']) > 0
         assert 0 <= int(last['planner_overrides']) <= int(last['planner_decisions'])
         assert 0.0 <= float(last['planner_override_share']) <= 1.0
+        # served with the look-ahead by default (runs/s14f/rule.txt); it had choices to make
+        assert int(last['planner_lookahead_ticks']) > 0, last
     else:
         assert not any(k.startswith('planner_') for k in last), last
     finals = {s.pick_list_id: s for s in statuses if s.state in FINAL}

@@ -51,7 +51,9 @@ def set_param(node, name, value):
 def test_configure_builds_mappo_with_the_options(make_node):
     from rclpy.lifecycle import TransitionCallbackReturn as R
 
-    node = make_node(planner='mappo', planner_seed=9, planner_deterministic=True)
+    # the most likely action needs the look-ahead (on by default) off
+    node = make_node(planner='mappo', planner_seed=9, planner_deterministic=True,
+                     planner_lookahead=0)
     assert node.planner is None                                  # nothing before configure
     assert node.trigger_configure() == R.SUCCESS
     assert node.planner.name == 'mappo' and node.planner.seed == 9
@@ -286,3 +288,15 @@ def test_the_look_ahead_is_an_option_checked_counted_and_a_slow_tick_is_logged(m
     res = set_param(node, 'planner_deterministic', True)         # a look-ahead needs draws
     assert not res.successful and 'the look-ahead chooses between sampled draws' in res.reason
     assert node.get_parameter('planner_deterministic').value is False
+
+
+def test_mappo_is_served_with_the_shipped_look_ahead_unless_told_otherwise(make_node):
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    from darkstore_sim.fleet_planners import DEFAULT_LOOKAHEAD
+
+    node = make_node(planner='mappo')
+    assert node.trigger_configure() == R.SUCCESS
+    assert (node.planner.lookahead, node.planner.rollouts) == DEFAULT_LOOKAHEAD == (16, 16)
+    off = make_node(planner='mappo', planner_lookahead=0)
+    assert off.trigger_configure() == R.SUCCESS and off.planner.lookahead == 0

@@ -59,8 +59,8 @@
     planner_seed: 0          # mappo's sampling, pibt's priorities, prioritized's restarts
     planner_deterministic: false  # mappo: most likely action (stalls in stand-offs: keep false)
     planner_shield: pibt     # mappo's safety layer: pibt (mask, then PIBT resolves conflicts) | mask
-    planner_lookahead: 0     # mappo: ticks of look-ahead over its draws (0 = off; a centralised layer)
-    planner_rollouts: 8      # mappo: candidate draws per tick of the look-ahead
+    planner_lookahead: 16    # mappo: ticks of look-ahead over its draws (0 = off; a centralised layer)
+    planner_rollouts: 16     # mappo: candidate draws per tick of the look-ahead
     tick_period: 0.1         # s per synchronous tick of all robots
     pick_ticks: 1
     drop_ticks: 1

@@ -5,8 +5,8 @@
 ``ros2 launch darkstore_bringup darkstore.launch.py [namespace:=store1] [policy:=optimal]
 [layout_file:=/path/layout.json] [record:=true] [bag_path:=bags/run1] [robots:=4]
 [planner:=pibt] [planner_model_path:=run/model.onnx] [planner_seed:=3]
-[planner_deterministic:=false] [planner_shield:=pibt] [planner_lookahead:=0]
-[planner_rollouts:=8] [use_sim_time:=true] [publish_clock:=true]``. With ``robots`` above 1 the
+[planner_deterministic:=false] [planner_shield:=pibt] [planner_lookahead:=16]
+[planner_rollouts:=16] [use_sim_time:=true] [publish_clock:=true]``. With ``robots`` above 1 the
 fleet sim (robots ``robot_0`` … in their own namespaces, the fleet planner) and the fleet
 dispatcher replace the sim and the picker; ``policy:=ppo`` then means the
 learned fleet policy (``planner:=mappo``), and a single-robot policy such as a

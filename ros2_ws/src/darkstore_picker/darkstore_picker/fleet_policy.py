@@ -41,7 +41,9 @@ out of another robot's way). ``masked=False`` is
 the bare policy (a masked move becomes a shelf bump in the twin, counted as a
 collision).
 
-An optional look-ahead layer (``lookahead``, off by default) over the safety layer plays the
+An optional look-ahead layer (``lookahead``; off in this class by default, on in the fleet sim,
+which serves ``mappo`` with :data:`~darkstore_sim.fleet_planners.DEFAULT_LOOKAHEAD` unless told
+otherwise: ``planner_lookahead``) over the safety layer plays the
 best of several draws, each scored on a fork of the twin (:meth:`FleetPolicyPlanner._look_ahead`);
 it reads the whole twin (every robot's task, as ``prioritized`` does; of the people only
 what a planner sees), so it is a centralised planning layer, not the robots' own decisions.

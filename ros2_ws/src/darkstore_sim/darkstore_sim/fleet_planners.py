@@ -174,6 +174,9 @@ LOOKAHEAD_TICKS = (0, 64)
 """The learned fleet policy's look-ahead in ticks, off (0) … longest."""
 LOOKAHEAD_ROLLOUTS = (2, 64)
 """Candidate draws per tick of a look-ahead, fewest … most."""
+DEFAULT_LOOKAHEAD = (16, 16)
+"""How the fleet sim serves the learned policy unless told otherwise: ticks and draws of its
+look-ahead (chosen on validation and shipped by rule runs/s14f/rule.txt, session 14)."""
 
 
 class PIBTPlanner:

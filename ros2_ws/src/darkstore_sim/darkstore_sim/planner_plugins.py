@@ -24,6 +24,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from darkstore_sim.fleet_planners import (
+    DEFAULT_LOOKAHEAD,
     DEFAULT_SHIELD,
     FleetPlanner,
     LOOKAHEAD_ROLLOUTS,
@@ -141,13 +142,14 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
         'alone: no move into a shelf, off the grid or while picking); the overrides are '
         'counted on /diagnostics; other planners ignore it'),
         choices=SHIELDS),
-    PlannerOption('lookahead', 0, (
-        'mappo: ticks of the look-ahead layer, 0 = off: each tick the fleet plays the best of '
+    PlannerOption('lookahead', DEFAULT_LOOKAHEAD[0], (
+        'mappo: ticks of the look-ahead layer (16, chosen on validation in session 14; '
+        '0 = off): each tick the fleet plays the best of '
         'planner_rollouts draws of the policy through its shield, each scored by the work '
         'the fleet gets done in that many ticks played on with the policy on a copy of the '
         'twin; a centralised planning layer over the policy, its changed decisions counted '
         'on /diagnostics; other planners ignore it'), int_range=LOOKAHEAD_TICKS),
-    PlannerOption('rollouts', 8, (
+    PlannerOption('rollouts', DEFAULT_LOOKAHEAD[1], (
         'mappo: candidate draws per tick of the look-ahead (with planner_lookahead > 0); '
         'other planners ignore it'), int_range=LOOKAHEAD_ROLLOUTS),
 )
