@@ -728,6 +728,11 @@ def fleet_rl(d: dict) -> list[str]:
                 ok = mine >= theirs and not p['deadlocks_total'] and not p['collisions_total']
                 aim = (f': aim (≥ best planner, 0 collisions, 0 deadlocks) '
                        f'{"reached" if ok else "not reached"}' if name == '13x13' else '')
+                if 'look-ahead' in p['variant'] and aim:
+                    # it reads the whole twin: the aim asks for the robots' own decisions
+                    aim = (f': {"" if ok else "not "}≥ the best planner with 0 collisions and 0 '
+                           "deadlocks as a centralised layer over the policy, not by the "
+                           "robots' own decisions")
                 aims.append(f'N = {n}: `{p["variant"]}` {mine:.1f} against the best planner '
                             f'(`{best["variant"]}`) {theirs:.1f} pick-lists / 1,000 ticks '
                             f'({mine / theirs:.0%}){aim}')

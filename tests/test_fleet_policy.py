@@ -276,3 +276,52 @@ def test_a_look_ahead_that_cannot_apply_is_refused_with_the_reason():
                            ({'lookahead': 4, 'deterministic': True}, 'sampled draws')):
         with pytest.raises(PolicyError, match=reason):
             FleetPolicyPlanner(**kwargs)
+
+
+def test_the_look_ahead_starts_from_the_draw_the_fleet_would_play_without_it():
+    # candidate 0 of every tick is what the same planner without the layer plays on that
+    # state: the same draw of the same generator, the same PIBT priorities
+    store = Store.standard()
+    twin = FleetTwin(store, 6)
+    ahead = FleetPolicyPlanner(seed=5, lookahead=5, rollouts=4)
+    plain = FleetPolicyPlanner(seed=5)
+    ahead.reset(twin)
+    plain.reset(twin)
+    owns = []
+    look = ahead._look_ahead
+
+    def recording(twin, own, *rest):
+        owns.append(own.copy())
+        return look(twin, own, *rest)
+
+    ahead._look_ahead = recording
+    lists = training_lists(store, 60, 4, np.random.default_rng(5))
+    fed = changed = 0
+    for _ in range(60):
+        for i in twin.idle():
+            twin.assign(i, [f'l{fed}'], lists[fed % len(lists)])
+            fed += 1
+        want = plain.plan(twin)
+        act = ahead.plan(twin)
+        assert np.array_equal(owns[-1], want)
+        changed += int((act != want).any())
+        twin.tick(act)
+    assert changed > 0 and plain.shield_overrides == ahead.shield_overrides
+
+
+def test_the_look_ahead_drives_a_fleet_among_people_without_a_collision():
+    store = Store.standard()
+    twin = FleetTwin(store, 4, humans=2, seed=3)
+    planner = FleetPolicyPlanner(seed=3, lookahead=6, rollouts=4)
+    planner.reset(twin)
+    lists = training_lists(store, 60, 3, np.random.default_rng(3))
+    fed = conflicts = 0
+    for _ in range(300):
+        for i in twin.idle():
+            twin.assign(i, [f'l{fed}'], lists[fed % len(lists)])
+            fed += 1
+        before = twin.pos.copy()
+        twin.tick(planner.plan(twin))
+        conflicts += twin.conflicts(before)
+    assert conflicts == 0 and twin.collisions.sum() == 0 and len(twin.completed) >= 8
+    assert planner.lookahead_ticks > 0

@@ -70,6 +70,7 @@ from darkstore_picker.policy import (
 from darkstore_sim.fleet import FleetTwin, WAIT
 from darkstore_sim.fleet_env import decide_in_waves, fleet_observation_size, FleetParallelEnv
 from darkstore_sim.fleet_planners import (
+    DEFAULT_LOOKAHEAD,
     DEFAULT_SHIELD,
     LOOKAHEAD_ROLLOUTS,
     LOOKAHEAD_TICKS,
@@ -152,7 +153,8 @@ class FleetPolicyPlanner:
 
     def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
                  masked: bool = True, seed: int = 0, temperature: float = 1.0,
-                 shield: str = DEFAULT_SHIELD, lookahead: int = 0, rollouts: int = 8) -> None:
+                 shield: str = DEFAULT_SHIELD, lookahead: int = 0,
+                 rollouts: int = DEFAULT_LOOKAHEAD[1]) -> None:
         if not np.isfinite(temperature) or temperature <= 0:
             raise PolicyError(f'temperature must be a finite number > 0, got {temperature}')
         if shield not in SHIELDS:
