@@ -749,7 +749,9 @@ def fleet_rl(d: dict) -> list[str]:
     sh = d.get('shipped')
     if sh:
         shield = f' (shield `{sh["shield"]}`)' if sh.get('shield') else ''
-        out += ['', f'The shipped `mappo_fleet.onnx` as the fleet sim runs it{shield}, '
+        served = ('through its safety layer' if sh.get('onnx_lookahead')
+                  else 'as the fleet sim runs it')
+        out += ['', f'The shipped `mappo_fleet.onnx` {served}{shield}, '
                     f'{sh["store"]}, N = {sh["robots"]}, {sh["ticks"]} ticks: onnxruntime '
                     f'{sh["onnx"]["plan_ms_mean"]:.3f} ms per tick (the observations and '
                     f'the network for every robot), torch {sh["torch"]["plan_ms_mean"]:.3f} '
@@ -757,9 +759,10 @@ def fleet_rl(d: dict) -> list[str]:
                     'pick-lists delivered (the same seeded draws).']
         la = sh.get('onnx_lookahead')
         if la:
-            out[-1] += (f' With the look-ahead it is served with ({la["ticks"]} ticks × '
-                        f'{la["rollouts"]} draws), onnxruntime: {la["plan_ms_mean"]:.1f} ms per '
-                        f'tick (p99 {la["plan_ms_p99"]:.1f} ms), {la["pick_lists"]} pick-lists.')
+            out[-1] += (' As the fleet sim serves it by default, with the look-ahead '
+                        f'({la["ticks"]} ticks × {la["rollouts"]} draws), onnxruntime: '
+                        f'{la["plan_ms_mean"]:.1f} ms per tick (p99 {la["plan_ms_p99"]:.1f} ms), '
+                        f'{la["pick_lists"]} pick-lists (these timings: one process alone).')
     return out
 
 
