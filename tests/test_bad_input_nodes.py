@@ -85,17 +85,16 @@ def test_bad_layouts_are_rejected_with_a_reason(nodes, ros_client, tmp_path):
     while 'rejected' not in nodes.log('sim_node') and time.monotonic() < deadline:
         time.sleep(0.2)
     assert 'listed twice' in nodes.log('sim_node')
-    cli = ros_client.node.create_client(dsrv.LoadLayout, '/sim_node/load_layout')
-    assert ros_client.spin_until(cli.service_is_ready, timeout=30)
+    # a refused load changes nothing, so a request lost in discovery may be sent again
+    # (ros_harness.RosClient.call; a lone call_async once timed out in CI)
     for name, (_, needle) in cases.items():
-        fut = cli.call_async(dsrv.LoadLayout.Request(path=str(tmp_path / name)))
-        assert ros_client.spin_until(fut.done, timeout=20)
-        res = fut.result()
+        res = ros_client.call(dsrv.LoadLayout, '/sim_node/load_layout',
+                              dsrv.LoadLayout.Request(path=str(tmp_path / name)), timeout=40)
         assert not res.success and needle in res.message, (name, res.message)
     # a folder (an OSError, not a JSON error) used to kill the node with no response
-    fut = cli.call_async(dsrv.LoadLayout.Request(path=str(tmp_path)))
-    assert ros_client.spin_until(fut.done, timeout=20), nodes.log('sim_node')
-    assert not fut.result().success and 'cannot be read' in fut.result().message
+    res = ros_client.call(dsrv.LoadLayout, '/sim_node/load_layout',
+                          dsrv.LoadLayout.Request(path=str(tmp_path)), timeout=40)
+    assert not res.success and 'cannot be read' in res.message, nodes.log('sim_node')
     assert nodes.procs['sim_node'].poll() is None
 
 

@@ -501,6 +501,8 @@ class PolicyPlanner(FleetPolicyPlanner):
                               f'{self.sight} and intent {self.intent} has {expected}')
         self.deterministic, self.masked, self.seed = bool(deterministic), bool(masked), int(seed)
         self.temperature = 1.0     # as trained
+        self.lookahead, self.rollouts = 0, 2   # no look-ahead: what the network does is measured
+        self.lookahead_overrides = self.lookahead_ticks = 0
         self.env = None
         self.decisions = 0
         self.overrides = 0
