@@ -111,9 +111,8 @@ def rule_variant(beta: float, ahead: tuple[str, int, int] | None = None) -> str:
 def rule_planner(beta: float, seed: int, lookahead: int = 0, rollouts: int = 2
                  ) -> FleetPolicyPlanner:
     """Return the distance rule as a fleet planner (the shipped card's observation)."""
-    pol = FleetPolicyPlanner(None, seed=seed, lookahead=lookahead, rollouts=rollouts)
-    pol._actor = DistanceRule(beta)
-    return pol
+    return FleetPolicyPlanner(None, seed=seed, lookahead=lookahead, rollouts=rollouts,
+                              actor=DistanceRule(beta))
 
 
 def _row(r: dict[str, Any]) -> dict[str, Any]:

@@ -145,6 +145,9 @@ class FleetPolicyPlanner:
             layer over the policy (it reads the whole twin), named and counted
             (``lookahead_overrides``), never part of the bare policy.
         rollouts: candidate draws per tick of the look-ahead (>= 2 with ``lookahead``).
+        actor: an object with ``logits(obs) -> (N, 5)`` in the network's place, on the
+            card's observation (a baseline such as ``bench_fleet_rl.DistanceRule``); by
+            default the model's own network.
     """
 
     name = LEARNED_FLEET_PLANNER
@@ -154,7 +157,7 @@ class FleetPolicyPlanner:
     def __init__(self, model_path: str | Path | None = None, deterministic: bool = False,
                  masked: bool = True, seed: int = 0, temperature: float = 1.0,
                  shield: str = DEFAULT_SHIELD, lookahead: int = 0,
-                 rollouts: int = DEFAULT_LOOKAHEAD[1]) -> None:
+                 rollouts: int = DEFAULT_LOOKAHEAD[1], actor: Any = None) -> None:
         if not np.isfinite(temperature) or temperature <= 0:
             raise PolicyError(f'temperature must be a finite number > 0, got {temperature}')
         if shield not in SHIELDS:
@@ -196,8 +199,12 @@ class FleetPolicyPlanner:
                               + (f' (intent {self.intent})' if self.intent else '')
                               + (' (sequential)' if self.sequential else ''))
         self.backend = self.card.backend
-        self._actor = (_OnnxActor(self.card.path) if self.backend == 'onnx'
-                       else _TorchFleetActor(self.card, self.obs_size))
+        if actor is not None:
+            self._actor = actor
+        elif self.backend == 'onnx':
+            self._actor = _OnnxActor(self.card.path)
+        else:
+            self._actor = _TorchFleetActor(self.card, self.obs_size)
         width = getattr(self._actor, 'input_size', None)
         if width is not None and width != self.obs_size:
             raise PolicyError(f'{self.card.path.name} takes observations of size {width}, '
