@@ -106,16 +106,22 @@ def _fleet_copy(tmp_path, stem='mine'):
     return tmp_path / f'{stem}.onnx'
 
 
-def _drive(planner, ticks=60, n=4):
-    """Run a busy fleet; return every tick's intents."""
-    twin = FleetTwin(Store.standard(), n)
-    planner.reset(twin)
-    lists = training_lists(twin.store, 50, 3, np.random.default_rng(1))
-    fed, seen = 0, []
+def _feeding(twin, lists, ticks):
+    """Yield ``ticks`` times, each time first giving every idle robot the next of ``lists``."""
+    fed = 0
     for _ in range(ticks):
         for i in twin.idle():
             twin.assign(i, [f'l{fed}'], lists[fed % len(lists)])
             fed += 1
+        yield
+
+
+def _drive(planner, ticks=60, n=4):
+    """Run a busy fleet; return every tick's intents."""
+    twin = FleetTwin(Store.standard(), n)
+    planner.reset(twin)
+    seen = []
+    for _ in _feeding(twin, training_lists(twin.store, 50, 3, np.random.default_rng(1)), ticks):
         act = planner.plan(twin)
         seen.append(act.copy())
         twin.tick(act)
@@ -239,12 +245,8 @@ def test_the_look_ahead_plays_its_best_scored_draw_and_leaves_the_twin_as_it_was
         return scored[-1][1]
 
     planner._score = recording
-    lists = training_lists(store, 80, 4, np.random.default_rng(2))
-    fed = played = 0
-    for _ in range(80):
-        for i in twin.idle():
-            twin.assign(i, [f'l{fed}'], lists[fed % len(lists)])
-            fed += 1
+    played = 0
+    for _ in _feeding(twin, training_lists(store, 80, 4, np.random.default_rng(2)), 80):
         before = (twin.pos.copy(), twin.goal.copy(), twin.dwell.copy(), twin.tick_count,
                   [None if t is None else t.next_stop for t in twin.tasks])
         scored.clear()
@@ -295,12 +297,8 @@ def test_the_look_ahead_starts_from_the_draw_the_fleet_would_play_without_it():
         return look(twin, own, *rest)
 
     ahead._look_ahead = recording
-    lists = training_lists(store, 60, 4, np.random.default_rng(5))
-    fed = changed = 0
-    for _ in range(60):
-        for i in twin.idle():
-            twin.assign(i, [f'l{fed}'], lists[fed % len(lists)])
-            fed += 1
+    changed = 0
+    for _ in _feeding(twin, training_lists(store, 60, 4, np.random.default_rng(5)), 60):
         want = plain.plan(twin)
         act = ahead.plan(twin)
         assert np.array_equal(owns[-1], want)
@@ -314,12 +312,8 @@ def test_the_look_ahead_drives_a_fleet_among_people_without_a_collision():
     twin = FleetTwin(store, 4, humans=2, seed=3)
     planner = FleetPolicyPlanner(seed=3, lookahead=6, rollouts=4)
     planner.reset(twin)
-    lists = training_lists(store, 60, 3, np.random.default_rng(3))
-    fed = conflicts = 0
-    for _ in range(300):
-        for i in twin.idle():
-            twin.assign(i, [f'l{fed}'], lists[fed % len(lists)])
-            fed += 1
+    conflicts = 0
+    for _ in _feeding(twin, training_lists(store, 60, 3, np.random.default_rng(3)), 300):
         before = twin.pos.copy()
         twin.tick(planner.plan(twin))
         conflicts += twin.conflicts(before)
