@@ -96,6 +96,15 @@ DAGGER_DEFAULTS: dict[str, Any] = {
                                   # label, the teacher's joint plan, assumes it did)
     'lr_decay': 'constant',       # stage 2 PPO step size: LR_DECAYS
     'checkpoint_every': 0,        # stage 2: save a checkpoint run folder every this many PPO steps
+    'checkpoint_iterations': 0,   # stage 1: save a checkpoint run folder every this many DAgger
+                                  # iterations (0: none)
+    'init': '',                   # a run folder (or its model.zip) whose weights the learner
+                                  # starts from ('' : fresh weights); the config must build the
+                                  # same network
+    'teacher_model': '',          # the lookahead teacher's base network (a run folder or zip;
+                                  # '' : init)
+    'teacher_lookahead': 16,      # the lookahead teacher's ticks and candidate draws (the fleet
+    'teacher_rollouts': 16,       # sim's DEFAULT_LOOKAHEAD)
 }
 
 LR_DECAYS = ('constant', 'linear')
@@ -134,7 +143,9 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
     unknown = sorted(set(dcfg) - set(DAGGER_DEFAULTS))
     if unknown:
         raise ValueError(f'unknown dagger keys {unknown}')
-    make_teacher(dcfg['teacher'])   # an unknown name fails here, before any training
+    make_teacher(dcfg['teacher'], dcfg)   # an unknown name or a bad network fails here
+    if dcfg['init'] and not model_zip(dcfg['init']).is_file():
+        raise ValueError(f"init: no checkpoint at {model_zip(dcfg['init'])}")
     if dcfg['lr_decay'] not in LR_DECAYS:
         raise ValueError(f"lr_decay must be one of {', '.join(LR_DECAYS)}, "
                          f"got {dcfg['lr_decay']!r}")
@@ -144,8 +155,9 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
         raise ValueError(f"dagger iterations must be >= 0, got {dcfg['iterations']}")
     if int(dcfg['iterations']) == 0 and int(cfg['n_timesteps']) == 0:
         raise ValueError('no DAgger iterations and no PPO steps: nothing to train')
-    if int(dcfg['checkpoint_every']) < 0:
-        raise ValueError(f"checkpoint_every must be >= 0, got {dcfg['checkpoint_every']}")
+    for k in ('checkpoint_every', 'checkpoint_iterations'):
+        if int(dcfg[k]) < 0:
+            raise ValueError(f'{k} must be >= 0, got {dcfg[k]}')
     for k in ('episodes', 'epochs', 'bc_batch'):
         if int(dcfg[k]) < 1:
             raise ValueError(f'dagger {k} must be >= 1, got {dcfg[k]}')
@@ -398,20 +410,112 @@ class CommittedTeacher:
         return self.base.planned(twin)
 
 
+def model_zip(path: str | Path) -> Path:
+    """Return the ``model.zip`` of a run folder (or the zip itself when given one)."""
+    path = Path(path)
+    return path / 'model.zip' if path.is_dir() else path
+
+
+class LookaheadTeacher:
+    """The look-ahead layer over a learned fleet policy as a labeller: expert iteration.
+
+    :class:`~darkstore_picker.fleet_policy.FleetPolicyPlanner` with ``lookahead`` ticks and
+    ``rollouts`` candidate draws over the network ``model`` (the fleet sim's default
+    serving: each tick the best of the candidate draws through the PIBT shield, scored on
+    forks of the twin). It is centralised (it reads every robot's task) and is used at
+    training time only: the learner is trained on its moves, the policy improvement
+    operator of expert iteration (Anthony, Tian & Barber 2017; Silver et al. 2017), and at
+    run time acts on its own observation again. The label of a robot is the move the
+    layer plays for it (after the shield). Like :class:`PIBTTeacher` it keeps per-twin
+    state (the shield's priorities, its draws) and must see every tick, once, before the
+    tick; a second :meth:`label` call in the same tick returns the first answer.
+
+    Args:
+        model: the base network, a run folder or its ``model.zip`` (with its card).
+        lookahead, rollouts: the layer's ticks and candidate draws.
+        seed: the draws' seed when :meth:`reset` gets none.
+    """
+
+    name = 'lookahead'
+
+    def __init__(self, model: str | Path = '', lookahead: int = 16, rollouts: int = 16,
+                 seed: int = 0) -> None:
+        from darkstore_picker.fleet_policy import FleetPolicyPlanner
+        from darkstore_picker.policy import PolicyError
+
+        if not str(model):
+            raise ValueError('the lookahead teacher needs a base network: dagger teacher_model '
+                             '(or init), a run folder or its model.zip')
+        if int(lookahead) < 1:
+            raise ValueError(f'the lookahead teacher needs teacher_lookahead >= 1, '
+                             f'got {lookahead}')
+        self.model = model_zip(model)
+        self.seed = int(seed)
+        try:
+            self.planner = FleetPolicyPlanner(self.model, lookahead=int(lookahead),
+                                              rollouts=int(rollouts), seed=self.seed)
+        except PolicyError as exc:
+            raise ValueError(f'lookahead teacher: {exc}') from None
+        self._at: tuple[int, int] | None = None
+        self._last = np.empty(0, dtype=np.int64)
+
+    @property
+    def lookahead_overrides(self) -> int:
+        """Decisions since :meth:`reset` where the layer changed the tick's own draw."""
+        return int(self.planner.lookahead_overrides)
+
+    @property
+    def shield_overrides(self) -> int:
+        """Decisions since :meth:`reset` where the shield changed the drawn move."""
+        return int(self.planner.shield_overrides)
+
+    def reset(self, twin: FleetTwin, seed: int | None = None) -> None:
+        """Start the layer afresh on a new twin (episode); ``seed`` its draws."""
+        self.planner.seed = self.seed if seed is None else int(seed)
+        self.planner.reset(twin)
+        self._at = None
+
+    def label(self, twin: FleetTwin) -> np.ndarray:
+        """Return the layer's Direction per robot for the twin as it stands now."""
+        if self.planner.env is None:
+            raise ValueError('LookaheadTeacher.label() before reset()')
+        at = (id(twin), int(twin.tick_count))
+        if at != self._at:
+            self._last = np.asarray(self.planner.plan(twin), dtype=np.int64)
+            self._at = at
+        return self._last.copy()
+
+    def planned(self, twin: FleetTwin) -> np.ndarray:
+        """Every robot: the layer always decides."""
+        return np.ones(twin.n, dtype=bool)
+
+
 TEACHER_COUNTS = {'relabelled_waves': 'replanned', 'changed_labels': 'changed',
-                  'relabel_fallbacks': 'fallbacks', 'held_commitments': 'held'}
-"""Per-episode counts of :class:`CommittedTeacher` in :func:`collect`'s result and the
-DAgger log (key → teacher attribute)."""
+                  'relabel_fallbacks': 'fallbacks', 'held_commitments': 'held',
+                  'lookahead_overrides': 'lookahead_overrides',
+                  'shield_overrides': 'shield_overrides'}
+"""Per-episode counts of :class:`CommittedTeacher` and :class:`LookaheadTeacher` in
+:func:`collect`'s result and the DAgger log (key → teacher attribute; 0 for a teacher
+without it)."""
 
 TEACHERS: dict[str, Any] = {'prioritized': PrioritizedTeacher, 'pibt': PIBTTeacher,
-                             'committed': CommittedTeacher}
+                             'committed': CommittedTeacher, 'lookahead': LookaheadTeacher}
 """DAgger teachers by ``dagger: teacher:`` name (``'prioritized'`` by default)."""
 
 
-def make_teacher(name: str) -> PrioritizedTeacher | PIBTTeacher | CommittedTeacher:
-    """Return the teacher called ``name``; ``ValueError`` naming the choices otherwise."""
+def make_teacher(name: str, dcfg: Mapping[str, Any] | None = None
+                 ) -> PrioritizedTeacher | PIBTTeacher | CommittedTeacher | LookaheadTeacher:
+    """Return the teacher called ``name``; ``ValueError`` naming the choices otherwise.
+
+    ``dcfg`` (a dagger config) gives the lookahead teacher its network and settings
+    (``teacher_model``, else ``init``; ``teacher_lookahead``, ``teacher_rollouts``).
+    """
     if name not in TEACHERS:
         raise ValueError(f"teacher must be one of {', '.join(TEACHERS)}, got {name!r}")
+    if name == LookaheadTeacher.name:
+        d = {**DAGGER_DEFAULTS, **(dcfg or {})}
+        return LookaheadTeacher(d['teacher_model'] or d['init'], int(d['teacher_lookahead']),
+                                int(d['teacher_rollouts']))
     return TEACHERS[name]()
 
 
@@ -633,8 +737,13 @@ def fresh_vec_env(cfg: Mapping[str, Any], seed: int) -> FleetVecEnv:
 
 
 def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int,
-           log: Any = None) -> dict[str, Any]:
-    """Stage 1 on ``model.policy``; return the dataset size and one log row per iteration."""
+           log: Any = None, save: Callable[[list[dict[str, Any]]], None] | None = None
+           ) -> dict[str, Any]:
+    """Stage 1 on ``model.policy``; return the dataset size and one log row per iteration.
+
+    ``save(rows)``, with ``checkpoint_iterations`` K > 0, is called after every K-th
+    iteration with the log rows so far (a checkpoint run folder of the weights then).
+    """
     import torch
 
     rng = np.random.default_rng(seed)
@@ -643,7 +752,8 @@ def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: in
     optimizer = torch.optim.Adam(actor_parameters(policy), lr=float(dcfg['bc_lr']))
     data: dict[str, list[np.ndarray]] = {'obs': [], 'masks': [], 'labels': []}
     rows = []
-    teacher = make_teacher(str(dcfg['teacher']))
+    teacher = make_teacher(str(dcfg['teacher']), dcfg)
+    every = int(dcfg.get('checkpoint_iterations', 0))
     for it, beta in enumerate(beta_schedule(dcfg)):
         t0 = time.perf_counter()
         eps = []
@@ -682,6 +792,8 @@ def dagger(model: Any, cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: in
         rows.append(row)
         if log is not None:
             print(json.dumps(row), file=log, flush=True)
+        if save is not None and every and (it + 1) % every == 0:
+            save(rows)
     return {'samples': rows[-1]['samples'] if rows else 0, 'iterations': rows}
 
 
@@ -751,6 +863,25 @@ def finetune(model: Any, steps: int, dcfg: Mapping[str, Any], log: Any = None,
     return out
 
 
+def load_init(model: Any, path: str | Path) -> None:
+    """Load a run's weights (its ``model.zip``'s ``policy.pth``, no unpickling) into ``model``.
+
+    ``ValueError`` when they do not fit the config's network (another ``net_arch``,
+    window or observation).
+    """
+    from darkstore_picker.checkpoint import CheckpointError, read_state_dict
+
+    try:
+        state = read_state_dict(model_zip(path))
+    except CheckpointError as exc:
+        raise ValueError(f'init: {exc}') from None
+    try:
+        model.policy.load_state_dict(state, strict=True)
+    except RuntimeError as exc:
+        raise ValueError(f"init {path}: its weights do not fit the config's network: "
+                         f'{str(exc).splitlines()[0][:300]}') from None
+
+
 def train(cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int, out_root: Path) -> Path:
     """Train one seed (DAgger, then PPO when asked); return the run folder."""
     from stable_baselines3.common.vec_env import VecMonitor
@@ -764,41 +895,59 @@ def train(cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int, out_root: 
     (run / 'config.yaml').write_text(yaml.safe_dump(full))
     venv = VecMonitor(fresh_vec_env(cfg, seed), filename=str(run / 'monitor.csv'))
     model = make_model(cfg, seed, venv)
+    if dcfg['init']:
+        load_init(model, dcfg['init'])
+    teacher = str(dcfg['teacher'])
+    if teacher == LookaheadTeacher.name:
+        teacher += (f" {dcfg['teacher_lookahead']}x{dcfg['teacher_rollouts']} over "
+                    f"{model_zip(dcfg['teacher_model'] or dcfg['init']).parent.name}")
     if int(dcfg['iterations']):
-        method = f"DAgger from {dcfg['teacher']}"
+        method = f'DAgger from {teacher}'
     else:
         method = 'PPO alone (no DAgger: the control)'
-    card = {'seed': seed, 'teacher': f"{dcfg['teacher']} (training only)",
+    if dcfg['init']:
+        method += f", starting from {model_zip(dcfg['init']).parent.name}"
+    card = {'seed': seed, 'teacher': f'{teacher} (training only)',
             'agents_per_step': venv.num_envs,
             'obs_size': int(venv.unwrapped.actor_obs_size),
             'config': copy.deepcopy(full),
             'command': 'python -m training.fleet_imitation ' + ' '.join(sys.argv[1:])}
+    if dcfg['init']:
+        card['init'] = str(dcfg['init'])
 
-    def write(folder: Path, stage2: dict[str, Any] | None, wall: float) -> None:
+    def write(folder: Path, stage1: Mapping[str, Any], bc_wall: float,
+              stage2: dict[str, Any] | None, wall: float) -> None:
         folder.mkdir(parents=True, exist_ok=True)
         model.save(str(folder / 'model.zip'))
         more = {'method': method + (', then PPO' if stage2 and int(dcfg['iterations']) else ''),
                 'timesteps': int(model.num_timesteps), 'train_wall_s': wall,
                 'dagger_wall_s': bc_wall, 'dagger_samples': stage1['samples'],
+                'dagger_iteration': len(stage1['iterations']),
                 'dagger_iterations': stage1['iterations'], 'finetune': stage2}
         if folder != run:
             more['checkpoint_of'] = f'runs/{run.name}'
         write_model_card(folder / 'model.zip', 'maskable_ppo', 'fleet', int(cfg['max_items']),
                          'fleet', **card, **more)
 
-    def save(m: Any, ppo_steps: int, ppo_wall_s: float) -> None:
-        write(run / 'checkpoints' / f'{run.name}_p{ppo_steps}',
-              {'value_warmup': int(m.num_timesteps) - int(ppo_steps),
-               'ppo_timesteps': int(ppo_steps), 'ppo_wall_s': ppo_wall_s},
-              time.perf_counter() - t0)
+    def save_iteration(rows: list[dict[str, Any]]) -> None:
+        wall = time.perf_counter() - t0
+        write(run / 'checkpoints' / f'{run.name}_d{len(rows)}',
+              {'samples': rows[-1]['samples'], 'iterations': list(rows)}, wall, None, wall)
 
     t0 = time.perf_counter()
     with (run / 'dagger_log.jsonl').open('w') as log:
-        stage1 = dagger(model, cfg, dcfg, seed, log)
+        stage1 = dagger(model, cfg, dcfg, seed, log, save_iteration)
         bc_wall = time.perf_counter() - t0
+
+        def save(m: Any, ppo_steps: int, ppo_wall_s: float) -> None:
+            write(run / 'checkpoints' / f'{run.name}_p{ppo_steps}', stage1, bc_wall,
+                  {'value_warmup': int(m.num_timesteps) - int(ppo_steps),
+                   'ppo_timesteps': int(ppo_steps), 'ppo_wall_s': ppo_wall_s},
+                  time.perf_counter() - t0)
+
         steps = int(cfg['n_timesteps'])
         stage2 = finetune(model, steps, dcfg, log, save) if steps else None
-    write(run, stage2, time.perf_counter() - t0)
+    write(run, stage1, bc_wall, stage2, time.perf_counter() - t0)
     shown = json.loads((run / 'model.json').read_text())
     print(json.dumps({k: v for k, v in shown.items()
                       if k not in ('config', 'dagger_iterations')}), flush=True)
@@ -815,8 +964,19 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--timesteps', type=int, default=None,
                    help='override n_timesteps: PPO agent-steps of stage 2 (0: DAgger only)')
     p.add_argument('--name', default=None, help='override the run folder stem')
+    p.add_argument('--init', default=None,
+                   help="override dagger init: a run folder (or model.zip) to start from; "
+                        "the lookahead teacher's base network too unless teacher_model is set")
     args = p.parse_args(argv)
-    cfg, dcfg = load_dagger_config(args.config)
+    raw = yaml.safe_load(args.config.read_text())
+    if args.init is not None:
+        if not isinstance(raw, dict) or not isinstance(raw.get(ENV_NAME), dict):
+            p.error(f'{args.config}: a fleet config has one top-level key {ENV_NAME!r}')
+        raw[ENV_NAME]['dagger'] = {**(raw[ENV_NAME].get('dagger') or {}), 'init': args.init}
+    try:
+        cfg, dcfg = load_dagger_config(raw)
+    except ValueError as exc:
+        p.error(f'{args.config}: {exc}')
     if args.timesteps is not None:
         if args.timesteps < 0:
             p.error('--timesteps must be >= 0')

@@ -10,8 +10,9 @@ test split (a JSON whose order-history setups are not all ``validation`` is refu
 (``runs/<run>/checkpoints/*``, :mod:`training.fleet_imitation`'s ``checkpoint_every``).
 A checkpoint's *score* is the mean over the robot counts of its pick-lists per 1,000 ticks,
 each averaged over the order seeds; per training run (the card's ``checkpoint_of``) the
-highest score is selected, a tie going to fewer PPO steps. ``--score share`` (session 10,
-``runs/s10f/rule_share.txt``) divides each robot count's mean by the ``prioritized``
+highest score is selected, a tie going to fewer PPO steps, then to fewer DAgger iterations
+(the card's ``dagger_iteration``: ``checkpoint_iterations`` checkpoints). ``--score share``
+(session 10, ``runs/s10f/rule_share.txt``) divides each robot count's mean by the ``prioritized``
 planner's on the same benchmark first, so every robot count weighs as a share of the
 planner (raw throughput lets N = 8, about 100 against 63, outweigh N = 4).
 
@@ -126,6 +127,7 @@ def select(benches: Sequence[Mapping[str, Any]], store: str = '13x13',
                    if score_kind == 'share' else None)
             groups.setdefault(run, []).append({
                 'model': name, 'ppo_timesteps': ppo, 'score': score(table, ref),
+                'dagger_iteration': int(card.get('dagger_iteration') or 0),
                 'grid': sorted((n, sd) for n, by in table.items() for sd in by),
                 'per_robots': {str(n): float(np.mean(list(v.values())))
                                for n, v in sorted(table.items())}})
@@ -135,8 +137,9 @@ def select(benches: Sequence[Mapping[str, Any]], store: str = '13x13',
         if len(grids) != 1:
             raise ValueError(f'{run}: its checkpoints were not all run on the same robot counts '
                              'and order seeds')
-        rows.sort(key=lambda r: r['ppo_timesteps'])
-        best = max(rows, key=lambda r: (r['score'], -r['ppo_timesteps']))
+        rows.sort(key=lambda r: (r['ppo_timesteps'], r['dagger_iteration']))
+        best = max(rows, key=lambda r: (r['score'], -r['ppo_timesteps'],
+                                        -r['dagger_iteration']))
         out[run] = {'selected': best['model'], 'selected_ppo_timesteps': best['ppo_timesteps'],
                     'score': best['score'], 'checkpoints': rows}
     return out
