@@ -1,17 +1,22 @@
 # Copyright 2026 The darkstore authors.
 # SPDX-License-Identifier: Apache-2.0
-"""DAgger from a fleet planner (prioritized, pibt): the labels, the BC loss, the config."""
+"""DAgger from a fleet teacher: labels, BC loss, config, initial weights, checkpoints.
+
+The teachers: prioritized, pibt, committed and the look-ahead layer over a network.
+"""
 
 import copy
 import json
 
 import numpy as np
 import pytest
+import yaml
 
 from darkstore_sim.fleet import WAIT
 from darkstore_sim.fleet_env import FleetParallelEnv
 from darkstore_sim.fleet_planners import PIBTPlanner, PrioritizedPlanner
 from darkstore_sim.store import Store
+from training import ROOT
 from training.fleet_imitation import (
     agreement,
     beta_schedule,
@@ -19,6 +24,8 @@ from training.fleet_imitation import (
     finetune,
     linear_decay,
     load_dagger_config,
+    load_init,
+    LookaheadTeacher,
     make_model,
     make_teacher,
     masked_cross_entropy,
@@ -369,3 +376,118 @@ def test_checkpoints_are_complete_run_folders_and_the_last_one_is_the_run(tmp_pa
     cfg2, dcfg2 = load_dagger_config({ENV_NAME: {**cfg, 'name': 'nock', 'n_timesteps': 96,
                                                  'dagger': {**dcfg, 'checkpoint_every': 0}}})
     assert not (train(cfg2, dcfg2, 0, tmp_path) / 'checkpoints').exists()
+
+
+Q_STAR = ROOT / 'runs/s12_seq_0/checkpoints/s12_seq_0_p3000320'
+"""A shipped fleet network (sequential, window 2): a base for the lookahead teacher."""
+
+
+def test_lookahead_teacher_labels_are_the_served_look_ahead_layers_moves():
+    # beta = 1: the teacher drives; an independent FleetPolicyPlanner with the same network,
+    # look-ahead and seed on an identical env, stepped with its own moves, must play exactly
+    # the labels tick by tick, and the log counts the layer's changes as the planner does
+    from darkstore_picker.fleet_policy import FleetPolicyPlanner
+
+    def env():
+        rng = np.random.default_rng(3)
+        return FleetParallelEnv(store=STORE, n_robots=4, max_ticks=40, window=2,
+                                sequential=True,
+                                pick_lists=training_lists(STORE, 40, 10, rng))
+
+    teacher = LookaheadTeacher(Q_STAR, lookahead=4, rollouts=4)
+    data = collect(env(), teacher, None, 1.0, np.random.default_rng(0), seed=5)
+    ref = env()
+    ref.reset(seed=5)
+    planner = FleetPolicyPlanner(Q_STAR / 'model.zip', lookahead=4, rollouts=4, seed=5)
+    planner.reset(ref.twin)
+    want = []
+    while ref.agents:
+        act = planner.plan(ref.twin)
+        want.append(act[~ref.twin.frozen()])
+        ref.step(dict(zip(ref.possible_agents, act.tolist())))
+    want = np.concatenate(want)
+    assert len(want) == len(data['labels']) > 100
+    np.testing.assert_array_equal(data['labels'], want)
+    assert data['lookahead_overrides'] == planner.lookahead_overrides > 0
+    assert data['shield_overrides'] == planner.shield_overrides
+    assert data['illegal_labels'] == 0 and data['collisions'] == 0
+    # a second label in the same tick is the first answer (the layer is not asked twice)
+    twin = ref.twin
+    teacher.reset(twin, seed=1)
+    first = teacher.label(twin)
+    np.testing.assert_array_equal(teacher.label(twin), first)
+    assert np.all(teacher.planned(twin))
+
+
+def test_the_lookahead_teacher_and_init_refuse_what_they_cannot_use(tmp_path):
+    with pytest.raises(ValueError, match='needs a base network'):
+        load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'lookahead'}}})
+    with pytest.raises(ValueError, match='checkpoint not found'):
+        load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'lookahead',
+                                                  'teacher_model': str(tmp_path)}}})
+    with pytest.raises(ValueError, match='rollouts >= 2'):
+        LookaheadTeacher(Q_STAR, lookahead=4, rollouts=1)
+    with pytest.raises(ValueError, match='no checkpoint at'):
+        load_dagger_config({ENV_NAME: {'dagger': {'init': str(tmp_path / 'none')}}})
+    with pytest.raises(ValueError, match='checkpoint_iterations must be >= 0'):
+        load_dagger_config({ENV_NAME: {'dagger': {'checkpoint_iterations': -1}}})
+
+
+def test_init_starts_the_learner_from_the_runs_weights_and_refuses_a_misfit():
+    # the learner built from the run's own config starts with exactly its actor; another
+    # net_arch is refused with the reason
+    import torch
+
+    from darkstore_picker.fleet_policy import FleetPolicyPlanner
+    from darkstore_sim.fleet import FleetTwin
+    from training.fleet_rl import actor_logits
+
+    raw = yaml.safe_load((Q_STAR.parents[1] / 'config.yaml').read_text())
+    raw[ENV_NAME]['dagger'] = {**raw[ENV_NAME]['dagger'], 'init': str(Q_STAR)}
+    cfg, dcfg = load_dagger_config(raw)
+    env = FleetParallelEnv(store=STORE, n_robots=3, max_ticks=20, window=2, sequential=True,
+                           pick_lists=training_lists(STORE, 20, 10, np.random.default_rng(0)))
+    fresh = make_model(cfg, 0, FleetVecEnv([env]))
+    obs = np.random.default_rng(0).random((16, 193)).astype(np.float32)
+    served = FleetPolicyPlanner(Q_STAR / 'model.zip', seed=0)
+    served.reset(FleetTwin(STORE, 3))
+    with torch.no_grad():
+        before = actor_logits(fresh.policy, torch.as_tensor(obs)).numpy()
+    assert not np.allclose(before, served.logits(obs), atol=1e-3)
+    load_init(fresh, dcfg['init'])
+    with torch.no_grad():
+        after = actor_logits(fresh.policy, torch.as_tensor(obs)).numpy()
+    np.testing.assert_allclose(after, served.logits(obs), rtol=1e-5, atol=1e-5)
+    small, _ = load_dagger_config({ENV_NAME: {**cfg, 'net_arch': [32, 32]}})
+    with pytest.raises(ValueError, match='do not fit'):
+        load_init(make_model(small, 0, FleetVecEnv([env])), Q_STAR)
+
+
+def test_iteration_checkpoints_and_a_lookahead_run_from_an_init(tmp_path):
+    # checkpoint_iterations 2 of 3 DAgger iterations: one folder, after iteration 2, that serves
+    # as the planner; then a run distils the look-ahead over that tiny run, starting from it
+    from darkstore_picker.fleet_policy import FleetPolicyPlanner
+    from darkstore_sim.fleet import FleetTwin
+
+    base = {'fleets': [3], 'max_ticks': 40, 'lists_per_env': 30, 'net_arch': [16, 16],
+            'n_timesteps': 0, 'name': 'it'}
+    cfg, dcfg = load_dagger_config({ENV_NAME: {**base, 'dagger': {
+        'teacher': 'pibt', 'iterations': 3, 'epochs': 1, 'checkpoint_iterations': 2}}})
+    run = train(cfg, dcfg, 0, tmp_path)
+    assert [f.name for f in (run / 'checkpoints').iterdir()] == ['it_0_d2']
+    ck = json.loads((run / 'checkpoints/it_0_d2/model.json').read_text())
+    assert ck['checkpoint_of'] == 'runs/it_0' and ck['dagger_iteration'] == 2
+    assert [r['iteration'] for r in ck['dagger_iterations']] == [0, 1]
+    assert json.loads((run / 'model.json').read_text())['dagger_iteration'] == 3
+    pol = FleetPolicyPlanner(run / 'checkpoints/it_0_d2/model.zip', seed=0)
+    pol.reset(FleetTwin(STORE, 3))
+    obs = np.random.default_rng(1).random((8, pol.obs_size)).astype(np.float32)
+    assert not np.allclose(pol.logits(obs), FleetPolicyPlanner(run / 'model.zip').logits(obs))
+    cfg2, dcfg2 = load_dagger_config({ENV_NAME: {**base, 'name': 'la', 'dagger': {
+        'teacher': 'lookahead', 'teacher_lookahead': 2, 'teacher_rollouts': 2,
+        'init': str(run), 'iterations': 1, 'epochs': 1}}})
+    run2 = train(cfg2, dcfg2, 0, tmp_path)
+    card = json.loads((run2 / 'model.json').read_text())
+    assert card['method'] == 'DAgger from lookahead 2x2 over it_0, starting from it_0'
+    assert card['init'] == str(run) and card['dagger_iterations'][0]['illegal_labels'] == 0
+    assert 'lookahead_overrides' in card['dagger_iterations'][0]

@@ -48,6 +48,19 @@ def test_select_takes_each_runs_best_checkpoint_and_breaks_ties_towards_fewer_st
     assert out['runs/a']['checkpoints'][0]['per_robots'] == {'4': 51.0, '8': 82.0}
 
 
+def test_dagger_iteration_checkpoints_tie_towards_fewer_iterations():
+    # DAgger-only checkpoints (checkpoint_iterations) all have 0 PPO steps: a tie in score
+    # goes to the fewer DAgger iterations, whatever order the benchmark lists them in
+    vals = {'u_d8': {4: {1: 60, 2: 60}, 8: {1: 90, 2: 90}},
+            'u_d4': {4: {1: 60, 2: 60}, 8: {1: 90, 2: 90}},
+            'u_d12': {4: {1: 50, 2: 50}, 8: {1: 80, 2: 80}}}
+    cards = {m: {'checkpoint_of': 'runs/u', 'finetune': None, 'timesteps': 0,
+                 'dagger_iteration': int(m.split('_d')[1])} for m in vals}
+    out = select([_bench(vals, cards)])['runs/u']
+    assert out['selected'] == 'u_d4'
+    assert [c['dagger_iteration'] for c in out['checkpoints']] == [4, 8, 12]
+
+
 def test_a_test_split_or_a_missing_model_is_refused(tmp_path):
     vals = {'a': {8: {1: 1.0, 2: 2.0}}}
     with pytest.raises(ValueError, match='validation runs only'):

@@ -260,6 +260,7 @@ def test_a_latched_layout_is_used_again_after_cleanup_and_configure(ros_domain, 
 
 
 def test_the_look_ahead_is_an_option_checked_counted_and_a_slow_tick_is_logged(make_node, capfd):
+    from diagnostic_msgs.msg import DiagnosticStatus
     from rclpy.lifecycle import TransitionCallbackReturn as R
 
     node = make_node(planner='mappo', planner_lookahead=6, planner_rollouts=4, robot_count=4)
@@ -277,11 +278,20 @@ def test_the_look_ahead_is_an_option_checked_counted_and_a_slow_tick_is_logged(m
         time.sleep(0.005)
         return plan(twin)
 
+    statuses = []
+    node.diag_pub.publish = statuses.append
+    node.publish_diagnostics()
     node.planner.plan = slow
     for _ in range(3):
         node.tick()
     assert 'longer than tick_period (1 ms)' in capfd.readouterr().err
     node.planner.plan = plan
+    assert node.diagnostic_values()['plan_overruns'] == 3
+    node.publish_diagnostics()      # WARN once, naming the overruns since the last status
+    node.publish_diagnostics()
+    ok, late, after = (a.status[0] for a in statuses)
+    assert ok.level == after.level == DiagnosticStatus.OK and late.level == DiagnosticStatus.WARN
+    assert 'outlasted tick_period on 3 tick(s)' in late.message
     assert node.diagnostic_values()['planner_lookahead_overrides'] == 0   # no task: one draw
     assert node.trigger_deactivate() == R.SUCCESS
     assert node.trigger_cleanup() == R.SUCCESS

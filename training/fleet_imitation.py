@@ -12,7 +12,9 @@ space-time reservation table of the *whole* fleet; :class:`PrioritizedTeacher`) 
 ``pibt`` (:class:`darkstore_sim.fleet_planners.PIBTPlanner`, one reactive step per
 tick from the robots' cells, goals and goal ages; :class:`PIBTTeacher`) or, for sequential
 envs, ``committed`` (prioritized, replanned before each wave around the moves the robots
-decided before it made; :class:`CommittedTeacher`). The teacher
+decided before it made; :class:`CommittedTeacher`) or ``lookahead`` (the fleet sim's look-ahead
+layer over a trained network, ``teacher_model`` or ``init``: expert iteration;
+:class:`LookaheadTeacher`). ``init`` starts the learner from a run's weights. The teacher
 sees the whole store; the robot never does, at run time the policy acts on its own
 observation alone, as before.
 

@@ -32,7 +32,9 @@ Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names
 * publishes ``fleet_state`` (``darkstore_msgs/FleetState``: every robot's cell,
   mode, tasks, counters) and ``robot_k/robot_state`` every tick, ``robot_k/pose``,
   ``map`` and ``markers`` (latched), ``/diagnostics`` (1 Hz: ticks, blocked
-  waits, collisions, deadlocks, ``overrides`` by ``Move`` messages, and for a
+  waits, collisions, deadlocks, ``plan_ms_max``, ``plan_overruns`` (ticks whose plan
+  outlasted ``tick_period``; the status is WARN for one second after one),
+  ``overrides`` by ``Move`` messages, and for a
   planner with a safety layer ``planner_decisions``, ``planner_overrides`` and
   ``planner_override_share`` (``mappo``: also ``planner_shield_overrides`` and, with its
   look-ahead, ``planner_lookahead_overrides``), for ``prioritized`` ``planner_replans``,
@@ -132,7 +134,8 @@ class FleetSimNode(LifecycleNode):
         self.override: dict[int, Move] = {}
         self.last_seq = [0] * self.n
         self.counts = {'ticks': 0, 'deadlocks': 0, 'overrides': 0, 'rejected': 0,
-                       'plan_ms_max': 0.0}
+                       'plan_ms_max': 0.0, 'plan_overruns': 0}
+        self._overruns_reported = 0   # plan_overruns at the last /diagnostics status
         self.fleet_pub = self.create_lifecycle_publisher(FleetState, 'fleet_state', FLEET)
         self.map_pub = self.create_lifecycle_publisher(OccupancyGrid, 'map', LATCHED)
         self.marker_pub = self.create_lifecycle_publisher(MarkerArray, 'markers', LATCHED)
@@ -387,6 +390,7 @@ class FleetSimNode(LifecycleNode):
         plan_ms = (time.perf_counter() - t0) * 1e3
         period_ms = 1e3 * float(self.get_parameter('tick_period').value)
         if plan_ms > period_ms:
+            self.counts['plan_overruns'] += 1
             self.get_logger().warning(
                 f'planner {getattr(self.planner, "name", "?")} took {plan_ms:.0f} ms, longer '
                 f'than tick_period ({period_ms:.0f} ms): the fleet ticks slower than asked '
@@ -454,15 +458,22 @@ class FleetSimNode(LifecycleNode):
     def publish_diagnostics(self) -> None:
         """Publish ticks, blocking, collisions, deadlocks, planner time and safety-layer counts.
 
+        The level is WARN while the fleet is not active, and for one status after ticks
+        whose plan outlasted ``tick_period`` (``plan_overruns`` counts them all).
         ``overrides`` counts ``Move`` messages that replaced a planned intent;
         ``planner_overrides`` counts decisions where the planner's own safety layer
         changed its action (only for a planner that keeps such counters).
         """
+        values = self.diagnostic_values()
+        message = f'{self.n} robots, planner {getattr(self.planner, "name", None)}'
+        late = int(self.counts['plan_overruns']) - self._overruns_reported
+        self._overruns_reported = int(self.counts['plan_overruns'])
+        if late:
+            message += (f'; the plan outlasted tick_period on {late} tick(s) since the last '
+                        'status: the fleet ticks slower than asked')
         self.diag_pub.publish(diagnostics(
             f'{self.get_fully_qualified_name()}: fleet', 'darkstore_fleet',
-            self.twin is not None and self.active,
-            f'{self.n} robots, planner {getattr(self.planner, "name", None)}',
-            self.diagnostic_values(),
+            self.twin is not None and self.active and not late, message, values,
             self.get_clock().now().to_msg()))
 
 
