@@ -62,3 +62,30 @@ def test_the_recorder_counts_every_robot_tick_and_changes_nothing():
     lists = [x for x in lists if list_split(x) == 'validation']
     plain = run_fleet(layout.store, lists, 'pibt', 6, 0, 150, 1e9, 901)
     assert plain['pick_lists'] == out['pick_lists']
+
+
+def test_the_command_line_serves_the_network_as_the_fleet_sim_does(tmp_path, capsys):
+    # the learned policy with the served look-ahead by default, 0 for the shield alone; a
+    # name that is neither a planner nor a file is refused with the choices
+    import json
+
+    import pytest
+
+    from training.fleet_diagnose import lookahead_spec, main
+
+    assert lookahead_spec('0') == (0, 0) and lookahead_spec('4:3') == (4, 3)
+    with pytest.raises(SystemExit):
+        main(['--planners', 'no_such_planner'])
+    assert 'neither a planner' in capsys.readouterr().err
+    from darkstore_picker.fleet_policy import FLEET_MODEL_BASENAME
+    from darkstore_picker.policy import shipped_model_path
+
+    onnx = str(shipped_model_path(FLEET_MODEL_BASENAME))
+    out = tmp_path / 'd.json'
+    assert main(['--planners', onnx, '--robots', '4', '--ticks', '30', '--lookahead', '3:2',
+                 '--out', str(out)]) == 0
+    assert main(['--planners', onnx, '--robots', '4', '--ticks', '30', '--lookahead', '0']) == 0
+    row = json.loads(out.read_text())[0]
+    assert (row['shield'], row['lookahead'], row['rollouts']) == ('pibt', 3, 2)
+    plain = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert plain['lookahead'] == 0 and plain['robot_ticks'] == 4 * 30

@@ -28,8 +28,9 @@ so ``progress - detour`` is the route itself). Each is also counted
 by area (:func:`area_of`): the front row near the stations, the rest of the front
 row, the aisles, the rear row. Run (validation lists only):
 ``python -m training.fleet_diagnose --planners prioritized pibt runs/dagger_d2ft_0``
-(a run folder or ``.onnx`` means the learned policy, with the PIBT shield unless
-``--shield mask``).
+(a run folder or ``.onnx`` means the learned policy, served as the fleet sim serves it: the
+PIBT shield unless ``--shield mask``, the look-ahead 16 × 16 unless ``--lookahead 0``; the
+default planners are ``prioritized``, ``pibt`` and the shipped fleet network).
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ if str(ROOT / 'bench') not in sys.path:
 
 from darkstore_sim.fleet import FleetTwin, WAIT  # noqa: E402
 from darkstore_sim.fleet_planners import graph_of  # noqa: E402
+from darkstore_sim.planner_plugins import planner_names  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
 
 KINDS = ('progress', 'detour', 'refused', 'wait', 'work', 'idle')
@@ -161,31 +163,67 @@ def diagnose(planner: Any, robots: int = 8, ticks: int = 1000, eval_seed: int = 
     return out
 
 
+def lookahead_spec(text: str) -> tuple[int, int]:
+    """Return ``(ticks, rollouts)`` of ``--lookahead``: ``H:K``, or ``0`` for none."""
+    try:
+        parts = [int(x) for x in text.split(':')]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'a look-ahead is TICKS:ROLLOUTS or 0, got {text!r}'
+                                         ) from None
+    if parts == [0]:
+        return 0, 0
+    if len(parts) != 2 or parts[0] < 1 or parts[1] < 2:
+        raise argparse.ArgumentTypeError(f'a look-ahead is TICKS:ROLLOUTS (TICKS >= 1, '
+                                         f'ROLLOUTS >= 2) or 0 for none, got {text!r}')
+    return parts[0], parts[1]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Diagnose each planner; print one JSON line each, optionally write them all."""
+    from darkstore_picker.fleet_policy import FLEET_MODEL_BASENAME, FleetPolicyPlanner
+    from darkstore_picker.policy import PolicyError, shipped_model_path
+    from darkstore_sim.fleet_planners import DEFAULT_LOOKAHEAD
+
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument('--planners', nargs='+', default=['prioritized', 'pibt', 'runs/dagger_d2ft_0'],
-                   help='planner names, or run folders / .onnx files (learned policy, '
-                        'PIBT shield)')
+    p.add_argument('--planners', nargs='+',
+                   default=['prioritized', 'pibt', str(shipped_model_path(FLEET_MODEL_BASENAME))],
+                   help='planner names, or run folders / .onnx files (the learned policy, '
+                        'served as the fleet sim serves it: --shield, --lookahead); default '
+                        'prioritized, pibt and the shipped fleet network')
     p.add_argument('--shield', choices=('mask', 'pibt'), default='pibt',
                    help="the learned policy's safety layer")
+    p.add_argument('--lookahead', type=lookahead_spec,
+                   default=DEFAULT_LOOKAHEAD, metavar='TICKS:ROLLOUTS',
+                   help="the learned policy's look-ahead layer (default the fleet sim's, "
+                        '{}:{}); 0 for the policy through its safety layer alone'
+                        .format(*DEFAULT_LOOKAHEAD))
     p.add_argument('--robots', type=int, default=8)
     p.add_argument('--ticks', type=int, default=1000)
     p.add_argument('--eval-seed', type=int, default=901)
     p.add_argument('--split', choices=('validation', 'test'), default='validation')
     p.add_argument('--out', type=Path, default=None)
     args = p.parse_args(argv)
+    ticks, rollouts = args.lookahead
     rows = []
     for spec in args.planners:
         planner: Any = spec
         if Path(spec).exists():
-            from darkstore_picker.fleet_policy import FleetPolicyPlanner
-
             path = Path(spec) / 'model.zip' if Path(spec).is_dir() else Path(spec)
-            planner = FleetPolicyPlanner(path, seed=args.eval_seed, shield=args.shield)
+            try:
+                planner = FleetPolicyPlanner(path, seed=args.eval_seed, shield=args.shield,
+                                             lookahead=ticks,
+                                             rollouts=rollouts or DEFAULT_LOOKAHEAD[1])
+            except PolicyError as exc:
+                p.error(f'{spec}: {exc}')
+        elif spec not in planner_names():
+            p.error(f'{spec!r} is neither a planner ({", ".join(planner_names())}) nor a run '
+                    'folder or .onnx file')
         row = diagnose(planner, args.robots, args.ticks, args.eval_seed, args.split)
         row['spec'] = spec
-        row['shield'] = args.shield if planner is not spec else None
+        if planner is not spec:
+            row.update(shield=args.shield, lookahead=ticks, rollouts=rollouts)
+        else:
+            row.update(shield=None, lookahead=None, rollouts=None)
         rows.append(row)
         print(json.dumps(row), flush=True)
     if args.out:
