@@ -10,7 +10,6 @@ import json
 
 import numpy as np
 import pytest
-import yaml
 
 from darkstore_sim.fleet import WAIT
 from darkstore_sim.fleet_env import FleetParallelEnv
@@ -390,7 +389,7 @@ def test_lookahead_teacher_labels_are_the_served_look_ahead_layers_moves():
 
     def env():
         rng = np.random.default_rng(3)
-        return FleetParallelEnv(store=STORE, n_robots=4, max_ticks=40, window=2,
+        return FleetParallelEnv(store=STORE, n_robots=8, max_ticks=60, window=2,
                                 sequential=True,
                                 pick_lists=training_lists(STORE, 40, 10, rng))
 
@@ -400,14 +399,18 @@ def test_lookahead_teacher_labels_are_the_served_look_ahead_layers_moves():
     ref.reset(seed=5)
     planner = FleetPolicyPlanner(Q_STAR / 'model.zip', lookahead=4, rollouts=4, seed=5)
     planner.reset(ref.twin)
-    want = []
+    want, rows = [], []
     while ref.agents:
         act = planner.plan(ref.twin)
         want.append(act[~ref.twin.frozen()])
+        rows.append(planner.rows[~ref.twin.frozen()])
         ref.step(dict(zip(ref.possible_agents, act.tolist())))
     want = np.concatenate(want)
     assert len(want) == len(data['labels']) > 100
     np.testing.assert_array_equal(data['labels'], want)
+    # the rows are the ones the layer's network decided from (its own draws in the
+    # commitment channel), as a served network sees them
+    np.testing.assert_array_equal(data['obs'], np.concatenate(rows))
     assert data['lookahead_overrides'] == planner.lookahead_overrides > 0
     assert data['shield_overrides'] == planner.shield_overrides
     assert data['illegal_labels'] == 0 and data['collisions'] == 0
@@ -420,6 +423,14 @@ def test_lookahead_teacher_labels_are_the_served_look_ahead_layers_moves():
 
 
 def test_the_lookahead_teacher_and_init_refuse_what_they_cannot_use(tmp_path):
+    seq = json.loads((Q_STAR / 'model.json').read_text())['config'][ENV_NAME]
+    with pytest.raises(ValueError, match='needs beta0 and beta_decay 1'):
+        load_dagger_config({ENV_NAME: {**seq, 'dagger': {
+            'teacher': 'lookahead', 'init': str(Q_STAR), 'beta_decay': 0.5}}})
+    with pytest.raises(ValueError, match='teacher_lookahead: only the lookahead teacher'):
+        load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'pibt', 'teacher_lookahead': 4}}})
+    with pytest.raises(ValueError, match='no checkpoint would be written'):
+        load_dagger_config({ENV_NAME: {'dagger': {'iterations': 2, 'checkpoint_iterations': 3}}})
     with pytest.raises(ValueError, match='needs a base network'):
         load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'lookahead'}}})
     with pytest.raises(ValueError, match='checkpoint not found'):
@@ -442,7 +453,7 @@ def test_init_starts_the_learner_from_the_runs_weights_and_refuses_a_misfit():
     from darkstore_sim.fleet import FleetTwin
     from training.fleet_rl import actor_logits
 
-    raw = yaml.safe_load((Q_STAR.parents[1] / 'config.yaml').read_text())
+    raw = json.loads((Q_STAR / 'model.json').read_text())['config']   # the run's own config
     raw[ENV_NAME]['dagger'] = {**raw[ENV_NAME]['dagger'], 'init': str(Q_STAR)}
     cfg, dcfg = load_dagger_config(raw)
     env = FleetParallelEnv(store=STORE, n_robots=3, max_ticks=20, window=2, sequential=True,
@@ -461,6 +472,14 @@ def test_init_starts_the_learner_from_the_runs_weights_and_refuses_a_misfit():
     small, _ = load_dagger_config({ENV_NAME: {**cfg, 'net_arch': [32, 32]}})
     with pytest.raises(ValueError, match='do not fit'):
         load_init(make_model(small, 0, FleetVecEnv([env])), Q_STAR)
+    # the config refuses an init or a teacher whose network differs from the config's
+    for change, what in (({'net_arch': [32, 32]}, 'init'), ({'activation_fn': 'tanh'}, 'init'),
+                         ({'sequential': False}, 'init')):
+        with pytest.raises(ValueError, match=f'{what} s12_seq_0_p3000320: its network differs'):
+            load_dagger_config({ENV_NAME: {**raw[ENV_NAME], **change}})
+    with pytest.raises(ValueError, match='teacher s12_seq_0_p3000320: its network differs'):
+        load_dagger_config({ENV_NAME: {'window': 3, 'dagger': {
+            'teacher': 'lookahead', 'teacher_model': str(Q_STAR)}}})
 
 
 def test_iteration_checkpoints_and_a_lookahead_run_from_an_init(tmp_path):

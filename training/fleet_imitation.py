@@ -54,7 +54,7 @@ import json
 from pathlib import Path
 import sys
 import time
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import yaml
@@ -67,6 +67,7 @@ from darkstore_picker.policy import write_model_card  # noqa: E402
 from darkstore_sim.fleet import FleetTwin, WAIT  # noqa: E402
 from darkstore_sim.fleet_env import decide_in_waves, FleetParallelEnv, priority_key  # noqa: E402
 from darkstore_sim.fleet_planners import (  # noqa: E402
+    DEFAULT_LOOKAHEAD,
     human_view,
     PIBTPlanner,
     PrioritizedPlanner,
@@ -105,9 +106,18 @@ DAGGER_DEFAULTS: dict[str, Any] = {
                                   # same network
     'teacher_model': '',          # the lookahead teacher's base network (a run folder or zip;
                                   # '' : init)
-    'teacher_lookahead': 16,      # the lookahead teacher's ticks and candidate draws (the fleet
-    'teacher_rollouts': 16,       # sim's DEFAULT_LOOKAHEAD)
+    'teacher_lookahead': DEFAULT_LOOKAHEAD[0],   # the lookahead teacher's ticks and candidate
+    'teacher_rollouts': DEFAULT_LOOKAHEAD[1],    # draws (the fleet sim's serving by default)
 }
+
+LOOKAHEAD_KEYS = ('teacher_model', 'teacher_lookahead', 'teacher_rollouts')
+"""Dagger keys only the ``lookahead`` teacher reads (refused with another teacher)."""
+
+OBSERVATION_KEYS = ('window', 'sight', 'intent', 'sequential', 'dwell_wants')
+"""Fleet config keys that fix what a network observes: a teacher's and an init's must match."""
+
+NETWORK_KEYS = ('net_arch', 'activation_fn')
+"""Fleet config keys that fix the actor's shape: an init's must match too."""
 
 LR_DECAYS = ('constant', 'linear')
 """Stage 2's PPO step size over its ``n_timesteps``: ``constant`` (``learning_rate``
@@ -129,6 +139,22 @@ def linear_decay(lr: float, warm: int, steps: int) -> Any:
     return schedule
 
 
+def check_network(card: Any, cfg: Mapping[str, Any], what: str, keys: Sequence[str]) -> None:
+    """Refuse (``ValueError``) a trained network whose ``keys`` differ from the config's."""
+    from darkstore_picker.fleet_policy import fleet_settings
+    from darkstore_picker.policy import PolicyError
+
+    try:
+        theirs = fleet_settings(card)
+    except PolicyError as exc:
+        raise ValueError(f'{what}: {exc}') from None
+    given = load_config({ENV_NAME: {k: theirs[k] for k in keys if k in theirs}})
+    differ = [f'{k} {given[k]!r} (config {cfg[k]!r})' for k in keys if given[k] != cfg[k]]
+    if differ:
+        raise ValueError(f'{what} {card.path.parent.name}: its network differs from the '
+                         f"config's: {', '.join(differ)}")
+
+
 def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, Any],
                                                                      dict[str, Any]]:
     """Return ``(fleet config, dagger config)``; ``ValueError`` for unknown or bad keys."""
@@ -145,9 +171,31 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
     unknown = sorted(set(dcfg) - set(DAGGER_DEFAULTS))
     if unknown:
         raise ValueError(f'unknown dagger keys {unknown}')
-    make_teacher(dcfg['teacher'], dcfg)   # an unknown name or a bad network fails here
-    if dcfg['init'] and not model_zip(dcfg['init']).is_file():
-        raise ValueError(f"init: no checkpoint at {model_zip(dcfg['init'])}")
+    teacher = make_teacher(dcfg['teacher'], dcfg)   # an unknown name or a bad network fails here
+    if dcfg['teacher'] != LookaheadTeacher.name:
+        set_here = sorted(k for k in LOOKAHEAD_KEYS
+                          if k in given and given[k] != DAGGER_DEFAULTS[k])
+        if set_here:
+            raise ValueError(f"{', '.join(set_here)}: only the lookahead teacher reads them "
+                             f"(teacher is {dcfg['teacher']!r})")
+    else:
+        check_network(teacher.planner.card, cfg, 'teacher', OBSERVATION_KEYS)
+        if cfg['sequential'] and (float(dcfg['beta0']) != 1 or float(dcfg['beta_decay']) != 1):
+            raise ValueError('the lookahead teacher with sequential: true needs beta0 and '
+                             'beta_decay 1: its rows are the ones its network saw (the '
+                             'commitment channel showing its own draws), which a mixture '
+                             "with the learner's moves would not show")
+    if dcfg['init']:
+        from darkstore_picker.policy import load_model_card, PolicyError
+
+        if not model_zip(dcfg['init']).is_file():
+            raise ValueError(f"init: no checkpoint at {model_zip(dcfg['init'])} (a run folder "
+                             'or its model.zip)')
+        try:
+            card = load_model_card(model_zip(dcfg['init']))
+        except PolicyError as exc:
+            raise ValueError(f'init: {exc}') from None
+        check_network(card, cfg, 'init', OBSERVATION_KEYS + NETWORK_KEYS)
     if dcfg['lr_decay'] not in LR_DECAYS:
         raise ValueError(f"lr_decay must be one of {', '.join(LR_DECAYS)}, "
                          f"got {dcfg['lr_decay']!r}")
@@ -160,6 +208,9 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
     for k in ('checkpoint_every', 'checkpoint_iterations'):
         if int(dcfg[k]) < 0:
             raise ValueError(f'{k} must be >= 0, got {dcfg[k]}')
+    if int(dcfg['checkpoint_iterations']) > int(dcfg['iterations']):
+        raise ValueError(f"checkpoint_iterations {dcfg['checkpoint_iterations']} > iterations "
+                         f"{dcfg['iterations']}: no checkpoint would be written")
     for k in ('episodes', 'epochs', 'bc_batch'):
         if int(dcfg[k]) < 1:
             raise ValueError(f'dagger {k} must be >= 1, got {dcfg[k]}')
@@ -418,6 +469,14 @@ def model_zip(path: str | Path) -> Path:
     return path / 'model.zip' if path.is_dir() else path
 
 
+def network_name(path: str | Path) -> str:
+    """Return a network's name: its run folder's (``runs/x``, ``runs/x/model.zip``) or stem."""
+    path = Path(path)
+    if path.is_dir():
+        return path.name
+    return path.parent.name if path.name == 'model.zip' else path.stem
+
+
 class LookaheadTeacher:
     """The look-ahead layer over a learned fleet policy as a labeller: expert iteration.
 
@@ -491,6 +550,18 @@ class LookaheadTeacher:
         """Every robot: the layer always decides."""
         return np.ones(twin.n, dtype=bool)
 
+    def rows(self, twin: FleetTwin) -> np.ndarray:
+        """Return the rows the layer's network decided the last :meth:`label`'s draw from.
+
+        With a sequential network each robot's row as it saw it at its turn: the
+        commitment channel shows the masked draws of the robots before it, as it does for a
+        served network, not their moves after the shield and the look-ahead (the labels).
+        :func:`collect` trains on these rows for this teacher.
+        """
+        if self._at != (id(twin), int(twin.tick_count)) or self.planner.rows is None:
+            raise ValueError('LookaheadTeacher.rows() before label() of this tick')
+        return np.array(self.planner.rows, dtype=np.float32)
+
 
 TEACHER_COUNTS = {'relabelled_waves': 'replanned', 'changed_labels': 'changed',
                   'relabel_fallbacks': 'fallbacks', 'held_commitments': 'held',
@@ -542,7 +613,9 @@ def sample_masked(logits: np.ndarray, masks: np.ndarray, rng: np.random.Generato
     return np.argmax(np.where(masks, logits + noise, -np.inf), axis=1).astype(np.int64)
 
 
-def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, policy: Any,
+def collect(env: FleetParallelEnv,
+            teacher: PrioritizedTeacher | PIBTTeacher | CommittedTeacher | LookaheadTeacher,
+            policy: Any,
             beta: float,
             rng: np.random.Generator, seed: int, drop_unplanned: bool = False,
             shield: str = 'mask', consistent_rows: bool = False) -> dict[str, Any]:
@@ -561,7 +634,9 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, po
     (sequential envs): also leave out a robot whose row shows the next cell of a robot
     decided before it (in its window) that did not take the teacher's action: the label
     is the teacher's joint plan, which assumes that robot followed it (counted in
-    ``inconsistent``).
+    ``inconsistent``). A teacher with ``rows`` (:class:`LookaheadTeacher`) in a sequential
+    env drives alone (β 1) and its rows are the ones its own network saw
+    (:meth:`LookaheadTeacher.rows`), not the env's rows showing the labels.
     """
     import torch
 
@@ -587,7 +662,16 @@ def collect(env: FleetParallelEnv, teacher: PrioritizedTeacher | PIBTTeacher, po
         label = teacher.label(twin)
         free = ~twin.frozen()
         act = label.copy()
-        if env.sequential:
+        if env.sequential and hasattr(teacher, 'rows'):
+            # the rows the teacher's network saw (the lookahead teacher drives: beta 1)
+            if policy is not None and beta < 1:
+                raise ValueError(f'the {teacher.name} teacher in a sequential env needs beta 1 '
+                                 '(its rows show its own draws)')
+            obs = teacher.rows(twin)
+            if obs.shape != (env.n, env.observation_space(agents[0]).shape[0]):
+                raise ValueError(f'the {teacher.name} teacher observes {obs.shape[1]} numbers, '
+                                 f'the env {env.observation_space(agents[0]).shape[0]}')
+        elif env.sequential:
             # robots decide in priority order; each row is what its robot saw at its turn
             # (the commitment channel holds the mixture's actions of the robots before it)
             learner = policy is not None and beta < 1
@@ -902,20 +986,25 @@ def train(cfg: Mapping[str, Any], dcfg: Mapping[str, Any], seed: int, out_root: 
     teacher = str(dcfg['teacher'])
     if teacher == LookaheadTeacher.name:
         teacher += (f" {dcfg['teacher_lookahead']}x{dcfg['teacher_rollouts']} over "
-                    f"{model_zip(dcfg['teacher_model'] or dcfg['init']).parent.name}")
+                    f"{network_name(dcfg['teacher_model'] or dcfg['init'])}")
     if int(dcfg['iterations']):
         method = f'DAgger from {teacher}'
     else:
         method = 'PPO alone (no DAgger: the control)'
     if dcfg['init']:
-        method += f", starting from {model_zip(dcfg['init']).parent.name}"
+        method += f", starting from {network_name(dcfg['init'])}"
     card = {'seed': seed, 'teacher': f'{teacher} (training only)',
             'agents_per_step': venv.num_envs,
             'obs_size': int(venv.unwrapped.actor_obs_size),
             'config': copy.deepcopy(full),
             'command': 'python -m training.fleet_imitation ' + ' '.join(sys.argv[1:])}
     if dcfg['init']:
+        # the lineage: what the starting weights were trained with (its PPO steps among them)
+        init_card = json.loads(model_zip(dcfg['init']).with_suffix('.json').read_text())
         card['init'] = str(dcfg['init'])
+        card['init_of'] = {k: init_card[k] for k in ('method', 'timesteps', 'finetune', 'seed',
+                                                     'checkpoint_of', 'sha256')
+                           if k in init_card}
 
     def write(folder: Path, stage1: Mapping[str, Any], bc_wall: float,
               stage2: dict[str, Any] | None, wall: float) -> None:

@@ -218,6 +218,7 @@ class FleetPolicyPlanner:
         self.idle_waits = 0
         self.lookahead_overrides = 0
         self.lookahead_ticks = 0
+        self.rows: np.ndarray | None = None
 
     def reset(self, twin: FleetTwin) -> None:
         """Build the observation tables for the twin's store; zero the counters and the draw."""
@@ -244,13 +245,15 @@ class FleetPolicyPlanner:
         return np.asarray(self._actor.logits(obs), dtype=np.float64)
 
     def _decide(self, twin: FleetTwin, noise: np.ndarray, pibt: PIBTPlanner | None
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Return ``(act, bare, choice, first, idle)`` for one draw ``noise`` ``(N, 5)``.
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                           np.ndarray]:
+        """Return ``(act, bare, choice, first, idle, rows)`` for one draw ``noise`` ``(N, 5)``.
 
         ``act`` is what the robots do (through the safety layer; ``pibt`` is the PIBT
         planner it uses, advanced by the call), ``bare`` the policy's draw without the
-        mask, ``choice`` the masked draw, ``first`` what PIBT was handed and ``idle`` the
-        robots whose draw PIBT got as WAIT (no pick-list).
+        mask, ``choice`` the masked draw, ``first`` what PIBT was handed, ``idle`` the
+        robots whose draw PIBT got as WAIT (no pick-list) and ``rows`` the observations
+        the network decided from (sequential: each robot's as it saw it at its turn).
         """
         obs, masks = self.env.observe_twin(twin)
         if self.sequential:
@@ -271,7 +274,7 @@ class FleetPolicyPlanner:
             logits = self.logits(obs) / self.temperature
         bare = np.argmax(logits + noise, axis=1)
         if not self.masked:
-            return bare, bare, bare, bare, np.zeros(twin.n, dtype=bool)
+            return bare, bare, bare, bare, np.zeros(twin.n, dtype=bool), obs
         choice = np.argmax(np.where(masks, logits + noise, -np.inf), axis=1)
         act = first = choice
         idle = np.zeros(twin.n, dtype=bool)
@@ -290,15 +293,19 @@ class FleetPolicyPlanner:
                 ranking = np.argsort(np.argsort(-z, axis=1, kind='stable'), axis=1)
                 ranking[twin.goal < 0] = -1
             act = pibt.plan(twin, first=first, ranking=ranking)
-        return act, bare, choice, first, idle
+        return act, bare, choice, first, idle, obs
 
     def _draw(self, rng: np.random.Generator, n: int) -> np.ndarray:
         return (np.zeros((n, N_FLEET_ACTIONS)) if self.deterministic
                 else rng.gumbel(size=(n, N_FLEET_ACTIONS)))
 
-    def _look_ahead(self, twin: FleetTwin, own: np.ndarray, pibt: PIBTPlanner | None,
-                    after: PIBTPlanner | None) -> np.ndarray:
-        """Return the best of ``rollouts`` candidate moves of the fleet by ``lookahead`` ticks.
+    def _look_ahead(self, twin: FleetTwin, own: np.ndarray, rows: np.ndarray,
+                    pibt: PIBTPlanner | None, after: PIBTPlanner | None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """Return the best of ``rollouts`` candidate moves of the fleet and its rows.
+
+        ``rows`` are ``own``'s; the rows returned are the chosen candidate's (what the
+        network decided that draw from). The best is by the work done in ``lookahead`` ticks.
 
         Candidate 0 is ``own`` (the draw this tick would play without look-ahead); the
         others are fresh draws of the policy through the same safety layer (``pibt``: the
@@ -314,25 +321,28 @@ class FleetPolicyPlanner:
         within the horizon waits there, and its work counts up to the drop-off.
         """
         cands = [own]
+        cand_rows = [rows]
         seen = {own.tobytes()}
         for _ in range(self.rollouts - 1):
-            act = self._decide(twin, self._draw(self._look_rng, twin.n),
-                               None if pibt is None else pibt.fork())[0]
+            out = self._decide(twin, self._draw(self._look_rng, twin.n),
+                               None if pibt is None else pibt.fork())
+            act = out[0]
             if act.tobytes() not in seen:
                 seen.add(act.tobytes())
                 cands.append(act)
+                cand_rows.append(out[5])
         if len(cands) == 1:
-            return own
+            return own, rows
         self.lookahead_ticks += 1
         draws = [self._draw(self._look_rng, twin.n) for _ in range(self.lookahead - 1)]
         people = int(self._look_rng.integers(2**63)) if twin.humans else 0
         start = int(twin.remaining_work().sum())
-        best, best_score = own, None
-        for act in cands:
+        best, best_rows, best_score = own, rows, None
+        for act, seen_rows in zip(cands, cand_rows):
             score = self._score(twin, act, draws, after, start, people)
             if best_score is None or score > best_score:
-                best, best_score = act, score
-        return best
+                best, best_rows, best_score = act, seen_rows, score
+        return best, best_rows
 
     def _score(self, twin: FleetTwin, act: np.ndarray, draws: Sequence[np.ndarray],
                after: PIBTPlanner | None, start: int, people: int) -> int:
@@ -348,16 +358,24 @@ class FleetPolicyPlanner:
         return start - int(sim.remaining_work().sum())
 
     def plan(self, twin: FleetTwin) -> np.ndarray:
-        """Return one Direction per robot; count decisions where the safety layer changed it."""
+        """Return one Direction per robot; count decisions where the safety layer changed it.
+
+        :attr:`rows` then holds the observations ``(N, obs_size)`` the network decided the
+        played draw from (sequential networks: each robot's row as it saw it at its turn,
+        the commitment channel showing the masked draws of the robots before it; with the
+        look-ahead, the chosen candidate's).
+        """
         if self.env is None or self.env.store is not twin.store or self.env.n != twin.n:
             self.reset(twin)
         pibt = self._pibt if self.masked else None
         before = None if pibt is None or not self.lookahead else pibt.fork()
-        act, bare, choice, first, idle = self._decide(twin, self._draw(self.rng, twin.n), pibt)
+        act, bare, choice, first, idle, rows = self._decide(twin, self._draw(self.rng, twin.n),
+                                                            pibt)
         own = act
         if self.lookahead:
-            act = self._look_ahead(twin, own, before, pibt)
+            act, rows = self._look_ahead(twin, own, rows, before, pibt)
             self.env.twin = twin            # the env observes the real twin again
+        self.rows = rows
         free = ~twin.frozen()   # a dwelling robot's WAIT is the twin's rule, not an override
         if self.masked:
             self.decisions += int(free.sum())
