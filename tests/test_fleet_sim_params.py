@@ -287,11 +287,15 @@ def test_the_look_ahead_is_an_option_checked_counted_and_a_slow_tick_is_logged(m
     assert 'longer than tick_period (1 ms)' in capfd.readouterr().err
     node.planner.plan = plan
     assert node.diagnostic_values()['plan_overruns'] == 3
-    node.publish_diagnostics()      # WARN once, naming the overruns since the last status
+    node.publish_diagnostics()      # 3 of the last 3 ticks were late: WARN, saying so
+    assert set_param(node, 'tick_period', 60.0).successful
+    for _ in range(57):             # 3 of 60 (5 %): a rare late tick is not a warning
+        node.tick()
     node.publish_diagnostics()
     ok, late, after = (a.status[0] for a in statuses)
-    assert ok.level == after.level == DiagnosticStatus.OK and late.level == DiagnosticStatus.WARN
-    assert 'outlasted tick_period on 3 tick(s)' in late.message
+    assert late.level == DiagnosticStatus.WARN and 'on 3 of the last 3 ticks' in late.message
+    assert ok.level == after.level == DiagnosticStatus.OK, after.message
+    assert node.diagnostic_values()['plan_overruns'] == 3
     assert node.diagnostic_values()['planner_lookahead_overrides'] == 0   # no task: one draw
     assert node.trigger_deactivate() == R.SUCCESS
     assert node.trigger_cleanup() == R.SUCCESS

@@ -207,8 +207,9 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for spec in args.planners:
         planner: Any = spec
-        if Path(spec).exists():
-            path = Path(spec) / 'model.zip' if Path(spec).is_dir() else Path(spec)
+        if spec == 'mappo' or Path(spec).exists():   # the name mappo: the shipped network
+            path = (shipped_model_path(FLEET_MODEL_BASENAME) if spec == 'mappo'
+                    else Path(spec) / 'model.zip' if Path(spec).is_dir() else Path(spec))
             try:
                 planner = FleetPolicyPlanner(path, seed=args.eval_seed, shield=args.shield,
                                              lookahead=ticks,

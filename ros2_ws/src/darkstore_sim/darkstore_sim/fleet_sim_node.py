@@ -33,7 +33,7 @@ Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names
   mode, tasks, counters) and ``robot_k/robot_state`` every tick, ``robot_k/pose``,
   ``map`` and ``markers`` (latched), ``/diagnostics`` (1 Hz: ticks, blocked
   waits, collisions, deadlocks, ``plan_ms_max``, ``plan_overruns`` (ticks whose plan
-  outlasted ``tick_period``; the status is WARN for one second after one),
+  outlasted ``tick_period``; the status is WARN while more than 5 % of the last 100 did),
   ``overrides`` by ``Move`` messages, and for a
   planner with a safety layer ``planner_decisions``, ``planner_overrides`` and
   ``planner_override_share`` (``mappo``: also ``planner_shield_overrides`` and, with its
@@ -52,6 +52,7 @@ the ticks); ``autostart`` for ``ros2 run``.
 
 from __future__ import annotations
 
+from collections import deque
 import time
 from typing import Any
 
@@ -95,6 +96,11 @@ from darkstore_sim.qos import (
     VISUAL,
 )
 
+OVERRUN_WINDOW = 100
+"""Ticks over which the share of plans that outlasted ``tick_period`` is taken."""
+OVERRUN_SHARE = 0.05
+"""Above this share of late plans in the window the fleet's status is WARN."""
+
 
 class FleetSimNode(LifecycleNode):
     """The fleet twin of one store, its traffic planner and one namespace per robot."""
@@ -135,7 +141,8 @@ class FleetSimNode(LifecycleNode):
         self.last_seq = [0] * self.n
         self.counts = {'ticks': 0, 'deadlocks': 0, 'overrides': 0, 'rejected': 0,
                        'plan_ms_max': 0.0, 'plan_overruns': 0}
-        self._overruns_reported = 0   # plan_overruns at the last /diagnostics status
+        # whether each of the last OVERRUN_WINDOW ticks' plans outlasted tick_period
+        self._late: deque[bool] = deque(maxlen=OVERRUN_WINDOW)
         self.fleet_pub = self.create_lifecycle_publisher(FleetState, 'fleet_state', FLEET)
         self.map_pub = self.create_lifecycle_publisher(OccupancyGrid, 'map', LATCHED)
         self.marker_pub = self.create_lifecycle_publisher(MarkerArray, 'markers', LATCHED)
@@ -389,6 +396,7 @@ class FleetSimNode(LifecycleNode):
             intents = [WAIT] * self.n
         plan_ms = (time.perf_counter() - t0) * 1e3
         period_ms = 1e3 * float(self.get_parameter('tick_period').value)
+        self._late.append(plan_ms > period_ms)
         if plan_ms > period_ms:
             self.counts['plan_overruns'] += 1
             self.get_logger().warning(
@@ -458,22 +466,24 @@ class FleetSimNode(LifecycleNode):
     def publish_diagnostics(self) -> None:
         """Publish ticks, blocking, collisions, deadlocks, planner time and safety-layer counts.
 
-        The level is WARN while the fleet is not active, and for one status after ticks
-        whose plan outlasted ``tick_period`` (``plan_overruns`` counts them all).
+        The level is WARN while the fleet is not active, and while more than
+        :data:`OVERRUN_SHARE` of the last :data:`OVERRUN_WINDOW` ticks' plans outlasted
+        ``tick_period`` (``plan_overruns`` counts them all; a rare late tick, as the
+        look-ahead's tail makes, stays OK).
         ``overrides`` counts ``Move`` messages that replaced a planned intent;
         ``planner_overrides`` counts decisions where the planner's own safety layer
         changed its action (only for a planner that keeps such counters).
         """
         values = self.diagnostic_values()
         message = f'{self.n} robots, planner {getattr(self.planner, "name", None)}'
-        late = int(self.counts['plan_overruns']) - self._overruns_reported
-        self._overruns_reported = int(self.counts['plan_overruns'])
-        if late:
-            message += (f'; the plan outlasted tick_period on {late} tick(s) since the last '
-                        'status: the fleet ticks slower than asked')
+        late = sum(self._late)
+        slow = late > OVERRUN_SHARE * len(self._late)
+        if slow:
+            message += (f'; the plan outlasted tick_period on {late} of the last '
+                        f'{len(self._late)} ticks: the fleet ticks slower than asked')
         self.diag_pub.publish(diagnostics(
             f'{self.get_fully_qualified_name()}: fleet', 'darkstore_fleet',
-            self.twin is not None and self.active and not late, message, values,
+            self.twin is not None and self.active and not slow, message, values,
             self.get_clock().now().to_msg()))
 
 
