@@ -613,6 +613,22 @@ def ppo_steps(card: dict) -> tuple[int, int]:
     return int(stage2.get('ppo_timesteps', 0)), int(stage2.get('value_warmup', 0))
 
 
+def lineage(card: dict) -> tuple[str, int, int]:
+    """Return a fleet card's (training method, PPO agent-steps, value warm-up steps).
+
+    A run started from another run's weights (``init_of``, :mod:`training.fleet_imitation`'s
+    ``init``) carries that run's training: its method and PPO steps come first, then the
+    run's own stage (the network it distils named as "that network").
+    """
+    init = card.get('init_of')
+    if not init:
+        return (card.get('method', 'PPO'), *ppo_steps(card))
+    own = card.get('method', 'DAgger').split(', starting from')[0]
+    own = re.sub(r' over \S+', ' over that network', own).replace('lookahead', 'the look-ahead')
+    steps, warm = ppo_steps(init)
+    return f"{init.get('method', 'PPO')}, then {own} from its weights", steps, warm
+
+
 def early_stopping(cards: dict) -> str:
     """Return the README's words for cards that are checkpoints chosen per seed, else ''.
 
@@ -639,9 +655,9 @@ def fleet_rl(d: dict) -> list[str]:
     st = d['settings']
     seeds = sorted(c['seed'] for c in d['models'].values())
     by_seed = sorted(d['models'].values(), key=lambda c: c['seed'])
-    steps = [ppo_steps(c)[0] for c in by_seed]   # one per training seed, in seed order
-    warm = sorted({ppo_steps(c)[1] for c in d['models'].values()} - {0})
-    methods = sorted({c.get('method', 'PPO') for c in d['models'].values()})
+    steps = [lineage(c)[1] for c in by_seed]   # one per training seed, in seed order
+    warm = sorted({lineage(c)[2] for c in d['models'].values()} - {0})
+    methods = sorted({lineage(c)[0] for c in d['models'].values()})
     configs = sorted({_config_of(c) for c in d['models'].values()})
     trained_on = sorted({s for c in d['models'].values() for s in training_stores(c)})
     chosen = early_stopping(d['models'])

@@ -86,6 +86,19 @@ def test_fleet_cards_count_ppo_steps_apart_from_the_warm_up():
     assert summarize.early_stopping({'a': {'seed': 0}}) == ''
 
 
+def test_a_run_started_from_another_runs_weights_carries_its_training():
+    import summarize
+
+    q = {'method': 'DAgger from prioritized, then PPO', 'timesteps': 3_040_000,
+         'finetune': {'ppo_timesteps': 3_000_000, 'value_warmup': 40_000}}
+    assert summarize.lineage(q) == ('DAgger from prioritized, then PPO', 3_000_000, 40_000)
+    u = {'method': 'DAgger from lookahead 16x16 over s12_seq_0_p3000320, starting from '
+                   's12_seq_0_p3000320', 'timesteps': 0, 'finetune': None, 'init_of': q}
+    assert summarize.lineage(u) == (
+        'DAgger from prioritized, then PPO, then DAgger from the look-ahead 16x16 over that '
+        'network from its weights', 3_000_000, 40_000)
+
+
 def test_never_seen_in_training_is_read_from_the_models_training_stores():
     # it was hard-coded: a model trained on 22x31 would still have been called unseen there
     import copy
