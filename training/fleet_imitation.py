@@ -277,7 +277,37 @@ class PrioritizedTeacher:
         return ~has_task | (size > 1)
 
 
-class PIBTTeacher:
+class _OncePerTick:
+    """A teacher that decides once per tick from per-twin state (``planner.plan(twin)``).
+
+    The planner's state (priorities, draws) advances with each plan, so :meth:`label`
+    plans once per tick of a twin and a second call in the same tick returns the first
+    answer; ``_started()`` says whether :meth:`reset` has built the planner.
+    """
+
+    planner: Any
+    _at: tuple[int, int] | None = None
+    _last: np.ndarray
+
+    def _started(self) -> bool:
+        raise NotImplementedError
+
+    def label(self, twin: FleetTwin) -> np.ndarray:
+        """Return the teacher's Direction per robot for the twin as it stands now."""
+        if not self._started():
+            raise ValueError(f'{type(self).__name__}.label() before reset()')
+        at = (id(twin), int(twin.tick_count))
+        if at != self._at:
+            self._last = np.asarray(self.planner.plan(twin), dtype=np.int64)
+            self._at = at
+        return self._last.copy()
+
+    def planned(self, twin: FleetTwin) -> np.ndarray:
+        """Every robot: the teacher always decides (one it cannot move stays, by its rule)."""
+        return np.ones(twin.n, dtype=bool)
+
+
+class PIBTTeacher(_OncePerTick):
     """PIBT as a labeller: its one-step decision for the twin's *current* state.
 
     :class:`PIBTPlanner` keeps no plan, only per-twin priorities (a goal's age since it
@@ -308,19 +338,8 @@ class PIBTTeacher:
         self.planner.reset(twin)
         self._at = None
 
-    def label(self, twin: FleetTwin) -> np.ndarray:
-        """Return PIBT's Direction per robot for the twin as it stands now."""
-        if self.planner is None:
-            raise ValueError('PIBTTeacher.label() before reset()')
-        at = (id(twin), int(twin.tick_count))
-        if at != self._at:
-            self._last = np.asarray(self.planner.plan(twin), dtype=np.int64)
-            self._at = at
-        return self._last.copy()
-
-    def planned(self, twin: FleetTwin) -> np.ndarray:
-        """Every robot: PIBT always decides (a robot it cannot move stays, by its rule)."""
-        return np.ones(twin.n, dtype=bool)
+    def _started(self) -> bool:
+        return self.planner is not None
 
 
 class CommittedTeacher:
@@ -477,7 +496,7 @@ def network_name(path: str | Path) -> str:
     return path.parent.name if path.name == 'model.zip' else path.stem
 
 
-class LookaheadTeacher:
+class LookaheadTeacher(_OncePerTick):
     """The look-ahead layer over a learned fleet policy as a labeller: expert iteration.
 
     :class:`~darkstore_picker.fleet_policy.FleetPolicyPlanner` with ``lookahead`` ticks and
@@ -536,19 +555,8 @@ class LookaheadTeacher:
         self.planner.reset(twin)
         self._at = None
 
-    def label(self, twin: FleetTwin) -> np.ndarray:
-        """Return the layer's Direction per robot for the twin as it stands now."""
-        if self.planner.env is None:
-            raise ValueError('LookaheadTeacher.label() before reset()')
-        at = (id(twin), int(twin.tick_count))
-        if at != self._at:
-            self._last = np.asarray(self.planner.plan(twin), dtype=np.int64)
-            self._at = at
-        return self._last.copy()
-
-    def planned(self, twin: FleetTwin) -> np.ndarray:
-        """Every robot: the layer always decides."""
-        return np.ones(twin.n, dtype=bool)
+    def _started(self) -> bool:
+        return self.planner.env is not None
 
     def rows(self, twin: FleetTwin) -> np.ndarray:
         """Return the rows the layer's network decided the last :meth:`label`'s draw from.
