@@ -394,7 +394,9 @@ def test_lookahead_teacher_labels_are_the_served_look_ahead_layers_moves():
                                 pick_lists=training_lists(STORE, 40, 10, rng))
 
     teacher = LookaheadTeacher(Q_STAR, lookahead=4, rollouts=4)
-    data = collect(env(), teacher, None, 1.0, np.random.default_rng(0), seed=5)
+    # with a pibt shield config too: the teacher's moves passed its own shield already and
+    # are played as labelled
+    data = collect(env(), teacher, None, 1.0, np.random.default_rng(0), seed=5, shield='pibt')
     ref = env()
     ref.reset(seed=5)
     planner = FleetPolicyPlanner(Q_STAR / 'model.zip', lookahead=4, rollouts=4, seed=5)

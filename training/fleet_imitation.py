@@ -517,6 +517,7 @@ class LookaheadTeacher(_OncePerTick):
     """
 
     name = 'lookahead'
+    shielded = True     # its moves come through the PIBT shield: collect() adds no second one
 
     def __init__(self, model: str | Path = '', lookahead: int = 16, rollouts: int = 16,
                  seed: int = 0) -> None:
@@ -638,7 +639,8 @@ def collect(env: FleetParallelEnv,
     (:meth:`PrioritizedTeacher.planned`; counted in ``unplanned``; PIBT never gives
     up). ``shield``
     ``'pibt'``: the mixture's actions reach the twin through the PIBT shield, as in
-    stage 2 and at run time (the labels stay the teacher's). ``consistent_rows``
+    stage 2 and at run time (the labels stay the teacher's; a teacher whose moves passed a
+    shield already, ``shielded``, drives without a second one). ``consistent_rows``
     (sequential envs): also leave out a robot whose row shows the next cell of a robot
     decided before it (in its window) that did not take the teacher's action: the label
     is the teacher's joint plan, which assumes that robot followed it (counted in
@@ -657,6 +659,7 @@ def collect(env: FleetParallelEnv,
     obs_d, infos = env.reset(seed=seed)
     teacher.reset(env.twin, seed=seed)
     guard = None
+    shielded = bool(getattr(teacher, 'shielded', False))   # its labels passed a shield already
     if shield == 'pibt':
         guard = PIBTPlanner(seed=seed)
         guard.reset(env.twin)
@@ -731,8 +734,8 @@ def collect(env: FleetParallelEnv,
         xs.append(obs[keep])
         ms.append(masks[keep])
         ys.append(label[keep])
-        if guard is not None:
-            act = guard.plan(twin, first=act)
+        if guard is not None and not (shielded and (policy is None or beta >= 1)):
+            act = guard.plan(twin, first=act)   # (a shielded teacher's own moves need none)
         obs_d, _, _, _, infos = env.step(dict(zip(agents, act.tolist())))
     twin = env.twin
     return {'obs': np.concatenate(xs), 'masks': np.concatenate(ms), 'labels': np.concatenate(ys),
