@@ -623,10 +623,15 @@ def lineage(card: dict) -> tuple[str, int, int]:
     init = card.get('init_of')
     if not init:
         return (card.get('method', 'PPO'), *ppo_steps(card))
-    own = card.get('method', 'DAgger').split(', starting from')[0]
-    own = re.sub(r' over \S+', ' over that network', own).replace('lookahead', 'the look-ahead')
+    base = Path(str(card.get('init', ''))).name
+    own = re.sub(r', starting from [^\s,]+', '', card.get('method', 'DAgger'))
+    if base:   # the teacher's network is the one the run started from
+        own = own.replace(f' over {base}', ' over that network')
+    own = own.replace('from lookahead', 'from the look-ahead')
     steps, warm = ppo_steps(init)
-    return f"{init.get('method', 'PPO')}, then {own} from its weights", steps, warm
+    more, more_warm = ppo_steps(card)
+    return (f"{init.get('method', 'PPO')}, then {own} from its weights", steps + more,
+            warm + more_warm)
 
 
 def early_stopping(cards: dict) -> str:

@@ -285,17 +285,20 @@ def test_the_look_ahead_is_an_option_checked_counted_and_a_slow_tick_is_logged(m
     for _ in range(3):
         node.tick()
     assert 'longer than tick_period (1 ms)' in capfd.readouterr().err
-    node.planner.plan = plan
-    assert node.diagnostic_values()['plan_overruns'] == 3
-    node.publish_diagnostics()      # 3 of the last 3 ticks were late: WARN, saying so
-    assert set_param(node, 'tick_period', 60.0).successful
-    for _ in range(57):             # 3 of 60 (5 %): a rare late tick is not a warning
+    node.publish_diagnostics()      # 3 late plans: 3 % of a full window, not yet a warning
+    for _ in range(3):
         node.tick()
+    node.publish_diagnostics()      # 6 late (> 5 of the last 100): WARN, saying so
+    node.planner.plan = plan
+    assert node.diagnostic_values()['plan_overruns'] == 6
+    assert set_param(node, 'tick_period', 60.0).successful   # the advice taken: window cleared
+    node.tick()
     node.publish_diagnostics()
-    ok, late, after = (a.status[0] for a in statuses)
-    assert late.level == DiagnosticStatus.WARN and 'on 3 of the last 3 ticks' in late.message
-    assert ok.level == after.level == DiagnosticStatus.OK, after.message
-    assert node.diagnostic_values()['plan_overruns'] == 3
+    ok, rare, late, after = (a.status[0] for a in statuses)
+    assert ok.level == rare.level == DiagnosticStatus.OK, rare.message
+    assert late.level == DiagnosticStatus.WARN and 'on 6 of the last 6 ticks' in late.message
+    assert after.level == DiagnosticStatus.OK, after.message
+    assert node.diagnostic_values()['plan_overruns'] == 6     # the count itself stays
     assert node.diagnostic_values()['planner_lookahead_overrides'] == 0   # no task: one draw
     assert node.trigger_deactivate() == R.SUCCESS
     assert node.trigger_cleanup() == R.SUCCESS

@@ -93,10 +93,18 @@ def test_a_run_started_from_another_runs_weights_carries_its_training():
          'finetune': {'ppo_timesteps': 3_000_000, 'value_warmup': 40_000}}
     assert summarize.lineage(q) == ('DAgger from prioritized, then PPO', 3_000_000, 40_000)
     u = {'method': 'DAgger from lookahead 16x16 over s12_seq_0_p3000320, starting from '
-                   's12_seq_0_p3000320', 'timesteps': 0, 'finetune': None, 'init_of': q}
+                   's12_seq_0_p3000320', 'timesteps': 0, 'finetune': None, 'init_of': q,
+         'init': 'runs/s12_seq_0/checkpoints/s12_seq_0_p3000320'}
     assert summarize.lineage(u) == (
         'DAgger from prioritized, then PPO, then DAgger from the look-ahead 16x16 over that '
         'network from its weights', 3_000_000, 40_000)
+    # its own PPO stage is kept and counted, and another teacher network keeps its name
+    v = {**u, 'method': 'DAgger from lookahead 8x8 over other_run, starting from '
+                        's12_seq_0_p3000320, then PPO',
+         'finetune': {'ppo_timesteps': 500_000, 'value_warmup': 40_000}}
+    assert summarize.lineage(v) == (
+        'DAgger from prioritized, then PPO, then DAgger from the look-ahead 8x8 over other_run, '
+        'then PPO from its weights', 3_500_000, 80_000)
 
 
 def test_never_seen_in_training_is_read_from_the_models_training_stores():

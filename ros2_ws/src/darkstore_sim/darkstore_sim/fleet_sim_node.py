@@ -207,6 +207,8 @@ class FleetSimNode(LifecycleNode):
                 self.planner = self.build_planner(*self.planner_settings(changes))
             except ValueError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
+        if options or 'planner' in changes or 'tick_period' in changes:
+            self._late.clear()   # late plans judged against the old planner or period
         if 'tick_period' in changes:
             self.destroy_timer(self.tick_timer)
             self.tick_timer = self.create_timer(float(changes['tick_period']), self.tick)
@@ -245,6 +247,7 @@ class FleetSimNode(LifecycleNode):
         """Start ticking; publish map and markers."""
         result = super().on_activate(state)
         self.active = True
+        self._late.clear()   # the late-plan window counts this activation's ticks only
         self.publish_layout_views()
         return result
 
@@ -467,9 +470,10 @@ class FleetSimNode(LifecycleNode):
         """Publish ticks, blocking, collisions, deadlocks, planner time and safety-layer counts.
 
         The level is WARN while the fleet is not active, and while more than
-        :data:`OVERRUN_SHARE` of the last :data:`OVERRUN_WINDOW` ticks' plans outlasted
-        ``tick_period`` (``plan_overruns`` counts them all; a rare late tick, as the
-        look-ahead's tail makes, stays OK).
+        :data:`OVERRUN_SHARE` × :data:`OVERRUN_WINDOW` of the last :data:`OVERRUN_WINDOW`
+        ticks' plans outlasted ``tick_period``, counted since the last activation or change
+        of planner, option or ``tick_period`` (``plan_overruns`` counts them all; a rare late
+        tick, as the look-ahead's tail makes, stays OK).
         ``overrides`` counts ``Move`` messages that replaced a planned intent;
         ``planner_overrides`` counts decisions where the planner's own safety layer
         changed its action (only for a planner that keeps such counters).
@@ -477,7 +481,7 @@ class FleetSimNode(LifecycleNode):
         values = self.diagnostic_values()
         message = f'{self.n} robots, planner {getattr(self.planner, "name", None)}'
         late = sum(self._late)
-        slow = late > OVERRUN_SHARE * len(self._late)
+        slow = late > OVERRUN_SHARE * OVERRUN_WINDOW   # of a full window: no flicker at start
         if slow:
             message += (f'; the plan outlasted tick_period on {late} of the last '
                         f'{len(self._late)} ticks: the fleet ticks slower than asked')
