@@ -266,6 +266,11 @@ def test_robot_state_carries_fleet_state_fields():
     assert s['mode'] == Mode.MOVING and (s['row'], s['col']) == twin.cells()[1]
     twin.pause(2)
     assert twin.robot_state(2)['mode'] == Mode.PAUSED
+    # a move into a shelf or off the grid is refused and counted on the robot's own entry
+    bump = next(d for d in (Direction.UP, Direction.DOWN, Direction.LEFT, Direction.RIGHT)
+                if twin.store.step(twin.cells()[0], d)[1])
+    twin.tick([bump, Direction.WAIT, Direction.WAIT])
+    assert twin.robot_state(0)['collisions'] == 1 and twin.robot_state(1)['collisions'] == 0
     assert twin.cancel(1).task_ids == ('a', 'b')
     assert twin.tasks[1] is None and twin.goal[1] == -1 and twin.cancel(1) is None
     with pytest.raises(ValueError, match='does not exist'):

@@ -317,3 +317,20 @@ def test_mappo_is_served_with_the_shipped_look_ahead_unless_told_otherwise(make_
     assert (node.planner.lookahead, node.planner.rollouts) == DEFAULT_LOOKAHEAD == (16, 16)
     off = make_node(planner='mappo', planner_lookahead=0)
     assert off.trigger_configure() == R.SUCCESS and off.planner.lookahead == 0
+
+
+def test_fleet_state_carries_each_robots_collisions(make_node):
+    # FleetRobotState.collisions: a robot's refused moves into a shelf or off the grid, the
+    # same count RobotState carries per pick-list, so fleet tools see who bumped
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    from darkstore_sim.store import Direction
+
+    node = make_node(planner='pibt')
+    assert node.trigger_configure() == R.SUCCESS
+    twin = node.twin
+    bump = next(d for d in (Direction.UP, Direction.DOWN, Direction.LEFT, Direction.RIGHT)
+                if twin.store.step(twin.cells()[1], d)[1])
+    twin.tick([Direction.WAIT, bump, Direction.WAIT])
+    assert [r.collisions for r in node.fleet_state().robots] == [0, 1, 0]
+    assert node.robot_state(1).collisions == 1

@@ -28,3 +28,8 @@ uint64 steps
 uint64 blocked_waits
 uint64 picks
 uint64 completed
+
+# Moves into a shelf or off the grid since the robot came up (refused: the robot stays;
+# RobotState.collisions counts the same per pick-list). 0 under every shipped planner; the
+# bare learned policy, without its action mask, makes them.
+uint64 collisions

@@ -730,7 +730,8 @@ class FleetTwin:
                 'mode': int(self.modes()[robot]),
                 'task_ids': list(task.task_ids) if task else [],
                 'steps': int(self.steps[robot]), 'blocked_waits': int(self.blocked_waits[robot]),
-                'picks': int(self.picks[robot]), 'completed': int(self.completed_count[robot])}
+                'picks': int(self.picks[robot]), 'completed': int(self.completed_count[robot]),
+                'collisions': int(self.collisions[robot])}
 
     def cells(self) -> list[Cell]:
         """Return every robot's ``(row, col)``."""
