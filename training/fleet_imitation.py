@@ -519,8 +519,8 @@ class LookaheadTeacher(_OncePerTick):
     name = 'lookahead'
     shielded = True     # its moves come through the PIBT shield: collect() adds no second one
 
-    def __init__(self, model: str | Path = '', lookahead: int = 16, rollouts: int = 16,
-                 seed: int = 0) -> None:
+    def __init__(self, model: str | Path = '', lookahead: int = DEFAULT_LOOKAHEAD[0],
+                 rollouts: int = DEFAULT_LOOKAHEAD[1], seed: int = 0) -> None:
         from darkstore_picker.fleet_policy import FleetPolicyPlanner
         from darkstore_picker.policy import PolicyError
 
