@@ -51,3 +51,30 @@ def test_a_namespaced_recorder_leaves_out_a_sibling_stores_topics(ros_domain, tm
     (tmp_path / first).mkdir(parents=True)
     second = default_bag_path('/store1')
     assert second != first and not (tmp_path / second).exists()
+
+
+def test_a_recorder_beaten_to_its_default_bag_path_takes_the_next(tmp_path, monkeypatch):
+    # two recorders started in the same second both found bags/darkstore_<time> free; the
+    # one that created it second failed (rosbags: "exists already") and the node died
+    import pytest
+
+    from darkstore_bag import bag, recorder_node
+
+    monkeypatch.chdir(tmp_path)
+    taken = tmp_path / 'bags' / 'darkstore_x'
+    names = iter([str(taken), str(tmp_path / 'bags' / 'darkstore_x_2')])
+    monkeypatch.setattr(recorder_node, 'default_bag_path', lambda ns='/': next(names))
+    real_open = bag.Writer.open
+
+    def raced(self):        # another recorder creates the folder between check and create
+        if self.path == taken:
+            taken.mkdir(parents=True)
+        return real_open(self)
+
+    monkeypatch.setattr(bag.Writer, 'open', raced)
+    writer = recorder_node.open_default_bag('/')
+    assert writer.path == tmp_path / 'bags' / 'darkstore_x_2'
+    writer.close()
+    monkeypatch.setattr(recorder_node, 'default_bag_path', lambda ns='/': str(taken))
+    with pytest.raises(FileExistsError, match='no free bag path after 3 tries'):
+        recorder_node.open_default_bag('/', tries=3)

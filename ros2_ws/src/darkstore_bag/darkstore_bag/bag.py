@@ -31,7 +31,7 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 from rosbags.rosbag2.metadata import parse_qos
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
@@ -93,7 +93,13 @@ class BagWriter:
             raise FileExistsError(f'bag {self.path} exists already; choose a new path')
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
-        self._writer.open()
+        try:
+            self._writer.open()   # creates the folder, atomically: one writer per path
+        except WriterError:
+            if self.path.exists():   # another writer created it since the check above
+                raise FileExistsError(f'bag {self.path} exists already; choose a new path'
+                                      ) from None
+            raise
 
     def add_topic(self, topic: str, msgtype: str,
                   qos: Qos | Sequence[Qos] | None = None) -> None:

@@ -61,6 +61,21 @@ def default_bag_path(namespace: str = '/') -> str:
     return path
 
 
+def open_default_bag(namespace: str = '/', tries: int = 100) -> BagWriter:
+    """Return a :class:`BagWriter` on a fresh :func:`default_bag_path`.
+
+    The path is checked, then created; a recorder that another one beats to the same
+    path between the two (two stores' launches in the same second) takes the next name
+    instead of failing.
+    """
+    for _ in range(int(tries)):
+        try:
+            return BagWriter(default_bag_path(namespace))
+        except FileExistsError:
+            continue
+    raise FileExistsError(f'no free bag path after {tries} tries under bags/: give bag_path')
+
+
 def message_class(msgtype: str) -> Any:
     """Import the Python class of ``pkg/msg/Type``."""
     pkg, kind, name = msgtype.split('/')
@@ -92,11 +107,11 @@ class RecorderNode(Node):
         p('shutdown_grace', 10.0, read_only(
             'on a stop signal, seconds to go on recording while other nodes '
             'still publish on recorded topics (their last messages reach the bag)'))
-        path = self.get_parameter('bag_path').value or default_bag_path(self.get_namespace())
+        path = self.get_parameter('bag_path').value
         wanted = [t for t in self.get_parameter('topics').value if t]
         self.wanted = {self.resolve_topic_name(t) for t in wanted}
         typestore()  # fail now, clearly, if the message definitions are missing
-        self.bag = BagWriter(path)
+        self.bag = BagWriter(path) if path else open_default_bag(self.get_namespace())
         self.subs: dict[str, Any] = {}
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, DIAGNOSTICS)
         self.create_timer(float(self.get_parameter('discovery_period').value), self.discover)
