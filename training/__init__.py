@@ -28,3 +28,9 @@ def ensure_workspace_path() -> None:
         except ImportError:
             if str(src) not in sys.path:
                 sys.path.insert(0, str(src))
+
+
+def model_zip(path: str | Path) -> Path:
+    """Return the ``model.zip`` of a run folder (or the file itself when given one)."""
+    path = Path(path)
+    return path / 'model.zip' if path.is_dir() else path

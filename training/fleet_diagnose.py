@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-from training import ensure_workspace_path, ROOT
+from training import ensure_workspace_path, model_zip, ROOT
 
 ensure_workspace_path()
 if str(ROOT / 'bench') not in sys.path:
@@ -209,7 +209,7 @@ def main(argv: list[str] | None = None) -> int:
         planner: Any = spec
         if spec == 'mappo' or Path(spec).exists():   # the name mappo: the shipped network
             path = (shipped_model_path(FLEET_MODEL_BASENAME) if spec == 'mappo'
-                    else Path(spec) / 'model.zip' if Path(spec).is_dir() else Path(spec))
+                    else model_zip(spec))
             try:
                 planner = FleetPolicyPlanner(path, seed=args.eval_seed, shield=args.shield,
                                              lookahead=ticks,

@@ -59,7 +59,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 import yaml
 
-from training import ensure_workspace_path, ROOT
+from training import ensure_workspace_path, model_zip, ROOT
 
 ensure_workspace_path()
 
@@ -480,12 +480,6 @@ class CommittedTeacher:
     def planned(self, twin: FleetTwin) -> np.ndarray:
         """As :meth:`PrioritizedTeacher.planned`: which robots hold a plan."""
         return self.base.planned(twin)
-
-
-def model_zip(path: str | Path) -> Path:
-    """Return the ``model.zip`` of a run folder (or the zip itself when given one)."""
-    path = Path(path)
-    return path / 'model.zip' if path.is_dir() else path
 
 
 def network_name(path: str | Path) -> str:
