@@ -59,7 +59,12 @@ import numpy as np  # noqa: E402
 
 from darkstore_picker.fleet_policy import FleetPolicyPlanner  # noqa: E402
 from darkstore_sim.fleet_env import DISTANCE_CHANGE  # noqa: E402
-from darkstore_sim.fleet_planners import DEFAULT_LOOKAHEAD, DEFAULT_SHIELD, PLANNERS  # noqa: E402
+from darkstore_sim.fleet_planners import (  # noqa: E402
+    DEFAULT_LOOKAHEAD,
+    DEFAULT_SHIELD,
+    parse_lookahead,
+    PLANNERS,
+)
 from training.results_io import write_result  # noqa: E402
 from training.splits import check_order_seeds, list_split  # noqa: E402
 
@@ -73,12 +78,9 @@ METRICS = ('pick_lists_per_1000_ticks', 'blocked_share', 'refused_share', 'deadl
 def lookahead_variant(spec: str) -> tuple[str, int, int]:
     """Return ``(row name, ticks, rollouts)`` of a ``--lookahead`` spec ``H:K`` (pibt shield)."""
     try:
-        h, k = (int(x) for x in spec.split(':'))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'a look-ahead is TICKS:ROLLOUTS, got {spec!r}') from None
-    if h < 1 or k < 2:
-        raise argparse.ArgumentTypeError(f'a look-ahead needs TICKS >= 1 and ROLLOUTS >= 2, '
-                                         f'got {spec!r}')
+        h, k = parse_lookahead(spec)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
     return f'{VARIANTS[DEFAULT_SHIELD]} + look-ahead {h}x{k}', h, k
 
 

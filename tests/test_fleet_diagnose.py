@@ -89,3 +89,17 @@ def test_the_command_line_serves_the_network_as_the_fleet_sim_does(tmp_path, cap
     assert (row['shield'], row['lookahead'], row['rollouts']) == ('pibt', 3, 2)
     plain = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert plain['lookahead'] == 0 and plain['robot_ticks'] == 4 * 30
+
+
+def test_one_parser_reads_a_look_ahead_for_every_command_line():
+    # fleet_diagnose and bench_fleet_rl read TICKS:ROLLOUTS through the same parser
+    import pytest
+
+    from darkstore_sim.fleet_planners import parse_lookahead
+
+    assert parse_lookahead('16:16') == (16, 16) and parse_lookahead('0', off=True) == (0, 0)
+    for bad, reason in (('0', 'TICKS:ROLLOUTS, got'), ('4', 'TICKS:ROLLOUTS, got'),
+                        ('a:b', 'TICKS:ROLLOUTS, got'), ('0:4', 'TICKS >= 1'),
+                        ('4:1', 'ROLLOUTS >= 2')):
+        with pytest.raises(ValueError, match=reason):
+            parse_lookahead(bad)

@@ -50,7 +50,7 @@ if str(ROOT / 'bench') not in sys.path:
     sys.path.insert(0, str(ROOT / 'bench'))
 
 from darkstore_sim.fleet import FleetTwin, WAIT  # noqa: E402
-from darkstore_sim.fleet_planners import graph_of  # noqa: E402
+from darkstore_sim.fleet_planners import graph_of, parse_lookahead  # noqa: E402
 from darkstore_sim.planner_plugins import planner_names  # noqa: E402
 from darkstore_sim.store import Store  # noqa: E402
 
@@ -166,16 +166,9 @@ def diagnose(planner: Any, robots: int = 8, ticks: int = 1000, eval_seed: int = 
 def lookahead_spec(text: str) -> tuple[int, int]:
     """Return ``(ticks, rollouts)`` of ``--lookahead``: ``H:K``, or ``0`` for none."""
     try:
-        parts = [int(x) for x in text.split(':')]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'a look-ahead is TICKS:ROLLOUTS or 0, got {text!r}'
-                                         ) from None
-    if parts == [0]:
-        return 0, 0
-    if len(parts) != 2 or parts[0] < 1 or parts[1] < 2:
-        raise argparse.ArgumentTypeError(f'a look-ahead is TICKS:ROLLOUTS (TICKS >= 1, '
-                                         f'ROLLOUTS >= 2) or 0 for none, got {text!r}')
-    return parts[0], parts[1]
+        return parse_lookahead(text, off=True)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def main(argv: list[str] | None = None) -> int:

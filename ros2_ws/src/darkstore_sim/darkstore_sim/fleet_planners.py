@@ -179,6 +179,27 @@ DEFAULT_LOOKAHEAD = (16, 16)
 look-ahead (chosen on validation and shipped by rule runs/s14f/rule.txt, session 14)."""
 
 
+def parse_lookahead(spec: str, off: bool = False) -> tuple[int, int]:
+    """Return ``(ticks, rollouts)`` of a command line's look-ahead ``TICKS:ROLLOUTS``.
+
+    ``off``: ``0`` is accepted too, as ``(0, 0)`` (no look-ahead). ``ValueError`` with the
+    reason otherwise (TICKS >= 1 and ROLLOUTS >= 2; :class:`FleetPolicyPlanner` checks the
+    upper bounds, :data:`LOOKAHEAD_TICKS` and :data:`LOOKAHEAD_ROLLOUTS`).
+    """
+    form = 'TICKS:ROLLOUTS' + (' or 0 for none' if off else '')
+    try:
+        parts = [int(x) for x in spec.split(':')]
+    except ValueError:
+        raise ValueError(f'a look-ahead is {form}, got {spec!r}') from None
+    if off and parts == [0]:
+        return 0, 0
+    if len(parts) != 2:
+        raise ValueError(f'a look-ahead is {form}, got {spec!r}')
+    if parts[0] < 1 or parts[1] < 2:
+        raise ValueError(f'a look-ahead needs TICKS >= 1 and ROLLOUTS >= 2, got {spec!r}')
+    return parts[0], parts[1]
+
+
 class PIBTPlanner:
     """PIBT: priority inheritance with backtracking, one step per tick.
 
