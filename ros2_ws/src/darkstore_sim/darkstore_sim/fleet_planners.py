@@ -37,7 +37,7 @@ import copy
 from functools import lru_cache
 import heapq
 import itertools
-from typing import Protocol
+from typing import Callable, Protocol
 
 import numpy as np
 
@@ -174,6 +174,13 @@ LOOKAHEAD_TICKS = (0, 64)
 """The learned fleet policy's look-ahead in ticks, off (0) … longest."""
 LOOKAHEAD_ROLLOUTS = (2, 64)
 """Candidate draws per tick of a look-ahead, fewest … most."""
+PRIORITY_ORDERS = (1, 1024)
+"""Priority orders tried per planning tick by ``prioritized_orders``, fewest … most."""
+DEFAULT_ORDERS = 64
+"""``prioritized_orders``' candidates per planning tick unless told otherwise: the most (a
+power of two) whose mean plan time at N = 8 on 13 × 13 stays within that of the served
+look-ahead over the learned policy, timed side by side (runs/s16f/rule.txt: 27.5 ms at 64,
+35.7 ms at 128, the look-ahead 32.5 ms)."""
 DEFAULT_LOOKAHEAD = (16, 16)
 """How the fleet sim serves the learned policy unless told otherwise: ticks and draws of its
 look-ahead (chosen on validation and shipped by rule runs/s14f/rule.txt, session 14)."""
@@ -198,6 +205,27 @@ def parse_lookahead(spec: str, off: bool = False) -> tuple[int, int]:
     if parts[0] < 1 or parts[1] < 2:
         raise ValueError(f'a look-ahead needs TICKS >= 1 and ROLLOUTS >= 2, got {spec!r}')
     return parts[0], parts[1]
+
+
+def work_ahead(twin: FleetTwin, first: np.ndarray, step: Callable[[FleetTwin], np.ndarray],
+               ticks: int, people: int, start: int | None = None) -> int:
+    """Return the work a candidate gets done: the score of every look-ahead.
+
+    ``first`` is played on a fork of ``twin``, then ``step(fork)`` gives the moves of
+    ``ticks - 1`` more ticks there. The work done is the drop of the fleet's summed
+    :meth:`~darkstore_sim.fleet.FleetTwin.remaining_work` (``start``: that sum now, if
+    known). The fork keeps only what a planner sees of the people (where each stands and
+    steps next); ``people`` seeds their later lists, so candidates given the same seed meet
+    the same people. Nobody hands out pick-lists in the fork: a robot that finishes within
+    the horizon waits there, and its work counts up to the drop-off.
+    """
+    if start is None:
+        start = int(twin.remaining_work().sum())
+    sim = twin.fork(observed_only=True, rng=np.random.default_rng(people))
+    sim.tick(first)
+    for _ in range(ticks - 1):
+        sim.tick(step(sim))
+    return start - int(sim.remaining_work().sum())
 
 
 class PIBTPlanner:
@@ -564,6 +592,21 @@ class PrioritizedPlanner:
         self.plans[i], self.start[i] = path, now
         return True
 
+    def _plan_in_order(self, twin: FleetTwin, now: int, avoid: set[int],
+                       order: list[int], stop: bool = False) -> bool:
+        """Clear the table and plan every robot in ``order``; False if one failed.
+
+        ``stop``: give up at the first robot that fails (the others keep no plan);
+        otherwise every robot is planned (those after a failure keep theirs).
+        """
+        self.table.clear()
+        frozen = twin.frozen()
+        # idle and frozen robots first: they cannot get out of the way
+        order = sorted(order, key=lambda i: not (frozen[i] or twin.goal[i] < 0))
+        if stop:
+            return all(self._plan_robot(twin, i, now, avoid) for i in order)
+        return all([self._plan_robot(twin, i, now, avoid) for i in order])
+
     def _replan_all(self, twin: FleetTwin, now: int, avoid: set[int]) -> None:
         """Replan every robot; try random priority orders when one fails."""
         self.full_replans += 1
@@ -571,11 +614,7 @@ class PrioritizedPlanner:
         base = sorted(range(twin.n), key=lambda i: (not frozen[i], twin.goal[i] < 0, i))
         orders = [base] + [list(self.rng.permutation(twin.n)) for _ in range(self.restarts)]
         for order in orders:
-            self.table.clear()
-            # idle and frozen robots first: they cannot get out of the way
-            order = sorted(order, key=lambda i: not (frozen[i] or twin.goal[i] < 0))
-            ok = all([self._plan_robot(twin, i, now, avoid) for i in order])
-            if ok:
+            if self._plan_in_order(twin, now, avoid, order):
                 self.pending = False
                 return
             self.failures += 1
@@ -611,9 +650,14 @@ class PrioritizedPlanner:
                 if not self._plan_robot(twin, i, now, avoid):
                     self._replan_all(twin, now, avoid)
                     break
-        out = np.full(n, WAIT, dtype=np.int64)
+        return self._moves(twin)
+
+    def _moves(self, twin: FleetTwin) -> np.ndarray:
+        """Return each robot's next step along its reserved plan (WAIT off it or at its end)."""
+        now = twin.tick_count
+        out = np.full(twin.n, WAIT, dtype=np.int64)
         g = self.graph
-        for i in range(n):
+        for i in range(twin.n):
             p = self.plans[i]
             k = now - self.start[i]
             if p and k + 1 < len(p) and p[k] == twin.pos[i]:
@@ -625,8 +669,124 @@ class PrioritizedPlanner:
         j = now - self.start[i]
         return p[j + 1:j + 1 + k] if p else []
 
+    def fork(self) -> 'PrioritizedPlanner':
+        """Return a copy with this planner's plans and reservations, to plan on a forked twin.
+
+        Planning with the copy leaves this planner as it is; it has its own random state.
+        """
+        new = copy.copy(self)
+        new.table = ReservationTable()
+        new.table.restore(self.table.snapshot())
+        new.plans = [list(p) for p in self.plans]
+        new.start, new.version = self.start.copy(), self.version.copy()
+        new.rng = copy.deepcopy(self.rng)
+        return new
+
+    def replan_in_order(self, twin: FleetTwin, order: list[int]) -> np.ndarray | None:
+        """Replan every robot now in priority ``order``; return the moves, None if one failed.
+
+        On failure the plans are left as they were. A candidate of
+        :class:`PrioritizedLookahead`.
+        """
+        state = (self.table.snapshot(), [list(p) for p in self.plans], self.start.copy())
+        held, ahead = human_view(twin)
+        if not self._plan_in_order(twin, twin.tick_count, held | ahead, order, stop=True):
+            table, self.plans, self.start = state
+            self.table.restore(table)
+            return None
+        self.version = twin.task_version.copy()
+        self.pending = False
+        self.wait_until = -1
+        self.full_replans += 1
+        return self._moves(twin)
+
+
+class PrioritizedOrders:
+    """``prioritized`` that tries several priority orders whenever it plans: more compute.
+
+    The learned fleet policy is served with a look-ahead that costs tens of milliseconds a
+    tick (:class:`darkstore_picker.fleet_policy.FleetPolicyPlanner`); plain prioritized
+    planning costs a fraction of one. This spends a like budget on prioritized planning the
+    way the planning literature does (random-restart priority orders, keeping the cheapest
+    joint plan: Bennewitz, Burgard & Thrun 2002), so the two are compared at a like budget.
+
+    Prioritized planning decides only when it plans (a robot got a new task, or someone is
+    off its plan); on the other ticks the robots follow their plans and this does nothing
+    more. On a tick when it plans, candidate 0 is what :class:`PrioritizedPlanner` does
+    anyway (plan the robots with new tasks around the others' reservations, or replan
+    everyone); up to ``orders - 1`` more are full replans of every robot in a random priority
+    order (an order that fails to plan everyone is dropped). The candidate kept is the one
+    whose plans end soonest in sum (every robot's plan, to the end of its task: the
+    planner's own cost); ties keep candidate 0, and a candidate 0 that left robots without a
+    plan loses to any complete candidate. ``order_changes`` counts the ticks it kept
+    another candidate; ``order_overrides`` the robot moves that changed.
+
+    Args:
+        orders: candidates per planning tick, candidate 0 included (1: plain prioritized).
+        seed: seeds the priority orders and the base's restarts.
+        restarts, rest_ticks, slack, expansions, backoff: :class:`PrioritizedPlanner`'s.
+    """
+
+    name = 'prioritized_orders'
+    counters = ('replans', 'failures', 'full_replans', 'order_changes', 'order_overrides')
+
+    def __init__(self, orders: int = DEFAULT_ORDERS, seed: int = 0, restarts: int = 3,
+                 rest_ticks: int = 0, slack: int = 80, expansions: int = 4000,
+                 backoff: int = 4) -> None:
+        lo, hi = PRIORITY_ORDERS
+        if not lo <= orders <= hi:
+            raise ValueError(f'orders must be in {lo}..{hi}, got {orders}')
+        self.orders, self.seed = int(orders), seed
+        self.base = PrioritizedPlanner(restarts, rest_ticks, slack, expansions, backoff, seed)
+
+    def reset(self, twin: FleetTwin) -> None:
+        """Drop all plans and reservations; restart the counters and the random orders."""
+        self.base.reset(twin)
+        self.rng = np.random.default_rng([self.seed, 1])
+        self.planning_ticks = 0
+        self.order_changes = 0
+        self.order_overrides = 0
+
+    replans = property(lambda self: self.base.replans)
+    failures = property(lambda self: self.base.failures)
+    full_replans = property(lambda self: self.base.full_replans)
+
+    @staticmethod
+    def cost(planner: PrioritizedPlanner) -> int:
+        """Return the sum over robots of the tick its plan ends (lower is better)."""
+        return int(sum(int(s) + len(p) for p, s in zip(planner.plans, planner.start)))
+
+    def plan(self, twin: FleetTwin) -> np.ndarray:
+        """Return one Direction per robot: the cheapest candidate's next moves."""
+        own_planner = self.base.fork()
+        own = own_planner.plan(twin)
+        planned = (own_planner.replans + own_planner.full_replans
+                   != self.base.replans + self.base.full_replans)
+        if self.orders == 1 or not planned:   # it follows its plans: nothing to choose
+            self.base = own_planner
+            return own
+        self.planning_ticks += 1
+        best, best_planner = own, own_planner
+        best_cost = None if own_planner.pending else self.cost(own_planner)
+        for _ in range(self.orders - 1):
+            p = self.base.fork()
+            act = p.replan_in_order(twin, [int(i) for i in self.rng.permutation(twin.n)])
+            if act is None:
+                continue
+            c = self.cost(p)
+            if best_cost is None or c < best_cost:
+                best, best_planner, best_cost = act, p, c
+        # the base's own counters go on from candidate 0's (the work it did this tick)
+        best_planner.replans, best_planner.failures = own_planner.replans, own_planner.failures
+        best_planner.full_replans = own_planner.full_replans
+        if best_planner is not own_planner:
+            self.order_changes += 1
+            self.order_overrides += int((~twin.frozen() & (best != own)).sum())
+        self.base = best_planner
+        return best
+
 
 PLANNERS = {'independent': IndependentPlanner, 'prioritized': PrioritizedPlanner,
-            'pibt': PIBTPlanner}
+            'pibt': PIBTPlanner, 'prioritized_orders': PrioritizedOrders}
 """The built-in fleet planners by name (search-based; plug-ins come on top,
 :mod:`darkstore_sim.planner_plugins`)."""

@@ -148,10 +148,12 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
         'planner_rollouts draws of the policy through its shield, each scored by the work '
         'the fleet gets done in that many ticks played on with the policy on a copy of the '
         'twin; a centralised planning layer over the policy, its changed decisions counted '
-        'on /diagnostics; other planners ignore it'), int_range=LOOKAHEAD_TICKS),
+        'on /diagnostics; prioritized_lookahead: the same layer over prioritized planning, '
+        'its candidates full replans in random priority orders; other planners ignore it'),
+        int_range=LOOKAHEAD_TICKS),
     PlannerOption('rollouts', DEFAULT_LOOKAHEAD[1], (
-        'mappo: candidate draws per tick of the look-ahead (with planner_lookahead > 0); '
-        'other planners ignore it'), int_range=LOOKAHEAD_ROLLOUTS),
+        'mappo and prioritized_lookahead: candidates per tick of the look-ahead (with '
+        'planner_lookahead > 0); other planners ignore it'), int_range=LOOKAHEAD_ROLLOUTS),
 )
 """The options of :func:`make_planner` and the fleet sim's ``planner_*`` parameters."""
 
