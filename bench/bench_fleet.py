@@ -158,7 +158,8 @@ def run_fleet(store: Store, lists: list[list[int]], planner_name: str | FleetPla
         'plan_ms_mean': float(np.mean(plan_ms)),
         'wall_s': wall,
     }
-    for key in ('replans', 'full_replans', 'failures'):
+    for key in dict.fromkeys(('replans', 'full_replans', 'failures',
+                              *getattr(planner, 'counters', ()))):
         if hasattr(planner, key):
             out[key] = getattr(planner, key)
     return out

@@ -117,10 +117,17 @@ def rule_planner(beta: float, seed: int, lookahead: int = 0, rollouts: int = 2
                               actor=DistanceRule(beta))
 
 
+PLANNER_COUNTERS = ('replans', 'full_replans', 'failures', 'order_changes', 'order_overrides')
+"""A planner's own counters kept in its rows (``prioritized_orders``' changed orders)."""
+SAME_RUN = ('ticks', 'pick_lists', 'deadlocks', 'collisions', 'blocked_share', 'refused_share')
+"""What must equal in a row run again by ``--add-to`` (the check that the setup is the same)."""
+
+
 def _row(r: dict[str, Any]) -> dict[str, Any]:
     keep = {k: r[k] for k in ('planner', 'robots', 'ticks', 'pick_lists', 'blocked_share',
                               'refused_share', 'deadlocks', 'collisions', 'cycle_ticks_mean',
                               'plan_ms_mean', 'plan_ms_p99', 'unresolved_deadlock_at_end')}
+    keep.update({k: r[k] for k in PLANNER_COUNTERS if k in r})
     keep['pick_lists_per_1000_ticks'] = 1000 * r['pick_lists_per_tick']
     return keep
 
@@ -151,7 +158,7 @@ def _seed_runs(name: str, es: int, args: argparse.Namespace, models: dict[str, P
     setup = dict(info, eval_seed=es, split=args.split, split_lists=len(lists))
     store = layout.store
     for n in args.robots:
-        for planner in PLANNERS:
+        for planner in args.planners:
             r = _row(run_fleet(store, lists, planner, n, 0, args.ticks, 1e9, es))
             per_seed.append(dict(r, eval_seed=es, model=None, variant=planner))
             print(name, es, json.dumps(per_seed[-1]), flush=True)
@@ -181,6 +188,101 @@ def _seed_runs(name: str, es: int, args: argparse.Namespace, models: dict[str, P
     return setup, per_seed
 
 
+def summarize(per_seed: list[dict[str, Any]], robots: list[int], variants: list[str],
+              learned: set[str]) -> list[dict[str, Any]]:
+    """Return the summary rows of one store's runs: per fleet size and variant, in order.
+
+    Means over evaluation seeds, then mean ± std over training seeds; ``learned``: the
+    variants with a safety layer, whose overrides are summed.
+    """
+    summary = []
+    for n in robots:
+        for v in variants:
+            rows = [r for r in per_seed if r['robots'] == n and r['variant'] == v]
+            if not rows:
+                continue
+            by_model: dict[Any, list] = {}
+            for r in rows:
+                by_model.setdefault(r['model'], []).append(r)
+            means = [_mean(rs) for rs in by_model.values()]
+            s: dict[str, Any] = {'variant': v, 'robots': n, 'training_seeds': len(means)
+                                 if v.startswith('mappo') else 0}
+            for k in METRICS:
+                vals = [m[k] for m in means if m[k] is not None]
+                s[k] = float(np.mean(vals)) if vals else None
+                s[k + '_std'] = float(np.std(vals)) if len(vals) > 1 else None
+            s['deadlocks_total'] = int(sum(r['deadlocks'] for r in rows))
+            s['collisions_total'] = int(sum(r['collisions'] for r in rows))
+            for k in PLANNER_COUNTERS:
+                if all(k in r for r in rows):
+                    s[k + '_total'] = int(sum(r[k] for r in rows))
+            if v in learned:
+                dec = sum(r['decisions'] for r in rows)
+                s['overrides'] = int(sum(r['overrides'] for r in rows))
+                s['mask_overrides'] = int(sum(r['mask_overrides'] for r in rows))
+                s['mask_override_share'] = s['mask_overrides'] / dec if dec else None
+                s['shield_overrides'] = int(sum(r['shield_overrides'] for r in rows))
+                s['shield_override_share'] = s['shield_overrides'] / dec if dec else None
+                s['idle_waits'] = int(sum(r.get('idle_waits', 0) for r in rows))
+                s['lookahead_overrides'] = int(sum(r.get('lookahead_overrides', 0)
+                                                   for r in rows))
+                s['lookahead_override_share'] = (s['lookahead_overrides'] / dec if dec
+                                                 else None)
+                s['decisions'] = int(dec)
+                s['override_share'] = s['overrides'] / dec if dec else None
+            summary.append(s)
+    return summary
+
+
+def add_to(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
+    """Return benchmark ``old`` with the rows of ``new`` (``--add-to``), summaries redone.
+
+    Both must have the same settings that decide a row (ticks, orders, fleet sizes, order
+    seeds, split, sampling) and ``new``'s stores must be in ``old``. A row of ``new`` whose
+    variant and model ``old`` already has is not added: it must equal ``old``'s row (what
+    :data:`SAME_RUN` names), a check that the two ran the same setup. ``ValueError``
+    with the reason otherwise. ``old``'s rows are kept as they are.
+    """
+    keys = ('ticks', 'orders', 'robots', 'eval_seeds', 'split', 'temperature', 'deterministic')
+    diff = [k for k in keys if old['settings'].get(k) != new['settings'].get(k)]
+    if diff:
+        raise ValueError('--add-to needs the same settings; they differ in ' + ', '.join(
+            f"{k} ({old['settings'].get(k)!r} there, {new['settings'].get(k)!r} here)"
+            for k in diff))
+    out = json.loads(json.dumps(old))
+    added: list[str] = []
+    for name, store in new['stores'].items():
+        if name not in out['stores']:
+            raise ValueError(f'--add-to: store {name} is not in the file '
+                             f'(it has {sorted(out["stores"])})')
+        mine = out['stores'][name]
+        index = {(r['variant'], r['model'], r['robots'], r['eval_seed']): r
+                 for r in mine['runs']}
+        for r in store['runs']:
+            key = (r['variant'], r['model'], r['robots'], r['eval_seed'])
+            if key in index:
+                there = index[key]
+                bad = [k for k in SAME_RUN if there.get(k) != r.get(k)]
+                if bad:
+                    raise ValueError(f'--add-to: {key} differs from the file in '
+                                     f'{", ".join(bad)}: not the same setup')
+                continue
+            mine['runs'].append(r)
+            if r['variant'] not in added:
+                added.append(r['variant'])
+        order = [v for v in PLANNERS if any(r['variant'] == v for r in mine['runs'])]
+        order += [s['variant'] for s in mine['summary'] if s['variant'] not in order]
+        order += [v for v in added if v not in order]
+        order = list(dict.fromkeys(order))
+        learned = {r['variant'] for r in mine['runs'] if 'decisions' in r}
+        mine['summary'] = summarize(mine['runs'], out['settings']['robots'], order, learned)
+    out.setdefault('added', []).append({'variants': added,
+                                        'command': new['settings']['command'],
+                                        'wall_time_s': new.get('wall_time_s')})
+    out['models'] = {**out.get('models', {}), **new.get('models', {})}
+    return out
+
+
 def evaluate(args: argparse.Namespace) -> dict[str, Any]:
     """Every row of the module docstring; return the JSON body."""
     models = {Path(m).name: Path(m) / 'model.zip' for m in args.models}
@@ -202,43 +304,12 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
             done = [_seed_runs(*u) for u in units]
         setups = [setup for setup, _ in done]
         per_seed = [r for _, rows in done for r in rows]
-        summary = []
         rules = [rule_variant(b, a) for b in args.rule_betas for a in [None, *args.lookahead]]
         learned = ([VARIANTS[sh] for sh in args.shields] + [v for v, _, _ in args.lookahead]
                    + rules)
-        variants = list(PLANNERS) + rules + learned[:len(learned) - len(rules)] + ['mappo (bare)']
-        for n in args.robots:
-            for v in variants:
-                rows = [r for r in per_seed if r['robots'] == n and r['variant'] == v]
-                if not rows:
-                    continue
-                by_model: dict[Any, list] = {}
-                for r in rows:
-                    by_model.setdefault(r['model'], []).append(r)
-                means = [_mean(rs) for rs in by_model.values()]
-                s: dict[str, Any] = {'variant': v, 'robots': n, 'training_seeds': len(means)
-                                     if v.startswith('mappo') else 0}
-                for k in METRICS:
-                    vals = [m[k] for m in means if m[k] is not None]
-                    s[k] = float(np.mean(vals)) if vals else None
-                    s[k + '_std'] = float(np.std(vals)) if len(vals) > 1 else None
-                s['deadlocks_total'] = int(sum(r['deadlocks'] for r in rows))
-                s['collisions_total'] = int(sum(r['collisions'] for r in rows))
-                if v in learned:
-                    dec = sum(r['decisions'] for r in rows)
-                    s['overrides'] = int(sum(r['overrides'] for r in rows))
-                    s['mask_overrides'] = int(sum(r['mask_overrides'] for r in rows))
-                    s['mask_override_share'] = s['mask_overrides'] / dec if dec else None
-                    s['shield_overrides'] = int(sum(r['shield_overrides'] for r in rows))
-                    s['shield_override_share'] = s['shield_overrides'] / dec if dec else None
-                    s['idle_waits'] = int(sum(r.get('idle_waits', 0) for r in rows))
-                    s['lookahead_overrides'] = int(sum(r.get('lookahead_overrides', 0)
-                                                       for r in rows))
-                    s['lookahead_override_share'] = (s['lookahead_overrides'] / dec if dec
-                                                     else None)
-                    s['decisions'] = int(dec)
-                    s['override_share'] = s['overrides'] / dec if dec else None
-                summary.append(s)
+        variants = (list(args.planners) + rules + learned[:len(learned) - len(rules)]
+                    + ['mappo (bare)'])
+        summary = summarize(per_seed, args.robots, variants, set(learned))
         stores[name] = {'setup': setups, 'runs': per_seed, 'summary': summary}
     return {'stores': stores, 'models': cards}
 
@@ -305,9 +376,19 @@ def main(argv: list[str] | None = None) -> int:
                              'the cores: time with --jobs 1)')
     parser.add_argument('--bare-stores', nargs='*', default=['13x13'], choices=list(STORES),
                         help='stores on which the bare (unmasked) policy is measured too')
+    parser.add_argument('--planners', nargs='*', choices=list(PLANNERS), default=None,
+                        help='planner rows (default: every built-in planner)')
+    parser.add_argument('--add-to', type=Path, default=None, metavar='FILE',
+                        help="add this run's rows to the benchmark FILE (same settings; rows "
+                             'it has already must come out equal, and are kept) and write '
+                             'the result to --out')
     args = parser.parse_args(argv)
-    if not args.models and not args.rule_betas:
-        parser.error('give --models, --rule-betas or both')
+    if not args.models and not args.rule_betas and args.planners is None:
+        parser.error('give --models, --rule-betas, --planners or several')
+    if args.planners is None:
+        args.planners = list(PLANNERS)
+    if args.add_to is not None and not args.add_to.is_file():
+        parser.error(f'--add-to: no such file: {args.add_to}')
     if args.jobs < 1:
         parser.error(f'--jobs must be >= 1, got {args.jobs}')
     names = [v for v, _, _ in args.lookahead]
@@ -342,8 +423,14 @@ def main(argv: list[str] | None = None) -> int:
                          str(a) for a in (argv if argv is not None else sys.argv[1:]))},
     }
     result.update(evaluate(args))
-    result['shipped'] = shipped_backends(args)
+    if args.add_to is None:
+        result['shipped'] = shipped_backends(args)
     result['wall_time_s'] = time.perf_counter() - started
+    if args.add_to is not None:
+        try:
+            result = add_to(json.loads(args.add_to.read_text()), result)
+        except ValueError as exc:
+            raise SystemExit(f'bench_fleet_rl.py: {exc}') from None
     write_result(args.out, result)
     print(f'wrote {args.out}')
     return 0

@@ -170,7 +170,7 @@ def test_next_hop_table_walks_shortest_paths():
 def test_unknown_planner_names_the_known_ones():
     # the built-ins first, then the installed plug-ins (darkstore_picker's learned policy)
     known = "'independent', 'pibt', 'prioritized', 'prioritized_orders', 'mappo'"
-    with pytest.raises(ValueError, match=f"known: \\[{known}\\]"):
+    with pytest.raises(ValueError, match=f'known: \\[{known}\\]'):
         make_planner('astar')
 
 
