@@ -53,3 +53,38 @@ def test_order_seeds_in_worker_processes_give_the_same_rows_and_look_ahead_rows_
                 ['--lookahead', 'a:b'], ['--lookahead', '6:4', '6:4'], ['--jobs', '0']):
         with pytest.raises(SystemExit):
             bench_fleet_rl.main(common[:-3] + bad)
+
+
+def test_a_planner_row_is_added_to_a_benchmark_and_a_different_setup_is_refused(tmp_path):
+    common = ['--ticks', '40', '--orders', '400', '--robots', '4', '--eval-seeds', '901',
+              '--split', 'validation', '--stores', '13x13', '--bare-stores']
+    base, full = tmp_path / 'base.json', tmp_path / 'full.json'
+    assert bench_fleet_rl.main(common + ['--planners', 'prioritized', 'pibt',
+                                         '--out', str(base)]) == 0
+    before = json.loads(base.read_text())
+    assert bench_fleet_rl.main(common + ['--planners', 'prioritized', 'prioritized_orders',
+                                         '--add-to', str(base), '--out', str(full)]) == 0
+    body = json.loads(full.read_text())
+    runs = body['stores']['13x13']['runs']
+    # the file's rows are kept as they were, the row run again is not doubled, the new is added
+    assert runs[:len(before['stores']['13x13']['runs'])] == before['stores']['13x13']['runs']
+    assert sorted(r['variant'] for r in runs) == ['pibt', 'prioritized', 'prioritized_orders']
+    summary = [s['variant'] for s in body['stores']['13x13']['summary']]
+    assert summary == ['prioritized', 'pibt', 'prioritized_orders']
+    mine = body['stores']['13x13']['summary'][2]
+    assert mine['order_changes_total'] == next(r['order_changes'] for r in runs
+                                               if r['variant'] == 'prioritized_orders')
+    assert body['added'][0]['variants'] == ['prioritized_orders']
+    assert body['shipped'] == before['shipped']
+    # another fleet size is another setup: refused with the reason, nothing written
+    with pytest.raises(SystemExit, match='they differ in robots'):
+        bench_fleet_rl.main([*common[:4], '--robots', '8', *common[6:], '--planners', 'pibt',
+                             '--add-to', str(base), '--out', str(tmp_path / 'x.json')])
+    assert not (tmp_path / 'x.json').exists()
+    # a row run again that comes out different means the setup is not the same
+    edited = json.loads(base.read_text())
+    edited['stores']['13x13']['runs'][0]['pick_lists'] += 1
+    base.write_text(json.dumps(edited))
+    with pytest.raises(SystemExit, match='differs from the file in pick_lists'):
+        bench_fleet_rl.main(common + ['--planners', 'prioritized', '--add-to', str(base),
+                                      '--out', str(tmp_path / 'y.json')])

@@ -9,8 +9,10 @@ import pytest
 
 from darkstore_sim.fleet import FleetTwin
 from darkstore_sim.fleet_planners import (
+    DEFAULT_ORDERS,
     graph_of,
     PLANNERS,
+    PrioritizedOrders,
     PrioritizedPlanner,
     ReservationTable,
 )
@@ -264,3 +266,66 @@ def test_prioritized_reports_its_replans_and_failures_as_counters():
         label = 'text'                                          # not a count: not reported
 
     assert planner_counters(Odd()) == {}
+
+
+# ------------------------------------------------------ prioritized_orders (a like budget)
+def _moves_of(planner, ticks=150, n=6, seed=3):
+    twin = FleetTwin(Store.standard(), n, seed=seed)
+    rng = np.random.default_rng(seed)
+    planner.reset(twin)
+    out = []
+    for _ in range(ticks):
+        for i in twin.idle():
+            twin.assign(i, ['t'], rng.choice(len(twin.store.slots), size=4, replace=False))
+        act = planner.plan(twin)
+        out.append(act.copy())
+        twin.tick(act)
+    return np.array(out), twin
+
+
+def test_prioritized_orders_with_one_order_is_prioritized():
+    plain, _ = _moves_of(PrioritizedPlanner())
+    one, _ = _moves_of(PrioritizedOrders(orders=1))
+    assert np.array_equal(plain, one)
+
+
+def test_prioritized_orders_keeps_the_cheapest_complete_joint_plan(monkeypatch):
+    kept, tried = [], []
+    real = PrioritizedPlanner.replan_in_order
+
+    def spy(self, twin, order):
+        act = real(self, twin, order)
+        if act is not None:
+            tried.append((twin.tick_count, PrioritizedOrders.cost(self)))
+        return act
+
+    monkeypatch.setattr(PrioritizedPlanner, 'replan_in_order', spy)
+    planner = PrioritizedOrders(orders=8)
+    plain, _ = _moves_of(PrioritizedPlanner())
+    moves, twin = _moves_of(planner)
+    assert planner.planning_ticks > 0 and planner.order_changes > 0
+    assert not np.array_equal(plain, moves)      # it changed what prioritized does
+    assert twin.collisions.sum() == 0
+    # the plan it holds after a planning tick is never dearer than a complete candidate's
+    planner2 = PrioritizedOrders(orders=8)
+    twin2 = FleetTwin(Store.standard(), 6, seed=3)
+    rng = np.random.default_rng(3)
+    planner2.reset(twin2)
+    tried.clear()
+    for _ in range(80):
+        for i in twin2.idle():
+            twin2.assign(i, ['t'], rng.choice(len(twin2.store.slots), size=4, replace=False))
+        tried_now = len(tried)
+        act = planner2.plan(twin2)
+        now = [c for t, c in tried[tried_now:] if t == twin2.tick_count]
+        if now:
+            kept.append(PrioritizedOrders.cost(planner2.base) <= min(now))
+        twin2.tick(act)
+    assert kept and all(kept)
+
+
+def test_prioritized_orders_refuses_what_it_cannot_do():
+    with pytest.raises(ValueError, match='orders must be in 1..1024, got 0'):
+        PrioritizedOrders(orders=0)
+    planner = make_planner('prioritized_orders', {'seed': 3, 'lookahead': 8})
+    assert planner.orders == DEFAULT_ORDERS and planner.seed == 3   # other options ignored

@@ -54,13 +54,14 @@
     autostart: false
     layout_file: ""          # "" = the latched `layout` topic
     robot_count: 3           # robots robot_0 ... (darkstore launch --robots N sets it)
-    planner: pibt            # pibt | prioritized | independent | mappo (learned)
+    planner: pibt            # pibt | prioritized | prioritized_orders | independent | mappo (learned)
     planner_model_path: ""   # mappo: .onnx with its .json card; "" = the shipped mappo_fleet.onnx
     planner_seed: 0          # mappo's sampling, pibt's priorities, prioritized's restarts
     planner_deterministic: false  # mappo: most likely action (stalls in stand-offs; needs planner_lookahead 0)
     planner_shield: pibt     # mappo's safety layer: pibt (mask, then PIBT resolves conflicts) | mask
     planner_lookahead: 16    # mappo: ticks of look-ahead over its draws (0 = off; a centralised layer)
     planner_rollouts: 16     # mappo: candidate draws per tick of the look-ahead
+    planner_orders: 64       # prioritized_orders: priority orders tried each time it plans
     tick_period: 0.1         # s per synchronous tick of all robots
     pick_ticks: 1
     drop_ticks: 1

@@ -6,13 +6,14 @@
 [layout_file:=/path/layout.json] [record:=true] [bag_path:=bags/run1] [robots:=4]
 [planner:=pibt] [planner_model_path:=run/model.onnx] [planner_seed:=3]
 [planner_deterministic:=false] [planner_shield:=pibt] [planner_lookahead:=16]
-[planner_rollouts:=16] [use_sim_time:=true] [publish_clock:=true]``. With ``robots`` above 1 the
-fleet sim (robots ``robot_0`` … in their own namespaces, the fleet planner) and the fleet
-dispatcher replace the sim and the picker; ``policy:=ppo`` then means the
-learned fleet policy (``planner:=mappo``), and a single-robot policy such as a
+[planner_rollouts:=16] [planner_orders:=64] [use_sim_time:=true] [publish_clock:=true]``.
+With ``robots`` above 1 the fleet sim (robots ``robot_0`` … in their own namespaces, the
+fleet planner) and the fleet dispatcher replace the sim and the picker; ``policy:=ppo`` then
+means the learned fleet policy (``planner:=mappo``), and a single-robot policy such as a
 router is refused with the reason
 (:func:`darkstore_picker.fleet_policy.launch_overrides`). The ``planner_*`` arguments are the
-fleet sim's planner options (``mappo`` takes all six); left empty, the
+fleet sim's planner options (``mappo`` takes six, ``prioritized_orders`` ``planner_orders``
+and ``planner_seed``); left empty, the
 parameter file's values stand.
 (``darkstore launch`` does the same from the same parameter file where
 ``ros2 launch`` is not installed.)

@@ -686,7 +686,7 @@ class PrioritizedPlanner:
         """Replan every robot now in priority ``order``; return the moves, None if one failed.
 
         On failure the plans are left as they were. A candidate of
-        :class:`PrioritizedLookahead`.
+        :class:`PrioritizedOrders`.
         """
         state = (self.table.snapshot(), [list(p) for p in self.plans], self.start.copy())
         held, ahead = human_view(twin)

@@ -25,11 +25,13 @@ import numpy as np
 
 from darkstore_sim.fleet_planners import (
     DEFAULT_LOOKAHEAD,
+    DEFAULT_ORDERS,
     DEFAULT_SHIELD,
     FleetPlanner,
     LOOKAHEAD_ROLLOUTS,
     LOOKAHEAD_TICKS,
     PLANNERS,
+    PRIORITY_ORDERS,
     SHIELDS,
 )
 
@@ -148,12 +150,15 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
         'planner_rollouts draws of the policy through its shield, each scored by the work '
         'the fleet gets done in that many ticks played on with the policy on a copy of the '
         'twin; a centralised planning layer over the policy, its changed decisions counted '
-        'on /diagnostics; prioritized_lookahead: the same layer over prioritized planning, '
-        'its candidates full replans in random priority orders; other planners ignore it'),
-        int_range=LOOKAHEAD_TICKS),
+        'on /diagnostics; other planners ignore it'), int_range=LOOKAHEAD_TICKS),
     PlannerOption('rollouts', DEFAULT_LOOKAHEAD[1], (
-        'mappo and prioritized_lookahead: candidates per tick of the look-ahead (with '
-        'planner_lookahead > 0); other planners ignore it'), int_range=LOOKAHEAD_ROLLOUTS),
+        'mappo: candidate draws per tick of the look-ahead (with planner_lookahead > 0); '
+        'other planners ignore it'), int_range=LOOKAHEAD_ROLLOUTS),
+    PlannerOption('orders', DEFAULT_ORDERS, (
+        'prioritized_orders: priority orders tried each time it plans (a new task, someone '
+        'off plan), the cheapest joint plan kept; 64 matches the mean plan time of mappo '
+        "with its look-ahead at N = 8 (runs/s16f/rule.txt); 1 = prioritized's own; other "
+        'planners ignore it'), int_range=PRIORITY_ORDERS),
 )
 """The options of :func:`make_planner` and the fleet sim's ``planner_*`` parameters."""
 
