@@ -807,6 +807,24 @@ def test_e_stop_waits_without_timeout_and_resends_on_release():
     assert moves(d.on_state(sim.view(), 31.1))
 
 
+def test_a_deactivated_twin_holds_the_running_pick_list_and_gets_the_dropped_move_again():
+    d = make(move_timeout=1.0)
+    sim = Sim()
+    first = _started(d, sim)
+    assert d.set_twin_active(False, 1.1) == []
+    assert d.on_tick(30.0) == []          # no TIMEOUT while the sim is inactive
+    assert d.active is not None
+    assert d.set_twin_active(True, 31.0) == [first]   # it dropped the move: the same seq
+    assert d.on_tick(31.5) == []          # the timeout starts over at activation
+    (late,) = statuses(d.on_tick(32.1))   # with no answer then, it times out as before
+    assert late.code == ErrorCode.TIMEOUT
+    d2, sim = make(move_timeout=1.0), Sim()
+    first = _started(d2, sim)
+    sim.apply(first)
+    assert moves(d2.on_state(sim.view(), 1.2))   # answered: the next move goes out
+    assert d2.set_twin_active(True, 1.3) == []   # active already: nothing is sent again
+
+
 def test_cancel_queued_and_running_and_pause_resume():
     d = make()
     sim = Sim()

@@ -46,8 +46,9 @@
     max_items: 10
     queue_size: 100
     step_cap: 200
-    move_timeout: 2.0        # s without an answer from the sim -> FAILED/TIMEOUT
+    move_timeout: 2.0        # s without an answer from the sim -> FAILED/TIMEOUT (held while the sim is inactive)
     start_timeout: 5.0
+    sim_node: sim_node       # the sim whose lifecycle (<sim_node>/transition_event) the picker follows
 
 /**/fleet_sim_node:
   ros__parameters:

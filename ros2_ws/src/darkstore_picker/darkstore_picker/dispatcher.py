@@ -137,7 +137,8 @@ class Dispatcher:
             ``store/robot_0``), as the sim names a robot ``''`` after its namespace.
 
     A robot that reports ``e_stop`` is waited for (no move, no timeout) and the move
-    in flight is sent again when it is released.
+    in flight is sent again when it is released. So is a twin that was deactivated
+    (:meth:`set_twin_active`): an inactive sim answers nothing and drops the moves in flight.
     """
 
     make_policy: Callable[[Layout], Policy]
@@ -151,6 +152,7 @@ class Dispatcher:
     namespace: str = ''
     paused: bool = False
     e_stopped: bool = False
+    twin_inactive: bool = False
     resends: int = 0
     failures: int = 0
     last_move: MoveCommand | None = None
@@ -322,6 +324,23 @@ class Dispatcher:
             return self.on_state(self._last_view, now, fresh=True)
         return []
 
+    def set_twin_active(self, active: bool, now: float) -> list[Status | MoveCommand]:
+        """Follow the twin's lifecycle: inactive holds the running pick-list, active resumes it.
+
+        While the twin is inactive no move times out (it can answer nothing); when it is
+        active again the move in flight, which it dropped, is sent again (the same sequence
+        number: a move it did apply is not applied twice) and the timeout starts over.
+        """
+        was, self.twin_inactive = self.twin_inactive, not active
+        if was and active and self.active is not None:
+            self.waiting_since = now
+            self.resends = 0
+            seen = self._last_view
+            if (self.last_move is not None and not self.paused
+                    and (seen is None or seen.last_seq < self.seq)):
+                return [self.last_move]   # not answered: dropped in flight
+        return []
+
     # ------------------------------------------------------------- run
     def start(self, job: Job, view: RobotView, now: float) -> list[Status | MoveCommand]:
         """Begin a task the twin accepted: IN_PROGRESS and the first move (or COMPLETED)."""
@@ -428,7 +447,7 @@ class Dispatcher:
         """
         out: list[Status | MoveCommand] = self._expire(now)
         job = self.active
-        if job is None or self.paused or self.e_stopped:
+        if job is None or self.paused or self.e_stopped or self.twin_inactive:
             return out
         return out + self._on_late(job, now)
 

@@ -38,6 +38,8 @@ from darkstore_msgs.msg import Layout as LayoutMsg
 from darkstore_msgs.msg import Move, PickList, PickListStatus, RobotState
 from darkstore_msgs.srv import CancelPickList, SetRobotPaused, StartTask
 from diagnostic_msgs.msg import DiagnosticArray
+from lifecycle_msgs.msg import State as LifecycleStateMsg
+from lifecycle_msgs.msg import TransitionEvent
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.duration import Duration as RclDuration
@@ -102,6 +104,10 @@ class PickerNode(LifecycleNode):
         p('layout_file', '', read_only(
             "layout.json to use from the start; '' = the latched `layout` topic "
             '(a layout on the topic replaces the file)'))
+        p('sim_node', 'sim_node', read_only(
+            "the sim's node name, relative to this namespace (or absolute); its lifecycle "
+            'transitions (<sim_node>/transition_event) hold a running pick-list while the sim '
+            "is inactive, instead of failing it with TIMEOUT; '' = not watched"))
         p('journal_file', '', read_only(
             "journal of open pick-lists, resumed after a crash; '' = "
             '$ROS_HOME/darkstore/<node name>.journal.jsonl; "none" = no journal'))
@@ -129,6 +135,10 @@ class PickerNode(LifecycleNode):
         self.create_subscription(LayoutMsg, 'layout', self.on_layout, LATCHED)
         self.create_subscription(RobotState, 'robot_state', self.on_state, COMMANDS)
         self.start_client = self.create_client(StartTask, 'start_task')
+        sim_node = str(g('sim_node').value).rstrip('/')
+        if sim_node:
+            self.create_subscription(TransitionEvent, f'{sim_node}/transition_event',
+                                     self.on_sim_transition, COMMANDS)
         self.create_service(CancelPickList, 'cancel_pick_list', self.on_cancel)
         self.create_service(SetRobotPaused, 'set_robot_paused', self.on_set_paused)
         self.goals: dict[str, Future] = {}  # pick-list id -> final status, for action goals
@@ -361,6 +371,18 @@ class PickerNode(LifecycleNode):
             if self.feedback:
                 self.send_feedback(view)
         self.try_start()
+
+    def on_sim_transition(self, msg: TransitionEvent) -> None:
+        """Follow the sim's lifecycle: inactive holds the running pick-list, active resumes."""
+        goal = msg.goal_state.id
+        if goal == LifecycleStateMsg.PRIMARY_STATE_ACTIVE:
+            self.emit(self.core.set_twin_active(True, self.now()))
+            self.try_start()
+        elif goal == LifecycleStateMsg.PRIMARY_STATE_INACTIVE:
+            if self.core.active is not None and not self.core.twin_inactive:
+                self.get_logger().info(f'the sim is inactive: {self.core.active.pick_id!r} '
+                                       'waits for it to be active again')
+            self.emit(self.core.set_twin_active(False, self.now()))
 
     def on_tick(self) -> None:
         """Timeouts of the running pick-list and of a pending start."""
