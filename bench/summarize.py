@@ -714,6 +714,15 @@ def fleet_rl(d: dict) -> list[str]:
                        if st.get('rule_betas') else '')
                     + (f' ({st["jobs"]} benchmark processes on the 2 cores)'
                        if st.get('jobs', 1) > 1 else '') + '.')
+    if any(r['variant'] == 'prioritized_orders' for sec in d['stores'].values()
+           for r in sec['summary']):
+        out[-1] += (' `prioritized_orders` is `prioritized` given a like time budget: each time '
+                    'it plans (a new task, someone off plan) it also replans every robot in 63 '
+                    'random priority orders and keeps the joint plan that ends soonest in sum '
+                    '(`planner_orders` 64, fixed by its mean plan time before any throughput '
+                    'run, `runs/s16f/rule.txt`); a planner row, run on the same seeds'
+                    + ''.join(f' ({", ".join(a["variants"])} added by '
+                              f'`{a["command"]}`)' for a in d.get('added', [])) + '.')
     for name, sec in d['stores'].items():
         su = sec['setup'][0]
         unseen = name not in trained_on and 'family-train' not in trained_on
