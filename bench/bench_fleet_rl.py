@@ -117,7 +117,8 @@ def rule_planner(beta: float, seed: int, lookahead: int = 0, rollouts: int = 2
                               actor=DistanceRule(beta))
 
 
-PLANNER_COUNTERS = ('replans', 'full_replans', 'failures', 'order_changes', 'order_overrides')
+PLANNER_COUNTERS = ('replans', 'full_replans', 'failures', 'planning_ticks', 'order_changes',
+                    'order_overrides')
 """A planner's own counters kept in its rows (``prioritized_orders``' changed orders)."""
 SAME_RUN = ('ticks', 'pick_lists', 'deadlocks', 'collisions', 'blocked_share', 'refused_share')
 """What must equal in a row run again by ``--add-to`` (the check that the setup is the same)."""
@@ -243,7 +244,8 @@ def add_to(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
     :data:`SAME_RUN` names), a check that the two ran the same setup. ``ValueError``
     with the reason otherwise. ``old``'s rows are kept as they are.
     """
-    keys = ('ticks', 'orders', 'robots', 'eval_seeds', 'split', 'temperature', 'deterministic')
+    keys = ('ticks', 'orders', 'robots', 'eval_seeds', 'split', 'temperature', 'deterministic',
+            'pick_ticks', 'drop_ticks', 'deadlock_ticks', 'dispatcher')
     diff = [k for k in keys if old['settings'].get(k) != new['settings'].get(k)]
     if diff:
         raise ValueError('--add-to needs the same settings; they differ in ' + ', '.join(
@@ -256,6 +258,9 @@ def add_to(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
             raise ValueError(f'--add-to: store {name} is not in the file '
                              f'(it has {sorted(out["stores"])})')
         mine = out['stores'][name]
+        if mine['setup'] != store['setup']:
+            raise ValueError(f'--add-to: store {name} was set up otherwise there (its layouts, '
+                             'order histories or list split differ): not the same setup')
         index = {(r['variant'], r['model'], r['robots'], r['eval_seed']): r
                  for r in mine['runs']}
         for r in store['runs']:
@@ -274,7 +279,9 @@ def add_to(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
         order += [s['variant'] for s in mine['summary'] if s['variant'] not in order]
         order += [v for v in added if v not in order]
         order = list(dict.fromkeys(order))
-        learned = {r['variant'] for r in mine['runs'] if 'decisions' in r}
+        # as evaluate(): the learned variants with a safety layer (the bare policy has none)
+        learned = {r['variant'] for r in mine['runs']
+                   if 'decisions' in r and r['variant'] != 'mappo (bare)'}
         mine['summary'] = summarize(mine['runs'], out['settings']['robots'], order, learned)
     out.setdefault('added', []).append({'variants': added,
                                         'command': new['settings']['command'],

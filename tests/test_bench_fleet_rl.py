@@ -81,6 +81,14 @@ def test_a_planner_row_is_added_to_a_benchmark_and_a_different_setup_is_refused(
         bench_fleet_rl.main([*common[:4], '--robots', '8', *common[6:], '--planners', 'pibt',
                              '--add-to', str(base), '--out', str(tmp_path / 'x.json')])
     assert not (tmp_path / 'x.json').exists()
+    # another layout or order history is another setup, whatever the rows
+    edited = json.loads(base.read_text())
+    edited['stores']['13x13']['setup'][0]['split_lists'] += 1
+    other = tmp_path / 'other.json'
+    other.write_text(json.dumps(edited))
+    with pytest.raises(SystemExit, match='was set up otherwise there'):
+        bench_fleet_rl.main(common + ['--planners', 'pibt', '--add-to', str(other),
+                                      '--out', str(tmp_path / 'z.json')])
     # a row run again that comes out different means the setup is not the same
     edited = json.loads(base.read_text())
     edited['stores']['13x13']['runs'][0]['pick_lists'] += 1

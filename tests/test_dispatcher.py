@@ -818,6 +818,14 @@ def test_a_deactivated_twin_holds_the_running_pick_list_and_gets_the_dropped_mov
     assert d.on_tick(31.5) == []          # the timeout starts over at activation
     (late,) = statuses(d.on_tick(32.1))   # with no answer then, it times out as before
     assert late.code == ErrorCode.TIMEOUT
+    d1, sim = make(move_timeout=1.0), Sim()
+    _started(d1, sim)
+    d1.set_twin_active(False, 1.1)
+    assert d1.on_tick(9.0) == []
+    d1.twin_gone(10.0)                    # shut down while inactive: a silent twin again
+    assert d1.on_tick(10.5) == []
+    (gone,) = statuses(d1.on_tick(11.1))
+    assert gone.code == ErrorCode.TIMEOUT
     d2, sim = make(move_timeout=1.0), Sim()
     first = _started(d2, sim)
     sim.apply(first)

@@ -57,7 +57,7 @@
     robot_count: 3           # robots robot_0 ... (darkstore launch --robots N sets it)
     planner: pibt            # pibt | prioritized | prioritized_orders | independent | mappo (learned)
     planner_model_path: ""   # mappo: .onnx with its .json card; "" = the shipped mappo_fleet.onnx
-    planner_seed: 0          # mappo's sampling, pibt's priorities, prioritized's restarts
+    planner_seed: 0          # mappo's sampling, pibt's priorities, prioritized's restarts and orders
     planner_deterministic: false  # mappo: most likely action (stalls in stand-offs; needs planner_lookahead 0)
     planner_shield: pibt     # mappo's safety layer: pibt (mask, then PIBT resolves conflicts) | mask
     planner_lookahead: 16    # mappo: ticks of look-ahead over its draws (0 = off; a centralised layer)

@@ -341,6 +341,16 @@ class Dispatcher:
                 return [self.last_move]   # not answered: dropped in flight
         return []
 
+    def twin_gone(self, now: float) -> None:
+        """End the hold of an inactive twin that will not come back (shut down, or gone).
+
+        It is a silent twin again: the running pick-list fails with TIMEOUT after
+        ``move_timeout`` unless an answer comes first.
+        """
+        if self.twin_inactive:
+            self.twin_inactive = False
+            self.waiting_since = now
+
     # ------------------------------------------------------------- run
     def start(self, job: Job, view: RobotView, now: float) -> list[Status | MoveCommand]:
         """Begin a task the twin accepted: IN_PROGRESS and the first move (or COMPLETED)."""

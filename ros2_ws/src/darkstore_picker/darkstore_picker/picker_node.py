@@ -383,6 +383,8 @@ class PickerNode(LifecycleNode):
                 self.get_logger().info(f'the sim is inactive: {self.core.active.pick_id!r} '
                                        'waits for it to be active again')
             self.emit(self.core.set_twin_active(False, self.now()))
+        elif goal == LifecycleStateMsg.PRIMARY_STATE_FINALIZED:
+            self.core.twin_gone(self.now())   # shut down: it will not answer again
 
     def on_tick(self) -> None:
         """Timeouts of the running pick-list and of a pending start."""
@@ -394,6 +396,8 @@ class PickerNode(LifecycleNode):
             self.core.requeue(job)
             self.get_logger().warning(f'start_task for {job.pick_id!r} not answered in '
                                       f'{self.start_timeout:.1f} s; it waits for the sim')
+        if self.core.twin_inactive and self.count_publishers('robot_state') == 0:
+            self.core.twin_gone(now)   # the inactive sim's process ended: no event will come
         events = self.core.on_tick(now)
         if any(isinstance(e, Status) and e.code == ErrorCode.TIMEOUT for e in events):
             self.twin_hash = ''  # the twin stopped answering: do not start the next blindly

@@ -596,8 +596,10 @@ class PrioritizedPlanner:
                        order: list[int], stop: bool = False) -> bool:
         """Clear the table and plan every robot in ``order``; False if one failed.
 
-        ``stop``: give up at the first robot that fails (the others keep no plan);
-        otherwise every robot is planned (those after a failure keep theirs).
+        ``stop``: give up at the first robot that fails; the robots after it in the order
+        are not planned and keep their old plans without reservations (the table was
+        cleared), so the caller must restore both (:meth:`replan_in_order` does). Otherwise
+        every robot is planned (those after a failure get theirs).
         """
         self.table.clear()
         frozen = twin.frozen()
@@ -728,7 +730,8 @@ class PrioritizedOrders:
     """
 
     name = 'prioritized_orders'
-    counters = ('replans', 'failures', 'full_replans', 'order_changes', 'order_overrides')
+    counters = ('replans', 'failures', 'full_replans', 'planning_ticks', 'order_changes',
+                'order_overrides')
 
     def __init__(self, orders: int = DEFAULT_ORDERS, seed: int = 0, restarts: int = 3,
                  rest_ticks: int = 0, slack: int = 80, expansions: int = 4000,
@@ -753,7 +756,13 @@ class PrioritizedOrders:
 
     @staticmethod
     def cost(planner: PrioritizedPlanner) -> int:
-        """Return the sum over robots of the tick its plan ends (lower is better)."""
+        """Return the sum over robots of the tick its plan ends (lower is better).
+
+        A robot without a task planned on an earlier tick keeps that tick's start in
+        candidate 0 and gets this tick's in a full replan, so candidate 0 costs less by
+        the ticks since; a lean towards what prioritized does, kept as measured
+        (runs/s16f/rule.txt; training/EXPERIMENTS.md, session 16).
+        """
         return int(sum(int(s) + len(p) for p, s in zip(planner.plans, planner.start)))
 
     def plan(self, twin: FleetTwin) -> np.ndarray:

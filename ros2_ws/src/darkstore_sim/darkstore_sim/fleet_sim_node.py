@@ -16,7 +16,7 @@ decides *how* robots walk.
 The planner is built at configure from ``planner`` and its options, the
 ``planner_*`` parameters (:data:`~darkstore_sim.planner_plugins.PLANNER_OPTIONS`:
 ``planner_model_path``, ``planner_seed``, ``planner_deterministic``,
-``planner_shield``, ``planner_lookahead``, ``planner_rollouts``); each
+``planner_shield``, ``planner_lookahead``, ``planner_rollouts``, ``planner_orders``); each
 planner takes the options its constructor names and ignores the others.
 ``planner`` is live (a new planner takes over at the next tick); the options
 apply while the node is not active (set while unconfigured or inactive, or read
@@ -38,7 +38,8 @@ Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names
   planner with a safety layer ``planner_decisions``, ``planner_overrides`` and
   ``planner_override_share`` (``mappo``: also ``planner_shield_overrides`` and, with its
   look-ahead, ``planner_lookahead_overrides``), for ``prioritized`` ``planner_replans``,
-  ``planner_failures`` and ``planner_full_replans``,
+  ``planner_failures`` and ``planner_full_replans`` (``prioritized_orders`` also
+  ``planner_planning_ticks``, ``planner_order_changes`` and ``planner_order_overrides``),
   :func:`~darkstore_sim.planner_plugins.planner_counters`);
 * services ``robot_k/start_task`` (``StartTask``: the robot's next tour; refused
   while it has one; each SKU with several facings is targeted at the slot of the

@@ -130,7 +130,8 @@ PLANNER_OPTIONS: tuple[PlannerOption, ...] = (
         'other planners ignore it'), is_file=True),
     PlannerOption('seed', 0, (
         "seeds the planner's random draws: mappo's sampled actions, pibt's tie-break "
-        "priorities, prioritized's restart orders; independent ignores it"),
+        "priorities, prioritized's restart orders and prioritized_orders' orders; "
+        'independent ignores it'),
         int_range=(0, 2**31 - 1)),
     PlannerOption('deterministic', False, (
         'mappo: the most likely action instead of a seeded sample; robots then repeat the '
