@@ -334,3 +334,25 @@ def test_fleet_state_carries_each_robots_collisions(make_node):
     twin.tick([Direction.WAIT, bump, Direction.WAIT])
     assert [r.collisions for r in node.fleet_state().robots] == [0, 1, 0]
     assert node.robot_state(1).collisions == 1
+
+
+def test_prioritized_orders_takes_its_option_refuses_a_bad_one_and_counts_on_diagnostics(
+        make_node):
+    import numpy as np
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    node = make_node(planner='prioritized_orders', planner_orders=8, robot_count=4)
+    assert node.trigger_configure() == R.SUCCESS
+    assert node.planner.name == 'prioritized_orders' and node.planner.orders == 8
+    res = set_param(node, 'planner_orders', 0)
+    assert not res.successful and 'out of range. Min: 1, Max: 1024' in res.reason
+    assert node.trigger_activate() == R.SUCCESS
+    rng = np.random.default_rng(1)
+    for k in range(4):
+        node.twin.assign(k, [f't{k}'], rng.choice(len(node.twin.store.slots), 4, replace=False))
+    for _ in range(30):
+        node.tick()
+    values = node.diagnostic_values()
+    assert values['planner_planning_ticks'] >= 1, values
+    assert {'planner_order_changes', 'planner_order_overrides', 'planner_replans'} <= set(values)
+    assert int(node.twin.collisions.sum()) == 0

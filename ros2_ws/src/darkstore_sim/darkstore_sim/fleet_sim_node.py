@@ -406,8 +406,8 @@ class FleetSimNode(LifecycleNode):
             self.get_logger().warning(
                 f'planner {getattr(self.planner, "name", "?")} took {plan_ms:.0f} ms, longer '
                 f'than tick_period ({period_ms:.0f} ms): the fleet ticks slower than asked '
-                '(a lighter planner, a shorter planner_lookahead or fewer planner_rollouts, '
-                'or a longer tick_period)', throttle_duration_sec=10.0)
+                '(a lighter planner, a shorter planner_lookahead, fewer planner_rollouts or '
+                'planner_orders, or a longer tick_period)', throttle_duration_sec=10.0)
         for k, msg in self.override.items():
             intents[k] = int(msg.direction)
             self.last_seq[k] = msg.seq
