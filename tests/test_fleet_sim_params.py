@@ -356,3 +356,23 @@ def test_prioritized_orders_takes_its_option_refuses_a_bad_one_and_counts_on_dia
     assert values['planner_planning_ticks'] >= 1, values
     assert {'planner_order_changes', 'planner_order_overrides', 'planner_replans'} <= set(values)
     assert int(node.twin.collisions.sum()) == 0
+
+
+def test_a_tick_late_for_its_publishing_counts_as_an_overrun_not_only_a_late_plan(make_node):
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+
+    node = make_node(planner='pibt', robot_count=3)
+    assert node.trigger_configure() == R.SUCCESS
+    assert set_param(node, 'tick_period', 0.001).successful
+    assert node.trigger_activate() == R.SUCCESS
+    build = node.fleet_state
+
+    def slow_message():                 # the plan is quick; building the messages is not
+        time.sleep(0.005)
+        return build()
+
+    node.fleet_state = slow_message
+    for _ in range(3):
+        node.tick()
+    values = node.diagnostic_values()
+    assert values['plan_ms_max'] < 1.0 and values['plan_overruns'] == 3, values

@@ -32,8 +32,9 @@ Topics (one namespace per robot, ``robot_0`` … ``robot_{N-1}``, relative names
 * publishes ``fleet_state`` (``darkstore_msgs/FleetState``: every robot's cell,
   mode, tasks, counters) and ``robot_k/robot_state`` every tick, ``robot_k/pose``,
   ``map`` and ``markers`` (latched), ``/diagnostics`` (1 Hz: ticks, blocked
-  waits, collisions, deadlocks, ``plan_ms_max``, ``plan_overruns`` (ticks whose plan
-  outlasted ``tick_period``; the status is WARN while more than 5 % of the last 100 did),
+  waits, collisions, deadlocks, ``plan_ms_max``, ``plan_overruns`` (ticks whose work, the
+  plan, the twin's tick and the publishing, outlasted ``tick_period``; the status is WARN
+  while more than 5 % of the last 100 did),
   ``overrides`` by ``Move`` messages, and for a
   planner with a safety layer ``planner_decisions``, ``planner_overrides`` and
   ``planner_override_share`` (``mappo``: also ``planner_shield_overrides`` and, with its
@@ -98,7 +99,7 @@ from darkstore_sim.qos import (
 )
 
 OVERRUN_WINDOW = 100
-"""Ticks over which the share of plans that outlasted ``tick_period`` is taken."""
+"""Ticks over which the share of ticks that outlasted ``tick_period`` is taken."""
 OVERRUN_SHARE = 0.05
 """Above this share of late plans in the window the fleet's status is WARN."""
 
@@ -142,7 +143,8 @@ class FleetSimNode(LifecycleNode):
         self.last_seq = [0] * self.n
         self.counts = {'ticks': 0, 'deadlocks': 0, 'overrides': 0, 'rejected': 0,
                        'plan_ms_max': 0.0, 'plan_overruns': 0}
-        # whether each of the last OVERRUN_WINDOW ticks' plans outlasted tick_period
+        # whether each of the last OVERRUN_WINDOW ticks (plan, twin, publishing) outlasted
+        # tick_period
         self._late: deque[bool] = deque(maxlen=OVERRUN_WINDOW)
         self.fleet_pub = self.create_lifecycle_publisher(FleetState, 'fleet_state', FLEET)
         self.map_pub = self.create_lifecycle_publisher(OccupancyGrid, 'map', LATCHED)
@@ -399,15 +401,6 @@ class FleetSimNode(LifecycleNode):
                                     throttle_duration_sec=5.0)
             intents = [WAIT] * self.n
         plan_ms = (time.perf_counter() - t0) * 1e3
-        period_ms = 1e3 * float(self.get_parameter('tick_period').value)
-        self._late.append(plan_ms > period_ms)
-        if plan_ms > period_ms:
-            self.counts['plan_overruns'] += 1
-            self.get_logger().warning(
-                f'planner {getattr(self.planner, "name", "?")} took {plan_ms:.0f} ms, longer '
-                f'than tick_period ({period_ms:.0f} ms): the fleet ticks slower than asked '
-                '(a lighter planner, a shorter planner_lookahead, fewer planner_rollouts or '
-                'planner_orders, or a longer tick_period)', throttle_duration_sec=10.0)
         for k, msg in self.override.items():
             intents[k] = int(msg.direction)
             self.last_seq[k] = msg.seq
@@ -423,6 +416,18 @@ class FleetSimNode(LifecycleNode):
             self.state_pubs[k].publish(self.robot_state(k))
             self.pose_pubs[k].publish(pose_msg(self.twin.cell(self.twin.pos[k]), stamp, frame))
         self.fleet_pub.publish(self.fleet_state())
+        # the whole tick (plan, twin, publishing) against its period
+        tick_ms = (time.perf_counter() - t0) * 1e3
+        period_ms = 1e3 * float(self.get_parameter('tick_period').value)
+        self._late.append(tick_ms > period_ms)
+        if tick_ms > period_ms:
+            self.counts['plan_overruns'] += 1
+            self.get_logger().warning(
+                f'the tick took {tick_ms:.0f} ms (planner {getattr(self.planner, "name", "?")}: '
+                f'{plan_ms:.0f} ms), longer than tick_period ({period_ms:.0f} ms): the fleet '
+                'ticks slower than asked (a lighter planner, a shorter planner_lookahead, fewer '
+                'planner_rollouts or planner_orders, or a longer tick_period)',
+                throttle_duration_sec=10.0)
 
     def robot_state(self, k: int) -> RobotState:
         """Return robot ``k`` as a ``RobotState`` (the per-robot view single-robot tools read)."""
@@ -472,7 +477,8 @@ class FleetSimNode(LifecycleNode):
 
         The level is WARN while the fleet is not active, and while more than
         :data:`OVERRUN_SHARE` × :data:`OVERRUN_WINDOW` of the last :data:`OVERRUN_WINDOW`
-        ticks' plans outlasted ``tick_period``, counted since the last activation or change
+        ticks (plan, twin, publishing) outlasted ``tick_period``, counted since the last
+        activation or change
         of planner, option or ``tick_period`` (``plan_overruns`` counts them all; a rare late
         tick, as the look-ahead's tail makes, stays OK).
         ``overrides`` counts ``Move`` messages that replaced a planned intent;
@@ -484,7 +490,7 @@ class FleetSimNode(LifecycleNode):
         late = sum(self._late)
         slow = late > OVERRUN_SHARE * OVERRUN_WINDOW   # of a full window: no flicker at start
         if slow:
-            message += (f'; the plan outlasted tick_period on {late} of the last '
+            message += (f'; the tick outlasted tick_period on {late} of the last '
                         f'{len(self._late)} ticks: the fleet ticks slower than asked')
         self.diag_pub.publish(diagnostics(
             f'{self.get_fully_qualified_name()}: fleet', 'darkstore_fleet',
