@@ -20,6 +20,10 @@ order, then a station); planners decide only *how* to walk between stops.
     plan made before it. A robot that gets a new task is planned against the
     others' reservations; a failed search, or any robot off its plan (a human in
     the way), replans every robot, with random-restart priority orders on failure.
+``prioritized_orders``
+    ``prioritized`` given a time budget like the learned policy's look-ahead: whenever
+    it plans, it also replans every robot in random priority orders and keeps the joint
+    plan that ends soonest in sum (:class:`PrioritizedOrders`).
 ``pibt``
     Priority inheritance with backtracking (Okumura et al., 2022), one step per
     tick; a robot standing at a pick face or station keeps top priority.
