@@ -79,7 +79,10 @@ def main() -> int:
                 continue
             twins = [o for o in old if o['variant'] == 'prioritized' and o['robots'] == n
                      and o['eval_seed'] == r['eval_seed']]
-            if twins and any(r[k] != twins[0][k] for k in SAME):
+            if not twins:
+                sys.exit(f'prioritized N={n} seed {r["eval_seed"]}: no row in the old files '
+                         'to check the setup against')
+            if any(r[k] != twins[0][k] for k in SAME):
                 sys.exit(f'prioritized N={n} seed {r["eval_seed"]} differs from the old file: '
                          f'{[(k, r[k], twins[0][k]) for k in SAME if r[k] != twins[0][k]]}')
         p = per_seed(new, P, n)

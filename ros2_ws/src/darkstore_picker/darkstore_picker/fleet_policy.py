@@ -76,7 +76,6 @@ from darkstore_sim.fleet_planners import (
     LOOKAHEAD_TICKS,
     PIBTPlanner,
     SHIELDS,
-    work_ahead,
 )
 
 FLEET_MODEL_BASENAME = 'mappo_fleet'
@@ -351,10 +350,12 @@ class FleetPolicyPlanner:
 
         ``start``: the twin's summed remaining work; ``people``: seeds the fork's people.
         """
+        sim = twin.fork(observed_only=True, rng=np.random.default_rng(people))
         shield = None if after is None else after.fork()
-        noises = iter(draws)
-        return work_ahead(twin, act, lambda sim: self._decide(sim, next(noises), shield)[0],
-                          len(draws) + 1, people, start)
+        sim.tick(act)
+        for noise in draws:
+            sim.tick(self._decide(sim, noise, shield)[0])
+        return start - int(sim.remaining_work().sum())
 
     def plan(self, twin: FleetTwin) -> np.ndarray:
         """Return one Direction per robot; count decisions where the safety layer changed it.

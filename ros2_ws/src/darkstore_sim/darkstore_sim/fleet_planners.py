@@ -41,7 +41,7 @@ import copy
 from functools import lru_cache
 import heapq
 import itertools
-from typing import Callable, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -209,27 +209,6 @@ def parse_lookahead(spec: str, off: bool = False) -> tuple[int, int]:
     if parts[0] < 1 or parts[1] < 2:
         raise ValueError(f'a look-ahead needs TICKS >= 1 and ROLLOUTS >= 2, got {spec!r}')
     return parts[0], parts[1]
-
-
-def work_ahead(twin: FleetTwin, first: np.ndarray, step: Callable[[FleetTwin], np.ndarray],
-               ticks: int, people: int, start: int | None = None) -> int:
-    """Return the work a candidate gets done: the score of every look-ahead.
-
-    ``first`` is played on a fork of ``twin``, then ``step(fork)`` gives the moves of
-    ``ticks - 1`` more ticks there. The work done is the drop of the fleet's summed
-    :meth:`~darkstore_sim.fleet.FleetTwin.remaining_work` (``start``: that sum now, if
-    known). The fork keeps only what a planner sees of the people (where each stands and
-    steps next); ``people`` seeds their later lists, so candidates given the same seed meet
-    the same people. Nobody hands out pick-lists in the fork: a robot that finishes within
-    the horizon waits there, and its work counts up to the drop-off.
-    """
-    if start is None:
-        start = int(twin.remaining_work().sum())
-    sim = twin.fork(observed_only=True, rng=np.random.default_rng(people))
-    sim.tick(first)
-    for _ in range(ticks - 1):
-        sim.tick(step(sim))
-    return start - int(sim.remaining_work().sum())
 
 
 class PIBTPlanner:
@@ -682,7 +661,7 @@ class PrioritizedPlanner:
         """
         new = copy.copy(self)
         new.table = ReservationTable()
-        new.table.restore(self.table.snapshot())
+        new.table.at, new.table.forever, new.table.keys = self.table.snapshot()
         new.plans = [list(p) for p in self.plans]
         new.start, new.version = self.start.copy(), self.version.copy()
         new.rng = copy.deepcopy(self.rng)
