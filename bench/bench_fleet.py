@@ -24,9 +24,11 @@ pick-lists:
   seed/savings batches of B = 2, 3, 4 pick-lists: travel saved per order-line;
 * environment speed: agent-steps per second of the PettingZoo env at N = 4 and 8
   (uniformly random legal actions, one process) beside ``rware-tiny-4ag-v2`` and
-  ``rware-small-8ag-v2`` (uniformly random actions) in the same run.
+  ``rware-small-8ag-v2`` (uniformly random actions) in the same run, interleaved
+  in rounds with the ratio paired within a round (the host's speed drifts).
 
-Run: ``python bench/bench_fleet.py [--ticks 10000] [--run-budget 120] [--out FILE]``.
+Run: ``python bench/bench_fleet.py [--ticks 10000] [--run-budget 120] [--out FILE]``;
+``--env-speed-only`` re-measures the env speed alone into the existing file.
 """
 
 from __future__ import annotations
@@ -198,43 +200,74 @@ def fleet_section(name: str, spec: dict, args: argparse.Namespace) -> dict[str, 
             'station_capacity_per_tick': cap, 'runs': runs, 'batching': batching}
 
 
-def env_speed(steps: int, seed: int = 0) -> dict[str, Any]:
-    """Agent-steps per second: our PettingZoo env against RWARE, random actions."""
+def env_speed(steps: int, seed: int = 0, rounds: int = 20) -> dict[str, Any]:
+    """Agent-steps per second: our PettingZoo env against RWARE, random actions.
+
+    The host's speed drifts by up to 2x within minutes (a shared machine), so
+    one long run of each env after the other can put them at different speeds.
+    The steps are split into ``rounds`` rounds; in each round every env runs its
+    share back to back, and the ratio to RWARE is taken within the round. The
+    figures are medians over the rounds (agent-steps/s, and the paired ratio with
+    its quartiles). Each env runs on across rounds (RWARE resets when its
+    episode ends; ours never ends).
+    """
     import gymnasium
     import rware  # noqa: F401  (registers the rware environments)
 
-    out: dict[str, Any] = {}
     rng = np.random.default_rng(seed)
-    for n in (4, 8):
+    runners: dict[str, tuple[int, int, Any]] = {}     # name -> (agents, steps a round, run)
+
+    def ours(n: int) -> Any:
         env = FleetParallelEnv(n_robots=n, max_ticks=10**9)
-        obs, infos = env.reset(seed=seed)
+        state = list(env.reset(seed=seed))
         agents = env.possible_agents
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            mask = np.stack([infos[a]['action_mask'] for a in agents])
-            act = (rng.random(mask.shape) * mask).argmax(1)
-            obs, _, _, _, infos = env.step(dict(zip(agents, act.tolist())))
-        out[f'darkstore_fleet_{n}'] = {'agents': n, 'steps': steps,
-                                       'agent_steps_per_s': steps * n /
-                                       (time.perf_counter() - t0)}
-    for name in ('rware-tiny-4ag-v2', 'rware-small-8ag-v2'):
-        for wrapped in (False, True):
-            env = gymnasium.make(name, disable_env_checker=not wrapped)
-            env = env if wrapped else env.unwrapped
-            env.reset(seed=seed)
-            n = env.unwrapped.n_agents
-            k = max(steps // 4, 1000)
-            t0 = time.perf_counter()
+
+        def run(k: int) -> None:
+            infos = state[1]
+            for _ in range(k):
+                mask = np.stack([infos[a]['action_mask'] for a in agents])
+                act = (rng.random(mask.shape) * mask).argmax(1)
+                _, _, _, _, infos = env.step(dict(zip(agents, act.tolist())))
+            state[1] = infos
+        return run
+
+    def theirs(name: str, wrapped: bool) -> tuple[int, Any]:
+        env = gymnasium.make(name, disable_env_checker=not wrapped)
+        env = env if wrapped else env.unwrapped
+        env.reset(seed=seed)
+        n = env.unwrapped.n_agents
+
+        def run(k: int) -> None:
             for _ in range(k):
                 _, _, term, trunc, _ = env.step(tuple(rng.integers(0, 5, size=n).tolist()))
                 if term or trunc:
                     env.reset()
-            key = name + ('' if not wrapped else ' (gymnasium.make wrappers)')
-            out[key] = {'agents': n, 'steps': k,
-                        'agent_steps_per_s': k * n / (time.perf_counter() - t0)}
+        return n, run
+
+    per_round = max(steps // rounds, 1)
     for n, ref in ((4, 'rware-tiny-4ag-v2'), (8, 'rware-small-8ag-v2')):
-        out[f'ratio_{n}'] = (out[f'darkstore_fleet_{n}']['agent_steps_per_s']
-                             / out[ref]['agent_steps_per_s'])
+        runners[f'darkstore_fleet_{n}'] = (n, per_round, ours(n))
+        for wrapped in (False, True):
+            agents, run = theirs(ref, wrapped)
+            key = ref + ('' if not wrapped else ' (gymnasium.make wrappers)')
+            runners[key] = (agents, max(per_round // 4, 250), run)
+    rates: dict[str, list[float]] = {name: [] for name in runners}
+    for _ in range(rounds):
+        for name, (agents, k, run) in runners.items():
+            t0 = time.perf_counter()
+            run(k)
+            rates[name].append(k * agents / (time.perf_counter() - t0))
+    out: dict[str, Any] = {'rounds': rounds, 'method': (
+        'interleaved: every env runs its share in each round, ratios paired within a '
+        'round; medians over the rounds')}
+    for name, (agents, k, _) in runners.items():
+        out[name] = {'agents': agents, 'steps': k * rounds,
+                     'agent_steps_per_s': float(np.median(rates[name])),
+                     'agent_steps_per_s_min_max': [min(rates[name]), max(rates[name])]}
+    for n, ref in ((4, 'rware-tiny-4ag-v2'), (8, 'rware-small-8ag-v2')):
+        paired = np.array(rates[f'darkstore_fleet_{n}']) / np.array(rates[ref])
+        out[f'ratio_{n}'] = float(np.median(paired))
+        out[f'ratio_{n}_quartiles'] = [float(q) for q in np.percentile(paired, [25, 75])]
     return out
 
 
@@ -249,8 +282,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--batch-lists', type=int, default=200)
     parser.add_argument('--env-steps', type=int, default=20_000)
     parser.add_argument('--stores', nargs='+', default=list(STORES), choices=list(STORES))
+    parser.add_argument('--env-rounds', type=int, default=20,
+                        help='rounds the env-speed steps are split into (paired ratios)')
     parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--env-speed-only', action='store_true',
+                        help='measure the env speed alone and replace that section of '
+                             'the existing --out file, keeping its fleet runs')
     args = parser.parse_args(argv)
+    command = 'python bench/bench_fleet.py ' + ' '.join(argv or sys.argv[1:])
+    if args.env_speed_only:
+        result = json.loads(args.out.read_text())
+        result['env_speed'] = env_speed(args.env_steps, args.seed, args.env_rounds)
+        result['env_speed']['command'] = command
+        print(json.dumps(result['env_speed'], indent=1), flush=True)
+        write_result(args.out, result)
+        print(f'wrote {args.out} (env_speed only)')
+        return 0
     started = time.perf_counter()
     result: dict[str, Any] = {
         'benchmark': 'darkstore fleet',
@@ -260,8 +307,8 @@ def main(argv: list[str] | None = None) -> int:
                      'pick_ticks': 1, 'drop_ticks': 1, 'deadlock_ticks': 50,
                      'dispatcher': 'nearest (first come, nearest idle robot)',
                      'seconds_per_tick': list(SECONDS_PER_TICK), 'seed': args.seed,
-                     'command': 'python bench/bench_fleet.py ' + ' '.join(argv or sys.argv[1:])},
-        'env_speed': env_speed(args.env_steps, args.seed),
+                     'command': command},
+        'env_speed': env_speed(args.env_steps, args.seed, args.env_rounds),
     }
     print(json.dumps(result['env_speed'], indent=1), flush=True)
     result['stores'] = {name: fleet_section(name, STORES[name], args) for name in args.stores}

@@ -507,6 +507,12 @@ def _best(runs: list[dict], robots: int) -> dict | None:
     return max(rows, key=lambda r: r['share_of_bound'] or 0) if rows else None
 
 
+def _quartiles(env: dict, n: int) -> str:
+    """`` [q1–q3]`` of the paired env-speed ratio at ``n`` robots, if measured in rounds."""
+    q = env.get(f'ratio_{n}_quartiles')
+    return f' [{q[0]:.1f}–{q[1]:.1f}]' if q else ''
+
+
 def fleet(d: dict) -> list[str]:
     st = d['settings']
     env = d['env_speed']
@@ -523,11 +529,14 @@ def fleet(d: dict) -> list[str]:
            '(N × single-robot throughput, capped by the station capacity).', '',
            'Environment speed (one process, random legal actions): PettingZoo fleet env '
            f'{env["darkstore_fleet_4"]["agent_steps_per_s"]:,.0f} agent-steps/s at N = 4 '
-           f'({env["ratio_4"]:.1f}× `rware-tiny-4ag-v2` at '
+           f'({env["ratio_4"]:.1f}×{_quartiles(env, 4)} `rware-tiny-4ag-v2` at '
            f'{env["rware-tiny-4ag-v2"]["agent_steps_per_s"]:,.0f}), '
            f'{env["darkstore_fleet_8"]["agent_steps_per_s"]:,.0f} at N = 8 '
-           f'({env["ratio_8"]:.1f}× `rware-small-8ag-v2` at '
-           f'{env["rware-small-8ag-v2"]["agent_steps_per_s"]:,.0f}); aim 5×.']
+           f'({env["ratio_8"]:.1f}×{_quartiles(env, 8)} `rware-small-8ag-v2` at '
+           f'{env["rware-small-8ag-v2"]["agent_steps_per_s"]:,.0f}); aim 5×'
+           + (f'. Medians of {env["rounds"]} rounds in which every env runs in turn, the ratio '
+              "paired within a round, [quartiles] (the host's speed drifts by up to 2× "
+              'within minutes)' if 'rounds' in env else '') + '.']
     for sec in d['stores'].values():
         su = sec['setup']
         out += ['', f'**{su["store"]}** ({su["slots"]} slots, {su["aisles"]} aisles, '

@@ -154,9 +154,11 @@ def resolve_moves(steps: np.ndarray, cur: np.ndarray, want: np.ndarray, frozen: 
         blocked = np.zeros(n, dtype=bool)
     idx = np.arange(n)
     owner = np.empty(occ.shape[0], dtype=np.int64)
+    # np.count_nonzero, not ndarray.any(): a tick is a few dozen calls on arrays of N
+    # robots, where the call's overhead is the cost (bench/bench_fleet.py, env speed)
     for _ in range(n + 1):
         move = tgt != cur
-        if not move.any():
+        if not np.count_nonzero(move):
             break
         owner[tgt] = n
         np.minimum.at(owner, tgt[move], idx[move])
@@ -165,7 +167,7 @@ def resolve_moves(steps: np.ndarray, cur: np.ndarray, want: np.ndarray, frozen: 
         j = occ[tgt]
         swap = move & (j >= 0) & (tgt[j] == cur)
         rev = lose | swap
-        if not rev.any():
+        if not np.count_nonzero(rev):
             break
         tgt = np.where(rev, cur, tgt)
         blocked |= rev
@@ -561,7 +563,7 @@ class FleetTwin:
         want = np.asarray(intents, dtype=np.int64)
         if want.shape != (self.n,):
             raise ValueError(f'need {self.n} intents, got shape {want.shape}')
-        if want.size and (want.min() < 0 or want.max() > WAIT):
+        if np.count_nonzero(want.view(np.uint64) > WAIT):     # a negative wraps round, too
             raise ValueError(f'intents must be Direction values 0..{WAIT}')
         forbidden = None
         if self.humans:
@@ -576,10 +578,11 @@ class FleetTwin:
         new, blocked, collided = resolve_moves(self.steps_table, cur, want, frozen, forbidden,
                                                self.occ)
         moved = new != cur
-        any_moved = bool(moved.any())
+        movers = moved.nonzero()[0]
+        any_moved = bool(movers.size)
         if any_moved:
-            self.occ[cur[moved]] = -1
-            self.occ[new[moved]] = np.flatnonzero(moved)
+            self.occ[cur[movers]] = -1
+            self.occ[new[movers]] = movers
         self.pos = new
         self.steps += moved
         self.blocked_waits += blocked
@@ -589,11 +592,11 @@ class FleetTwin:
         self.busy_ticks += has_task
         start = ~frozen & (want == WAIT) & has_task & (new == self.goal)
         self.waits += has_task & ~frozen & ~moved & ~start
-        if start.any():
-            for i in np.flatnonzero(start).tolist():
+        if np.count_nonzero(start):
+            for i in start.nonzero()[0].tolist():
                 self.dwell[i] = self._dwell_ticks(i)
         dwelling = self.dwell > 0
-        any_dwell = bool(dwelling.any())
+        any_dwell = bool(np.count_nonzero(dwelling))
         before = len(self.completed)
         if any_dwell:
             self.dwell = self.dwell - dwelling
@@ -601,11 +604,11 @@ class FleetTwin:
             if done.size:
                 self._finish_dwell(done)
         if any_moved and (self.pick_ticks == 0 or self.drop_ticks == 0):
-            self._arrive(np.flatnonzero(moved))
+            self._arrive(movers)
         self.tick_count += 1
         self.goal_since[self.goal != goal_before] = self.tick_count
         progress = any_moved or any_dwell
-        work = bool(has_task.any())
+        work = bool(np.count_nonzero(has_task))
         deadlock = self.detector.update(progress, work)
         return {'moved': moved, 'blocked': blocked, 'collided': collided,
                 'completed': self.completed[before:], 'deadlock': deadlock}

@@ -67,6 +67,7 @@ Pick-lists
 
 from __future__ import annotations
 
+import functools
 from typing import Callable, Sequence
 
 import gymnasium
@@ -88,6 +89,7 @@ CHANNELS = ('wall or shelf', 'robot', 'robot that cannot move', 'robot of higher
 #: ticks after which a goal's age (the priority) stops growing in the observation
 AGE_CAP = 50
 OPPOSITE = np.array([2, 3, 0, 1], dtype=np.int64)   # DOWN, LEFT, UP, RIGHT
+_PICK_AND_STATION = np.array([1, 2])                 # the phases shown as flags 5 and 6
 #: the window channel added after :data:`CHANNELS` with ``intent`` = K > 0
 INTENT_CHANNEL = "cell another robot's shortest path enters within K steps (1 - (t-1)/K at step t)"
 #: the window channel added after the others with ``sequential``
@@ -122,9 +124,21 @@ def priority_key(twin: FleetTwin) -> np.ndarray:
     goal is lowest; ties go to the lower index. (PIBT itself resets the age at
     the goal and breaks ties at random; this key is what the policy observes.)
     """
-    n = twin.n
-    age = twin.tick_count - twin.goal_since
-    return np.where(twin.goal >= 0, age, -1) * (n + 1) + (n - np.arange(n))
+    return _priority_of(twin.goal >= 0, twin.tick_count - twin.goal_since)
+
+
+def _priority_of(has: np.ndarray, age: np.ndarray) -> np.ndarray:
+    """:func:`priority_key` from each robot's has-a-goal flag and goal age."""
+    n = has.shape[0]
+    return np.where(has, age, -1) * (n + 1) + _tie_break(n)
+
+
+@functools.lru_cache(maxsize=64)
+def _tie_break(n: int) -> np.ndarray:
+    """``n - index`` for ``n`` robots (read only): the lower index first among equals."""
+    out = n - np.arange(n)
+    out.setflags(write=False)
+    return out
 
 
 class FleetParallelEnv(ParallelEnv):
@@ -216,6 +230,12 @@ class FleetParallelEnv(ParallelEnv):
         self._wall_win = wall[self._win]                                   # (size, k)
         self._k = offsets.size
         self._nb = nb
+        # the action mask of a robot that can move, per cell (WAIT always legal)
+        self._mask_of = np.ones((size, 5), dtype=np.int8)
+        self._mask_of[:, :4] = legal
+        # which robot stands on each padded cell (-1: none), kept all -1 between calls
+        self._robot_at = np.full(self._pad_size, -1, dtype=np.int64)
+        self._robots = np.arange(self.n)
         side = 2 * r + 1
         self._step_in_window = (side * side // 2
                                 + np.array([-side, 1, side, -1], dtype=np.int64))  # UP..LEFT
@@ -332,14 +352,13 @@ class FleetParallelEnv(ParallelEnv):
         gsafe = np.where(has, goal, pos)
         frozen = (twin.dwell > 0) | twin.paused
         age = twin.tick_count - twin.goal_since
-        key = priority_key(twin)
+        key = _priority_of(has, age)
         obs = np.empty((n, self._obs_dim), dtype=np.float32)
         here = self._rc[pos]
         obs[:, 0:2] = here
         obs[:, 2:4] = self._rc[gsafe] - here
         obs[:, 4] = has
-        obs[:, 5] = twin.phase == 1
-        obs[:, 6] = twin.phase == 2
+        obs[:, 5:7] = twin.phase[:, None] == _PICK_AND_STATION
         obs[:, 7] = frozen
         delta = self._delta[self._widx[pos], self._widx[gsafe]] * has[:, None]   # (n, 4)
         obs[:, DISTANCE_CHANGE] = delta
@@ -355,29 +374,30 @@ class FleetParallelEnv(ParallelEnv):
         who, d = np.nonzero(wants)
         tgt = nb[pos[who], d]
         # per move direction: the robot there wants to come into my cell
-        into_me = np.zeros((n, 4), dtype=np.float32)
+        obs[:, 14:18] = 0.0
         j = twin.occ[tgt]
         hit = j >= 0
-        into_me[j[hit], OPPOSITE[d[hit]]] = 1.0
-        obs[:, 14:18] = into_me
+        obs[j[hit], 14 + OPPOSITE[d[hit]]] = 1.0
         win = self._win[pos]                                                    # (n, k)
         c0 = N_SCALARS
         obs[:, c0:c0 + k] = self._wall_win[pos]
-        idx = np.full(self._pad_size, -1, dtype=np.int64)
-        idx[self._pad_of[pos]] = np.arange(n)
-        near = idx[win]                                                         # (n, k)
+        at = self._pad_of[pos]
+        self._robot_at[at] = self._robots
+        near = self._robot_at[win]                                              # (n, k)
+        self._robot_at[at] = -1
         some = near >= 0
         some[:, k // 2] = False                                                 # not oneself
         safe = np.where(some, near, 0)
         obs[:, c0 + k:c0 + 2 * k] = some
         obs[:, c0 + 2 * k:c0 + 3 * k] = some & frozen[safe]
         obs[:, c0 + 3 * k:c0 + 4 * k] = some & (key[safe] > key[:, None])
-        want_map = np.zeros(self._pad_size, dtype=np.float32)
-        np.add.at(want_map, self._pad_of[tgt], 1.0)
-        mine = np.zeros((n, k), dtype=np.float32)                               # own wishes out
-        if self.r:
-            np.add.at(mine, (who, self._step_in_window[d]), 1.0)
-        obs[:, c0 + 4 * k:c0 + 5 * k] = np.minimum(want_map[win] - mine, 2.0) / 2.0
+        # (np.bincount, not np.add.at: the same counts at a fraction of the call's cost)
+        want_map = np.bincount(self._pad_of[tgt], minlength=self._pad_size)
+        wanted = want_map[win]
+        if self.r:                                                              # own wishes out
+            wanted -= np.bincount(who * k + self._step_in_window[d],
+                                  minlength=n * k).reshape(n, k)
+        obs[:, c0 + 4 * k:c0 + 5 * k] = np.minimum(wanted, 2) / 2.0
         if twin.humans:
             hum = np.zeros(self._pad_size, dtype=np.float32)
             hum[self._pad_of[twin.human_cells]] = 1.0
@@ -391,8 +411,9 @@ class FleetParallelEnv(ParallelEnv):
         if self.sight:
             obs[:, self._obs_dim - 4 * len(SIGHT_FEATURES):] = self._line_of_sight(
                 pos, wants, key)
-        masks = np.ones((n, 5), dtype=np.int8)
-        masks[:, :4] = self._legal[pos] & ~frozen[:, None]
+        masks = self._mask_of[pos]
+        if np.count_nonzero(frozen):
+            masks[frozen, :4] = 0
         out = dict(zip(self.agents or self.possible_agents, obs))
         return out, masks
 
