@@ -43,7 +43,7 @@ from pathlib import Path
 import platform
 import sys
 import time
-from typing import Any
+from typing import Any, Sequence
 
 ROOT = Path(__file__).resolve().parents[1]
 for p in (ROOT, ROOT / 'bench'):
@@ -235,14 +235,17 @@ def summarize(per_seed: list[dict[str, Any]], robots: list[int], variants: list[
     return summary
 
 
-def add_to(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
+def add_to(old: dict[str, Any], new: dict[str, Any],
+           replace: Sequence[str] = ()) -> dict[str, Any]:
     """Return benchmark ``old`` with the rows of ``new`` (``--add-to``), summaries redone.
 
     Both must have the same settings that decide a row (ticks, orders, fleet sizes, order
     seeds, split, sampling) and ``new``'s stores must be in ``old``. A row of ``new`` whose
     variant and model ``old`` already has is not added: it must equal ``old``'s row (what
     :data:`SAME_RUN` names), a check that the two ran the same setup. ``ValueError``
-    with the reason otherwise. ``old``'s rows are kept as they are.
+    with the reason otherwise. ``old``'s rows are kept as they are, except those of the
+    variants in ``replace`` (``--replace``: a planner whose code changed), which ``new``
+    must have: in the stores ``new`` covers they are dropped and ``new``'s take their place.
     """
     keys = ('ticks', 'orders', 'robots', 'eval_seeds', 'split', 'temperature', 'deterministic',
             'pick_ticks', 'drop_ticks', 'deadlock_ticks', 'dispatcher')
@@ -254,6 +257,10 @@ def add_to(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
     out = json.loads(json.dumps(old))
     added: list[str] = []
     for name, store in new['stores'].items():
+        missing = [v for v in replace if not any(r['variant'] == v for r in store['runs'])]
+        if missing:
+            raise ValueError(f'--replace: this run has no rows of {", ".join(missing)} on '
+                             f'store {name}')
         if name not in out['stores']:
             raise ValueError(f'--add-to: store {name} is not in the file '
                              f'(it has {sorted(out["stores"])})')
@@ -261,6 +268,7 @@ def add_to(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
         if mine['setup'] != store['setup']:
             raise ValueError(f'--add-to: store {name} was set up otherwise there (its layouts, '
                              'order histories or list split differ): not the same setup')
+        mine['runs'] = [r for r in mine['runs'] if r['variant'] not in replace]
         index = {(r['variant'], r['model'], r['robots'], r['eval_seed']): r
                  for r in mine['runs']}
         for r in store['runs']:
@@ -283,7 +291,7 @@ def add_to(old: dict[str, Any], new: dict[str, Any]) -> dict[str, Any]:
         learned = {r['variant'] for r in mine['runs']
                    if 'decisions' in r and r['variant'] != 'mappo (bare)'}
         mine['summary'] = summarize(mine['runs'], out['settings']['robots'], order, learned)
-    out.setdefault('added', []).append({'variants': added,
+    out.setdefault('added', []).append({'variants': added, 'replaced': list(replace),
                                         'command': new['settings']['command'],
                                         'wall_time_s': new.get('wall_time_s')})
     out['models'] = {**out.get('models', {}), **new.get('models', {})}
@@ -389,7 +397,12 @@ def main(argv: list[str] | None = None) -> int:
                         help="add this run's rows to the benchmark FILE (same settings; rows "
                              'it has already must come out equal, and are kept) and write '
                              'the result to --out')
+    parser.add_argument('--replace', nargs='+', default=[], metavar='VARIANT',
+                        help="with --add-to: drop the file's rows of these variants (a planner "
+                             "whose code changed) and put this run's in their place")
     args = parser.parse_args(argv)
+    if args.replace and args.add_to is None:
+        parser.error('--replace needs --add-to')
     if not args.models and not args.rule_betas and args.planners is None:
         parser.error('give --models, --rule-betas, --planners or several')
     if args.planners is None:
@@ -435,7 +448,7 @@ def main(argv: list[str] | None = None) -> int:
     result['wall_time_s'] = time.perf_counter() - started
     if args.add_to is not None:
         try:
-            result = add_to(json.loads(args.add_to.read_text()), result)
+            result = add_to(json.loads(args.add_to.read_text()), result, args.replace)
         except ValueError as exc:
             raise SystemExit(f'bench_fleet_rl.py: {exc}') from None
     write_result(args.out, result)

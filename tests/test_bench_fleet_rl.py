@@ -76,6 +76,29 @@ def test_a_planner_row_is_added_to_a_benchmark_and_a_different_setup_is_refused(
                                                if r['variant'] == 'prioritized_orders')
     assert body['added'][0]['variants'] == ['prioritized_orders']
     assert body['shipped'] == before['shipped']
+    # --replace: a planner whose code changed; its rows in the file are dropped, not compared
+    edited = json.loads(full.read_text())
+    for r in edited['stores']['13x13']['runs']:
+        if r['variant'] == 'prioritized_orders':
+            r['pick_lists'] += 1
+    full.write_text(json.dumps(edited))
+    again = tmp_path / 'again.json'
+    assert bench_fleet_rl.main(common + ['--planners', 'prioritized', 'prioritized_orders',
+                                         '--add-to', str(full), '--replace', 'prioritized_orders',
+                                         '--out', str(again)]) == 0
+    swapped = json.loads(again.read_text())
+    assert ([r for r in swapped['stores']['13x13']['runs'] if r['variant'] != 'prioritized_orders']
+            == [r for r in runs if r['variant'] != 'prioritized_orders'])
+    mine = [r for r in swapped['stores']['13x13']['runs'] if r['variant'] == 'prioritized_orders']
+    assert [r['pick_lists'] for r in mine] == [r['pick_lists'] for r in runs
+                                               if r['variant'] == 'prioritized_orders']
+    assert swapped['added'][-1]['replaced'] == ['prioritized_orders']
+    with pytest.raises(SystemExit, match='this run has no rows of pibt'):
+        bench_fleet_rl.main(common + ['--planners', 'prioritized', '--add-to', str(full),
+                                      '--replace', 'pibt', '--out', str(tmp_path / 'w.json')])
+    with pytest.raises(SystemExit):
+        bench_fleet_rl.main(common + ['--planners', 'pibt', '--replace', 'pibt',
+                                      '--out', str(tmp_path / 'v.json')])
     # another fleet size is another setup: refused with the reason, nothing written
     with pytest.raises(SystemExit, match='they differ in robots'):
         bench_fleet_rl.main([*common[:4], '--robots', '8', *common[6:], '--planners', 'pibt',

@@ -296,7 +296,7 @@ def test_prioritized_orders_keeps_the_cheapest_complete_joint_plan(monkeypatch):
     def spy(self, twin, order):
         act = real(self, twin, order)
         if act is not None:
-            tried.append((twin.tick_count, PrioritizedOrders.cost(self)))
+            tried.append((twin.tick_count, PrioritizedOrders.cost(self, twin.tick_count)))
         return act
 
     monkeypatch.setattr(PrioritizedPlanner, 'replan_in_order', spy)
@@ -319,9 +319,21 @@ def test_prioritized_orders_keeps_the_cheapest_complete_joint_plan(monkeypatch):
         act = planner2.plan(twin2)
         now = [c for t, c in tried[tried_now:] if t == twin2.tick_count]
         if now:
-            kept.append(PrioritizedOrders.cost(planner2.base) <= min(now))
+            kept.append(PrioritizedOrders.cost(planner2.base, twin2.tick_count) <= min(now))
         twin2.tick(act)
     assert kept and all(kept)
+
+
+def test_prioritized_orders_cost_counts_a_plan_that_ended_as_ending_next_tick():
+    # robot 0 finished its plan at tick 3 (planned at 2, one cell) and has no task; robot 1
+    # is on a three-cell plan since tick 10. A full replan at tick 10 gives robot 0 the
+    # one-cell plan [cell] from 10 (ends 11): the kept plan must cost that much too
+    planner = PrioritizedPlanner()
+    planner.plans, planner.start = [[5], [3, 4, 5]], np.array([2, 10])
+    assert PrioritizedOrders.cost(planner, 10) == 11 + 13
+    replanned = PrioritizedPlanner()
+    replanned.plans, replanned.start = [[5], [3, 4, 5]], np.array([10, 10])
+    assert PrioritizedOrders.cost(replanned, 10) == PrioritizedOrders.cost(planner, 10)
 
 
 def test_prioritized_orders_refuses_what_it_cannot_do():

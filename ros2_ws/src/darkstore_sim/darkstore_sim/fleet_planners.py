@@ -701,10 +701,11 @@ class PrioritizedOrders:
     anyway (plan the robots with new tasks around the others' reservations, or replan
     everyone); up to ``orders - 1`` more are full replans of every robot in a random priority
     order (an order that fails to plan everyone is dropped). The candidate kept is the one
-    whose plans end soonest in sum (every robot's plan, to the end of its task: the
-    planner's own cost); ties keep candidate 0, and a candidate 0 that left robots without a
-    plan loses to any complete candidate. ``order_changes`` counts the ticks it kept
-    another candidate; ``order_overrides`` the robot moves that changed.
+    whose plans end soonest in sum (every robot's plan, to the end of its task, a plan that
+    ended already counting as ending next tick: :meth:`cost`); ties keep candidate 0, and
+    a candidate 0 that left robots without a plan loses to any complete candidate.
+    ``order_changes`` counts the ticks it kept another candidate; ``order_overrides`` the
+    robot moves that changed.
 
     Args:
         orders: candidates per planning tick, candidate 0 included (1: plain prioritized).
@@ -738,15 +739,17 @@ class PrioritizedOrders:
     full_replans = property(lambda self: self.base.full_replans)
 
     @staticmethod
-    def cost(planner: PrioritizedPlanner) -> int:
-        """Return the sum over robots of the tick its plan ends (lower is better).
+    def cost(planner: PrioritizedPlanner, now: int) -> int:
+        """Return the sum over robots of the tick its plan ends, at least ``now + 1``.
 
-        A robot without a task planned on an earlier tick keeps that tick's start in
-        candidate 0 and gets this tick's in a full replan, so candidate 0 costs less by
-        the ticks since; a lean towards what prioritized does, kept as measured
-        (runs/s16f/rule.txt; training/EXPERIMENTS.md, session 16).
+        Lower is better. The floor puts a plan that ended before this tick (a robot
+        without a task, planned on an earlier tick: candidate 0 keeps that start) level
+        with the one-cell plan a full replan gives it now. Without the floor, candidate 0
+        cost less by the ticks since, a lean towards what prioritized does (session 16's
+        measured form; fixed in session 17: runs/s17/rule.txt).
         """
-        return int(sum(int(s) + len(p) for p, s in zip(planner.plans, planner.start)))
+        return int(sum(max(int(s) + len(p), now + 1)
+                       for p, s in zip(planner.plans, planner.start)))
 
     def plan(self, twin: FleetTwin) -> np.ndarray:
         """Return one Direction per robot: the cheapest candidate's next moves."""
@@ -759,13 +762,14 @@ class PrioritizedOrders:
             return own
         self.planning_ticks += 1
         best, best_planner = own, own_planner
-        best_cost = None if own_planner.pending else self.cost(own_planner)
+        now = twin.tick_count
+        best_cost = None if own_planner.pending else self.cost(own_planner, now)
         for _ in range(self.orders - 1):
             p = self.base.fork()
             act = p.replan_in_order(twin, [int(i) for i in self.rng.permutation(twin.n)])
             if act is None:
                 continue
-            c = self.cost(p)
+            c = self.cost(p, now)
             if best_cost is None or c < best_cost:
                 best, best_planner, best_cost = act, p, c
         # the base's own counters go on from candidate 0's (the work it did this tick)
