@@ -13,7 +13,7 @@ import pytest
 
 from darkstore_sim.fleet import WAIT
 from darkstore_sim.fleet_env import FleetParallelEnv
-from darkstore_sim.fleet_planners import PIBTPlanner, PrioritizedPlanner
+from darkstore_sim.fleet_planners import PIBTPlanner, PrioritizedOrders, PrioritizedPlanner
 from darkstore_sim.store import Store
 from training import ROOT
 from training.fleet_imitation import (
@@ -29,6 +29,7 @@ from training.fleet_imitation import (
     make_teacher,
     masked_cross_entropy,
     PIBTTeacher,
+    PrioritizedOrdersTeacher,
     PrioritizedTeacher,
     sample_masked,
     train,
@@ -305,6 +306,35 @@ def test_a_run_folder_serves_the_fleet_planner_and_the_export(tmp_path):
     assert pol.plan(twin).shape == (3,)
     onnx = ship_fleet(run, 'tiny_pibt_fleet', models=tmp_path / 'models')
     assert FleetPolicyPlanner(onnx, seed=0).obs_size == 193
+
+
+def test_prioritized_orders_teacher_labels_are_the_planners_and_its_key_is_its_own():
+    # beta = 1: the teacher drives; PrioritizedOrders(orders=4) on an identical env, stepped
+    # with its own actions, chooses exactly the labels; its plans are the ones it kept
+    env, ref = _env(6, 80), _env(6, 80)
+    teacher = make_teacher('prioritized_orders', {'teacher_orders': 4})
+    assert isinstance(teacher, PrioritizedOrdersTeacher) and teacher.planner.orders == 4
+    data = collect(env, teacher, None, 1.0, np.random.default_rng(0), seed=5,
+                   drop_unplanned=True)
+    ref.reset(seed=5)
+    planner = PrioritizedOrders(orders=4)
+    planner.reset(ref.twin)
+    want = []
+    while ref.agents:
+        act = planner.plan(ref.twin)
+        want.append(act[~ref.twin.frozen()])
+        ref.step(dict(zip(ref.possible_agents, act.tolist())))
+    np.testing.assert_array_equal(data['labels'], np.concatenate(want))
+    assert planner.order_changes > 0                  # not prioritized's labels in disguise
+    assert teacher.planner.plans is teacher.planner.base.plans
+    _, dcfg = load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'prioritized_orders',
+                                                         'teacher_orders': 16}}})
+    assert make_teacher(dcfg['teacher'], dcfg).planner.orders == 16
+    with pytest.raises(ValueError, match='teacher_orders: only the prioritized_orders teacher'):
+        load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'pibt', 'teacher_orders': 4}}})
+    with pytest.raises(ValueError, match='orders must be in 1..1024'):
+        load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'prioritized_orders',
+                                                   'teacher_orders': 0}}})
 
 
 def test_dropping_unplanned_robots_removes_exactly_the_teachers_give_ups():

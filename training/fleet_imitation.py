@@ -68,8 +68,10 @@ from darkstore_sim.fleet import FleetTwin, WAIT  # noqa: E402
 from darkstore_sim.fleet_env import decide_in_waves, FleetParallelEnv, priority_key  # noqa: E402
 from darkstore_sim.fleet_planners import (  # noqa: E402
     DEFAULT_LOOKAHEAD,
+    DEFAULT_ORDERS,
     human_view,
     PIBTPlanner,
+    PrioritizedOrders,
     PrioritizedPlanner,
 )
 from training.fleet_rl import actor_logits, FleetVecEnv  # noqa: E402
@@ -108,10 +110,14 @@ DAGGER_DEFAULTS: dict[str, Any] = {
                                   # '' : init)
     'teacher_lookahead': DEFAULT_LOOKAHEAD[0],   # the lookahead teacher's ticks and candidate
     'teacher_rollouts': DEFAULT_LOOKAHEAD[1],    # draws (the fleet sim's serving by default)
+    'teacher_orders': DEFAULT_ORDERS,   # the prioritized_orders teacher's priority orders per
+                                        # planning tick (the planner's default)
 }
 
 LOOKAHEAD_KEYS = ('teacher_model', 'teacher_lookahead', 'teacher_rollouts')
 """Dagger keys only the ``lookahead`` teacher reads (refused with another teacher)."""
+ORDERS_KEYS = ('teacher_orders',)
+"""Dagger keys only the ``prioritized_orders`` teacher reads (refused with another teacher)."""
 
 OBSERVATION_KEYS = ('window', 'sight', 'intent', 'sequential', 'dwell_wants')
 """Fleet config keys that fix what a network observes: a teacher's and an init's must match."""
@@ -172,6 +178,12 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
     if unknown:
         raise ValueError(f'unknown dagger keys {unknown}')
     teacher = make_teacher(dcfg['teacher'], dcfg)   # an unknown name or a bad network fails here
+    if dcfg['teacher'] != PrioritizedOrdersTeacher.name:
+        set_here = sorted(k for k in ORDERS_KEYS
+                          if k in given and given[k] != DAGGER_DEFAULTS[k])
+        if set_here:
+            raise ValueError(f"{', '.join(set_here)}: only the prioritized_orders teacher reads "
+                             f"them (teacher is {dcfg['teacher']!r})")
     if dcfg['teacher'] != LookaheadTeacher.name:
         set_here = sorted(k for k in LOOKAHEAD_KEYS
                           if k in given and given[k] != DAGGER_DEFAULTS[k])
@@ -275,6 +287,24 @@ class PrioritizedTeacher:
         has_task = np.array([t is not None for t in twin.tasks])
         size = np.array([len(p) for p in self.planner.plans])
         return ~has_task | (size > 1)
+
+
+class PrioritizedOrdersTeacher(PrioritizedTeacher):
+    """:class:`PrioritizedOrders` as a labeller: prioritized planning over many priority orders.
+
+    As :class:`PrioritizedTeacher` (the label is the planner's answer to the current state:
+    a learner's deviation puts a robot off its plan, and the planner replans), with up to
+    ``orders`` priority orders tried on every tick it plans. The learner leaves the plans
+    often, so it plans on most ticks: the labels cost about ``orders`` full replans each.
+
+    Args:
+        orders: priority orders per planning tick (:class:`PrioritizedOrders`'s ``orders``).
+    """
+
+    name = 'prioritized_orders'
+
+    def __init__(self, orders: int = DEFAULT_ORDERS) -> None:
+        self.planner = PrioritizedOrders(orders=orders)
 
 
 class _OncePerTick:
@@ -575,7 +605,8 @@ TEACHER_COUNTS = {'relabelled_waves': 'replanned', 'changed_labels': 'changed',
 without it)."""
 
 TEACHERS: dict[str, Any] = {'prioritized': PrioritizedTeacher, 'pibt': PIBTTeacher,
-                             'committed': CommittedTeacher, 'lookahead': LookaheadTeacher}
+                             'committed': CommittedTeacher, 'lookahead': LookaheadTeacher,
+                             'prioritized_orders': PrioritizedOrdersTeacher}
 """DAgger teachers by ``dagger: teacher:`` name (``'prioritized'`` by default)."""
 
 
@@ -588,10 +619,12 @@ def make_teacher(name: str, dcfg: Mapping[str, Any] | None = None
     """
     if name not in TEACHERS:
         raise ValueError(f"teacher must be one of {', '.join(TEACHERS)}, got {name!r}")
+    d = {**DAGGER_DEFAULTS, **(dcfg or {})}
     if name == LookaheadTeacher.name:
-        d = {**DAGGER_DEFAULTS, **(dcfg or {})}
         return LookaheadTeacher(d['teacher_model'] or d['init'], int(d['teacher_lookahead']),
                                 int(d['teacher_rollouts']))
+    if name == PrioritizedOrdersTeacher.name:
+        return PrioritizedOrdersTeacher(orders=int(d['teacher_orders']))
     return TEACHERS[name]()
 
 

@@ -726,6 +726,11 @@ class PrioritizedOrders:
         self.orders, self.seed = int(orders), seed
         self.base = PrioritizedPlanner(restarts, rest_ticks, slack, expansions, backoff, seed)
 
+    @property
+    def plans(self) -> list[list[int]]:
+        """The plans kept at the last :meth:`plan` (each robot's cells from its start tick)."""
+        return self.base.plans
+
     def reset(self, twin: FleetTwin) -> None:
         """Drop all plans and reservations; restart the counters and the random orders."""
         self.base.reset(twin)
