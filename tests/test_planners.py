@@ -256,7 +256,7 @@ def test_prioritized_reports_its_replans_and_failures_as_counters():
     assert planner_counters(planner) == {}                      # nothing counted before reset
     run(FleetTwin(Store.standard(), n_robots=4, seed=0), planner, ticks=200)
     c = planner_counters(planner)
-    assert set(c) == {'replans', 'failures', 'full_replans'}
+    assert set(c) == {'replans', 'failures', 'full_replans', 'make_ways'}
     assert c['full_replans'] == planner.full_replans >= 1       # the first tick plans all
     assert c['replans'] == planner.replans > 0                  # robots that got a new task
     assert c['failures'] == planner.failures
@@ -281,6 +281,53 @@ def _moves_of(planner, ticks=150, n=6, seed=3):
         out.append(act.copy())
         twin.tick(act)
     return np.array(out), twin
+
+
+@pytest.mark.parametrize('name', ['prioritized', 'prioritized_orders'])
+def test_idle_robots_make_way_when_the_cells_they_hold_seal_the_station(name):
+    # 8 robots from their start cells; only robots 0, 2, 4, 6 ever get pick-lists. The idle
+    # robots 1 (0,4), 3 (2,6), 5 (0,9) and 7 (0,2) wall the station in: held forever, as
+    # prioritized planning held them, no drop-off could be planned and the fleet stood
+    # still (0 pick-lists in 300 ticks, a deadlock). Now they step aside
+    twin = FleetTwin(Store.standard(), 8, seed=899)
+    planner = make_planner(name, {'orders': 4} if name == 'prioritized_orders' else {})
+    planner.reset(twin)
+    rng = np.random.default_rng(0)
+    for t in range(200):
+        for i in twin.idle():
+            if i % 2 == 0:
+                twin.assign(int(i), [f'l{t}'], rng.choice(len(twin.store.slots), 4,
+                                                          replace=False))
+        twin.tick(planner.plan(twin))
+    assert planner.make_ways > 0
+    assert (twin.completed_count[[0, 2, 4, 6]] > 0).all()
+    assert twin.collisions.sum() == 0 and twin.detector.count == 0
+    # with every robot busy (the bench, training) nobody is idle when it plans: no make-way
+    busy = make_planner(name, {'orders': 4} if name == 'prioritized_orders' else {})
+    _moves_of(busy)
+    assert busy.make_ways == 0
+
+
+def test_make_way_walks_to_the_nearest_cell_nobody_needs_and_reserves_it():
+    twin = FleetTwin(Store.standard(), 2, seed=0)
+    planner = PrioritizedPlanner()
+    planner.reset(twin)
+    cell = int(twin.pos[1])
+    # robot 0 will come to robot 1's cell at now + 2 and stay there
+    planner.table.reserve(0, 2, cell)
+    planner.table.reserve_from(0, 3, cell)
+    planner.table.reserve(1, 0, cell)
+    planner.table.reserve(1, 1, cell)
+    assert planner._plan_robot(twin, 1, 0, set(), make_way=True)
+    path = planner.plans[1]
+    assert path[0] == cell and cell not in path[2:]             # gone before robot 0 comes
+    assert planner.table.free_from(len(path) - 1, path[-1], 1)
+    assert not planner.table.free(5, path[-1], 0)                    # held for robot 1 now
+    # without make_way it fails, as before: the cell is needed after now
+    other = PrioritizedPlanner()
+    other.reset(twin)
+    other.table.reserve_from(0, 3, cell)
+    assert not other._plan_robot(twin, 1, 0, set())
 
 
 def test_prioritized_orders_with_one_order_is_prioritized():

@@ -37,6 +37,7 @@ Planners are found and built by name, with their options, in
 
 from __future__ import annotations
 
+import collections
 import copy
 from functools import lru_cache
 import heapq
@@ -444,7 +445,10 @@ class PrioritizedPlanner:
     Args:
         restarts: random priority orders tried after a failed full replan.
         rest_ticks: ticks a robot's last cell stays reserved after its plan ends
-            (it then gets its next task and replans; an idle robot is held forever).
+            (it then gets its next task and replans). A robot without a task holds its
+            cell from now on; if the others cannot all be planned round the cells so held,
+            the robots without a task make way instead (:meth:`_make_way`, counted in
+            ``make_ways``): planned last, each steps to the nearest cell nobody needs.
         slack: a search gives up after ``distance + slack`` ticks per leg.
         expansions: a search also gives up after this many expanded states.
         backoff: ticks to wait after every priority order failed before trying again
@@ -453,7 +457,7 @@ class PrioritizedPlanner:
     """
 
     name = 'prioritized'
-    counters = ('replans', 'failures', 'full_replans')
+    counters = ('replans', 'failures', 'full_replans', 'make_ways')
 
     def __init__(self, restarts: int = 3, rest_ticks: int = 0, slack: int = 80,
                  expansions: int = 4000, backoff: int = 4, seed: int = 0) -> None:
@@ -472,6 +476,7 @@ class PrioritizedPlanner:
         self.replans = 0
         self.failures = 0
         self.full_replans = 0
+        self.make_ways = 0
         self.wait_until = -1
         self.pending = False
 
@@ -534,16 +539,28 @@ class PrioritizedPlanner:
         return None
 
     def _plan_robot(self, twin: FleetTwin, i: int, now: int, avoid: set[int],
-                    first: int | None = None) -> bool:
+                    first: int | None = None, make_way: bool = False) -> bool:
         """Plan and reserve robot ``i``'s whole remaining task; False if a leg fails.
 
         ``first``: the cell robot ``i`` is known to stand on at ``now + 1`` (a move it
         has already committed to); the search then starts there, one tick later.
+        ``make_way``: a robot without a task that cannot keep its cell walks to the nearest
+        one nobody needs from then on (:meth:`_make_way`) instead of failing.
         """
         table = self.table
         table.release(i)
         cell = int(twin.pos[i])
         stops = twin.waypoints(i)
+        if make_way and not stops and first is None and not table.free_from(now, cell, i):
+            path = self._make_way(i, cell, now, avoid)
+            if path is None:
+                self.plans[i], self.start[i] = [cell], now
+                return False
+            for k, c in enumerate(path):
+                table.reserve(i, now + k, c)
+            table.reserve_from(i, now + len(path) - 1, path[-1])
+            self.plans[i], self.start[i] = path, now
+            return True
         lead = [cell] if first is None else [cell, int(first)]
         if first is not None and not (table.free(now, cell, i)
                                       and table.move_free(now, cell, int(first), i)):
@@ -586,11 +603,65 @@ class PrioritizedPlanner:
         """
         self.table.clear()
         frozen = twin.frozen()
-        # idle and frozen robots first: they cannot get out of the way
-        order = sorted(order, key=lambda i: not (frozen[i] or twin.goal[i] < 0))
+        # idle and frozen robots first: they hold their cells, the others go round them
+        held = sorted(order, key=lambda i: not (frozen[i] or twin.goal[i] < 0))
+        if self._plan_robots(twin, now, avoid, held, stop):
+            return True
+        idle = [i for i in order if twin.goal[i] < 0 and not frozen[i]]
+        if not idle:
+            return False
+        # an idle robot's cell was in the way (a station cell, the one way along an aisle):
+        # the idle robots make way instead. They hold their cells for this tick and the next
+        # (they cannot be gone sooner), the others plan, then each idle robot goes to the
+        # nearest cell nobody needs from then on (_plan_robot, make_way)
+        self.make_ways += 1
+        self.table.clear()
+        for i in idle:
+            cell = int(twin.pos[i])
+            self.table.reserve(i, now, cell)
+            self.table.reserve(i, now + 1, cell)
+        rest = sorted((i for i in order if i not in idle), key=lambda i: not frozen[i])
+        return self._plan_robots(twin, now, avoid, rest + idle, stop, make_way=True)
+
+    def _plan_robots(self, twin: FleetTwin, now: int, avoid: set[int], order: list[int],
+                     stop: bool, make_way: bool = False) -> bool:
+        """Plan the robots in ``order`` on the table as it is; False if one failed."""
         if stop:
-            return all(self._plan_robot(twin, i, now, avoid) for i in order)
-        return all([self._plan_robot(twin, i, now, avoid) for i in order])
+            return all(self._plan_robot(twin, i, now, avoid, make_way=make_way) for i in order)
+        return all([self._plan_robot(twin, i, now, avoid, make_way=make_way) for i in order])
+
+    def _make_way(self, robot: int, cell: int, now: int, avoid: set[int]) -> list[int] | None:
+        """Return the cells (from ``now``) of the soonest walk to a cell nobody needs after.
+
+        A space-time breadth-first search over the table from ``(cell, now)``: the first
+        state ``(v, t)``, ``t > now``, with ``v`` free from ``t`` on; humans' cells kept off
+        for 3 ticks as in :meth:`_astar`; ``None`` past ``slack`` ticks or ``expansions``.
+        """
+        g, table = self.graph, self.table
+        parent: dict[tuple[int, int], tuple[int, int] | None] = {(cell, now): None}
+        queue = collections.deque([(cell, now)])
+        budget = self.expansions
+        while queue and budget > 0:
+            budget -= 1
+            c, t = queue.popleft()
+            if t > now and table.free_from(t, c, robot):
+                path = []
+                key: tuple[int, int] | None = (c, t)
+                while key is not None:
+                    path.append(key[0])
+                    key = parent[key]
+                return path[::-1]
+            if t >= now + self.slack:
+                continue
+            for v in [c] + [n for n, _ in g.nbrs[c]]:
+                if (v, t + 1) in parent or (t + 1 - now <= 3 and v in avoid):
+                    continue
+                if not (table.free(t + 1, v, robot) if v == c
+                        else table.move_free(t, c, v, robot)):
+                    continue
+                parent[(v, t + 1)] = (c, t)
+                queue.append((v, t + 1))
+        return None
 
     def _replan_all(self, twin: FleetTwin, now: int, avoid: set[int]) -> None:
         """Replan every robot; try random priority orders when one fails."""
@@ -714,8 +785,8 @@ class PrioritizedOrders:
     """
 
     name = 'prioritized_orders'
-    counters = ('replans', 'failures', 'full_replans', 'planning_ticks', 'order_changes',
-                'order_overrides')
+    counters = ('replans', 'failures', 'full_replans', 'make_ways', 'planning_ticks',
+                'order_changes', 'order_overrides')
 
     def __init__(self, orders: int = DEFAULT_ORDERS, seed: int = 0, restarts: int = 3,
                  rest_ticks: int = 0, slack: int = 80, expansions: int = 4000,
@@ -742,6 +813,7 @@ class PrioritizedOrders:
     replans = property(lambda self: self.base.replans)
     failures = property(lambda self: self.base.failures)
     full_replans = property(lambda self: self.base.full_replans)
+    make_ways = property(lambda self: self.base.make_ways)
 
     @staticmethod
     def cost(planner: PrioritizedPlanner, now: int) -> int:
