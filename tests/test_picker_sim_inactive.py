@@ -115,3 +115,35 @@ def test_a_pick_list_running_when_the_sim_is_deactivated_waits_then_completes(gr
     assert sim.trigger_activate() == R.SUCCESS
     assert spin(60, lambda: finals(seen))
     assert finals(seen)['mid-run'].state == S.STATE_COMPLETED, finals(seen)['mid-run'].reason
+
+
+def test_a_refusal_overtaken_by_the_sims_activation_burst_does_not_strand_the_queue(graph):
+    # state_rate:=0: the sim publishes robot_state only on events (activation is one). A
+    # start_task refused while it was inactive can be answered after its activation burst
+    # has arrived; the picker used to wait for one more state then, and none came
+    from darkstore_msgs.msg import PickList
+    from darkstore_msgs.msg import PickListStatus as S
+    from darkstore_msgs.srv import StartTask
+    from rclpy.lifecycle import TransitionCallbackReturn as R
+    from rclpy.task import Future
+
+    from darkstore_sim.messages import NOT_ACTIVE
+
+    layout, sim, picker, seen, spin = graph({'state_rate': 0.0})
+    assert sim.trigger_deactivate() == R.SUCCESS
+    real, held = picker.start_client.call_async, []
+
+    def hold(req):                      # the request reaches the inactive sim; its answer waits
+        held.append(Future())
+        return held[-1]
+
+    picker.start_client.call_async = hold
+    skus = sorted(layout.sku_slots)
+    picker.on_pick_list(PickList(id='overtaken', skus=skus[:2]))
+    assert held and picker.starting is not None
+    assert sim.trigger_activate() == R.SUCCESS          # the burst
+    spin(1.0)                                           # it reaches the picker first
+    picker.start_client.call_async = real
+    held[0].set_result(StartTask.Response(success=False, message=f'sim_node is {NOT_ACTIVE}'))
+    assert spin(30, lambda: finals(seen))
+    assert finals(seen)['overtaken'].state == S.STATE_COMPLETED

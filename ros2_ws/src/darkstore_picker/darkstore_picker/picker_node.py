@@ -150,6 +150,8 @@ class PickerNode(LifecycleNode):
             cancel_callback=self.on_cancel_goal)
         self.starting: tuple[Job, float] | None = None  # job whose start_task is in flight
         self.twin_hash = ''  # layout hash the sim last reported: start only when it is ours
+        self.states_seen = 0   # robot_state messages so far
+        self.states_at_start = 0  # ... when the start_task in flight was sent
         self.counts = {'received': 0, 'rejected': 0, 'completed': 0, 'failed': 0,
                        'cancelled': 0}
         self.journal = self.open_journal(str(g('journal_file').value))
@@ -365,6 +367,7 @@ class PickerNode(LifecycleNode):
     def on_state(self, msg: RobotState) -> None:
         """Answer a robot state with the next move or a final status."""
         self.twin_hash = msg.layout_hash
+        self.states_seen += 1
         view = self.view(msg)
         if view is not None:
             self.emit(self.core.on_state(view, self.now()))
@@ -429,6 +432,7 @@ class PickerNode(LifecycleNode):
         if job is None:
             return
         self.starting = (job, self.now())
+        self.states_at_start = self.states_seen
         req = StartTask.Request(pick_list_id=job.pick_id, skus=job.skus,
                                 layout_hash=self.core.layout_hash)
         self.start_client.call_async(req).add_done_callback(
@@ -443,8 +447,12 @@ class PickerNode(LifecycleNode):
         res = fut.result()
         if res is not None and not res.success and refused_as_inactive(res.message):
             # the sim is deactivated, not the pick-list wrong: keep it queued and wait for
-            # the sim's next robot_state (it publishes again once active)
-            self.twin_hash = ''
+            # the sim's next robot_state (it publishes again once active). A state that came
+            # after the request may be the sim's burst on activation, which can overtake
+            # this answer: then the sim is back, and the pick-list is tried again at once
+            # (with state_rate:=0 no other state would come to start it)
+            if self.states_seen == self.states_at_start:
+                self.twin_hash = ''
             self.core.requeue(job)
             self.get_logger().warning(f'start_task for {job.pick_id!r} refused: '
                                       f'{res.message}; it waits for the sim')
