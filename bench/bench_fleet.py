@@ -206,7 +206,8 @@ def env_speed(steps: int, seed: int = 0, rounds: int = 20) -> dict[str, Any]:
     The host's speed drifts by up to 2x within minutes (a shared machine), so
     one long run of each env after the other can put them at different speeds.
     The steps are split into ``rounds`` rounds; in each round every env runs its
-    share back to back, and the ratio to RWARE is taken within the round. The
+    share back to back (every other round in reverse order), and the ratio to
+    RWARE is taken within the round. The
     figures are medians over the rounds (agent-steps/s, and the paired ratio with
     its quartiles). Each env runs on across rounds (RWARE resets when its
     episode ends; ours never ends).
@@ -252,8 +253,11 @@ def env_speed(steps: int, seed: int = 0, rounds: int = 20) -> dict[str, Any]:
             key = ref + ('' if not wrapped else ' (gymnasium.make wrappers)')
             runners[key] = (agents, max(per_round // 4, 250), run)
     rates: dict[str, list[float]] = {name: [] for name in runners}
-    for _ in range(rounds):
-        for name, (agents, k, run) in runners.items():
+    for rnd in range(rounds):
+        # every other round in reverse, so a drift within a round favours neither side
+        names = list(runners) if rnd % 2 == 0 else list(runners)[::-1]
+        for name in names:
+            agents, k, run = runners[name]
             t0 = time.perf_counter()
             run(k)
             rates[name].append(k * agents / (time.perf_counter() - t0))
@@ -291,6 +295,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     command = 'python bench/bench_fleet.py ' + ' '.join(argv or sys.argv[1:])
     if args.env_speed_only:
+        if not args.out.is_file():
+            parser.error(f'--env-speed-only replaces a section of {args.out}, which does not '
+                         'exist: run the whole benchmark first')
         result = json.loads(args.out.read_text())
         result['env_speed'] = env_speed(args.env_steps, args.seed, args.env_rounds)
         result['env_speed']['command'] = command

@@ -117,8 +117,8 @@ def rule_planner(beta: float, seed: int, lookahead: int = 0, rollouts: int = 2
                               actor=DistanceRule(beta))
 
 
-PLANNER_COUNTERS = ('replans', 'full_replans', 'failures', 'planning_ticks', 'order_changes',
-                    'order_overrides')
+PLANNER_COUNTERS = ('replans', 'full_replans', 'failures', 'make_ways', 'planning_ticks',
+                    'order_changes', 'order_overrides')
 """A planner's own counters kept in its rows (``prioritized_orders``' changed orders)."""
 SAME_RUN = ('ticks', 'pick_lists', 'deadlocks', 'collisions', 'blocked_share', 'refused_share')
 """What must equal in a row run again by ``--add-to`` (the check that the setup is the same)."""
@@ -256,6 +256,12 @@ def add_to(old: dict[str, Any], new: dict[str, Any],
             for k in diff))
     out = json.loads(json.dumps(old))
     added: list[str] = []
+    for name, there in old['stores'].items():   # a replaced variant goes everywhere at once
+        left = [v for v in replace if name not in new['stores']
+                and any(r['variant'] == v for r in there['runs'])]
+        if left:
+            raise ValueError(f'--replace: store {name} has rows of {", ".join(left)} that this '
+                             'run does not replace (run it on every store that has them)')
     for name, store in new['stores'].items():
         missing = [v for v in replace if not any(r['variant'] == v for r in store['runs'])]
         if missing:

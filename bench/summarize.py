@@ -507,6 +507,23 @@ def _best(runs: list[dict], robots: int) -> dict | None:
     return max(rows, key=lambda r: r['share_of_bound'] or 0) if rows else None
 
 
+def _live_additions(d: dict) -> list[dict]:
+    """Return the ``--add-to`` records whose rows are still in the file, newest rows' own.
+
+    A record's variants count as replaced once a later record names them in ``replaced``:
+    the later command made the rows the file has now.
+    """
+    out = []
+    records = d.get('added', [])
+    for k, a in enumerate(records):
+        later = {v for b in records[k + 1:] for v in b.get('replaced', [])}
+        kept = [v for v in a['variants'] + a.get('replaced', []) if v not in later]
+        kept = list(dict.fromkeys(kept))
+        if kept:
+            out.append({**a, 'variants': kept})
+    return out
+
+
 def _quartiles(env: dict, n: int) -> str:
     """`` [q1–q3]`` of the paired env-speed ratio at ``n`` robots, if measured in rounds."""
     q = env.get(f'ratio_{n}_quartiles')
@@ -731,7 +748,7 @@ def fleet_rl(d: dict) -> list[str]:
                     '(`planner_orders` 64, fixed by its mean plan time before any throughput '
                     'run, `runs/s16f/rule.txt`); a planner row, run on the same seeds'
                     + ''.join(f' ({", ".join(a["variants"])} added by '
-                              f'`{a["command"]}`)' for a in d.get('added', [])) + '.')
+                              f'`{a["command"]}`)' for a in _live_additions(d)) + '.')
     for name, sec in d['stores'].items():
         su = sec['setup'][0]
         unseen = name not in trained_on and 'family-train' not in trained_on

@@ -38,13 +38,14 @@ def test_env_speed_alone_replaces_its_section_and_keeps_the_fleet_runs(tmp_path)
 
 def test_env_speed_pairs_each_round_not_the_medians(monkeypatch):
     # a fake clock: every timed run takes 1 s, except RWARE-tiny's in the second of
-    # three rounds (the host slowed down under it alone): 2 s
+    # three rounds (the host slowed down under it alone): 2 s. The runs of a round: ours,
+    # RWARE, RWARE wrapped at N = 4, then at N = 8; every other round in reverse
     def times():
         t = 0.0
         for rnd in range(3):
-            for runner in range(6):          # ours, RWARE, RWARE wrapped; at N = 4, then 8
+            for runner in range(6):
                 yield t
-                t += 2.0 if (rnd, runner) == (1, 1) else 1.0
+                t += 2.0 if (rnd, runner) == (1, 4) else 1.0
                 yield t
     clock = times()
     monkeypatch.setattr(bench_fleet.time, 'perf_counter', lambda: next(clock))

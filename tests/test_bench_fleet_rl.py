@@ -93,6 +93,11 @@ def test_a_planner_row_is_added_to_a_benchmark_and_a_different_setup_is_refused(
     assert [r['pick_lists'] for r in mine] == [r['pick_lists'] for r in runs
                                                if r['variant'] == 'prioritized_orders']
     assert swapped['added'][-1]['replaced'] == ['prioritized_orders']
+    # a variant replaced on one store only would leave the old code's rows on the others
+    two = json.loads(full.read_text())
+    two['stores']['22x31'] = json.loads(json.dumps(two['stores']['13x13']))
+    with pytest.raises(ValueError, match='store 22x31 has rows of prioritized_orders that'):
+        bench_fleet_rl.add_to(two, swapped, ['prioritized_orders'])
     with pytest.raises(SystemExit, match='this run has no rows of pibt'):
         bench_fleet_rl.main(common + ['--planners', 'prioritized', '--add-to', str(full),
                                       '--replace', 'pibt', '--out', str(tmp_path / 'w.json')])

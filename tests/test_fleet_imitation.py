@@ -332,6 +332,9 @@ def test_prioritized_orders_teacher_labels_are_the_planners_and_its_key_is_its_o
     assert make_teacher(dcfg['teacher'], dcfg).planner.orders == 16
     with pytest.raises(ValueError, match='teacher_orders: only the prioritized_orders teacher'):
         load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'pibt', 'teacher_orders': 4}}})
+    with pytest.raises(ValueError, match='teacher_orders must be a whole number, got 4.5'):
+        load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'prioritized_orders',
+                                                   'teacher_orders': 4.5}}})
     with pytest.raises(ValueError, match='orders must be in 1..1024'):
         load_dagger_config({ENV_NAME: {'dagger': {'teacher': 'prioritized_orders',
                                                    'teacher_orders': 0}}})

@@ -142,7 +142,8 @@ def test_a_refusal_overtaken_by_the_sims_activation_burst_does_not_strand_the_qu
     picker.on_pick_list(PickList(id='overtaken', skus=skus[:2]))
     assert held and picker.starting is not None
     assert sim.trigger_activate() == R.SUCCESS          # the burst
-    spin(1.0)                                           # it reaches the picker first
+    # it reaches the picker before the answer does
+    assert spin(10, lambda: picker.states_seen > picker.states_at_start)
     picker.start_client.call_async = real
     held[0].set_result(StartTask.Response(success=False, message=f'sim_node is {NOT_ACTIVE}'))
     assert spin(30, lambda: finals(seen))

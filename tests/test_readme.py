@@ -141,3 +141,14 @@ def test_the_readme_pick_list_examples_name_skus_of_the_default_layout():
     stored = set(layout.skus)
     for skus in examples:
         assert set(skus) <= stored, f'README example {skus} names SKUs the default layout lacks'
+
+
+def test_rows_replaced_by_a_later_run_are_credited_to_that_run_only():
+    import summarize
+
+    d = {'added': [{'variants': ['p'], 'command': 'first'},
+                   {'variants': ['q'], 'command': 'second'},
+                   {'variants': [], 'replaced': ['p'], 'command': 'third'}]}
+    assert [(a['command'], a['variants']) for a in summarize._live_additions(d)] == [
+        ('second', ['q']), ('third', ['p'])]
+    assert summarize._live_additions({}) == []

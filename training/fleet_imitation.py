@@ -297,6 +297,10 @@ class PrioritizedOrdersTeacher(PrioritizedTeacher):
     ``orders`` priority orders tried on every tick it plans. The learner leaves the plans
     often, so it plans on most ticks: the labels cost about ``orders`` full replans each.
 
+    Its priority orders are seeded as the planner's default (seed 0, restarted with each
+    episode), as :class:`PrioritizedTeacher` keeps prioritized's: every training seed sees
+    the same stream of orders.
+
     Args:
         orders: priority orders per planning tick (:class:`PrioritizedOrders`'s ``orders``).
     """
@@ -624,7 +628,10 @@ def make_teacher(name: str, dcfg: Mapping[str, Any] | None = None
         return LookaheadTeacher(d['teacher_model'] or d['init'], int(d['teacher_lookahead']),
                                 int(d['teacher_rollouts']))
     if name == PrioritizedOrdersTeacher.name:
-        return PrioritizedOrdersTeacher(orders=int(d['teacher_orders']))
+        orders = d['teacher_orders']
+        if isinstance(orders, bool) or not isinstance(orders, int):
+            raise ValueError(f'teacher_orders must be a whole number, got {orders!r}')
+        return PrioritizedOrdersTeacher(orders=orders)
     return TEACHERS[name]()
 
 

@@ -103,7 +103,8 @@ def main() -> int:
         out['robots'][str(n)] = rec
         for k in ("P' - P", "P' - prioritized", "T - P'"):
             d = rec[k]
-            print(f'{args.store} N={n} {k}: {d["mean"]:+.2f} +- {d["se"]:.2f} '
+            se = 'n/a' if d['se'] is None else f'{d["se"]:.2f}'
+            print(f'{args.store} N={n} {k}: {d["mean"]:+.2f} +- {se} '
                   f'({d["a"]:.2f} vs {d["b"]:.2f}, {len(d["seeds"])} order seeds)')
         ms, p99 = rec["P'_plan_ms_mean"], rec["P'_plan_ms_p99_mean"]
         hit, stuck = rec["P'_collisions"], rec["P'_deadlocks"]

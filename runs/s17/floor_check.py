@@ -5,8 +5,7 @@ P' (the floor, ``max(start + len, now + 1)``) and P (without it) made the same p
 (bench_fleet.run_fleet: the dispatcher keeps every robot busy) and on a fleet with half its
 robots idle (no pick-list for them; tests/test_planners.py's scenario, where they used to
 wall the station in), the candidate costs in which some plan had ended before the tick (the
-only case the floor changes a cost), and whether the plan kept differs from the one the
-cost without the floor keeps.
+only case the floor changes a cost), and the pick-lists made with and without the floor.
 
 Run: python runs/s17/floor_check.py (validation order seed 899, 13x13, N = 8, 300 ticks).
 """

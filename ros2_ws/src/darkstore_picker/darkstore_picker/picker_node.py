@@ -451,11 +451,14 @@ class PickerNode(LifecycleNode):
             # after the request may be the sim's burst on activation, which can overtake
             # this answer: then the sim is back, and the pick-list is tried again at once
             # (with state_rate:=0 no other state would come to start it)
-            if self.states_seen == self.states_at_start:
+            back = self.states_seen != self.states_at_start
+            if not back:
                 self.twin_hash = ''
             self.core.requeue(job)
             self.get_logger().warning(f'start_task for {job.pick_id!r} refused: '
                                       f'{res.message}; it waits for the sim')
+            if back:
+                self.try_start()
             return
         if res is None or not res.success:
             self.emit(self.core.fail_start(job, res.message if res else 'no response', now))

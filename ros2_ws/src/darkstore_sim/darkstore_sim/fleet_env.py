@@ -382,9 +382,11 @@ class FleetParallelEnv(ParallelEnv):
         c0 = N_SCALARS
         obs[:, c0:c0 + k] = self._wall_win[pos]
         at = self._pad_of[pos]
-        self._robot_at[at] = self._robots
-        near = self._robot_at[win]                                              # (n, k)
-        self._robot_at[at] = -1
+        self._robot_at[at] = self._robots          # a scratch map: one env, one thread
+        try:
+            near = self._robot_at[win]                                          # (n, k)
+        finally:
+            self._robot_at[at] = -1
         some = near >= 0
         some[:, k // 2] = False                                                 # not oneself
         safe = np.where(some, near, 0)

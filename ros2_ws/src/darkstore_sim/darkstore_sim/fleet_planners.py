@@ -448,7 +448,8 @@ class PrioritizedPlanner:
             (it then gets its next task and replans). A robot without a task holds its
             cell from now on; if the others cannot all be planned round the cells so held,
             the robots without a task make way instead (:meth:`_make_way`, counted in
-            ``make_ways``): planned last, each steps to the nearest cell nobody needs.
+            ``make_ways``, the plans kept in which one walked): planned last, each steps to
+            the nearest cell nobody needs.
         slack: a search gives up after ``distance + slack`` ticks per leg.
         expansions: a search also gives up after this many expanded states.
         backoff: ticks to wait after every priority order failed before trying again
@@ -551,7 +552,8 @@ class PrioritizedPlanner:
         table.release(i)
         cell = int(twin.pos[i])
         stops = twin.waypoints(i)
-        if make_way and not stops and first is None and not table.free_from(now, cell, i):
+        if (make_way and not stops and first is None and not twin.paused[i]
+                and not table.free_from(now, cell, i)):
             path = self._make_way(i, cell, now, avoid)
             if path is None:
                 self.plans[i], self.start[i] = [cell], now
@@ -614,14 +616,17 @@ class PrioritizedPlanner:
         # the idle robots make way instead. They hold their cells for this tick and the next
         # (they cannot be gone sooner), the others plan, then each idle robot goes to the
         # nearest cell nobody needs from then on (_plan_robot, make_way)
-        self.make_ways += 1
         self.table.clear()
         for i in idle:
             cell = int(twin.pos[i])
             self.table.reserve(i, now, cell)
             self.table.reserve(i, now + 1, cell)
         rest = sorted((i for i in order if i not in idle), key=lambda i: not frozen[i])
-        return self._plan_robots(twin, now, avoid, rest + idle, stop, make_way=True)
+        if not self._plan_robots(twin, now, avoid, rest + idle, stop, make_way=True):
+            return False
+        # counted once per plan kept in which a robot without a task walks out of the way
+        self.make_ways += int(any(len(self.plans[i]) > 1 for i in idle))
+        return True
 
     def _plan_robots(self, twin: FleetTwin, now: int, avoid: set[int], order: list[int],
                      stop: bool, make_way: bool = False) -> bool:
@@ -852,6 +857,7 @@ class PrioritizedOrders:
         # the base's own counters go on from candidate 0's (the work it did this tick)
         best_planner.replans, best_planner.failures = own_planner.replans, own_planner.failures
         best_planner.full_replans = own_planner.full_replans
+        best_planner.make_ways = own_planner.make_ways
         if best_planner is not own_planner:
             self.order_changes += 1
             self.order_overrides += int((~twin.frozen() & (best != own)).sum())
