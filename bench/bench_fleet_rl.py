@@ -6,8 +6,9 @@ Writes ``bench/results/fleet_rl.json``. The loop, dispatcher and every metric ar
 :func:`bench_fleet.run_fleet`'s (nearest idle robot, every robot kept busy,
 deadlock K = 50, collisions = shelf bumps + rule violations found by an
 independent check of every tick). Each store is slotted by frequency from a
-generated order history whose seed is an *evaluation seed* (default 1019 … 1024, from session
-14, runs/s14f/rule.txt; 1013 … 1018 in sessions 12–13; 1007 … 1012 in sessions 10–11;
+generated order history whose seed is an *evaluation seed* (default 1025 … 1030, from session
+17, runs/s17/rule_s.txt; 1019 … 1024 in sessions 14–16; 1013 … 1018 in sessions 12–13;
+1007 … 1012 in sessions 10–11;
 1001 … 1006 until session 10, looked at by sessions 3–9, runs/s9f/rule_test.txt):
 only the lists of the ``--split`` bucket of :mod:`training.splits` are served
 (keyed on their slots; ``validation`` for model selection, ``test`` for the
@@ -371,7 +372,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--ticks', type=int, default=2000)
     parser.add_argument('--orders', type=int, default=3000)
     parser.add_argument('--robots', nargs='+', type=int, default=[4, 8])
-    parser.add_argument('--eval-seeds', nargs='+', type=int, default=list(range(1019, 1025)))
+    parser.add_argument('--eval-seeds', nargs='+', type=int, default=list(range(1025, 1031)))
     parser.add_argument('--split', choices=('validation', 'test'), default='test',
                         help='which bucket of training.splits the pick-lists come from '
                              '(model selection: validation; the README: test)')

@@ -1,13 +1,14 @@
-# The fleet policy by imitation: DAgger from the prioritized planner (a teacher at training
-# time only), then optionally PPO. Read by training/fleet_imitation.py (yaml.safe_load);
-# every key but dagger: is training/configs/mappo_fleet.yaml's. The shipped mappo_fleet.onnx is
-# this configuration, seed 1, at the checkpoint chosen on validation (= training/configs/
-# experiments/s12_seq.yaml: sequential decisions in priority order, 6M PPO steps after DAgger
-# with GAE lambda 0.9 and a checkpoint every 500k; each seed's checkpoint is chosen by
-# `python -m training.fleet_select select --score share` on a validation sample; rule
-# runs/s12f/rule.txt; shipped: s12_seq_1_p5002240; training/EXPERIMENTS.md, session 12;
-# session 10 shipped s9_lam_0_p5504000 (all robots at once), session 8 s8_es_1_p5504000
-# (lambda 0.5), session 7 the 2M-step network, sessions 5-6 600k).
+# The fleet policy by imitation: DAgger from a planner (a teacher at training time only), then
+# optionally PPO. Read by training/fleet_imitation.py (yaml.safe_load); every key but dagger: is
+# training/configs/mappo_fleet.yaml's. The shipped mappo_fleet.onnx is this configuration, seed 0,
+# at the checkpoint chosen on validation (= training/configs/experiments/s17_por.yaml: DAgger from
+# prioritized_orders at 16 priority orders a planning tick, then PPO with sequential decisions in
+# priority order and GAE lambda 0.9, a checkpoint every 500k; the three seeds were stopped past
+# 3.0M PPO steps for time (runs/s17/rule_s.txt, amended), each seed's checkpoint chosen by
+# `python -m training.fleet_select select --score share` on a validation sample; shipped:
+# s17_por_0_p3000320; training/EXPERIMENTS.md, session 17; session 12 shipped s12_seq_1_p5002240
+# (DAgger from prioritized), session 10 s9_lam_0_p5504000 (all robots at once), session 8
+# s8_es_1_p5504000 (lambda 0.5), session 7 the 2M-step network, sessions 5-6 600k).
 darkstore/Fleet-v0:
   name: dagger_fleet            # run folder stem: runs/dagger_fleet_<seed>
   seed: 0                       # seeds the pick-lists, the mixture draws, BC and PPO
@@ -37,7 +38,8 @@ darkstore/Fleet-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   dagger:
-    teacher: prioritized        # PrioritizedPlanner labels every free robot's observation
+    teacher: prioritized_orders  # PrioritizedOrders labels every free robot's observation
+    teacher_orders: 16          # its priority orders per planning tick (the planner's default: 64)
     iterations: 10              # DAgger iterations
     beta0: 1.0                  # iteration 0: the teacher drives
     beta_decay: 0.7             # beta_i = beta0 * 0.7^i: the learner takes over (0.04 at the last)
@@ -48,4 +50,5 @@ darkstore/Fleet-v0:
     value_warmup: 40000         # stage 2: agent-steps of PPO with the actor frozen first
     drop_unplanned: true        # no label for a robot whose search failed (WAIT = gave up)
     lr_decay: constant          # stage 2 step size: learning_rate throughout
+    checkpoint_iterations: 10   # the weights after DAgger kept as a checkpoint too (_d10)
     checkpoint_every: 500000    # a checkpoint run folder every 500k PPO steps (early stopping)

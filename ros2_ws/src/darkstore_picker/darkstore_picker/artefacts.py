@@ -10,9 +10,9 @@ the digests live in the package, not in a file beside the model.
 SHA256: dict[str, str] = {
     'dagger_picker.json': 'db116d97874f0c73f340d3ae6add94c4938e6ea66c7f0c8b284567eb99bf0555',
     'dagger_picker.onnx': '280757b7f6dde0a9c1fc115ffde24cce94f37f8f262e1a1c9ba06058a5240370',
-    'mappo_fleet.json': '70af4a8817cb1d453473f9dd9aaa601f2388cdb536168aa36c61f5756af94f26',
-    'mappo_fleet.onnx': 'ce00e74e11ea5f63b7d971b8fc5b487f1a50e3c2fe81943fe09c8e5dcf0d8acc',
-    'mappo_fleet.zip': '0d9eef46a59cf6913df30ec7e7680cea1a7742d840900dd44071c699f25c05b4',
+    'mappo_fleet.json': '5a753ff6e47b832e26090d1d0888ac23e3605954f1392ce14c7e260442fbda87',
+    'mappo_fleet.onnx': '0627e96b5c91169d319b2781af0b34a2054d669af6bf4be5303b5155de5ff5bc',
+    'mappo_fleet.zip': '817e60cf249df8f78d29d4b7f9b6da935e08670203090aa5ae9098a111af9253',
     'paper_picker.json': '9b308fdf4015e925c13c738d2aab15bd540748dba99ac589e7c6ab3ac7462b20',
     'paper_picker.onnx': '9a8365b8e41eae78d86cabb6d81e01c5c1e2b1ce7b72211e6bb44199239206f4',
     'paper_picker.zip': '3b8cfdd169c4bb324081586439caec0a55e6ceb7e3dc3acbdf8a36ac5bad3bd8',
