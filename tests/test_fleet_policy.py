@@ -137,9 +137,10 @@ def test_the_plug_in_takes_model_path_seed_and_deterministic_as_options(tmp_path
     assert planner.seed == 4 and planner.deterministic
     shipped = make_planner('mappo', {'model_path': '', 'seed': 0, 'deterministic': False})
     assert shipped.card.pinned and not shipped.deterministic       # '' = the shipped model
-    a = _drive(make_planner('mappo', {'seed': 1}))
-    assert (a == _drive(make_planner('mappo', {'seed': 1}))).all()  # a seed replays
-    assert not (a == _drive(make_planner('mappo', {'seed': 2}))).all()
+    # 200 ticks: a confident network can match one draw for the first 60 (session 17's does)
+    a = _drive(make_planner('mappo', {'seed': 1}), ticks=200)
+    assert (a == _drive(make_planner('mappo', {'seed': 1}), ticks=200)).all()  # a seed replays
+    assert not (a == _drive(make_planner('mappo', {'seed': 2}), ticks=200)).all()
     det = [_drive(make_planner('mappo', {'seed': s, 'deterministic': True})) for s in (1, 2)]
     assert (det[0] == det[1]).all()                                 # argmax: no draw at all
     counted = make_planner('mappo')
@@ -186,11 +187,13 @@ def test_the_plug_in_refuses_a_model_that_cannot_apply_with_the_reason(tmp_path)
 
 
 def test_a_cold_draw_tends_to_the_most_likely_action_and_a_bad_temperature_is_refused():
-    cold = _drive(FleetPolicyPlanner(seed=3, temperature=1e-6))
-    assert (cold == _drive(FleetPolicyPlanner(seed=5, deterministic=True))).all()
-    # T = 1 does draw (over three seeds: a confident network can match the most likely
-    # action for all 60 ticks of one seed, as the session 7 network did with seed 3)
-    assert sum(int((_drive(FleetPolicyPlanner(seed=s)) != cold).sum()) for s in (3, 4, 5)) > 0
+    cold = _drive(FleetPolicyPlanner(seed=3, temperature=1e-6), ticks=200)
+    assert (cold == _drive(FleetPolicyPlanner(seed=5, deterministic=True), ticks=200)).all()
+    # T = 1 does draw (over three seeds and 200 ticks: a confident network can match the
+    # most likely action for all 60 ticks of one seed, as the session 7 network did with
+    # seed 3, and session 17's with every seed)
+    assert sum(int((_drive(FleetPolicyPlanner(seed=s), ticks=200) != cold).sum())
+               for s in (3, 4, 5)) > 0
     for bad in (0.0, -1.0, float('nan')):
         with pytest.raises(PolicyError, match='temperature'):
             FleetPolicyPlanner(temperature=bad)
