@@ -551,9 +551,10 @@ def fleet(d: dict) -> list[str]:
            f'{env["darkstore_fleet_8"]["agent_steps_per_s"]:,.0f} at N = 8 '
            f'({env["ratio_8"]:.1f}×{_quartiles(env, 8)} `rware-small-8ag-v2` at '
            f'{env["rware-small-8ag-v2"]["agent_steps_per_s"]:,.0f}); aim 5×'
-           + (f'. Medians of {env["rounds"]} rounds in which every env runs in turn, the ratio '
-              "paired within a round, [quartiles] (the host's speed drifts by up to 2× "
-              'within minutes)' if 'rounds' in env else '') + '.']
+           + (f'. Medians of {env["rounds"]} rounds in which every env runs in turn (every '
+              "other round in reverse), the ratio paired within a round, [quartiles] (the "
+              "host's speed drifts by up to 2× within minutes)" if 'rounds' in env else '')
+           + '.']
     for sec in d['stores'].values():
         su = sec['setup']
         out += ['', f'**{su["store"]}** ({su["slots"]} slots, {su["aisles"]} aisles, '
