@@ -242,7 +242,7 @@ def test_the_config_refuses_unknown_and_bad_keys():
     from training import ROOT
 
     shipped_cfg, shipped_d = load_dagger_config(ROOT / 'training/configs/mappo_fleet_dagger.yaml')
-    assert shipped_d['teacher'] == 'prioritized'
+    assert shipped_d['teacher'] == 'prioritized_orders' and shipped_d['teacher_orders'] == 16
 
 
 def test_linear_decay_runs_the_ppo_step_size_down_to_zero_after_the_warm_up():

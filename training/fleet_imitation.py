@@ -178,19 +178,13 @@ def load_dagger_config(path: str | Path | Mapping[str, Any]) -> tuple[dict[str, 
     if unknown:
         raise ValueError(f'unknown dagger keys {unknown}')
     teacher = make_teacher(dcfg['teacher'], dcfg)   # an unknown name or a bad network fails here
-    if dcfg['teacher'] != PrioritizedOrdersTeacher.name:
-        set_here = sorted(k for k in ORDERS_KEYS
-                          if k in given and given[k] != DAGGER_DEFAULTS[k])
-        if set_here:
-            raise ValueError(f"{', '.join(set_here)}: only the prioritized_orders teacher reads "
-                             f"them (teacher is {dcfg['teacher']!r})")
-    if dcfg['teacher'] != LookaheadTeacher.name:
-        set_here = sorted(k for k in LOOKAHEAD_KEYS
-                          if k in given and given[k] != DAGGER_DEFAULTS[k])
-        if set_here:
-            raise ValueError(f"{', '.join(set_here)}: only the lookahead teacher reads them "
+    for name, keys in ((LookaheadTeacher.name, LOOKAHEAD_KEYS),
+                       (PrioritizedOrdersTeacher.name, ORDERS_KEYS)):
+        set_here = sorted(k for k in keys if k in given and given[k] != DAGGER_DEFAULTS[k])
+        if dcfg['teacher'] != name and set_here:
+            raise ValueError(f"{', '.join(set_here)}: only the {name} teacher reads them "
                              f"(teacher is {dcfg['teacher']!r})")
-    else:
+    if dcfg['teacher'] == LookaheadTeacher.name:
         check_network(teacher.planner.card, cfg, 'teacher', OBSERVATION_KEYS)
         if cfg['sequential'] and (float(dcfg['beta0']) != 1 or float(dcfg['beta_decay']) != 1):
             raise ValueError('the lookahead teacher with sequential: true needs beta0 and '

@@ -353,6 +353,17 @@ class PIBTPlanner:
 
 
 # ---------------------------------------------------------------- prioritized
+def _walk_back(parent: dict[tuple[int, int], tuple[int, int] | None],
+               state: tuple[int, int]) -> list[int]:
+    """Return the cells of a space-time search's path to ``state``, first cell first."""
+    path = []
+    key: tuple[int, int] | None = state
+    while key is not None:
+        path.append(key[0])
+        key = parent[key]
+    return path[::-1]
+
+
 class ReservationTable:
     """Space-time reservations: which robot holds which cell at which tick.
 
@@ -513,12 +524,7 @@ class PrioritizedPlanner:
             budget -= 1
             _, _, _, cell, t = heapq.heappop(heap)
             if cell == goal and can_stay(t):
-                path = [cell]
-                key = parent[(cell, t)]
-                while key is not None:
-                    path.append(key[0])
-                    key = parent[key]
-                path.reverse()
+                path = _walk_back(parent, (cell, t))
                 path.extend([cell] * dwell)
                 return path, t + dwell
             if t >= limit:
@@ -650,12 +656,7 @@ class PrioritizedPlanner:
             budget -= 1
             c, t = queue.popleft()
             if t > now and table.free_from(t, c, robot):
-                path = []
-                key: tuple[int, int] | None = (c, t)
-                while key is not None:
-                    path.append(key[0])
-                    key = parent[key]
-                return path[::-1]
+                return _walk_back(parent, (c, t))
             if t >= now + self.slack:
                 continue
             for v in [c] + [n for n, _ in g.nbrs[c]]:
