@@ -207,7 +207,6 @@ class FleetParallelEnv(ParallelEnv):
             for c, d in lst:
                 nb[f, d] = c
         legal = nb >= 0
-        self._legal = legal
         # delta[cell, goal, d]: change of walking distance to goal after move d (0 if illegal)
         w = len(store.walkable_cells)
         cells = np.array([rr * cols + cc for rr, cc in store.walkable_cells], dtype=np.int64)
