@@ -74,6 +74,7 @@ from dataclasses import dataclass, field, replace
 from enum import IntEnum
 from typing import Sequence
 
+import numba
 import numpy as np
 
 from darkstore_sim.routers import MAX_EXACT_ITEMS, nearest_neighbour_route, optimal_route
@@ -143,35 +144,81 @@ def resolve_moves(steps: np.ndarray, cur: np.ndarray, want: np.ndarray, frozen: 
         tried to move into a shelf or off the grid (collisions).
     """
     n = cur.shape[0]
-    want = np.where(frozen, WAIT, want)
-    tgt = steps[cur, want]
-    collided = tgt < 0
-    tgt = np.where(collided, cur, tgt)
-    if forbidden is not None:
-        blocked = (want != WAIT) & ~collided & forbidden[tgt]
-        tgt = np.where(blocked, cur, tgt)
-    else:
-        blocked = np.zeros(n, dtype=bool)
-    idx = np.arange(n)
+    new = np.empty(n, dtype=np.int64)
+    blocked = np.empty(n, dtype=bool)
+    collided = np.empty(n, dtype=bool)
+    _resolve_core(steps, np.asarray(cur, dtype=np.int64), np.asarray(want, dtype=np.int64),
+                  np.asarray(frozen, dtype=np.bool_),
+                  _NO_CELLS if forbidden is None else np.asarray(forbidden, dtype=np.bool_),
+                  np.asarray(occ, dtype=np.int64), new, blocked, collided)
+    return new, blocked, collided
+
+
+_NO_CELLS = np.zeros(0, dtype=np.bool_)
+"""``forbidden`` of a tick without humans, for :func:`_resolve_core`."""
+
+
+@numba.njit(cache=True)
+def _resolve_core(steps, cur, want, frozen, forbidden, occ, tgt, blocked,
+                  collided):  # pragma: no cover (compiled)
+    """:func:`resolve_moves` compiled: fills ``tgt`` (the new cells), ``blocked``, ``collided``.
+
+    One call instead of a few dozen numpy calls on arrays of N robots, whose fixed
+    cost was most of a tick (``bench/bench_fleet.py``, env speed). ``forbidden`` of
+    length 0: no cell is forbidden. Rounds of refusals until none is left (at most
+    N + 1): in a round, a move loses when a robot of lower index moves into the same
+    cell or the cell's robot stays; two robots swapping cells both lose; the losers
+    stay, which can make more losers next round.
+    """
+    n = cur.shape[0]
+    for i in range(n):
+        w = WAIT if frozen[i] else want[i]
+        t = steps[cur[i], w]
+        collided[i] = t < 0
+        if t < 0:
+            t = cur[i]
+        blocked[i] = False
+        if forbidden.shape[0] and w != WAIT and t != cur[i] and forbidden[t]:
+            blocked[i] = True
+            t = cur[i]
+        tgt[i] = t
+    if n == 0:
+        return
     owner = np.empty(occ.shape[0], dtype=np.int64)
-    # np.count_nonzero, not ndarray.any(): a tick is a few dozen calls on arrays of N
-    # robots, where the call's overhead is the cost (bench/bench_fleet.py, env speed)
+    rev = np.empty(n, dtype=np.bool_)
     for _ in range(n + 1):
-        move = tgt != cur
-        if not np.count_nonzero(move):
+        moving = False
+        for i in range(n):
+            if tgt[i] != cur[i]:
+                moving = True
+                break
+        if not moving:
             break
-        owner[tgt] = n
-        np.minimum.at(owner, tgt[move], idx[move])
-        owner[cur[~move]] = -1
-        lose = move & (owner[tgt] != idx)
-        j = occ[tgt]
-        swap = move & (j >= 0) & (tgt[j] == cur)
-        rev = lose | swap
-        if not np.count_nonzero(rev):
+        for i in range(n):
+            owner[tgt[i]] = n
+        for i in range(n):
+            if tgt[i] != cur[i] and i < owner[tgt[i]]:
+                owner[tgt[i]] = i
+        for i in range(n):
+            if tgt[i] == cur[i]:
+                owner[cur[i]] = -1
+        refused = False
+        for i in range(n):
+            r = False
+            if tgt[i] != cur[i]:
+                if owner[tgt[i]] != i:
+                    r = True
+                else:
+                    j = occ[tgt[i]]
+                    r = j >= 0 and tgt[j] == cur[i]
+            rev[i] = r
+            refused = refused or r
+        if not refused:
             break
-        tgt = np.where(rev, cur, tgt)
-        blocked |= rev
-    return tgt, blocked, collided
+        for i in range(n):
+            if rev[i]:
+                tgt[i] = cur[i]
+                blocked[i] = True
 
 
 class DeadlockDetector:
@@ -392,7 +439,7 @@ class FleetTwin:
     # ----------------------------------------------------------------- tasks
     def idle(self) -> list[int]:
         """Return the robots without a task (and not paused)."""
-        return [i for i in range(self.n) if self.tasks[i] is None and not self.paused[i]]
+        return [i for i, t in enumerate(self.tasks) if t is None and not self.paused[i]]
 
     def assign(self, robot: int, task_ids: Sequence[str], slots: Sequence[int],
                lines: Sequence[int] | None = None) -> Task:
@@ -590,8 +637,9 @@ class FleetTwin:
         self.last_blocked = blocked
         has_task = self.phase != 0
         self.busy_ticks += has_task
-        start = ~frozen & (want == WAIT) & has_task & (new == self.goal)
-        self.waits += has_task & ~frozen & ~moved & ~start
+        free = has_task & ~frozen
+        start = free & (want == WAIT) & (new == self.goal)
+        self.waits += free & ~(moved | start)
         if np.count_nonzero(start):
             for i in start.nonzero()[0].tolist():
                 self.dwell[i] = self._dwell_ticks(i)

@@ -71,6 +71,7 @@ import functools
 from typing import Callable, Sequence
 
 import gymnasium
+import numba
 import numpy as np
 from pettingzoo import ParallelEnv
 
@@ -90,6 +91,7 @@ CHANNELS = ('wall or shelf', 'robot', 'robot that cannot move', 'robot of higher
 AGE_CAP = 50
 OPPOSITE = np.array([2, 3, 0, 1], dtype=np.int64)   # DOWN, LEFT, UP, RIGHT
 _PICK_AND_STATION = np.array([1, 2])                 # the phases shown as flags 5 and 6
+_DC0 = DISTANCE_CHANGE.start
 #: the window channel added after :data:`CHANNELS` with ``intent`` = K > 0
 INTENT_CHANNEL = "cell another robot's shortest path enters within K steps (1 - (t-1)/K at step t)"
 #: the window channel added after the others with ``sequential``
@@ -139,6 +141,94 @@ def _tie_break(n: int) -> np.ndarray:
     out = n - np.arange(n)
     out.setflags(write=False)
     return out
+
+
+
+@numba.njit(cache=True)
+def _observe_core(pos, goal, dwell, paused, tick_count, goal_since, phase, last_blocked, occ,
+                  nxt, humans, rc, widx, delta, nb, win, wall_win, pad_of, step_in_window,
+                  mask_of, robot_at, want_map, obs, masks, wants,
+                  key):  # pragma: no cover (compiled)
+    """Fill ``obs[:, :N_SCALARS + 6k]``, ``masks``, ``wants`` and ``key`` (module docstring).
+
+    The scalars, the :data:`CHANNELS` windows and the action masks of every robot,
+    as numpy would compute them value for value (``runs/s17/obs_golden.py`` hashes
+    them). ``nxt``: per robot the stop after the one it dwells at (``-1``: none, or
+    no ``dwell_wants``); ``humans``: their flat cells. ``robot_at`` (-1) and
+    ``want_map`` (0) are scratch maps over the padded grid, left as found.
+    """
+    n = pos.shape[0]
+    k = win.shape[1]
+    centre = k // 2
+    c0 = N_SCALARS
+    for i in range(n):
+        p = pos[i]
+        has = goal[i] >= 0
+        g = goal[i] if has else p
+        frozen = dwell[i] > 0 or paused[i]
+        age = tick_count - goal_since[i]
+        key[i] = (age if has else -1) * (n + 1) + (n - i)         # _priority_of
+        obs[i, 0] = rc[p, 0]
+        obs[i, 1] = rc[p, 1]
+        obs[i, 2] = rc[g, 0] - rc[p, 0]
+        obs[i, 3] = rc[g, 1] - rc[p, 1]
+        obs[i, 4] = 1.0 if has else 0.0
+        obs[i, 5] = 1.0 if phase[i] == _PICK_AND_STATION[0] else 0.0
+        obs[i, 6] = 1.0 if phase[i] == _PICK_AND_STATION[1] else 0.0
+        obs[i, 7] = 1.0 if frozen else 0.0
+        hf = np.float32(1.0) if has else np.float32(0.0)
+        for d in range(4):
+            v = delta[widx[p], widx[g], d] * hf                   # -0.0 as numpy gives it
+            obs[i, _DC0 + d] = v
+            wants[i, d] = v < 0 and not frozen
+        if nxt[i] >= 0:
+            for d in range(4):
+                wants[i, d] = delta[widx[p], widx[nxt[i]], d] < 0
+        obs[i, 12] = 1.0 if last_blocked[i] else 0.0
+        a = age if has else 0
+        obs[i, 13] = min(a, AGE_CAP) / AGE_CAP
+        for d in range(4):
+            obs[i, 14 + d] = 0.0
+        for c in range(k):
+            obs[i, c0 + c] = wall_win[p, c]
+        for m in range(5):
+            masks[i, m] = 0 if frozen and m < 4 else mask_of[p, m]
+    for i in range(n):
+        robot_at[pad_of[pos[i]]] = i
+    for i in range(n):                     # the robot there wants to come into my cell
+        for d in range(4):
+            if wants[i, d]:
+                t = nb[pos[i], d]
+                want_map[pad_of[t]] += 1
+                j = occ[t]
+                if j >= 0:
+                    obs[j, 14 + OPPOSITE[d]] = 1.0
+    for i in range(n):
+        for c in range(k):
+            cell = win[pos[i], c]
+            j = robot_at[cell] if c != centre else -1              # not oneself
+            some = j >= 0
+            obs[i, c0 + k + c] = 1.0 if some else 0.0
+            obs[i, c0 + 2 * k + c] = 1.0 if some and (dwell[j] > 0 or paused[j]) else 0.0
+            obs[i, c0 + 3 * k + c] = 1.0 if some and key[j] > key[i] else 0.0
+            w = want_map[cell]
+            obs[i, c0 + 5 * k + c] = 0.0
+            if k > 1:                                              # own wishes out
+                for d in range(4):
+                    if wants[i, d] and step_in_window[d] == c:
+                        w -= 1
+            obs[i, c0 + 4 * k + c] = min(w, 2) / 2.0
+    for h in range(humans.shape[0]):
+        hc = pad_of[humans[h]]
+        for i in range(n):
+            for c in range(k):
+                if win[pos[i], c] == hc:
+                    obs[i, c0 + 5 * k + c] = 1.0
+    for i in range(n):
+        robot_at[pad_of[pos[i]]] = -1
+        for d in range(4):
+            if wants[i, d]:
+                want_map[pad_of[nb[pos[i], d]]] = 0
 
 
 class FleetParallelEnv(ParallelEnv):
@@ -235,6 +325,13 @@ class FleetParallelEnv(ParallelEnv):
         # which robot stands on each padded cell (-1: none), kept all -1 between calls
         self._robot_at = np.full(self._pad_size, -1, dtype=np.int64)
         self._robots = np.arange(self.n)
+        # scratch of _observe_core: targets wanted per padded cell (all 0 between calls),
+        # each robot's wanted moves and priority key (read by the line of sight)
+        self._want_map = np.zeros(self._pad_size, dtype=np.int64)
+        self._wants = np.zeros((self.n, 4), dtype=bool)
+        self._key = np.zeros(self.n, dtype=np.int64)
+        self._no_next = np.full(self.n, -1, dtype=np.int64)
+        self._no_humans = np.zeros(0, dtype=np.int64)
         side = 2 * r + 1
         self._step_in_window = (side * side // 2
                                 + np.array([-side, 1, side, -1], dtype=np.int64))  # UP..LEFT
@@ -345,76 +442,30 @@ class FleetParallelEnv(ParallelEnv):
 
     def _observe(self) -> tuple[dict[str, np.ndarray], np.ndarray]:
         twin = self.twin
-        pos, goal = twin.pos, twin.goal
-        n, k, nb = self.n, self._k, self._nb
-        has = goal >= 0
-        gsafe = np.where(has, goal, pos)
-        frozen = (twin.dwell > 0) | twin.paused
-        age = twin.tick_count - twin.goal_since
-        key = _priority_of(has, age)
+        pos, goal, n = twin.pos, twin.goal, self.n
         obs = np.empty((n, self._obs_dim), dtype=np.float32)
-        here = self._rc[pos]
-        obs[:, 0:2] = here
-        obs[:, 2:4] = self._rc[gsafe] - here
-        obs[:, 4] = has
-        obs[:, 5:7] = twin.phase[:, None] == _PICK_AND_STATION
-        obs[:, 7] = frozen
-        delta = self._delta[self._widx[pos], self._widx[gsafe]] * has[:, None]   # (n, 4)
-        obs[:, DISTANCE_CHANGE] = delta
-        obs[:, 12] = twin.last_blocked
-        obs[:, 13] = np.minimum(np.where(has, age, 0), AGE_CAP) / AGE_CAP
-        # the moves each robot would like: those that shorten its way (map knowledge)
-        wants = (delta < 0) & ~frozen[:, None]                                  # (n, 4)
-        if self.dwell_wants:
-            nxt = self._after_dwell(twin)
-            dw = nxt >= 0
-            if dw.any():
-                wants[dw] = self._delta[self._widx[pos[dw]], self._widx[nxt[dw]]] < 0
-        who, d = np.nonzero(wants)
-        tgt = nb[pos[who], d]
-        # per move direction: the robot there wants to come into my cell
-        obs[:, 14:18] = 0.0
-        j = twin.occ[tgt]
-        hit = j >= 0
-        obs[j[hit], 14 + OPPOSITE[d[hit]]] = 1.0
-        win = self._win[pos]                                                    # (n, k)
-        c0 = N_SCALARS
-        obs[:, c0:c0 + k] = self._wall_win[pos]
-        at = self._pad_of[pos]
-        self._robot_at[at] = self._robots          # a scratch map: one env, one thread
-        try:
-            near = self._robot_at[win]                                          # (n, k)
-        finally:
-            self._robot_at[at] = -1
-        some = near >= 0
-        some[:, k // 2] = False                                                 # not oneself
-        safe = np.where(some, near, 0)
-        obs[:, c0 + k:c0 + 2 * k] = some
-        obs[:, c0 + 2 * k:c0 + 3 * k] = some & frozen[safe]
-        obs[:, c0 + 3 * k:c0 + 4 * k] = some & (key[safe] > key[:, None])
-        # (np.bincount, not np.add.at: the same counts at a fraction of the call's cost)
-        want_map = np.bincount(self._pad_of[tgt], minlength=self._pad_size)
-        wanted = want_map[win]
-        if self.r:                                                              # own wishes out
-            wanted -= np.bincount(who * k + self._step_in_window[d],
-                                  minlength=n * k).reshape(n, k)
-        obs[:, c0 + 4 * k:c0 + 5 * k] = np.minimum(wanted, 2) / 2.0
-        if twin.humans:
-            hum = np.zeros(self._pad_size, dtype=np.float32)
-            hum[self._pad_of[twin.human_cells]] = 1.0
-            obs[:, c0 + 5 * k:c0 + 6 * k] = hum[win]
-        else:
-            obs[:, c0 + 5 * k:c0 + 6 * k] = 0.0
-        if self.intent:
-            obs[:, c0 + 6 * k:c0 + 7 * k] = self._intent_window(pos, goal, frozen, win)
+        masks = np.empty((n, 5), dtype=np.int8)
+        wants, key = self._wants, self._key
+        nxt = self._after_dwell(twin) if self.dwell_wants else self._no_next
+        humans = twin.human_cells if twin.humans else self._no_humans
+        # one compiled call for the scalars, the six CHANNELS and the masks (numpy, call by
+        # call, spent most of a step on the calls' fixed cost: bench/bench_fleet.py)
+        _observe_core(pos, goal, twin.dwell, twin.paused, twin.tick_count, twin.goal_since,
+                      twin.phase, twin.last_blocked, twin.occ, nxt, humans, self._rc,
+                      self._widx, self._delta, self._nb, self._win, self._wall_win,
+                      self._pad_of, self._step_in_window, self._mask_of, self._robot_at,
+                      self._want_map, obs, masks, wants, key)
+        if self.intent or self.sight:
+            frozen = (twin.dwell > 0) | twin.paused
+            if self.intent:
+                c0 = N_SCALARS + len(CHANNELS) * self._k
+                obs[:, c0:c0 + self._k] = self._intent_window(pos, goal, frozen,
+                                                              self._win[pos])
+            if self.sight:
+                obs[:, self._obs_dim - 4 * len(SIGHT_FEATURES):] = self._line_of_sight(
+                    pos, wants, key)
         if self.sequential:
-            obs[:, self._commit_at:self._commit_at + k] = 0.0          # nobody has decided
-        if self.sight:
-            obs[:, self._obs_dim - 4 * len(SIGHT_FEATURES):] = self._line_of_sight(
-                pos, wants, key)
-        masks = self._mask_of[pos]
-        if np.count_nonzero(frozen):
-            masks[frozen, :4] = 0
+            obs[:, self._commit_at:self._commit_at + self._k] = 0.0      # nobody has decided
         out = dict(zip(self.agents or self.possible_agents, obs))
         return out, masks
 
