@@ -19,6 +19,8 @@ import numpy as np
 ROW = 'mappo + pibt shield'
 VARIANTS = {'t1': 'T = 1', 't07': 'T = 0.7', 't05': 'T = 0.5', 'det': 'most likely action'}
 D = Path('runs/s18')
+SAME = ('pick_lists', 'ticks', 'deadlocks', 'collisions', 'blocked_share', 'decisions',
+        'overrides', 'shield_overrides')
 
 
 def runs(path: Path) -> list[dict]:
@@ -39,6 +41,29 @@ def safety(rows: list[dict]) -> dict:
     mine = [r for r in rows if r['variant'] == ROW]
     return {'collisions': int(sum(r.get('collisions', 0) for r in mine)),
             'deadlocks': int(sum(r.get('deadlocks', 0) for r in mine))}
+
+
+def recheck() -> dict:
+    """The screen on the re-run's files, and every row of them against the first run's."""
+    global D
+    first, D = D, D / 'recheck'
+    out = screen()
+    diffs = []
+    for key in VARIANTS:
+        a, b = runs(first / f'scr_{key}.json'), runs(D / f'scr_{key}.json')
+        ident = lambda r: (r['variant'], r['robots'], r['eval_seed'], r.get('model'))  # noqa: E731
+        ra, rb = {ident(r): r for r in a}, {ident(r): r for r in b}
+        if set(ra) != set(rb):
+            diffs.append(f'{key}: other rows')
+        for i in sorted(set(ra) & set(rb), key=str):
+            for f in SAME:
+                if ra[i].get(f) != rb[i].get(f):
+                    diffs.append(f'{key} {i} {f}: {ra[i].get(f)} then {rb[i].get(f)}')
+    out['step'] = 'screen re-run (amendment 1)'
+    out['rows_equal_first_run'] = not diffs
+    out['differences'] = diffs[:50]
+    print('every row equals the first run:', not diffs, diffs[:10])
+    return out
 
 
 def screen() -> dict:
@@ -90,11 +115,12 @@ def decide(chosen: str) -> dict:
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument('step', choices=('screen', 'decide'))
+    ap.add_argument('step', choices=('screen', 'recheck', 'decide'))
     ap.add_argument('--chosen')
     ap.add_argument('--out', type=Path, required=True)
     args = ap.parse_args()
-    out = screen() if args.step == 'screen' else decide(args.chosen)
+    out = {'screen': screen, 'recheck': recheck}[args.step]() if args.step != 'decide' \
+        else decide(args.chosen)
     args.out.write_text(json.dumps(out, indent=1, sort_keys=True) + '\n')
     return 0
 
