@@ -9,6 +9,9 @@ bit for bit, on random ticks: conflicts, frozen robots, humans, illegal moves, e
 observation option.
 """
 
+import subprocess
+import sys
+
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -203,9 +206,103 @@ def test_compiled_observation_equals_the_numpy_observation(config):
     assert paused_some and env.twin.picks.sum() > 0
 
 
+def test_observation_of_robots_without_a_goal_equals_the_numpy_observation():
+    """The fleet sim's twin has idle robots (goal -1), which the env's feed never leaves."""
+    from darkstore_sim.fleet import FleetTwin
+    store = Store.standard()
+    env = FleetParallelEnv(store, n_robots=6)
+    twin = FleetTwin(store, 6)
+    twin.assign(2, ['a'], [0, 5])
+    twin.assign(4, ['b'], [7])
+    rng = np.random.default_rng(1)
+    for t in range(120):
+        obs, masks = env.observe_twin(twin)
+        ref_obs, ref_masks = reference_observe(env)
+        assert obs.tobytes() == ref_obs.tobytes(), f'tick {t}'
+        assert np.array_equal(masks, ref_masks.astype(bool))
+        assert (twin.goal < 0).sum() >= 4
+        if t == 60:
+            twin.cancel(2)
+        twin.tick((rng.random(masks.shape) * masks).argmax(1))
+
+
+def test_each_observation_is_a_fresh_array():
+    env = FleetParallelEnv(n_robots=4, max_ticks=10**9)
+    obs, infos = env.reset(seed=0)
+    obs2, _, _, _, infos2 = env.step({a: WAIT for a in env.possible_agents})
+    assert not np.shares_memory(infos['robot_0']['action_mask'], infos2['robot_0']['action_mask'])
+    assert not np.shares_memory(obs['robot_0'], obs2['robot_0'])
+
+
 def test_observation_leaves_the_scratch_maps_as_found():
     env = FleetParallelEnv(n_robots=8, max_ticks=10**9)
-    env.reset(seed=3)
-    for _ in range(50):
-        env.step({a: int(np.random.default_rng(0).integers(0, 5)) for a in env.possible_agents})
+    _, infos = env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    moved = 0
+    for _ in range(100):
+        before = env.twin.pos.copy()
+        masks = np.stack([infos[a]['action_mask'] for a in env.possible_agents])
+        act = (rng.random(masks.shape) * masks).argmax(1)
+        _, _, _, _, infos = env.step(dict(zip(env.possible_agents, act.tolist())))
+        moved += int((env.twin.pos != before).sum())
         assert (env._robot_at == -1).all() and (env._want_map == 0).all()
+    assert moved > 100
+
+
+@pytest.mark.parametrize('bad', ['want 5', 'want -1', 'cell off the table', 'short frozen',
+                                 'short occ', 'short forbidden'])
+def test_conflict_rule_refuses_what_its_kernel_cannot_index(bad):
+    steps = step_table(STORE)
+    cells = STORE.rows * STORE.cols
+    cur = np.array([0, 8], dtype=np.int64)
+    want = np.array([1, 2], dtype=np.int64)
+    frozen = np.zeros(2, dtype=bool)
+    occ = np.full(cells, -1, dtype=np.int64)
+    occ[cur] = [0, 1]
+    forbidden = None
+    if bad == 'want 5':
+        want[1] = 5
+    elif bad == 'want -1':
+        want[0] = -1
+    elif bad == 'cell off the table':
+        cur[1] = cells
+    elif bad == 'short frozen':
+        frozen = frozen[:1]
+    elif bad == 'short occ':
+        occ = occ[:-1]
+    else:
+        forbidden = np.zeros(cells - 1, dtype=bool)
+    with pytest.raises(ValueError, match='resolve_moves'):
+        resolve_moves(steps, cur, want, frozen, forbidden, occ)
+
+
+def test_kernels_are_compiled_before_the_first_step():
+    """A node builds its twin and env at configure: the first tick must not compile.
+
+    In a fresh process (this one has compiled both kernels already).
+    """
+    code = (
+        'from darkstore_sim import fleet, fleet_env as fe\n'
+        'assert not fleet._resolve_core.signatures and not fe._observe_core.signatures\n'
+        'env = fe.FleetParallelEnv(n_robots=3, humans=1, max_ticks=10**9)\n'
+        'compiled = (len(fleet._resolve_core.signatures), len(fe._observe_core.signatures))\n'
+        'assert compiled == (1, 1), compiled\n'
+        'env.reset(seed=0)\n'
+        'for _ in range(20):\n'
+        '    env.step({a: 1 for a in env.possible_agents})\n'
+        'after = (len(fleet._resolve_core.signatures), len(fe._observe_core.signatures))\n'
+        'assert after == compiled, after\n'
+        'print("ok")\n')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == 'ok', out.stderr[-2000:]
+
+
+def test_a_kernel_that_cannot_be_cached_is_compiled_in_memory_with_a_warning():
+    from darkstore_sim.compiled import njit_cached
+    ns: dict = {}
+    # a function without a source file: numba has nowhere to put its cache
+    exec(compile('def twice(x):\n    return 2 * x\n', '<no file>', 'exec'), ns)
+    with pytest.warns(RuntimeWarning, match='NUMBA_CACHE_DIR'):
+        twice = njit_cached(ns['twice'])
+    assert twice(21) == 42

@@ -72,11 +72,12 @@ from collections import deque
 import copy
 from dataclasses import dataclass, field, replace
 from enum import IntEnum
+import functools
 from typing import Sequence
 
-import numba
 import numpy as np
 
+from darkstore_sim.compiled import njit_cached
 from darkstore_sim.routers import MAX_EXACT_ITEMS, nearest_neighbour_route, optimal_route
 from darkstore_sim.store import Cell, DELTAS, Direction, Store
 
@@ -142,15 +143,30 @@ def resolve_moves(steps: np.ndarray, cur: np.ndarray, want: np.ndarray, frozen: 
         ``(new, blocked, collided)``: the flat cells after the tick, the robots whose
         move was refused by another agent (blocked waits) and the robots that
         tried to move into a shelf or off the grid (collisions).
+
+    Raises:
+        ValueError: arrays of shapes that do not fit, an intent that is not a
+            :class:`Direction` or a cell off the table (the compiled rule
+            (:func:`_resolve_core`) does not check its indices).
     """
-    n = cur.shape[0]
+    cur, want = np.asarray(cur, dtype=np.int64), np.asarray(want, dtype=np.int64)
+    frozen, occ = np.asarray(frozen, dtype=np.bool_), np.asarray(occ, dtype=np.int64)
+    forbidden = _NO_CELLS if forbidden is None else np.asarray(forbidden, dtype=np.bool_)
+    n, cells = cur.size, steps.shape[0]
+    # the kernel does not check its indices: a bad one would read or write out of bounds
+    if (steps.ndim != 2 or steps.shape[1] != WAIT + 1 or cur.ndim != 1 or want.shape != (n,)
+            or frozen.shape != (n,) or occ.shape != (cells,)
+            or forbidden.shape not in ((0,), (cells,))):
+        raise ValueError(f'resolve_moves: shapes do not fit: steps {steps.shape}, cur '
+                         f'{cur.shape}, want {want.shape}, frozen {frozen.shape}, occ '
+                         f'{occ.shape}, forbidden {forbidden.shape}')
+    if n and (np.count_nonzero(want.view(np.uint64) > WAIT)
+              or np.count_nonzero(cur.view(np.uint64) >= cells)):
+        raise ValueError(f'resolve_moves: intents must be 0..{WAIT} and cells 0..{cells - 1}')
     new = np.empty(n, dtype=np.int64)
     blocked = np.empty(n, dtype=bool)
     collided = np.empty(n, dtype=bool)
-    _resolve_core(steps, np.asarray(cur, dtype=np.int64), np.asarray(want, dtype=np.int64),
-                  np.asarray(frozen, dtype=np.bool_),
-                  _NO_CELLS if forbidden is None else np.asarray(forbidden, dtype=np.bool_),
-                  np.asarray(occ, dtype=np.int64), new, blocked, collided)
+    _resolve_core(steps, cur, want, frozen, forbidden, occ, new, blocked, collided)
     return new, blocked, collided
 
 
@@ -158,7 +174,20 @@ _NO_CELLS = np.zeros(0, dtype=np.bool_)
 """``forbidden`` of a tick without humans, for :func:`_resolve_core`."""
 
 
-@numba.njit(cache=True)
+@functools.cache
+def _compile_conflict_rule() -> None:
+    """Compile :func:`_resolve_core` (or load it from numba's cache) once per process.
+
+    Called when a twin is built, so that a node compiles at configure time, not inside
+    its first tick. Zero robots on a one-cell table: the types of every real call.
+    """
+    steps = np.full((1, WAIT + 1), -1, dtype=np.int64)
+    steps.setflags(write=False)                          # as step_table's
+    none = np.zeros(0, dtype=np.int64)
+    resolve_moves(steps, none, none, np.zeros(0, dtype=bool), None, np.full(1, -1, np.int64))
+
+
+@njit_cached
 def _resolve_core(steps, cur, want, frozen, forbidden, occ, tgt, blocked,
                   collided):  # pragma: no cover (compiled)
     """:func:`resolve_moves` compiled: fills ``tgt`` (the new cells), ``blocked``, ``collided``.
@@ -369,6 +398,7 @@ class FleetTwin:
         self.drop_off = bool(drop_off)
         self.walkable = np.ascontiguousarray(store.walkable.ravel())
         self.steps_table = step_table(store)
+        _compile_conflict_rule()
         self.station_flat = np.array([self.flat(s) for s in store.stations], dtype=np.int64)
         self.is_station = np.zeros(self.size, dtype=bool)
         self.is_station[self.station_flat] = True

@@ -71,10 +71,10 @@ import functools
 from typing import Callable, Sequence
 
 import gymnasium
-import numba
 import numpy as np
 from pettingzoo import ParallelEnv
 
+from darkstore_sim.compiled import njit_cached
 from darkstore_sim.fleet import FleetTwin, WAIT
 from darkstore_sim.fleet_planners import graph_of
 from darkstore_sim.store import Store
@@ -143,8 +143,7 @@ def _tie_break(n: int) -> np.ndarray:
     return out
 
 
-
-@numba.njit(cache=True)
+@njit_cached
 def _observe_core(pos, goal, dwell, paused, tick_count, goal_since, phase, last_blocked, occ,
                   nxt, humans, rc, widx, delta, nb, win, wall_win, pad_of, step_in_window,
                   mask_of, robot_at, want_map, obs, masks, wants,
@@ -277,10 +276,14 @@ class FleetParallelEnv(ParallelEnv):
         self.humans, self.pick_ticks, self.drop_ticks = int(humans), pick_ticks, drop_ticks
         self.pick_lists = [list(p) for p in pick_lists] if pick_lists else None
         # validates the robot count (and everything else) once, up front
-        self._make_twin(0)
+        twin = self._make_twin(0)
         self.possible_agents = [f'robot_{k}' for k in range(self.n)]
         self.agents: list[str] = []
         self._tables()
+        # compiles the observation kernel (or loads it from numba's cache) here, once per
+        # process, not inside a first step or a node's first tick; reset() replaces the twin
+        self.twin = twin
+        self._observe()
         self._obs_space = gymnasium.spaces.Box(-1.0, 1.0, (self._obs_dim,), np.float32)
         self._act_space = gymnasium.spaces.Discrete(5)
 
@@ -324,7 +327,6 @@ class FleetParallelEnv(ParallelEnv):
         self._mask_of[:, :4] = legal
         # which robot stands on each padded cell (-1: none), kept all -1 between calls
         self._robot_at = np.full(self._pad_size, -1, dtype=np.int64)
-        self._robots = np.arange(self.n)
         # scratch of _observe_core: targets wanted per padded cell (all 0 between calls),
         # each robot's wanted moves and priority key (read by the line of sight)
         self._want_map = np.zeros(self._pad_size, dtype=np.int64)

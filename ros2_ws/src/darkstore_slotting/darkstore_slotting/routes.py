@@ -29,9 +29,9 @@ from __future__ import annotations
 
 from typing import Sequence
 
-import numba
 import numpy as np
 
+from darkstore_sim.compiled import njit_cached
 from darkstore_sim.store import Cell, Store
 
 DEFAULT_EXACT_MAX = 12
@@ -43,7 +43,7 @@ MAX_EXACT = 16
 _BIG = 1 << 40
 
 
-@numba.njit(cache=True)
+@njit_cached
 def _route_one(slots: np.ndarray, m: int, face: np.ndarray, dist: np.ndarray,
                from_start: np.ndarray, to_end: np.ndarray, exact_max: int,
                node_face: np.ndarray, node_bit: np.ndarray,
@@ -120,7 +120,7 @@ def _route_one(slots: np.ndarray, m: int, face: np.ndarray, dist: np.ndarray,
     return out
 
 
-@numba.njit(cache=True)
+@njit_cached
 def _route_batch(which: np.ndarray, ptr: np.ndarray, items: np.ndarray, slot_of: np.ndarray,
                  face: np.ndarray, dist: np.ndarray, from_start: np.ndarray,
                  to_end: np.ndarray, start_end: int, exact_max: int,
