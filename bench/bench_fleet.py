@@ -38,6 +38,7 @@ import json
 import os
 from pathlib import Path
 import platform
+import subprocess
 import sys
 import tempfile
 import time
@@ -275,6 +276,39 @@ def env_speed(steps: int, seed: int = 0, rounds: int = 20) -> dict[str, Any]:
     return out
 
 
+_FIRST_STEP = """
+import time
+t0 = time.perf_counter()
+from darkstore_sim.fleet_env import FleetParallelEnv
+t1 = time.perf_counter()
+env = FleetParallelEnv(n_robots=4)
+env.reset(seed=0)
+env.step({a: 4 for a in env.possible_agents})
+t2 = time.perf_counter()
+print(t1 - t0, t2 - t1)
+"""
+
+
+def kernel_compile_time() -> dict[str, Any]:
+    """Seconds to import the fleet env and to build, reset and step it once, in a fresh process.
+
+    Twice with an empty numba cache folder (``NUMBA_CACHE_DIR``): the first compiles the
+    kernels (``cold``), the second loads them from that cache (``cached``), as every later
+    start of a node does.
+    """
+    out: dict[str, Any] = {'method': 'a fresh process each: import darkstore_sim.fleet_env, '
+                           'then FleetParallelEnv(n_robots=4), reset and one step; '
+                           'NUMBA_CACHE_DIR an empty folder, then the same folder again'}
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for name in ('cold', 'cached'):
+            res = subprocess.run([sys.executable, '-c', _FIRST_STEP], env=env, check=True,
+                                 capture_output=True, text=True)
+            imp, first = (float(x) for x in res.stdout.split())
+            out[name] = {'import_s': imp, 'build_reset_step_s': first}
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run every section and write the JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -300,6 +334,7 @@ def main(argv: list[str] | None = None) -> int:
                          'exist: run the whole benchmark first')
         result = json.loads(args.out.read_text())
         result['env_speed'] = env_speed(args.env_steps, args.seed, args.env_rounds)
+        result['env_speed']['kernel_compile'] = kernel_compile_time()
         result['env_speed']['command'] = command
         print(json.dumps(result['env_speed'], indent=1), flush=True)
         write_result(args.out, result)
@@ -317,6 +352,7 @@ def main(argv: list[str] | None = None) -> int:
                      'command': command},
         'env_speed': env_speed(args.env_steps, args.seed, args.env_rounds),
     }
+    result['env_speed']['kernel_compile'] = kernel_compile_time()
     print(json.dumps(result['env_speed'], indent=1), flush=True)
     result['stores'] = {name: fleet_section(name, STORES[name], args) for name in args.stores}
     result['wall_time_s'] = time.perf_counter() - started

@@ -530,6 +530,18 @@ def _quartiles(env: dict, n: int) -> str:
     return f' [{q[0]:.1f}–{q[1]:.1f}]' if q else ''
 
 
+def _compile_sentence(env: dict) -> str:
+    """Return the numba kernels' first-start cost, if the env-speed section measured it."""
+    kc = env.get('kernel_compile')
+    if not kc:
+        return ''
+    return (" The env and the twin's conflict rule are numba kernels: in a fresh process, "
+            f'importing the env takes {kc["cold"]["import_s"]:.1f} s and building, resetting '
+            f'and stepping it once {kc["cold"]["build_reset_step_s"]:.1f} s with an empty numba '
+            f'cache (compiling), {kc["cached"]["build_reset_step_s"]:.2f} s with the cache '
+            'filled (every later start).')
+
+
 def fleet(d: dict) -> list[str]:
     st = d['settings']
     env = d['env_speed']
@@ -554,7 +566,7 @@ def fleet(d: dict) -> list[str]:
            + (f'. Medians of {env["rounds"]} rounds in which every env runs in turn (every '
               "other round in reverse), the ratio paired within a round, [quartiles] (the "
               "host's speed drifts by up to 2× within minutes)" if 'rounds' in env else '')
-           + '.']
+           + '.' + _compile_sentence(env)]
     for sec in d['stores'].values():
         su = sec['setup']
         out += ['', f'**{su["store"]}** ({su["slots"]} slots, {su["aisles"]} aisles, '
