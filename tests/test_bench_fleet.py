@@ -34,6 +34,10 @@ def test_env_speed_alone_replaces_its_section_and_keeps_the_fleet_runs(tmp_path)
     for ref in ('rware-tiny-4ag-v2', 'rware-small-8ag-v2'):
         assert env[ref]['steps'] == 4 * 250                 # at least 250 steps a round
         assert ref + ' (gymnasium.make wrappers)' in env
+    # the kernels' first start: compiling into the empty cache, then loading from it
+    kc = env['kernel_compile']
+    assert 0 < kc['cached']['build_reset_step_s'] < kc['cold']['build_reset_step_s']
+    assert kc['cold']['import_s'] > 0 and kc['cached']['import_s'] > 0
 
 
 def test_env_speed_pairs_each_round_not_the_medians(monkeypatch):
