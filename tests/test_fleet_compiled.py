@@ -64,7 +64,7 @@ def reference_observe(env):
     gsafe = np.where(has, goal, pos)
     frozen = (twin.dwell > 0) | twin.paused
     age = twin.tick_count - twin.goal_since
-    key = fe._priority_of(has, age)
+    key = np.where(has, age, -1) * (n + 1) + (n - np.arange(n))          # priority_key
     obs = np.empty((n, env._obs_dim), dtype=np.float32)
     here = env._rc[pos]
     obs[:, 0:2] = here
@@ -284,13 +284,15 @@ def test_kernels_are_compiled_before_the_first_step():
     code = (
         'from darkstore_sim import fleet, fleet_env as fe\n'
         'assert not fleet._resolve_core.signatures and not fe._observe_core.signatures\n'
-        'env = fe.FleetParallelEnv(n_robots=3, humans=1, max_ticks=10**9)\n'
-        'compiled = (len(fleet._resolve_core.signatures), len(fe._observe_core.signatures))\n'
-        'assert compiled == (1, 1), compiled\n'
+        'env = fe.FleetParallelEnv(n_robots=3, humans=1, max_ticks=10**9, sequential=True)\n'
+        'kernels = (fleet._resolve_core, fe._observe_core, fe._priority_fill)\n'
+        'compiled = tuple(len(k.signatures) for k in kernels)\n'
+        'assert compiled == (1, 1, 1), compiled\n'
         'env.reset(seed=0)\n'
         'for _ in range(20):\n'
+        '    env.decision_waves()\n'
         '    env.step({a: 1 for a in env.possible_agents})\n'
-        'after = (len(fleet._resolve_core.signatures), len(fe._observe_core.signatures))\n'
+        'after = tuple(len(k.signatures) for k in kernels)\n'
         'assert after == compiled, after\n'
         'print("ok")\n')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,

@@ -67,7 +67,6 @@ Pick-lists
 
 from __future__ import annotations
 
-import functools
 from typing import Callable, Sequence
 
 import gymnasium
@@ -126,21 +125,27 @@ def priority_key(twin: FleetTwin) -> np.ndarray:
     goal is lowest; ties go to the lower index. (PIBT itself resets the age at
     the goal and breaks ties at random; this key is what the policy observes.)
     """
-    return _priority_of(twin.goal >= 0, twin.tick_count - twin.goal_since)
-
-
-def _priority_of(has: np.ndarray, age: np.ndarray) -> np.ndarray:
-    """:func:`priority_key` from each robot's has-a-goal flag and goal age."""
-    n = has.shape[0]
-    return np.where(has, age, -1) * (n + 1) + _tie_break(n)
-
-
-@functools.lru_cache(maxsize=64)
-def _tie_break(n: int) -> np.ndarray:
-    """``n - index`` for ``n`` robots (read only): the lower index first among equals."""
-    out = n - np.arange(n)
-    out.setflags(write=False)
+    out = np.empty(twin.n, dtype=np.int64)
+    _priority_fill(twin.goal, twin.tick_count, twin.goal_since, out)
     return out
+
+
+@njit_cached
+def _priority(has: bool, age: int, i: int, n: int) -> int:  # pragma: no cover (compiled)
+    """Return robot ``i``'s key of :func:`priority_key` (``n`` robots).
+
+    Its goal age (-1 without a goal) times ``n + 1``, plus ``n - i``: the lower index
+    first among equals.
+    """
+    return (age if has else -1) * (n + 1) + (n - i)
+
+
+@njit_cached
+def _priority_fill(goal, tick_count, goal_since, out):  # pragma: no cover (compiled)
+    """Write :func:`priority_key` of every robot into ``out``."""
+    n = goal.shape[0]
+    for i in range(n):
+        out[i] = _priority(goal[i] >= 0, tick_count - goal_since[i], i, n)
 
 
 @njit_cached
@@ -166,7 +171,7 @@ def _observe_core(pos, goal, dwell, paused, tick_count, goal_since, phase, last_
         g = goal[i] if has else p
         frozen = dwell[i] > 0 or paused[i]
         age = tick_count - goal_since[i]
-        key[i] = (age if has else -1) * (n + 1) + (n - i)         # _priority_of
+        key[i] = _priority(has, age, i, n)
         obs[i, 0] = rc[p, 0]
         obs[i, 1] = rc[p, 1]
         obs[i, 2] = rc[g, 0] - rc[p, 0]
@@ -284,6 +289,7 @@ class FleetParallelEnv(ParallelEnv):
         # process, not inside a first step or a node's first tick; reset() replaces the twin
         self.twin = twin
         self._observe()
+        priority_key(twin)
         self._obs_space = gymnasium.spaces.Box(-1.0, 1.0, (self._obs_dim,), np.float32)
         self._act_space = gymnasium.spaces.Discrete(5)
 
