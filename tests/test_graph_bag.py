@@ -51,12 +51,19 @@ def test_whole_graph_streams_pick_lists_and_the_bag_holds_everything(graph, ros_
     assert graph.wait_ready(timeout=120), logs(tmp_path)
     # one server per service name: two (slotting's and the sim's load_layout once) would
     # both take a call, and the caller sees one answer
-    served: dict[str, list[str]] = {}
-    for name, ns in ros_client.node.get_node_names_and_namespaces():
-        if name in graph.procs:
-            for srv, _ in ros_client.node.get_service_names_and_types_by_node(name, ns):
-                served.setdefault(srv, []).append(name)
-    assert '/load_layout' in served and '/sim_node/load_layout' in served, sorted(served)
+    def services() -> dict[str, list[str]]:
+        served: dict[str, list[str]] = {}
+        for name, ns in ros_client.node.get_node_names_and_namespaces():
+            if name in graph.procs:
+                for srv, _ in ros_client.node.get_service_names_and_types_by_node(name, ns):
+                    served.setdefault(srv, []).append(name)
+        return served
+
+    # this client's discovery of every node's services can trail the graph's readiness (a
+    # fresh-clone CI run once listed the picker's and the recorder's but not yet the others')
+    want = {'/load_layout', '/sim_node/load_layout'}
+    assert ros_client.spin_until(lambda: want <= set(services()), timeout=30), sorted(services())
+    served = services()
     assert {srv: who for srv, who in served.items() if len(who) > 1} == {}
     statuses = ros_client.collect(S, 'pick_list_status', STATUS)
     pub = ros_client.node.create_publisher(dmsg.PickList, 'pick_list', COMMANDS)
